@@ -1,0 +1,5 @@
+import sys
+
+from snnctl.cli import main
+
+sys.exit(main())

@@ -1,0 +1,137 @@
+"""``snnctl motion``: inspect motion files, plot trigger points, convert to BVH.
+
+Wherever a FILE is expected, the name of a bundled clip (``walk``, ``cmu_01_01``;
+see ``snnctl motion info --list``) is accepted if no such file exists.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+
+from snnctl.cli._common import atomic_write_bytes, print_json
+from snnctl.errors import InputFileNotFoundError, MotionFormatError
+
+__all__ = ["register"]
+
+
+def _load(file, units=None):
+    from snnctl.motion.datasets import BUNDLED, list_bundled, load_bundled
+    from snnctl.motion.load import load_motion
+
+    if Path(file).is_file():
+        return load_motion(file, units=units)
+    if file in BUNDLED:
+        return load_bundled(file)
+    raise InputFileNotFoundError(f"{file}: no such file, and not a bundled clip ({', '.join(list_bundled())})")
+
+
+def _info(args):
+    from snnctl.motion.datasets import list_bundled
+
+    if args.list:
+        print("\n".join(list_bundled()))
+        return 0
+    if args.file is None:
+        raise InputFileNotFoundError("motion info: give a FILE or a bundled clip name (--list shows them)")
+    m = _load(args.file, args.units)
+    dofs = []
+    for d in m.dof_names:
+        lo, hi = np.rad2deg(m.dof_range(d))
+        dofs.append({"name": d, "min_deg": round(float(lo), 6), "max_deg": round(float(hi), 6)})
+    info = {
+        "name": m.name,
+        "frames": m.n_frames,
+        "fps": round(m.fps, 6),
+        "duration_s": round(m.duration, 6),
+        "loop": m.loop,
+        "joints": [j.name for j in m.skeleton.joints if not j.end_site],
+        "rotation_orders": m.rotation_orders,
+        "dofs": dofs,
+    }
+    if args.json:
+        print_json(info)
+        return 0
+    print(f"{m.name}: {m.n_frames} frames at {m.fps:.3f} fps, {m.duration:.3f} s"
+          + (", loops" if m.loop else ""))
+    print(f"{len(info['joints'])} joints: {', '.join(info['joints'])}")
+    print(f"{m.n_dofs} DOFs (range in degrees):")
+    for d in dofs:
+        print(f"  {d['name']:<22} {d['min_deg']:9.2f} .. {d['max_deg']:9.2f}")
+    return 0
+
+
+def _triggers(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from snnctl.motion.triggers import find_triggers, find_triggers_robust, target_staircase
+
+    m = _load(args.file, args.units)
+    track = m.dof(args.dof)
+    finder = find_triggers_robust if args.robust else find_triggers
+    tr = finder(m.times, track)
+    out = Path(args.output)
+    fmt = out.suffix.lower().lstrip(".")
+    if fmt not in ("png", "svg", "pdf"):
+        raise MotionFormatError(f"{out}: the plot must be .png, .svg or .pdf")
+    fig, ax = plt.subplots(figsize=(8, 3.5), dpi=120)
+    ax.plot(m.times, np.rad2deg(track), color="tab:blue", label="joint angle")
+    ax.step(m.times, np.rad2deg(target_staircase(tr, m.times)), where="post", color="goldenrod", label="target")
+    ax.plot(tr.times, np.rad2deg(tr.values), "o", color="tab:red", label=f"triggers ({len(tr)})")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(f"{args.dof} (deg)")
+    ax.set_title(f"{m.name}: {args.dof}, {'robust' if args.robust else 'exact'} trigger points (Algorithm 1)")
+    ax.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt)
+    plt.close(fig)
+    atomic_write_bytes(out, buf.getvalue())
+    print(f"{out}: {len(tr)} triggers at t = {', '.join(f'{t:.3f}' for t in tr.times)} s")
+    return 0
+
+
+def _convert(args):
+    from snnctl.motion.bvh import write_bvh
+
+    m = _load(args.input, args.units)
+    if Path(args.output).suffix.lower() != ".bvh":
+        raise MotionFormatError(f"{args.output}: can only write BVH; give the output a .bvh name")
+    write_bvh(m, args.output)
+    print(f"{args.output}: {m.n_frames} frames, {m.n_dofs} DOFs")
+    return 0
+
+
+def register(subparsers):
+    """Add the ``motion`` command and its actions to ``subparsers``."""
+    p = subparsers.add_parser("motion", help="inspect, plot and convert motion files",
+                              description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="motion_command", metavar="ACTION")
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+    units = {"choices": ("deg", "rad"), "default": None, "help": "angle units of a CSV table (required for .csv)"}
+
+    info = sub.add_parser("info", help="joints, DOFs with ranges, frames, fps, duration")
+    info.add_argument("file", nargs="?", metavar="FILE", help="motion file or bundled clip name")
+    info.add_argument("--json", action="store_true", help="print JSON")
+    info.add_argument("--list", action="store_true", help="list the bundled clips")
+    info.add_argument("--units", **units)
+    info.set_defaults(func=_info)
+
+    trig = sub.add_parser("triggers", help="plot a DOF's angle, trigger points and target staircase (Fig. 4)")
+    trig.add_argument("file", metavar="FILE")
+    trig.add_argument("--dof", required=True, help="DOF name, e.g. RightKnee.z")
+    trig.add_argument("--robust", action="store_true", help="smoothed, minimum-excursion triggers (noisy mocap)")
+    trig.add_argument("-o", "--output", required=True, help="output image (.png, .svg, .pdf)")
+    trig.add_argument("--units", **units)
+    trig.set_defaults(func=_triggers)
+
+    conv = sub.add_parser("convert", help="convert a motion file to BVH (e.g. DeepMimic -> BVH)")
+    conv.add_argument("input", metavar="IN")
+    conv.add_argument("output", metavar="OUT")
+    conv.add_argument("--units", **units)
+    conv.set_defaults(func=_convert)

@@ -1,0 +1,125 @@
+"""One exception hierarchy for everything snnctl raises on bad input.
+
+Every error a user can cause derives from :class:`SnnctlError` and from the
+matching builtin (``ValueError``, ``KeyError``, ``FileNotFoundError``) so that
+generic handlers still work. Messages name the bad value, where it was found
+(file, line, column, DOF, field) and what is allowed. The command line turns
+any :class:`SnnctlError` into one message on standard error and exit status 2.
+
+Examples
+--------
+>>> from snnctl.errors import SnnctlError, GenomeError
+>>> issubclass(GenomeError, ValueError) and issubclass(GenomeError, SnnctlError)
+True
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "SnnctlError",
+    "WordSyntaxError",
+    "GenomeError",
+    "NotRepresentableError",
+    "GraphError",
+    "ParameterError",
+    "BackendError",
+    "SimulationInputError",
+    "MotionError",
+    "MotionFormatError",
+    "UnknownDOFError",
+    "SearchError",
+    "ControllerFileError",
+    "SchedulerError",
+    "InputFileNotFoundError",
+    "EngineUnavailableError",
+]
+
+
+class SnnctlError(Exception):
+    """Base class of every error snnctl raises because of bad input."""
+
+
+class WordSyntaxError(SnnctlError, ValueError):
+    """A controller word that the grammar does not accept.
+
+    Attributes
+    ----------
+    line, column : int
+        1-based position of the offending token.
+    context : str
+        The offending line with a caret under the column.
+    expected : list of str
+        What the grammar would have accepted there.
+    label : str or None
+        A friendly description from the catalogue of known mistakes.
+    source : str
+        File name (or ``"<string>"``).
+    """
+
+    def __init__(self, message, *, line=0, column=0, context="", expected=(), label=None, source="<string>"):
+        self.line = line
+        self.column = column
+        self.context = context
+        self.expected = list(expected)
+        self.label = label
+        self.source = source
+        super().__init__(message)
+
+
+class GenomeError(SnnctlError, ValueError):
+    """A genome vector that is not one of the 1,568 valid ones."""
+
+
+class NotRepresentableError(GenomeError):
+    """A valid word that the 7-number genome cannot express (the reason says why)."""
+
+
+class GraphError(SnnctlError, ValueError):
+    """A network graph that is malformed (e.g. a hand-edited JSON file)."""
+
+
+class ParameterError(SnnctlError, ValueError):
+    """A model or option value out of its allowed range."""
+
+
+class BackendError(SnnctlError, ValueError):
+    """An unknown simulator backend name."""
+
+
+class SimulationInputError(SnnctlError, ValueError):
+    """A desired-angle input that is malformed (NaN, wrong shape, bad spec)."""
+
+
+class MotionError(SnnctlError, ValueError):
+    """Motion data that cannot be used (e.g. a DOF that never moves)."""
+
+
+class MotionFormatError(MotionError):
+    """A motion file that cannot be read; the message names file and line or frame."""
+
+
+class UnknownDOFError(SnnctlError, KeyError):
+    """A DOF name that the motion does not have; the message lists close matches."""
+
+    def __str__(self):  # KeyError would repr() the message
+        return str(self.args[0]) if self.args else ""
+
+
+class SearchError(SnnctlError, ValueError):
+    """Search options out of range, or controllers and motion that do not match."""
+
+
+class ControllerFileError(SnnctlError, ValueError):
+    """A controller file that is corrupt or from a newer schema."""
+
+
+class SchedulerError(SnnctlError, ConnectionError):
+    """A Dask scheduler that cannot be reached in the allowed time."""
+
+
+class InputFileNotFoundError(SnnctlError, FileNotFoundError):
+    """A file named on the command line or in an API call that does not exist."""
+
+
+class EngineUnavailableError(SearchError):
+    """The studio cannot retrain or simulate because the search layer is missing or failed to import."""

@@ -1,0 +1,1 @@
+"""Motion clips shipped with snnctl; see ``ATTRIBUTION.md`` and :mod:`snnctl.motion.datasets`."""

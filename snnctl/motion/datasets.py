@@ -1,0 +1,66 @@
+"""Motion clips bundled with snnctl, listed and loaded by name.
+
+========================  =====================================================
+name                      clip
+========================  =====================================================
+``walk``, ``run``         DeepMimic humanoid3d walk (1.27 s) and run (0.8 s)
+``0walk_forward``         DeepMimic walker: straight walk (1.23 s)
+``turn_left0/1``          DeepMimic walker: walking while turning left
+``turn_right0/1``         DeepMimic walker: walking while turning right
+``cmu_01_01``             CMU mocap 01_01, 4 s at 120 fps, all 31 joints incl.
+                          fingers and thumbs (frames 360-839 of the original)
+========================  =====================================================
+
+Sources and licences: ``snnctl/motion/data/ATTRIBUTION.md``.
+
+Examples
+--------
+>>> list_bundled()[:3]
+['0walk_forward', 'cmu_01_01', 'run']
+>>> load_bundled("run").n_frames
+25
+"""
+
+from __future__ import annotations
+
+import difflib
+from importlib import resources
+
+from snnctl.errors import MotionError
+
+__all__ = ["list_bundled", "load_bundled", "bundled_path", "BUNDLED"]
+
+BUNDLED = {
+    "walk": "humanoid3d_walk.txt",
+    "run": "humanoid3d_run.txt",
+    "0walk_forward": "walker_0walk_forward.txt",
+    "turn_left0": "walker_turn_left0.txt",
+    "turn_left1": "walker_turn_left1.txt",
+    "turn_right0": "walker_turn_right0.txt",
+    "turn_right1": "walker_turn_right1.txt",
+    "cmu_01_01": "cmu_01_01.bvh",
+}
+
+
+def list_bundled():
+    """Names of the bundled clips, sorted."""
+    return sorted(BUNDLED)
+
+
+def bundled_path(name):
+    """Path of the bundled clip ``name`` inside the installed package."""
+    try:
+        fname = BUNDLED[name]
+    except (KeyError, TypeError):
+        close = difflib.get_close_matches(str(name), list(BUNDLED), n=3)
+        hint = f"; did you mean {', '.join(close)}?" if close else ""
+        raise MotionError(f"no bundled clip {name!r}{hint} (bundled: {', '.join(list_bundled())})") from None
+    return resources.files("snnctl.motion.data") / fname
+
+
+def load_bundled(name):
+    """Load the bundled clip ``name`` as a :class:`~snnctl.motion.model.Motion` named ``name``."""
+    from snnctl.motion.load import load_motion
+
+    with resources.as_file(bundled_path(name)) as path:
+        return load_motion(path, name=name)

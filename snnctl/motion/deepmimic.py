@@ -1,0 +1,184 @@
+"""Read DeepMimic humanoid clips (JSON ``{"Loop": ..., "Frames": [[44 numbers], ...]}``).
+
+Each frame is ``[duration, root_pos(3), root_rot(4), chest(4), neck(4),
+right_hip(4), right_knee(1), right_ankle(4), right_shoulder(4), right_elbow(1),
+left_hip(4), left_knee(1), left_ankle(4), left_shoulder(4), left_elbow(1)]``
+with quaternions ``(w, x, y, z)`` and single angles in radians. ``duration`` is
+the time to the next frame, so frame ``k`` is at ``sum(duration[:k])``.
+
+**Euler order.** Every quaternion joint becomes three DOFs ``Joint.z``,
+``Joint.y``, ``Joint.x`` through
+``scipy.spatial.transform.Rotation.as_euler("ZYX")`` (intrinsic Z, then Y, then
+X: BVH channels ``Zrotation Yrotation Xrotation``, the CMU order). The
+character is y-up and faces +x, so z is the flexion axis: the largest angle
+comes first and the gimbal singularity (y = ±90°, a twist of the limb about its
+own axis) is far from the data. :func:`~snnctl.motion.bvh.write_bvh` writes the
+same order, so a clip written as BVH plays with the same poses. Knees and
+elbows are DeepMimic revolute joints about z and stay one DOF
+(``RightKnee.z``).
+
+**Skeleton.** Joint offsets (metres) are DeepMimic's ``humanoid3d`` character
+(``data/characters/humanoid3d.txt``, ``AttachX/Y/Z`` of each joint, copied in
+:data:`HUMANOID3D_OFFSETS`). The wrist end sites are that file's fixed wrist
+joints. The head and toe end sites are **approximations** from the drawn
+shapes (head: the neck sphere's centre, 0.175 m above the neck; toe: the front
+of the 0.177 m foot box centred 0.045 m ahead of the ankle).
+
+Examples
+--------
+>>> from snnctl.motion.datasets import bundled_path
+>>> m = read_deepmimic(bundled_path("walk"))
+>>> m.n_frames, round(m.duration, 2), m.dof("RightKnee.z").shape
+(39, 1.27, (39,))
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from snnctl.errors import MotionError, MotionFormatError
+from snnctl.motion.bvh import _read_text, _sniff
+from snnctl.motion.model import POSITION_CHANNELS, Joint, Motion, Skeleton
+
+__all__ = ["read_deepmimic", "parse_deepmimic", "humanoid3d_skeleton", "HUMANOID3D_OFFSETS", "EULER_ORDER"]
+
+EULER_ORDER = "ZYX"
+"""Euler order used for every DeepMimic quaternion joint (intrinsic, BVH channel order)."""
+
+# name, parent, offset, number of values in a frame (4 = quaternion, 1 = revolute about z, 0 = end site)
+HUMANOID3D_OFFSETS = (
+    ("Root", None, (0.0, 0.0, 0.0), 4),
+    ("Chest", "Root", (0.0, 0.236151, 0.0), 4),
+    ("Neck", "Chest", (0.0, 0.223894, 0.0), 4),
+    ("Neck_End", "Neck", (0.0, 0.175, 0.0), 0),
+    ("RightShoulder", "Chest", (-0.02405, 0.24350, 0.18311), 4),
+    ("RightElbow", "RightShoulder", (0.0, -0.274788, 0.0), 1),
+    ("RightElbow_End", "RightElbow", (0.0, -0.258947, 0.0), 0),
+    ("LeftShoulder", "Chest", (-0.02405, 0.24350, -0.18311), 4),
+    ("LeftElbow", "LeftShoulder", (0.0, -0.274788, 0.0), 1),
+    ("LeftElbow_End", "LeftElbow", (0.0, -0.258947, 0.0), 0),
+    ("RightHip", "Root", (0.0, 0.0, 0.084887), 4),
+    ("RightKnee", "RightHip", (0.0, -0.421546, 0.0), 1),
+    ("RightAnkle", "RightKnee", (0.0, -0.409870, 0.0), 4),
+    ("RightAnkle_End", "RightAnkle", (0.1335, -0.0225, 0.0), 0),
+    ("LeftHip", "Root", (0.0, 0.0, -0.084887), 4),
+    ("LeftKnee", "LeftHip", (0.0, -0.421546, 0.0), 1),
+    ("LeftAnkle", "LeftKnee", (0.0, -0.409870, 0.0), 4),
+    ("LeftAnkle_End", "LeftAnkle", (0.1335, -0.0225, 0.0), 0),
+)
+
+# Joint order of the frame vector after duration and root position.
+_FRAME_ORDER = ("Root", "Chest", "Neck", "RightHip", "RightKnee", "RightAnkle", "RightShoulder", "RightElbow",
+                "LeftHip", "LeftKnee", "LeftAnkle", "LeftShoulder", "LeftElbow")
+_FRAME_LEN = 44
+
+
+def humanoid3d_skeleton():
+    """The DeepMimic humanoid3d skeleton (metres, y up, facing +x)."""
+    joints = []
+    for name, parent, offset, size in HUMANOID3D_OFFSETS:
+        if size == 0:
+            joints.append(Joint(name, parent, offset, (), end_site=True))
+            continue
+        rot = tuple(f"{a}rotation" for a in EULER_ORDER) if size == 4 else ("Zrotation",)
+        joints.append(Joint(name, parent, offset, (POSITION_CHANNELS + rot) if parent is None else rot))
+    return Skeleton(tuple(joints))
+
+
+def _err(source, msg):
+    return MotionFormatError(f"{source}: {msg}")
+
+
+def parse_deepmimic(text, *, source="<string>", name=None):
+    """Parse the JSON text of a DeepMimic clip; see :func:`read_deepmimic`."""
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise MotionFormatError(f"{source}:{exc.lineno}: not valid JSON ({exc.msg}, column {exc.colno}); "
+                                f"expected a DeepMimic clip{_sniff(text)}") from None
+    except RecursionError:
+        raise _err(source, "JSON nested too deeply; expected a DeepMimic clip") from None
+    if not isinstance(doc, dict) or "Frames" not in doc:
+        raise _err(source, 'expected a JSON object with a "Frames" list (a DeepMimic clip)')
+    frames = doc["Frames"]
+    loop = doc.get("Loop", "none")
+    if not isinstance(loop, str):
+        raise _err(source, f'"Loop" must be "wrap" or "none", found {loop!r}')
+    if not isinstance(frames, list) or not frames:
+        raise _err(source, '"Frames" must be a non-empty list of frames; found '
+                   + ("an empty list (zero frames)" if frames == [] else type(frames).__name__))
+    for k, fr in enumerate(frames):
+        if not isinstance(fr, list) or len(fr) != _FRAME_LEN:
+            size = len(fr) if isinstance(fr, list) else type(fr).__name__
+            raise _err(source, f"frame {k}: expected a list of {_FRAME_LEN} numbers "
+                       "(duration, root position, 13 joint rotations), found " + str(size))
+        for c, v in enumerate(fr):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise _err(source, f"frame {k}, value {c}: expected a finite number, found {v!r}")
+    data = np.array(frames, dtype=float)
+    durations = data[:, 0]
+    n = len(frames)
+    if n > 1 and not np.all(durations[:-1] > 0):
+        k = int(np.argmax(~(durations[:-1] > 0)))
+        raise _err(source, f"frame {k}, value 0: the frame duration must be positive, found {durations[k]!r}")
+    if n == 1 and not durations[0] > 0:
+        raise _err(source, f"frame 0, value 0: the frame duration must be positive, found {durations[0]!r}")
+    times = np.concatenate([[0.0], np.cumsum(durations[:-1])])
+    fps = 1.0 / float(np.median(durations[:-1] if n > 1 else durations))
+
+    skeleton = humanoid3d_skeleton()
+    tracks = {}
+    col = 4
+    for joint in _FRAME_ORDER:
+        size = 1 if joint.endswith(("Knee", "Elbow")) else 4
+        vals = data[:, col:col + size]
+        if size == 1:
+            tracks[f"{joint}.z"] = vals[:, 0]
+        else:
+            norms = np.linalg.norm(vals, axis=1)
+            bad = np.abs(norms - 1.0) > 0.05
+            if np.any(bad):
+                k = int(np.argmax(bad))
+                raise _err(source, f"frame {k}, values {col}-{col + 3} ({joint}): expected a unit quaternion "
+                           f"(w, x, y, z), found norm {norms[k]:.3g}")
+            quat_xyzw = vals[:, [1, 2, 3, 0]] / norms[:, None]
+            euler = Rotation.from_quat(quat_xyzw).as_euler(EULER_ORDER)
+            for a, axis in enumerate(EULER_ORDER.lower()):
+                tracks[f"{joint}.{axis}"] = euler[:, a]
+        col += size
+    angles = np.stack([tracks[d] for d in skeleton.dof_names], axis=1)
+    angles = np.unwrap(angles, axis=0)
+    try:
+        return Motion(name or Path(source).stem, skeleton, skeleton.dof_names, angles, times, fps,
+                      data[:, 1:4], loop=(loop == "wrap"))
+    except MotionError as exc:
+        raise _err(source, str(exc)) from None
+
+
+def read_deepmimic(path, *, name=None):
+    """Read a DeepMimic clip into a :class:`~snnctl.motion.model.Motion`.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.txt`` or ``.json`` file holding the clip's JSON.
+    name : str, optional
+        Motion name (default: the file stem).
+
+    Returns
+    -------
+    Motion
+        On :func:`humanoid3d_skeleton`, with ``Root`` translation in metres,
+        ``ZYX`` Euler DOFs for the quaternion joints and one ``.z`` DOF per knee
+        and elbow; ``loop`` is True for ``"Loop": "wrap"``.
+
+    Raises
+    ------
+    MotionFormatError
+        Naming the file, the frame and the value that is wrong.
+    """
+    return parse_deepmimic(_read_text(path, "DeepMimic JSON"), source=str(path), name=name)

@@ -1,0 +1,303 @@
+"""The motion model: a skeleton and one angle track per degree of freedom.
+
+A :class:`Skeleton` is a tuple of :class:`Joint` in depth-first BVH order. Each
+joint names its parent, its rest offset from the parent and its BVH channels
+(``Xposition``... for the root's translation, ``Zrotation``... for angles).
+Joints with ``end_site=True`` are BVH ``End Site`` markers: no channels, no
+children, they only carry the length of the last bone.
+
+A :class:`Motion` holds, for every rotation channel of the skeleton, one angle
+track in **radians**. A DOF is named ``Joint.axis`` after its channel
+(``RightKnee.z``, ``LeftArm.x``). The order of a joint's rotation channels is
+its Euler order (``rotation_orders["LeftArm"] == "ZYX"`` means intrinsic
+Z, then Y, then X, i.e. ``scipy.spatial.transform.Rotation.from_euler("ZYX",
+...)``, the BVH convention). Tracks are unwrapped with :func:`numpy.unwrap`
+by the readers so no track jumps by 2π.
+
+Examples
+--------
+>>> import numpy as np
+>>> from snnctl.motion.model import Joint, Skeleton, Motion
+>>> sk = Skeleton((Joint("Hip", None, (0.0, 0.0, 0.0), ("Zrotation",)),
+...                Joint("Knee", "Hip", (0.0, -1.0, 0.0), ("Zrotation",))))
+>>> m = Motion("demo", sk, ("Hip.z", "Knee.z"), np.zeros((3, 2)), np.array([0.0, 0.1, 0.2]), 10.0)
+>>> m.n_frames, m.duration, m.skeleton.children("Hip")
+(3, 0.2, ('Knee',))
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from snnctl.errors import MotionError, UnknownDOFError
+
+__all__ = ["Joint", "Skeleton", "Motion", "ROTATION_CHANNELS", "POSITION_CHANNELS"]
+
+ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
+POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One joint of a skeleton.
+
+    Parameters
+    ----------
+    name : str
+        Unique joint name (no whitespace).
+    parent : str or None
+        Name of the parent joint; ``None`` for a root.
+    offset : tuple of 3 float
+        Rest position relative to the parent, in the file's length unit.
+    channels : tuple of str
+        BVH channel names in file order; position channels only on a root.
+    end_site : bool
+        True for a BVH ``End Site`` (no channels, no children).
+    """
+
+    name: str
+    parent: str | None
+    offset: tuple[float, float, float]
+    channels: tuple[str, ...] = ()
+    end_site: bool = False
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name or any(c.isspace() for c in self.name):
+            raise MotionError(f"joint name {self.name!r}: must be a non-empty string without spaces")
+        offset = tuple(float(v) for v in self.offset)
+        if len(offset) != 3 or not all(np.isfinite(offset)):
+            raise MotionError(f"joint {self.name!r}: offset must be 3 finite numbers, got {self.offset!r}")
+        object.__setattr__(self, "offset", offset)
+        channels = tuple(self.channels)
+        for ch in channels:
+            if ch not in ROTATION_CHANNELS + POSITION_CHANNELS:
+                raise MotionError(f"joint {self.name!r}: unknown channel {ch!r}; allowed: "
+                                  f"{', '.join(POSITION_CHANNELS + ROTATION_CHANNELS)}")
+        if len(set(channels)) != len(channels):
+            raise MotionError(f"joint {self.name!r}: repeated channel in {channels!r}")
+        if self.end_site and channels:
+            raise MotionError(f"end site {self.name!r} cannot have channels")
+        object.__setattr__(self, "channels", channels)
+
+    @property
+    def rotation_channels(self):
+        """The rotation channels, in file (= Euler) order."""
+        return tuple(c for c in self.channels if c in ROTATION_CHANNELS)
+
+    @property
+    def rotation_order(self):
+        """Euler order as upper-case axes, e.g. ``"ZYX"`` (empty if none)."""
+        return "".join(c[0] for c in self.rotation_channels)
+
+    @property
+    def dof_names(self):
+        """DOF names ``Joint.axis`` of this joint, in channel order."""
+        return tuple(f"{self.name}.{c[0].lower()}" for c in self.rotation_channels)
+
+
+@dataclass(frozen=True)
+class Skeleton:
+    """A joint hierarchy in depth-first BVH order.
+
+    Parameters
+    ----------
+    joints : tuple of Joint
+        Every parent comes before its children; names are unique.
+    """
+
+    joints: tuple[Joint, ...]
+
+    def __post_init__(self):
+        joints = tuple(self.joints)
+        if not joints:
+            raise MotionError("a skeleton needs at least one joint")
+        seen = set()
+        for j in joints:
+            if j.name in seen:
+                raise MotionError(f"joint name {j.name!r} appears twice in the skeleton")
+            if j.parent is not None and j.parent not in seen:
+                raise MotionError(f"joint {j.name!r}: parent {j.parent!r} must come before it (depth-first order)")
+            if j.parent is not None and any(p.name == j.parent and p.end_site for p in joints):
+                raise MotionError(f"joint {j.name!r}: parent {j.parent!r} is an end site")
+            if j.parent is not None and any(c in POSITION_CHANNELS for c in j.channels):
+                raise MotionError(f"joint {j.name!r}: position channels are only supported on a root joint")
+            seen.add(j.name)
+        object.__setattr__(self, "joints", joints)
+        object.__setattr__(self, "_index", {j.name: i for i, j in enumerate(joints)})
+
+    @property
+    def names(self):
+        """Joint names in skeleton order (end sites included)."""
+        return tuple(j.name for j in self.joints)
+
+    @property
+    def roots(self):
+        """Names of the joints without a parent."""
+        return tuple(j.name for j in self.joints if j.parent is None)
+
+    @property
+    def dof_names(self):
+        """All rotation DOFs ``Joint.axis`` in skeleton and channel order."""
+        return tuple(d for j in self.joints for d in j.dof_names)
+
+    def joint(self, name):
+        """Return the joint called ``name``; raise :class:`MotionError` listing close names."""
+        try:
+            return self.joints[self._index[name]]
+        except KeyError:
+            close = difflib.get_close_matches(str(name), self.names, n=5)
+            hint = f"; did you mean {', '.join(close)}?" if close else ""
+            raise MotionError(f"no joint {name!r} in the skeleton{hint}") from None
+
+    def children(self, name):
+        """Names of the direct children of ``name`` (end sites included)."""
+        self.joint(name)
+        return tuple(j.name for j in self.joints if j.parent == name)
+
+    def rest_pose(self):
+        """World positions of every joint at rest (all rotations zero), shape ``(n_joints, 3)``."""
+        pos = np.zeros((len(self.joints), 3))
+        for i, j in enumerate(self.joints):
+            parent = pos[self._index[j.parent]] if j.parent is not None else 0.0
+            pos[i] = parent + np.asarray(j.offset)
+        return pos
+
+    def select(self, dofs):
+        """A skeleton keeping every joint but only the rotation channels named in ``dofs``."""
+        keep = set(dofs)
+        out = []
+        for j in self.joints:
+            chans = tuple(c for c in j.channels
+                          if c in POSITION_CHANNELS or f"{j.name}.{c[0].lower()}" in keep)
+            out.append(replace(j, channels=chans))
+        return Skeleton(tuple(out))
+
+
+def _as_array(name, value, shape, what):
+    arr = np.array(value, dtype=float)
+    if arr.shape != shape:
+        raise MotionError(f"{what}: {name} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise MotionError(f"{what}: {name} has a non-finite value at index {tuple(int(i) for i in bad)}")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """A clip: a skeleton plus one angle track (radians) per rotation DOF.
+
+    Parameters
+    ----------
+    name : str
+        Clip name.
+    skeleton : Skeleton
+        The joint hierarchy.
+    dof_names : tuple of str
+        Must equal ``skeleton.dof_names`` (one per rotation channel).
+    angles : ndarray, shape (n_frames, n_dofs)
+        Joint angles in radians.
+    times : ndarray, shape (n_frames,)
+        Frame times in seconds, strictly increasing.
+    fps : float
+        Nominal frame rate (frames per second).
+    root_positions : ndarray, shape (n_frames, 3), optional
+        Root translation (x, y, z) per frame; zeros if omitted.
+    rotation_orders : dict, optional
+        Joint name → Euler order (``"ZYX"``); derived from the channels if omitted.
+    loop : bool
+        True if the clip is meant to wrap around.
+    """
+
+    name: str
+    skeleton: Skeleton
+    dof_names: tuple[str, ...]
+    angles: np.ndarray
+    times: np.ndarray
+    fps: float
+    root_positions: np.ndarray | None = None
+    rotation_orders: dict | None = None
+    loop: bool = False
+    _index: dict = field(init=False, repr=False)
+
+    def __post_init__(self):
+        what = f"motion {self.name!r}"
+        dofs = tuple(self.dof_names)
+        if dofs != self.skeleton.dof_names:
+            raise MotionError(f"{what}: dof_names must match the skeleton's rotation channels "
+                              f"{self.skeleton.dof_names!r}, got {dofs!r}")
+        object.__setattr__(self, "dof_names", dofs)
+        times = np.array(self.times, dtype=float)
+        if times.ndim != 1 or times.size == 0:
+            raise MotionError(f"{what}: times must be a non-empty 1-D array, got shape {times.shape}")
+        n = times.size
+        times = _as_array("times", times, (n,), what)
+        if n > 1 and not np.all(np.diff(times) > 0):
+            k = int(np.argmax(~(np.diff(times) > 0)))
+            raise MotionError(f"{what}: times must be strictly increasing; frame {k + 1} "
+                              f"({times[k + 1]!r} s) is not after frame {k} ({times[k]!r} s)")
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "angles", _as_array("angles", self.angles, (n, len(dofs)), what))
+        roots = np.zeros((n, 3)) if self.root_positions is None else self.root_positions
+        object.__setattr__(self, "root_positions", _as_array("root_positions", roots, (n, 3), what))
+        fps = float(self.fps)
+        if not (np.isfinite(fps) and fps > 0):
+            raise MotionError(f"{what}: fps must be a positive number, got {self.fps!r}")
+        object.__setattr__(self, "fps", fps)
+        derived = {j.name: j.rotation_order for j in self.skeleton.joints if j.rotation_order}
+        if self.rotation_orders is not None and dict(self.rotation_orders) != derived:
+            raise MotionError(f"{what}: rotation_orders {dict(self.rotation_orders)!r} do not match the "
+                              f"skeleton's channel orders {derived!r}")
+        object.__setattr__(self, "rotation_orders", derived)
+        object.__setattr__(self, "loop", bool(self.loop))
+        object.__setattr__(self, "_index", {d: i for i, d in enumerate(dofs)})
+
+    @property
+    def n_frames(self):
+        """Number of frames."""
+        return int(self.times.size)
+
+    @property
+    def n_dofs(self):
+        """Number of rotation DOFs."""
+        return len(self.dof_names)
+
+    @property
+    def duration(self):
+        """Time from the first to the last frame, in seconds."""
+        return float(self.times[-1] - self.times[0])
+
+    def dof_index(self, name):
+        """Column of DOF ``name`` in :attr:`angles`; raise :class:`UnknownDOFError` with close matches."""
+        try:
+            return self._index[name]
+        except (KeyError, TypeError):
+            close = difflib.get_close_matches(str(name), self.dof_names, n=5, cutoff=0.5)
+            hint = f"; close matches: {', '.join(close)}" if close else ""
+            raise UnknownDOFError(f"motion {self.name!r} has no DOF {name!r}{hint} "
+                                  f"({self.n_dofs} DOFs, named Joint.axis)") from None
+
+    def dof(self, name):
+        """The angle track of DOF ``name`` (radians, read-only 1-D array)."""
+        return self.angles[:, self.dof_index(name)]
+
+    def dof_range(self, name):
+        """``(min, max)`` of DOF ``name`` in radians."""
+        track = self.dof(name)
+        return float(track.min()), float(track.max())
+
+    def with_angles(self, angles):
+        """A new motion with the same skeleton, times and root path and new ``angles``."""
+        return replace(self, angles=angles)
+
+    def select(self, dofs):
+        """A new motion with only the DOFs in ``dofs`` (skeleton channels reduced to match)."""
+        cols = [self.dof_index(d) for d in dofs]
+        sk = self.skeleton.select(dofs)
+        order = {d: c for d, c in zip(dofs, cols)}
+        return replace(self, skeleton=sk, dof_names=sk.dof_names,
+                       angles=self.angles[:, [order[d] for d in sk.dof_names]], rotation_orders=None)

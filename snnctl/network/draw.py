@@ -1,0 +1,118 @@
+"""Draw a network graph in the manner of the paper's Fig. 2B.
+
+The desired angle θd enters on the left and meets the fed-back angle θ; the + bus runs along the top and the
+− bus along the bottom, each from its eN(s) through their connections (facilitating ones drawn thick, with a
+PSI neuron above or below when range adaptation is on) to the MN pool, whose spikes move θ on the right. The
+speed feedback neuron dN takes θ's derivative and inhibits the bus's eN (a bar-ended line).
+
+>>> import matplotlib; matplotlib.use("Agg")
+>>> from snnctl.lang import genome_to_word
+>>> from snnctl.network.graph import word_to_graph
+>>> fig = draw_graph(word_to_graph(genome_to_word([1, 1, 1, 1, 1, 50, 50])))
+>>> len(fig.axes)
+1
+"""
+
+from __future__ import annotations
+
+__all__ = ["draw_graph", "save_drawing"]
+
+_COLOURS = {"eN": "#4c72b0", "dN": "#55a868", "PSI": "#c44e52", "MN": "#8172b2", "input": "#dddddd",
+            "joint": "#dddddd"}
+_MAX_DRAWN_MN = 6
+
+
+def _circle(ax, xy, kind, label, r=0.22):
+    from matplotlib.patches import Circle
+
+    ax.add_patch(Circle(xy, r, facecolor=_COLOURS[kind], edgecolor="black", lw=1, zorder=3))
+    ax.text(*xy, label, ha="center", va="center", fontsize=8, color="white" if kind in ("eN", "dN", "PSI", "MN")
+            else "black", zorder=4)
+
+
+def _arrow(ax, a, b, *, inhibitory=False, lw=1.0, ls="-", color="black"):
+    style = "-[" if inhibitory else "-|>"
+    ax.annotate("", xy=b, xytext=a, arrowprops=dict(arrowstyle=style, lw=lw, ls=ls, color=color,
+                                                    shrinkA=9, shrinkB=9), zorder=2)
+
+
+def draw_graph(G, *, ax=None, title=None):
+    """Draw ``G`` and return the matplotlib Figure."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 5))
+    else:
+        fig = ax.figure
+    ax.set_aspect("equal")
+    ax.axis("off")
+    _circle(ax, (0.0, 0.0), "input", "θd")
+    ax.text(0.9, 0.0, "Σ", ha="center", va="center", fontsize=14)
+    _arrow(ax, (0.0, 0.0), (0.9, 0.0))
+    _circle(ax, (7.0, 0.0), "joint", "θ")
+    for bus, y0 in (("+", 2.0), ("-", -2.0)):
+        sgn = 1 if bus == "+" else -1
+        ens = sorted((n for n, d in G.nodes(data=True) if d.get("bus") == bus and d["kind"] == "eN"),
+                     key=lambda n: G.nodes[n]["index"])
+        mns = sorted((n for n, d in G.nodes(data=True) if d.get("bus") == bus and d["kind"] == "MN"),
+                     key=lambda n: G.nodes[n]["index"])
+        n_mn = len(mns)
+        drawn = min(n_mn, _MAX_DRAWN_MN)
+        mn_ys = [y0 + sgn * (0.42 * (k - (drawn - 1) / 2)) for k in range(drawn)]
+        for k, y in enumerate(mn_ys):
+            _circle(ax, (5.0, y), "MN", "MN", r=0.2)
+            _arrow(ax, (5.0, y), (7.0, 0.0), lw=0.6)
+        if n_mn > drawn:
+            ax.text(5.45, y0, f"×{n_mn}", fontsize=9, va="center")
+        elif n_mn > 1:
+            ax.text(5.45, y0, f"×{n_mn}", fontsize=9, va="center")
+        en_ys = [y0 + sgn * 0.7 * (i - (len(ens) - 1) / 2) for i in range(len(ens))]
+        for en, y in zip(ens, en_ys):
+            _circle(ax, (2.2, y), "eN", "eN")
+            _arrow(ax, (0.9, 0.0), (2.2, y))
+            motor = [d for _, _, d in G.out_edges(en, data=True) if d["kind"] == "motor"]
+            fac = any(d["fac"] for d in motor)
+            psi = next((d["psi"] for d in motor if d["psi"]), None)
+            for my in mn_ys:
+                _arrow(ax, (2.2, y), (5.0, my), lw=2.2 if fac else 0.8, color="#dd8452" if fac else "black")
+            if fac:
+                ax.text(3.3, y + sgn * 0.35, "fac", fontsize=8, color="#dd8452", ha="center")
+            if psi:
+                py = y + sgn * 1.0
+                _circle(ax, (3.6, py), "PSI", "PSI")
+                _arrow(ax, (2.2, y), (3.6, py), lw=0.8)
+                _arrow(ax, (3.6, py), (3.8, y0 + sgn * 0.15), inhibitory=True, lw=1.2, ls="--", color="#c44e52")
+        dn = f"{bus}/dN"
+        if dn in G:
+            dy = y0 - sgn * 0.95
+            _circle(ax, (3.6, dy), "dN", "dN")
+            _arrow(ax, (7.0, 0.0), (3.6, dy), lw=0.8, ls=":")
+            for en, y in zip(ens, en_ys):
+                _arrow(ax, (3.6, dy), (2.2, y), inhibitory=True, lw=1.0, color="#55a868")
+        ax.text(-0.3, y0, f"bus {bus}", fontsize=10, ha="left", va="center", fontweight="bold")
+    # the feedback loop: θ back to the comparison with θd
+    ax.annotate("", xy=(0.9, -0.25), xytext=(7.0, -0.25), arrowprops=dict(arrowstyle="-|>", lw=1.0, ls="--",
+                connectionstyle="arc3,rad=0.0", shrinkA=9, shrinkB=4), zorder=1)
+    ax.text(4.0, -0.05, "θ fed back", fontsize=7, ha="center", va="bottom", style="italic")
+    genome = G.graph.get("genome")
+    ax.set_title(title or (f"genome {genome}" if genome else "word (no genome)"), fontsize=10)
+    ax.set_xlim(-0.6, 7.6)
+    ax.set_ylim(-3.9, 3.9)
+    return fig
+
+
+def save_drawing(G, path, *, title=None, dpi=120):
+    """Draw ``G`` and write a PNG atomically."""
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from snnctl._io import atomic_write_bytes
+
+    fig = draw_graph(G, title=title)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())

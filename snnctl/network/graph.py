@@ -1,0 +1,114 @@
+"""Word → network graph (a :class:`networkx.DiGraph`), following ``docs/graph-schema.md``.
+
+Nodes are neurons (``eN``, ``dN``, ``PSI``, ``MN``) plus two non-neuron nodes: the input ``theta_d`` and the
+joint ``theta``. Edges are synapses with their ``kind``; the loop through the joint is recorded in
+``G.graph["feedback"]``. The static motor weights W ~ U(0, 1) are drawn from ``seed`` in a fixed order, so a
+word and a seed always give the same graph.
+
+Examples
+--------
+>>> from snnctl.lang import genome_to_word
+>>> G = word_to_graph(genome_to_word([1, 0, 1, 1, 0, 15, 15]), seed=0)
+>>> count_by_kind(G)["neurons"]
+{'eN': 2, 'dN': 2, 'PSI': 1, 'MN': 30}
+>>> G.graph["genome"]
+[1, 0, 1, 1, 0, 15, 15]
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import networkx as nx
+
+from snnctl._rng import make_rng
+from snnctl.lang.genome import genome_reason, word_to_genome
+from snnctl.lang.word import format_word
+
+__all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "word_to_graph", "count_by_kind",
+           "neurons"]
+
+SCHEMA = 1
+INPUT = "theta_d"
+OUTPUT = "theta"
+NEURON_KINDS = ("eN", "dN", "PSI", "MN")
+SYNAPSE_KINDS = ("input", "feedback", "derivative", "speed", "static", "motor", "presynaptic", "actuation")
+
+
+def word_to_graph(word, *, seed=0):
+    """Compile a :class:`~snnctl.lang.word.Word` into its network graph.
+
+    Parameters
+    ----------
+    word : Word
+    seed : int
+        Seed of the motor weights W ~ U(0, 1).
+
+    Returns
+    -------
+    networkx.DiGraph
+    """
+    rng = make_rng(seed)
+    reason = genome_reason(word)
+    G = nx.DiGraph(schema=SCHEMA, word=format_word(word, layout="line"),
+                   genome=None if reason else list(word_to_genome(word)), genome_reason=reason,
+                   input=INPUT, output=OUTPUT, seed=int(seed) if not hasattr(seed, "integers") else None)
+    G.add_node(INPUT, kind="input")
+    G.add_node(OUTPUT, kind="joint")
+    feedback = []
+    for bus in word.buses:
+        s = 1 if bus.sign == "+" else -1
+        b = bus.sign
+        mns = [f"{b}/MN{j}" for j in range(bus.pool)]
+        for j, mn in enumerate(mns):
+            G.add_node(mn, kind="MN", bus=b, index=j, pos=_list(bus.pool_pos))
+            G.add_edge(mn, OUTPUT, kind="actuation", sign=s, weight=1.0)
+        ens = []
+        for i, path in enumerate(bus.ff):
+            en = f"{b}/eN{i}"
+            ens.append(en)
+            G.add_node(en, kind="eN", bus=b, index=i, pos=_list(path.pos))
+            G.add_edge(INPUT, en, kind="input", sign=s, weight=1.0)
+            G.add_edge(OUTPUT, en, kind="feedback", sign=-s, weight=1.0)
+            feedback.append([OUTPUT, en])
+            psi = None
+            if path.syn.adapt:
+                psi = f"{b}/PSI{i}"
+                G.add_node(psi, kind="PSI", bus=b, index=i, pos=_list(path.pos))
+                G.add_edge(en, psi, kind="static", weight=1.0)
+                G.add_edge(psi, en, kind="presynaptic", weight=1.0)
+            W = rng.uniform(0.0, 1.0, size=bus.pool)
+            for mn, w in zip(mns, W):
+                G.add_edge(en, mn, kind="motor", W=float(w), weight=float(w), fac=bool(path.syn.fac), psi=psi)
+        if bus.fb is not None:
+            dn = f"{b}/dN"
+            G.add_node(dn, kind="dN", bus=b, index=0, pos=_list(bus.fb.pos))
+            G.add_edge(OUTPUT, dn, kind="derivative", sign=s, weight=1.0)
+            feedback.append([OUTPUT, dn])
+            for en in ens:
+                G.add_edge(dn, en, kind="speed", weight=-1.0)
+    G.graph["feedback"] = feedback
+    return G
+
+
+def _list(pos):
+    return None if pos is None else list(pos)
+
+
+def neurons(G, kind=None):
+    """Neuron node ids of ``G`` (optionally of one ``kind``), in insertion order."""
+    return [n for n, k in G.nodes(data="kind") if k in NEURON_KINDS and (kind is None or k == kind)]
+
+
+def count_by_kind(G):
+    """Neuron and synapse counts by kind, as ``{"neurons": {...}, "synapses": {...}}``.
+
+    Only synapses between neurons and the joint's actuation count as synapses; the analog ``input``,
+    ``feedback`` and ``derivative`` drives are counted under ``"drives"``.
+    """
+    n = Counter(k for _, k in G.nodes(data="kind") if k in NEURON_KINDS)
+    e = Counter(k for _, _, k in G.edges(data="kind"))
+    drives = {k: e.pop(k) for k in ("input", "feedback", "derivative") if k in e}
+    return {"neurons": {k: n[k] for k in NEURON_KINDS if n[k]},
+            "synapses": {k: e[k] for k in SYNAPSE_KINDS if e.get(k)},
+            "drives": drives}

@@ -1,0 +1,163 @@
+"""The model parameters: one frozen, validated set (units, default, why).
+
+Polykretis et al. (2023, §3.4) take their values from a paper we do not have,
+so the defaults below are our calibration (see ``docs/model.md`` for the
+measurements behind them). Every field is dimensionless unless its unit says
+otherwise; decay factors are per time step of ``dt``.
+
+Examples
+--------
+>>> from snnctl.sim.params import DEFAULT_PARAMS, Params
+>>> DEFAULT_PARAMS.dt
+0.001
+>>> p = DEFAULT_PARAMS.replace(step=0.002)
+>>> p.step
+0.002
+>>> Params(d_fac=1.5)
+Traceback (most recent call last):
+...
+snnctl.errors.ParameterError: Params.d_fac = 1.5 is out of range: allowed 0 <= d_fac <= 1 (a decay factor per step)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+from snnctl.errors import ParameterError
+
+__all__ = ["Params", "DEFAULT_PARAMS", "NEURON_KINDS", "param_table"]
+
+#: The neuron kinds of the graph schema, in the order the simulators lay them out.
+NEURON_KINDS = ("eN", "dN", "PSI", "MN")
+
+_INF = math.inf
+
+
+def _f(default, unit, lo, hi, why, *, lo_open=False, hi_open=False):
+    return field(default=default, metadata={"unit": unit, "lo": lo, "hi": hi, "why": why,
+                                            "lo_open": lo_open, "hi_open": hi_open})
+
+
+@dataclass(frozen=True)
+class Params:
+    """Parameters of the controller model (Eq. 1–4) and of the joint.
+
+    Every field carries ``unit``, the allowed range and a ``why`` in its
+    dataclass metadata; :func:`param_table` renders them. Construction checks
+    every value and raises :class:`~snnctl.errors.ParameterError` naming the
+    field, the value and the allowed range.
+
+    Use :meth:`replace` to derive a variant.
+    """
+
+    dt: float = _f(1e-3, "s", 0.0, 0.1, "the fixed time step of Eq. 1; 1 ms resolves MN rates up to 1 kHz",
+                   lo_open=True)
+    # --- LIF (Eq. 1), per neuron kind -----------------------------------------------------------
+    du_eN: float = _f(0.5, "1/step", 0.0, 1.0, "eN current decay: short memory, so the eN rate follows the error "
+                      "within a few ms but the dN inhibition still lasts a few steps")
+    dv_eN: float = _f(0.9, "1/step", 0.0, 1.0, "eN voltage decay: rate grows smoothly with the error (10-step "
+                      "integration window) instead of jumping between 0 and 1 kHz")
+    vth_eN: float = _f(1.0, "a.u.", 0.0, _INF, "eN threshold; the scale of u and v", lo_open=True)
+    du_dN: float = _f(0.5, "1/step", 0.0, 1.0, "dN current decay, as eN")
+    dv_dN: float = _f(0.9, "1/step", 0.0, 1.0, "dN voltage decay, as eN")
+    vth_dN: float = _f(1.0, "a.u.", 0.0, _INF, "dN threshold", lo_open=True)
+    du_PSI: float = _f(0.5, "1/step", 0.0, 1.0, "PSI current decay, as eN: the PSI mirrors its eN's rate")
+    dv_PSI: float = _f(0.9, "1/step", 0.0, 1.0, "PSI voltage decay")
+    vth_PSI: float = _f(2.0, "a.u.", 0.0, _INF, "PSI threshold: above 1 so that the PSI fires only when its "
+                        "eN fires fast, i.e. only for large errors (range adaptation)", lo_open=True)
+    du_MN: float = _f(0.8, "1/step", 0.0, 1.0, "MN current decay: the motor synapse's 5-ms time constant, the main "
+                      "lag between error and movement")
+    dv_MN: float = _f(0.8, "1/step", 0.0, 1.0, "MN voltage decay")
+    vth_MN: float = _f(1.0, "a.u.", 0.0, _INF, "MN threshold; with W ~ U(0,1) and the eN at full rate most MNs "
+                       "of a pool fire at several hundred Hz", lo_open=True)
+    # --- drives ---------------------------------------------------------------------------------
+    k_in: float = _f(2.0, "1/rad", 0.0, _INF, "eN drive per radian of error, I = k_in*s_bus*(θd-θ); sets the error "
+                     "at which the eN saturates (about 0.5 rad) and the dead band (0.025 rad)", lo_open=True)
+    k_d: float = _f(0.05, "s/rad", 0.0, _INF, "dN drive per rad/s of joint speed, I = k_d*s_bus*dθ/dt")
+    w_speed: float = _f(1.0, "a.u.", 0.0, _INF, "strength of the dN -> eN inhibition (multiplies the graph's "
+                        "weight -1): damping")
+    w_static: float = _f(1.0, "a.u.", 0.0, _INF, "strength of the eN -> PSI synapse (multiplies the graph's "
+                         "weight 1)")
+    w_motor: float = _f(1.0, "a.u.", 0.0, _INF, "scale of the motor weights W ~ U(0,1) (the paper's W; kept 1)")
+    # --- facilitation (Eq. 3) -------------------------------------------------------------------
+    U_fac: float = _f(0.02, "1/spike", 0.0, _INF, "facilitation increment per eN spike: at the eN's full rate f "
+                      "reaches f_max in about 50 ms, a gradual onset")
+    d_fac: float = _f(0.98, "1/step", 0.0, 1.0, "facilitation decay (20-ms time constant): f falls back when the "
+                      "eN stops, so each new movement starts gradually")
+    f_max: float = _f(1.0, "1", 0.0, _INF, "saturation of f: a facilitated synapse reaches the static one's "
+                      "strength", lo_open=True)
+    f0: float = _f(0.0, "1", 0.0, _INF, "initial f of facilitating synapses: 0, a controller at rest "
+                   "has fully decayed facilitation")
+    # --- presynaptic inhibition (Eq. 4) ---------------------------------------------------------
+    U_PSI: float = _f(0.1, "1/spike", 0.0, _INF, "inhibition per PSI spike: g drops by U_PSI")
+    d_PSI: float = _f(0.97, "1/step", 0.0, 1.0, "decay of the inhibition h (33-ms time constant): g recovers "
+                      "towards g_max between PSI spikes")
+    g_max: float = _f(1.0, "1", 0.0, _INF, "maximum of g (uninhibited synapse)", lo_open=True)
+    # --- joint ----------------------------------------------------------------------------------
+    step: float = _f(0.0004, "rad/spike", 0.0, _INF, "joint movement per MN spike; a pool of 50 at full rate "
+                     "moves about 10 rad/s (running knee), a single MN about 0.2 rad/s", lo_open=True)
+
+    def __post_init__(self):
+        for fl in dataclasses.fields(self):
+            value = getattr(self, fl.name)
+            m = fl.metadata
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParameterError(f"Params.{fl.name} = {value!r} is not a number: allowed a float "
+                                     f"{_range_text(fl.name, m)}")
+            value = float(value)
+            lo_bad = value <= m["lo"] if m["lo_open"] else value < m["lo"]
+            hi_bad = value >= m["hi"] if m["hi_open"] else value > m["hi"]
+            if math.isnan(value) or lo_bad or hi_bad or math.isinf(value):
+                raise ParameterError(f"Params.{fl.name} = {value!r} is out of range: allowed "
+                                     f"{_range_text(fl.name, m)}")
+            object.__setattr__(self, fl.name, value)
+
+    def replace(self, **changes):
+        """Return a copy with ``changes`` applied (validated again)."""
+        names = {fl.name for fl in dataclasses.fields(self)}
+        for key in changes:
+            if key not in names:
+                raise ParameterError(f"Params has no field {key!r}: allowed {', '.join(sorted(names))}")
+        return dataclasses.replace(self, **changes)
+
+    def neuron(self, kind):
+        """Return ``(d_u, d_v, v_th)`` of neuron ``kind`` (one of :data:`NEURON_KINDS`).
+
+        >>> DEFAULT_PARAMS.neuron("MN")
+        (0.8, 0.8, 1.0)
+        """
+        if kind not in NEURON_KINDS:
+            raise ParameterError(f"neuron kind {kind!r} is unknown: allowed {', '.join(NEURON_KINDS)}")
+        return (getattr(self, f"du_{kind}"), getattr(self, f"dv_{kind}"), getattr(self, f"vth_{kind}"))
+
+    def to_dict(self):
+        """The fields as a plain ``dict``."""
+        return dataclasses.asdict(self)
+
+
+def _range_text(name, m):
+    lo = "<" if m["lo_open"] else "<="
+    hi = "<" if m["hi_open"] else "<="
+    text = f"{m['lo']:g} {lo} {name}" + (f" {hi} {m['hi']:g}" if m["hi"] != _INF else " (finite)")
+    if m["unit"] == "1/step":
+        text += " (a decay factor per step)"
+    return text
+
+
+def param_table():
+    """Rows ``(name, unit, default, allowed, why)`` for the documentation.
+
+    >>> param_table()[0][:3]
+    ('dt', 's', 0.001)
+    """
+    rows = []
+    for fl in dataclasses.fields(Params):
+        m = fl.metadata
+        rows.append((fl.name, m["unit"], fl.default, _range_text(fl.name, m), m["why"]))
+    return rows
+
+
+#: The calibrated defaults.
+DEFAULT_PARAMS = Params()

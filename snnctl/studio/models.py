@@ -1,0 +1,163 @@
+"""Request and response models of the studio's web API (pydantic; they make the OpenAPI schema).
+
+Angles are radians, times seconds on the clip clock (0 at the first frame).
+Sizes are bounded here so that no request can make the server allocate much.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+__all__ = ["MAX_TRIGGERS", "MAX_WORD_CHARS", "MAX_BODY_BYTES", "JointModel", "MotionModel", "DofSummary",
+           "StateModel", "DofDetail", "TriggersRequest", "WordRequest", "RetrainRequest", "UndoResult",
+           "SessionResult", "ErrorModel", "WordErrorModel", "HealthModel"]
+
+MAX_TRIGGERS = 2000
+MAX_WORD_CHARS = 20_000
+MAX_BODY_BYTES = 2_000_000
+"""Largest request body accepted (a controller file upload is the largest legitimate one)."""
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class ErrorModel(BaseModel):
+    detail: str
+
+
+class WordErrorModel(BaseModel):
+    detail: str
+    line: int
+    column: int
+    context: str
+    expected: list[str]
+    label: str | None = None
+
+
+class HealthModel(BaseModel):
+    ok: bool
+    motion: str
+    engine: str
+    engine_available: bool
+    engine_note: str
+
+
+class JointModel(BaseModel):
+    name: str
+    parent: str | None
+    offset: tuple[float, float, float]
+    channels: list[str]
+    end_site: bool
+    dofs: list[str]
+
+
+class MotionModel(BaseModel):
+    """The loaded clip: skeleton and per-frame reference angles (``angles[frame][dof]``)."""
+
+    name: str
+    fps: float
+    duration: float
+    times: list[float]
+    dof_names: list[str]
+    joints: list[JointModel]
+    rotation_orders: dict[str, str]
+    angles: list[list[float]]
+    root_positions: list[list[float]]
+
+
+class DofSummary(BaseModel):
+    dof: str
+    has_controller: bool
+    error: float | None
+    n_triggers: int
+    generation: int
+    stale: bool
+
+
+class StateModel(BaseModel):
+    """Every DOF's status and the reconstruction (``angles[frame][dof]``).
+
+    A DOF without a controller follows the reference in ``angles``; ``fitted``
+    says which DOFs are reconstructed.
+    """
+
+    revision: int
+    dofs: list[DofSummary]
+    fitted: list[str]
+    angles: list[list[float]]
+    can_undo: bool
+    controllers_path: str | None
+
+
+class DofDetail(BaseModel):
+    """One DOF, for the plot: reference, triggers, target staircase and reconstruction."""
+
+    dof: str
+    revision: int
+    generation: int
+    times: list[float]
+    reference: list[float]
+    trigger_times: list[float]
+    trigger_values: list[float]
+    target: list[float]
+    has_controller: bool
+    stale: bool
+    word: str | None
+    genome: list[int] | None
+    error: float | None
+    n_evaluated: int
+    theta: list[float] | None
+    plot_t: list[float] | None
+    plot_theta: list[float] | None
+    seconds: float | None = None
+    can_undo: bool
+
+
+class TriggersRequest(_Strict):
+    """New trigger points for a DOF: times (s) and, optionally, values (rad; default: the reference there)."""
+
+    times: list[Finite] = Field(min_length=1, max_length=MAX_TRIGGERS)
+    values: list[Finite] | None = Field(default=None, max_length=MAX_TRIGGERS)
+
+    @field_validator("values")
+    @classmethod
+    def _same_length(cls, v, info):
+        times = info.data.get("times")
+        if v is not None and times is not None and len(v) != len(times):
+            raise ValueError(f"values has {len(v)} entries but times has {len(times)}; give one value per time")
+        return v
+
+
+class WordRequest(_Strict):
+    text: str = Field(min_length=1, max_length=MAX_WORD_CHARS)
+
+
+class RetrainRequest(_Strict):
+    """Options of one retrain (Algorithm 2 for one DOF, with its current triggers)."""
+
+    limit: int = Field(default=60, ge=1, le=270, description="most controllers evaluated (the paper's 270)")
+    eps: float = Field(default=0.08, gt=0.0, le=1.0, allow_inf_nan=False, description="stop below this ERR")
+    seed: int = Field(default=0, ge=0, le=2**31 - 1)
+
+
+class UndoResult(BaseModel):
+    dof: str
+    revision: int
+    can_undo: bool
+
+
+class SessionResult(BaseModel):
+    path: str | None
+    n_controllers: int
+    revision: int
+
+
+def finite_list(values):
+    """True if every value is a finite float (for lists built server-side)."""
+    return all(math.isfinite(v) for v in values)
