@@ -54,14 +54,14 @@ def _read_text(path, kind):
                                 f"expected a {kind} file") from None
 
 
-def _sniff(text):
-    """A hint naming the format ``text`` looks like, for wrong-extension errors."""
+def _sniff(text, expected=None):
+    """A hint naming the format ``text`` looks like (if not ``expected``), for wrong-extension errors."""
     head = text.lstrip()[:200]
     if head.startswith("{") or head.startswith("["):
-        return " (the file looks like JSON, e.g. a DeepMimic clip: use a .txt/.json name)"
+        return "" if expected == "json" else " (the file looks like JSON, e.g. a DeepMimic clip: use a .txt/.json name)"
     if head.startswith("HIERARCHY"):
-        return " (the file looks like BVH: use a .bvh name)"
-    if "," in head.split("\n", 1)[0]:
+        return "" if expected == "bvh" else " (the file looks like BVH: use a .bvh name)"
+    if expected != "csv" and "," in head.split("\n", 1)[0]:
         return " (the file looks like CSV: use a .csv name)"
     return ""
 
@@ -130,6 +130,8 @@ def _parse_joint(tk, name, parent, joints, depth):
     channels = []
     for k in range(count):
         ch = tk.peek()
+        if ch is None:
+            tk.take(what=f"channel {k + 1} of {count} of {name!r}")
         if ch not in _CHANNELS:
             raise tk.error(f"CHANNELS of {name!r} declares {count} channels, but channel {k + 1} is "
                            f"{ch!r}; expected one of {', '.join(sorted(_CHANNELS))}")
@@ -145,6 +147,8 @@ def _parse_joint(tk, name, parent, joints, depth):
     joints.append(Joint(name, parent, offset, tuple(channels)))
     while True:
         tok = tk.peek()
+        if tok is None:
+            tk.take(what=f"'JOINT', 'End Site' or '}}' in joint {name!r}")
         if tok == "}":
             tk.take()
             return
@@ -164,8 +168,7 @@ def _parse_joint(tk, name, parent, joints, depth):
                 end_name, k = f"{name}_End{k}", k + 1
             joints.append(Joint(end_name, name, end_offset, (), end_site=True))
         else:
-            raise tk.error(f"expected 'JOINT', 'End Site' or '}}' in joint {name!r}, "
-                           f"found {tok if tok is None else repr(tok)}")
+            raise tk.error(f"expected 'JOINT', 'End Site' or '}}' in joint {name!r}, found {tok!r}")
 
 
 def _parse_header_value(lines, no, key, source):

@@ -99,7 +99,7 @@ def parse_deepmimic(text, *, source="<string>", name=None):
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise MotionFormatError(f"{source}:{exc.lineno}: not valid JSON ({exc.msg}, column {exc.colno}); "
-                                f"expected a DeepMimic clip{_sniff(text)}") from None
+                                f"expected a DeepMimic clip{_sniff(text, 'json')}") from None
     except RecursionError:
         raise _err(source, "JSON nested too deeply; expected a DeepMimic clip") from None
     if not isinstance(doc, dict) or "Frames" not in doc:

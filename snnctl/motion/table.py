@@ -57,7 +57,7 @@ def parse_table(text, *, units, time_column="time", source="<string>", name=None
     header = [h.strip() for h in header]
     if time_column not in header:
         raise MotionFormatError(f"{source}:{header_line}: no time column {time_column!r}; the header has "
-                                f"{', '.join(repr(h) for h in header[:8])}{_sniff(text)}")
+                                f"{', '.join(repr(h) for h in header[:8])}{_sniff(text, 'csv')}")
     if len(set(header)) != len(header):
         dup = next(h for h in header if header.count(h) > 1)
         raise MotionFormatError(f"{source}:{header_line}: column {dup!r} appears twice")

@@ -39,7 +39,7 @@ from snnctl.errors import (ControllerFileError, EngineUnavailableError, InputFil
 from snnctl.studio import _motion
 from snnctl.studio import engine as default_engine
 from snnctl.studio.models import (MAX_BODY_BYTES, DofDetail, DofSummary, ErrorModel, HealthModel, JointModel,
-                                  MotionModel, RetrainRequest, SessionResult, StateModel, TriggersRequest,
+                                  MotionModel, RetrainRequest, RevisionModel, SessionResult, StateModel, TriggersRequest,
                                   UndoResult, WordErrorModel, WordRequest)
 
 __all__ = ["create_app", "find_node_modules", "VENDOR_FILES", "STATIC_DIR"]
@@ -390,6 +390,10 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
                                end_site=j.end_site, dofs=list(j.dof_names)) for j in sk.joints],
             rotation_orders=dict(motion.rotation_orders), angles=np.asarray(motion.angles).tolist(),
             root_positions=np.asarray(motion.root_positions).tolist())
+
+    @app.get("/api/revision", response_model=RevisionModel)
+    def get_revision():
+        return RevisionModel(revision=session.revision)
 
     @app.get("/api/state", response_model=StateModel)
     def get_state():

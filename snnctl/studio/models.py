@@ -13,7 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 __all__ = ["MAX_TRIGGERS", "MAX_WORD_CHARS", "MAX_BODY_BYTES", "JointModel", "MotionModel", "DofSummary",
            "StateModel", "DofDetail", "TriggersRequest", "WordRequest", "RetrainRequest", "UndoResult",
-           "SessionResult", "ErrorModel", "WordErrorModel", "HealthModel"]
+           "SessionResult", "RevisionModel", "ErrorModel", "WordErrorModel", "HealthModel"]
 
 MAX_TRIGGERS = 2000
 MAX_WORD_CHARS = 20_000
@@ -46,6 +46,12 @@ class HealthModel(BaseModel):
     engine: str
     engine_available: bool
     engine_note: str
+
+
+class RevisionModel(BaseModel):
+    """Bumped by every change of the shared state; tabs poll it to notice edits made elsewhere."""
+
+    revision: int
 
 
 class JointModel(BaseModel):

@@ -1,0 +1,169 @@
+"""Fitting a whole character: one controller per DOF, DOFs in parallel.
+
+The DOFs go to a :class:`concurrent.futures.Executor`: worker processes on this machine by default, or a
+Dask cluster — a ``dask.distributed`` scheduler address or Client — through the Client's
+``concurrent.futures`` executor. Both run the same code path: submit one :func:`_fit_one` per DOF, collect
+results as they finish, and write the controller file after each (atomically), so an interrupted fit
+(Ctrl-C, a killed worker) loses no finished DOF and resumes from the file.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+from dataclasses import asdict
+from pathlib import Path
+
+from snnctl.errors import MotionError, SchedulerError, SearchError, SnnctlError
+from snnctl.search.astar import check_search_options, fit_dof
+from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
+from snnctl.search.task import make_task
+from snnctl.sim import DEFAULT_PARAMS
+
+__all__ = ["fit_character", "connect", "character_dofs"]
+
+
+def character_dofs(motion, dofs=None):
+    """The rotation DOFs to fit (all, or the chosen ones, checked)."""
+    if dofs is None:
+        return [d for d in motion.dof_names if "position" not in d.split(".")[-1].lower()]
+    return [motion.dof_names[motion.dof_index(d)] for d in dofs]
+
+
+def _fit_one(task, options):
+    r = fit_dof(task, **options)
+    return ControllerEntry(dof=task.dof, word=r.word, genome=r.genome, error=r.error,
+                           trigger_times=tuple(map(float, task.triggers.times)),
+                           trigger_values=tuple(map(float, task.triggers.values)),
+                           seed=r.seed, n_evaluated=r.n_evaluated)
+
+
+def connect(scheduler, *, timeout=10.0):
+    """A ``dask.distributed.Client`` for ``scheduler`` (an address), or :class:`SchedulerError` in time."""
+    from distributed import Client
+
+    try:
+        return Client(scheduler, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout:g} s ({exc}); "
+                             "check the address (e.g. tcp://127.0.0.1:8786) and that the scheduler runs") from None
+
+
+def _new_set(motion, dt, backend, params, eps, limit, neighbourhood):
+    return ControllerSet(entries={}, motion=motion.name, duration=float(motion.duration), dt=dt,
+                         params=asdict(params), backend=backend,
+                         search={"eps": eps, "limit": limit, "neighbourhood": neighbourhood})
+
+
+def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
+                  eps=0.08, limit=270, neighbourhood="paper", seed=0, params=DEFAULT_PARAMS, dt=1e-3,
+                  out=None, progress=True, robust=None):
+    """Fit one controller per DOF of ``motion``.
+
+    Parameters
+    ----------
+    motion : snnctl.motion.Motion
+    dofs : list of str, optional
+        DOFs to fit (default: every rotation DOF).
+    workers : int, optional
+        Worker processes on this machine (default: the number of CPUs; 1 fits in this process).
+    scheduler : str, optional
+        Address of a Dask scheduler; ``client``: a ``distributed.Client``. Either one sends the DOFs to Dask.
+    out : path, optional
+        Controller file, written after each finished DOF; if it exists and holds controllers fitted on the
+        same motion, its finished DOFs are kept (resume).
+    progress : bool
+        Show a progress bar (DOFs done, best error so far, time left) on standard error.
+
+    Returns
+    -------
+    ControllerSet
+    """
+    check_search_options(eps, limit, neighbourhood)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SearchError(f"workers = {workers!r}; allowed: a whole number >= 1")
+    names = character_dofs(motion, dofs)
+    cs = None
+    if out is not None and Path(out).exists():
+        cs = load_controllers(out)
+        if cs.motion != motion.name or abs(cs.duration - motion.duration) > 1e-6:
+            raise SearchError(f"{out} holds controllers of motion {cs.motion!r} ({cs.duration:g} s), not of "
+                              f"{motion.name!r} ({motion.duration:g} s); choose another output file")
+    if cs is None:
+        cs = _new_set(motion, dt, backend, params, eps, limit, neighbourhood)
+    tasks = []
+    for d in names:
+        if d in cs.entries or d in cs.skipped:
+            continue
+        try:
+            tasks.append(make_task(motion, d, dt=dt, robust=robust))
+        except MotionError as exc:
+            cs = cs.with_skipped(d, str(exc))
+    options = dict(backend=backend, eps=eps, limit=limit, neighbourhood=neighbourhood, seed=seed, params=params)
+    if out is not None:
+        save_controllers(out, cs)
+    if not tasks:
+        return cs
+
+    own_client = None
+    if scheduler is not None and client is None:
+        client = own_client = connect(scheduler)
+    if client is not None:
+        executor = client.get_executor()
+    elif (workers or os.cpu_count() or 1) > 1 and len(tasks) > 1:
+        import multiprocessing
+
+        executor = cf.ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(tasks)),
+                                          mp_context=multiprocessing.get_context("spawn"))
+    else:
+        executor = None
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(names), initial=len(names) - len(tasks), unit="DOF", desc=f"fit {motion.name}",
+                   dynamic_ncols=True)
+    best = min((e.error for e in cs.entries.values() if e.error is not None), default=None)
+
+    def done(entry):
+        nonlocal cs, best
+        cs = cs.with_entry(entry)
+        best = entry.error if best is None else min(best, entry.error)
+        if out is not None:
+            save_controllers(out, cs)
+        if bar is not None:
+            bar.set_postfix_str(f"best ERR {best:.3f}, last {entry.dof} {entry.error:.3f}")
+            bar.update(1)
+
+    try:
+        if executor is None:
+            for task in tasks:
+                done(_fit_one(task, options))
+        else:
+            futures = [executor.submit(_fit_one, task, options) for task in tasks]
+            try:
+                for fut in cf.as_completed(futures):
+                    done(fut.result())
+            except cf.process.BrokenProcessPool:
+                raise SearchError(
+                    f"a worker process died; {len(cs.entries)} DOFs are saved"
+                    + (f" in {out}: run the same command again to resume" if out else "")) from None
+            finally:
+                for f in futures:
+                    f.cancel()
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.close()
+            bar = None
+        raise
+    except SnnctlError:
+        raise
+    finally:
+        if executor is not None and client is None:
+            executor.shutdown(wait=False, cancel_futures=True)
+        if own_client is not None:
+            own_client.close()
+        if bar is not None:
+            bar.close()
+    return cs

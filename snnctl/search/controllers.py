@@ -1,0 +1,202 @@
+"""The controller file: fitted controllers of a character, as versioned JSON.
+
+Schema 1 (``"format": "snnctl-controllers"``)::
+
+    {
+      "format": "snnctl-controllers",
+      "schema": 1,
+      "snnctl_version": "0.1.0",
+      "motion": "walk",                 # name of the motion the controllers were fitted on
+      "duration": 1.27,                 # its duration (s), to recognise it again
+      "dt": 0.001,                      # controller time step (s)
+      "backend": "reference",
+      "search": {"eps": 0.08, "limit": 270, "neighbourhood": "paper"},
+      "params": {...},                  # the model parameter set (snnctl.sim.Params fields)
+      "dofs": {
+        "RightKnee.z": {
+          "genome": [1, 0, 1, 1, 0, 15, 15],   # or null for a hand-written word without genome
+          "word": "net theta_d -> theta {...}",
+          "error": 0.043,                      # per-sample mean ERR on the fitted motion (or null)
+          "triggers": {"times": [...], "values": [...]},   # seconds from the clip's start, radians
+          "seed": 0,
+          "n_evaluated": 181
+        }
+      },
+      "skipped": {"Hips.Xposition": "never moves"}
+    }
+
+Files are written atomically (temporary file + rename). :func:`load_controllers` refuses a file of a newer
+schema or a corrupt one with :class:`~snnctl.errors.ControllerFileError` naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from snnctl._io import atomic_write_text
+from snnctl._version import __version__
+from snnctl.errors import ControllerFileError, InputFileNotFoundError, SnnctlError
+from snnctl.lang import parse_word, validate_genome, word_to_genome
+from snnctl.sim import DEFAULT_PARAMS, Params
+
+__all__ = ["FORMAT", "SCHEMA", "ControllerEntry", "ControllerSet", "save_controllers", "load_controllers",
+           "controllers_to_data", "controllers_from_data"]
+
+FORMAT = "snnctl-controllers"
+SCHEMA = 1
+
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    """One DOF's controller."""
+
+    dof: str
+    word: str
+    genome: tuple | None
+    error: float | None
+    trigger_times: tuple
+    trigger_values: tuple
+    seed: int = 0
+    n_evaluated: int = 0
+
+
+@dataclass(frozen=True)
+class ControllerSet:
+    """The controllers of a character (one per fitted DOF)."""
+
+    entries: dict
+    motion: str
+    duration: float
+    dt: float = 1e-3
+    params: dict = field(default_factory=lambda: asdict(DEFAULT_PARAMS))
+    backend: str = "reference"
+    search: dict = field(default_factory=dict)
+    skipped: dict = field(default_factory=dict)
+    snnctl_version: str = __version__
+
+    def with_entry(self, entry):
+        return ControllerSet(**{**self.__dict__, "entries": {**self.entries, entry.dof: entry}})
+
+    def with_skipped(self, dof, reason):
+        return ControllerSet(**{**self.__dict__, "skipped": {**self.skipped, dof: reason}})
+
+    def model_params(self):
+        """The :class:`~snnctl.sim.Params` these controllers were fitted with."""
+        return Params(**self.params)
+
+
+def controllers_to_data(cs):
+    """The JSON-ready dict of a :class:`ControllerSet`."""
+    return {
+        "format": FORMAT, "schema": SCHEMA, "snnctl_version": cs.snnctl_version, "motion": cs.motion,
+        "duration": cs.duration, "dt": cs.dt, "backend": cs.backend, "search": dict(cs.search),
+        "params": dict(cs.params),
+        "dofs": {e.dof: {"genome": None if e.genome is None else list(e.genome), "word": e.word,
+                         "error": e.error,
+                         "triggers": {"times": list(e.trigger_times), "values": list(e.trigger_values)},
+                         "seed": e.seed, "n_evaluated": e.n_evaluated}
+                 for e in cs.entries.values()},
+        "skipped": dict(cs.skipped),
+    }
+
+
+def save_controllers(path, cs):
+    """Write ``cs`` to ``path`` atomically."""
+    atomic_write_text(path, json.dumps(controllers_to_data(cs), indent=1) + "\n")
+
+
+def _need(d, key, kind, where, source):
+    if not isinstance(d, dict) or key not in d:
+        raise ControllerFileError(f"{source}: {where}: missing field {key!r}")
+    v = d[key]
+    if kind is float:
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    elif kind is int:
+        ok = isinstance(v, int) and not isinstance(v, bool)
+    else:
+        ok = isinstance(v, kind)
+    if not ok:
+        raise ControllerFileError(f"{source}: {where}.{key} is {v!r}; expected {getattr(kind, '__name__', kind)}")
+    return v
+
+
+def controllers_from_data(data, *, source="<data>"):
+    """Check and convert a decoded controller file."""
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ControllerFileError(f"{source}: not a snnctl controller file (no \"format\": \"{FORMAT}\")")
+    schema = data.get("schema")
+    if not isinstance(schema, int) or isinstance(schema, bool):
+        raise ControllerFileError(f"{source}: field 'schema' is {schema!r}; expected a whole number")
+    if schema > SCHEMA:
+        raise ControllerFileError(f"{source}: schema {schema} is newer than this snnctl "
+                                  f"({__version__}) reads (schema {SCHEMA}); upgrade snnctl")
+    if schema < 1:
+        raise ControllerFileError(f"{source}: schema {schema} is not a valid schema number")
+    motion = _need(data, "motion", str, "file", source)
+    duration = _need(data, "duration", float, "file", source)
+    dt = _need(data, "dt", float, "file", source)
+    params = _need(data, "params", dict, "file", source)
+    try:
+        Params(**params)
+    except TypeError as exc:
+        raise ControllerFileError(f"{source}: params: {exc}") from None
+    except SnnctlError as exc:
+        raise ControllerFileError(f"{source}: params: {exc}") from None
+    dofs = _need(data, "dofs", dict, "file", source)
+    entries = {}
+    for dof, d in dofs.items():
+        where = f"dofs[{dof!r}]"
+        word = _need(d, "word", str, where, source)
+        try:
+            w = parse_word(word, source=f"{source}: {where}.word")
+        except SnnctlError as exc:
+            raise ControllerFileError(str(exc)) from None
+        genome = d.get("genome")
+        if genome is not None:
+            try:
+                genome = validate_genome(genome)
+            except SnnctlError as exc:
+                raise ControllerFileError(f"{source}: {where}.genome: {exc}") from None
+            try:
+                same = word_to_genome(w) == genome
+            except SnnctlError:
+                same = False
+            if not same:
+                raise ControllerFileError(f"{source}: {where}: genome {list(genome)} does not match its word")
+        error = d.get("error")
+        if error is not None:
+            error = _need(d, "error", float, where, source)
+        tr = _need(d, "triggers", dict, where, source)
+        times = _need(tr, "times", list, f"{where}.triggers", source)
+        values = _need(tr, "values", list, f"{where}.triggers", source)
+        if len(times) != len(values) or len(times) < 2 or not all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in times + values):
+            raise ControllerFileError(f"{source}: {where}.triggers: times and values must be lists of the same "
+                                      "length (at least 2) of finite numbers")
+        if any(b <= a for a, b in zip(times, times[1:])):
+            raise ControllerFileError(f"{source}: {where}.triggers.times must be strictly increasing")
+        entries[dof] = ControllerEntry(dof=dof, word=word, genome=genome, error=error,
+                                       trigger_times=tuple(float(x) for x in times),
+                                       trigger_values=tuple(float(x) for x in values),
+                                       seed=int(d.get("seed", 0)), n_evaluated=int(d.get("n_evaluated", 0)))
+    return ControllerSet(entries=entries, motion=motion, duration=float(duration), dt=float(dt), params=params,
+                         backend=str(data.get("backend", "reference")), search=dict(data.get("search", {})),
+                         skipped=dict(data.get("skipped", {})),
+                         snnctl_version=str(data.get("snnctl_version", "?")))
+
+
+def load_controllers(path):
+    """Read a controller file; :class:`ControllerFileError` if it is corrupt or from a newer schema."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileNotFoundError(f"{path}: no such controller file")
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ControllerFileError(f"{path}: not a text file; a controller file is JSON") from None
+    except json.JSONDecodeError as exc:
+        raise ControllerFileError(f"{path}:{exc.lineno}:{exc.colno}: corrupt JSON ({exc.msg})") from None
+    return controllers_from_data(data, source=str(path))

@@ -1,0 +1,52 @@
+"""Evaluating genomes on a task: one batch per generation, on any backend.
+
+Graphs of genome words are cached per (genome, seed), so a worker that fits many DOFs builds each of the
+1,568 graphs at most once.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from snnctl.lang import genome_to_word
+from snnctl.network import word_to_graph
+from snnctl.sim import DEFAULT_PARAMS, simulate
+
+__all__ = ["genome_graph", "evaluate_genomes", "simulate_controller", "track_error"]
+
+
+@functools.lru_cache(maxsize=4096)
+def genome_graph(genome, seed=0):
+    """The (cached) network graph of a genome word."""
+    return word_to_graph(genome_to_word(genome), seed=seed)
+
+
+def track_error(reference, theta):
+    """Per-sample mean ERR (Eq. 5 divided by the number of samples) along the last axis."""
+    reference = np.asarray(reference, dtype=float)
+    rng = float(np.ptp(reference))
+    return np.mean(np.abs(np.asarray(theta) - reference), axis=-1) / rng
+
+
+def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="reference", batched=True):
+    """Simulate ``genomes`` on ``task``'s target; return (errors (B,), theta (B, n_steps)).
+
+    ``batched=False`` runs one simulation per genome in sequence (the paper's way; a baseline for timings).
+    """
+    graphs = [genome_graph(tuple(g), seed) for g in genomes]
+    theta0 = float(task.reference[0])
+    if batched:
+        theta = simulate(graphs, task.target, params=params, backend=backend, theta0=theta0).theta
+    else:
+        theta = np.vstack([simulate([G], task.target, params=params, backend=backend, theta0=theta0).theta
+                           for G in graphs])
+    return track_error(task.reference, theta), theta
+
+
+def simulate_controller(word, target, *, theta0, seed=0, params=DEFAULT_PARAMS, backend="reference"):
+    """Drive one controller (any word of the language) with ``target``; return θ on the same grid."""
+    G = word_to_graph(word, seed=seed)
+    return simulate([G], np.asarray(target, dtype=float), params=params, backend=backend,
+                    theta0=float(theta0)).theta[0]

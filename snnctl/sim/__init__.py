@@ -1,0 +1,123 @@
+"""Simulation of controller networks: one model, two backends (reference NumPy and Brian2).
+
+>>> import numpy as np
+>>> from snnctl.sim import simulate, DEFAULT_PARAMS
+>>> from snnctl.sim._fixtures import graph_from_genome
+>>> res = simulate([graph_from_genome([0, 0, 0, 0, 0, 5, 5])], np.full(200, 0.3), theta0=0.0)
+>>> res.theta.shape, res.t.shape
+((1, 200), (200,))
+>>> sorted(res.spikes[0])[:2]
+['+/MN0', '+/MN1']
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from snnctl.errors import ParameterError
+from snnctl.sim.backends import available_backends, get_backend, register_backend
+from snnctl.sim.inputs import check_theta_d, input_from_spec, read_angle_csv
+from snnctl.sim.params import DEFAULT_PARAMS, Params, param_table
+from snnctl.sim.reference import RECORDABLE
+
+__all__ = ["simulate", "SimResult", "Params", "DEFAULT_PARAMS", "param_table", "get_backend",
+           "available_backends", "register_backend", "input_from_spec", "read_angle_csv", "RECORDABLE"]
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """What a simulation produced; the same shape and meaning from every backend.
+
+    Attributes
+    ----------
+    t : ndarray (n_steps,)
+        Time of each step, s.
+    theta : ndarray (B, n_steps)
+        Joint angle θ(n) used in step n, rad.
+    theta_d : ndarray (B, n_steps)
+        The desired angle, rad.
+    spikes : tuple of dict
+        Per controller, node id → int array of the steps at which that neuron spiked.
+    nodes : tuple of tuple
+        Per controller, its neuron node ids in the order of the ``states`` columns.
+    states : dict
+        Recorded variable name → tuple (per controller) of (n_steps, n_neurons) arrays (value after the step).
+    backend : str
+    params : Params
+    """
+
+    t: np.ndarray
+    theta: np.ndarray
+    theta_d: np.ndarray
+    spikes: tuple
+    nodes: tuple
+    states: dict = field(default_factory=dict)
+    backend: str = "reference"
+    params: Params = DEFAULT_PARAMS
+
+    @property
+    def n_ctrl(self):
+        return self.theta.shape[0]
+
+
+def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", theta0=None, record=(), dt=None):
+    """Simulate one or many controller graphs.
+
+    Parameters
+    ----------
+    graphs : networkx.DiGraph or list of them
+        Schema-1 network graphs (``snnctl.network.word_to_graph``).
+    theta_d : array_like, (n_steps,) or (B, n_steps)
+        Desired angle per step, rad; one row per controller or one for all.
+    params : Params
+    backend : str
+        A name from :func:`available_backends`.
+    theta0 : float or array (B,), optional
+        Initial joint angle; default the first desired angle.
+    record : sequence of str
+        Neuron variables to record, from ``RECORDABLE``.
+    dt : float, optional
+        Time step in s (overrides ``params.dt``).
+
+    Returns
+    -------
+    SimResult
+    """
+    from snnctl.sim.reference import compile_batch
+
+    if hasattr(graphs, "nodes"):
+        graphs = [graphs]
+    graphs = list(graphs)
+    if not graphs:
+        raise ParameterError("graphs is empty: allowed one or more network graphs")
+    if dt is not None:
+        params = params.replace(dt=dt)
+    run = get_backend(backend)
+    record = tuple(record)
+    for name in record:
+        if name not in RECORDABLE:
+            raise ParameterError(f"record: {name!r} is not recordable: allowed {', '.join(RECORDABLE)}")
+    td = check_theta_d(theta_d, len(graphs))
+    if theta0 is not None:
+        theta0 = np.broadcast_to(np.asarray(theta0, dtype=np.float64), (len(graphs),))
+        if not np.all(np.isfinite(theta0)):
+            raise ParameterError(f"theta0 = {theta0!r} is not finite: allowed finite angles in radians")
+    out = run(graphs, td, params=params, theta0=theta0, record=record)
+    layout = compile_batch(graphs, params)
+    spk = out["spikes"]
+    steps, cols = np.nonzero(spk)
+    order = np.lexsort((steps, cols))
+    steps, cols = steps[order], cols[order]
+    per_neuron = np.split(steps, np.searchsorted(cols, np.arange(1, spk.shape[1])))
+    spikes, states = [], {name: [] for name in record}
+    for b in range(len(graphs)):
+        lo, hi = layout.offsets[b], layout.offsets[b + 1]
+        spikes.append({nid: per_neuron[lo + k].astype(np.int64) for k, nid in enumerate(layout.node_ids[b])})
+        for name in record:
+            states[name].append(np.ascontiguousarray(out[name][:, lo:hi]))
+    n = td.shape[1]
+    return SimResult(t=np.arange(n) * params.dt, theta=out["theta"], theta_d=td, spikes=tuple(spikes),
+                     nodes=layout.node_ids, states={k: tuple(v) for k, v in states.items()}, backend=backend,
+                     params=params)

@@ -1,0 +1,67 @@
+"""The simulator backends, chosen by name from one registry (as Brian2 chooses devices).
+
+A backend is a function ``run(graphs, theta_d, *, params, theta0, record) -> dict``
+returning ``theta`` (B, n_steps), ``spikes`` (n_steps, N) bool over the batch's
+neuron layout (:func:`snnctl.sim.reference.compile_batch`) and one (n_steps, N)
+array per recorded variable. :func:`snnctl.sim.simulate` wraps the result in a
+:class:`~snnctl.sim.SimResult`.
+
+Examples
+--------
+>>> available_backends()
+('reference', 'brian2', 'brian2-cython')
+>>> get_backend("nest")
+Traceback (most recent call last):
+...
+snnctl.errors.BackendError: unknown simulator backend 'nest': allowed 'reference', 'brian2', 'brian2-cython'
+"""
+
+from __future__ import annotations
+
+from snnctl.errors import BackendError
+
+__all__ = ["register_backend", "get_backend", "available_backends"]
+
+_REGISTRY = {}
+
+
+def register_backend(name, run):
+    """Register ``run`` under ``name`` (replacing an earlier registration of that name)."""
+    _REGISTRY[str(name)] = run
+    return run
+
+
+def get_backend(name):
+    """Return the run function of backend ``name``; :class:`~snnctl.errors.BackendError` if unknown."""
+    try:
+        return _REGISTRY[name]
+    except (KeyError, TypeError):
+        allowed = ", ".join(repr(k) for k in _REGISTRY)
+        raise BackendError(f"unknown simulator backend {name!r}: allowed {allowed}") from None
+
+
+def available_backends():
+    """Names of the registered backends, in registration order."""
+    return tuple(_REGISTRY)
+
+
+def _reference(graphs, theta_d, *, params, theta0, record):
+    from snnctl.sim import reference
+
+    net = reference.compile_batch(graphs, params)
+    return reference.simulate(net, theta_d, theta0=theta0, record=record)
+
+
+def _brian2(target):
+    def run(graphs, theta_d, *, params, theta0, record):
+        from snnctl.sim import brian2_backend
+
+        return brian2_backend.simulate(graphs, theta_d, params=params, theta0=theta0, record=record, target=target)
+
+    run.__name__ = f"brian2_{target}"
+    return run
+
+
+register_backend("reference", _reference)
+register_backend("brian2", _brian2("numpy"))
+register_backend("brian2-cython", _brian2("cython"))

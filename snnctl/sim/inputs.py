@@ -1,0 +1,169 @@
+"""Desired-angle inputs θd(t): specs like ``step:0.5`` and CSV files, turned into arrays.
+
+Specs (angles in radians, times in seconds):
+
+* ``step:AMP[:T0]`` — 0 before ``T0`` (default 0.1 s), ``AMP`` from then on;
+* ``ramp:AMP[:T0[:T1]]`` — 0 until ``T0`` (default 0.1 s), rising linearly to
+  ``AMP`` at ``T1`` (default: the end), then constant;
+* ``sine:AMP:FREQ[:PHASE]`` — ``AMP*sin(2π*FREQ*t + PHASE)`` (FREQ in Hz, PHASE in rad);
+* a CSV file of ``time,angle`` rows (an optional header line), linearly
+  interpolated onto the time grid and held constant after the last row.
+
+Examples
+--------
+>>> import numpy as np
+>>> x = input_from_spec("step:0.5:0.002", duration=0.005, dt=0.001)
+>>> x.tolist()
+[0.0, 0.0, 0.5, 0.5, 0.5]
+>>> input_from_spec("square:1", duration=1.0)
+Traceback (most recent call last):
+...
+snnctl.errors.SimulationInputError: input spec 'square:1': unknown kind 'square': allowed step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE], or a CSV file of time,angle
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from snnctl.errors import InputFileNotFoundError, ParameterError, SimulationInputError
+
+__all__ = ["input_from_spec", "read_angle_csv", "check_theta_d", "n_steps_for", "SPEC_HELP"]
+
+SPEC_HELP = "step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE], or a CSV file of time,angle"
+_ARITY = {"step": (1, 2), "ramp": (1, 3), "sine": (2, 3)}
+
+
+def n_steps_for(duration, dt):
+    """Number of steps of a run of ``duration`` seconds; ``ParameterError`` unless both are positive."""
+    for name, value in (("duration", duration), ("dt", dt)):
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name} = {value!r} is not a number: allowed a positive time in seconds") from None
+        if not math.isfinite(value) or value <= 0:
+            raise ParameterError(f"{name} = {value!r} s is out of range: allowed a positive, finite time in seconds")
+    return max(1, int(round(float(duration) / float(dt))))
+
+
+def input_from_spec(spec, *, duration, dt=1e-3):
+    """Return θd as an array of shape (n_steps,) for ``spec`` (see the module docstring)."""
+    n = n_steps_for(duration, dt)
+    text = str(spec).strip()
+    kind, _, rest = text.partition(":")
+    if kind not in _ARITY:
+        if Path(text).suffix.lower() in (".csv", ".txt") or Path(text).is_file():
+            return read_angle_csv(text, duration=duration, dt=dt)
+        raise SimulationInputError(f"input spec {text!r}: unknown kind {kind!r}: allowed {SPEC_HELP}")
+    parts = rest.split(":") if rest else []
+    lo, hi = _ARITY[kind]
+    if not lo <= len(parts) <= hi:
+        raise SimulationInputError(f"input spec {text!r}: {kind} takes {lo} to {hi} numbers, got {len(parts)}: "
+                                   f"allowed {SPEC_HELP}")
+    vals = []
+    for p in parts:
+        try:
+            x = float(p)
+        except ValueError:
+            raise SimulationInputError(f"input spec {text!r}: {p!r} is not a number: allowed {SPEC_HELP}") from None
+        if not math.isfinite(x):
+            raise SimulationInputError(f"input spec {text!r}: {p!r} is not finite: allowed finite numbers")
+        vals.append(x)
+    t = np.arange(n) * float(dt)
+    if kind == "step":
+        amp, t0 = vals[0], (vals[1] if len(vals) > 1 else 0.1)
+        return np.where(t >= t0 - 1e-12, amp, 0.0)
+    if kind == "ramp":
+        amp = vals[0]
+        t0 = vals[1] if len(vals) > 1 else 0.1
+        t1 = vals[2] if len(vals) > 2 else n * float(dt)
+        if t1 <= t0:
+            raise SimulationInputError(f"input spec {text!r}: ramp end {t1} must be after its start {t0}")
+        return amp * np.clip((t - t0) / (t1 - t0), 0.0, 1.0)
+    amp, freq = vals[0], vals[1]
+    phase = vals[2] if len(vals) > 2 else 0.0
+    if freq < 0:
+        raise SimulationInputError(f"input spec {text!r}: frequency {freq} Hz is negative: allowed FREQ >= 0")
+    return amp * np.sin(2 * np.pi * freq * t + phase)
+
+
+def read_angle_csv(path, *, duration=None, dt=1e-3):
+    """Read a CSV of ``time,angle`` rows (seconds, radians) onto the grid ``k*dt``.
+
+    ``duration`` defaults to the last time plus one step. Times must increase;
+    NaN or a row without exactly two numbers is a
+    :class:`~snnctl.errors.SimulationInputError` naming the file and line.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileNotFoundError(f"{path}: no such file")
+    rows = []
+    for lineno, line in enumerate(p.read_text(encoding="utf-8").splitlines(), start=1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        cells = [c.strip() for c in line.split(",")]
+        try:
+            nums = [float(c) for c in cells]
+        except ValueError:
+            if not rows and lineno == 1 or (not rows and all(not _isnum(c) for c in cells)):
+                continue  # a header
+            raise SimulationInputError(f"{path}:{lineno}: {line!r} is not two numbers: allowed rows "
+                                       f"'time,angle' (seconds, radians)") from None
+        if len(nums) != 2:
+            raise SimulationInputError(f"{path}:{lineno}: {len(nums)} columns: allowed exactly 2 (time,angle)")
+        if not all(math.isfinite(x) for x in nums):
+            raise SimulationInputError(f"{path}:{lineno}: {line!r} contains NaN or infinity: allowed finite numbers")
+        rows.append(nums)
+    if not rows:
+        raise SimulationInputError(f"{path}: no 'time,angle' rows")
+    arr = np.array(rows)
+    if np.any(np.diff(arr[:, 0]) <= 0):
+        k = int(np.argmax(np.diff(arr[:, 0]) <= 0)) + 1
+        raise SimulationInputError(f"{path}: times must increase, but row {k + 1} has time {arr[k, 0]} after "
+                                   f"{arr[k - 1, 0]}")
+    if duration is None:
+        duration = arr[-1, 0] - min(arr[0, 0], 0.0) + float(dt)
+    n = n_steps_for(duration, dt)
+    t = np.arange(n) * float(dt)
+    return np.interp(t, arr[:, 0], arr[:, 1])
+
+
+def _isnum(c):
+    try:
+        float(c)
+        return True
+    except ValueError:
+        return False
+
+
+def check_theta_d(theta_d, n_graphs):
+    """Return ``theta_d`` as a float64 array of shape (B, n_steps), checked.
+
+    Accepts (n_steps,) (the same input for every controller) or (B, n_steps).
+
+    >>> check_theta_d([0.0, 1.0], 3).shape
+    (3, 2)
+    >>> check_theta_d([[0.0, float("nan")]], 1)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.SimulationInputError: theta_d contains NaN or infinity at controller 0, step 1: allowed finite angles in radians
+    """
+    try:
+        arr = np.asarray(theta_d, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise SimulationInputError(f"theta_d of type {type(theta_d).__name__} is not an array of numbers: "
+                                   f"allowed shape (n_steps,) or (B, n_steps) in radians") from None
+    if arr.ndim == 1:
+        arr = np.broadcast_to(arr, (n_graphs, arr.shape[0]))
+    if arr.ndim != 2 or arr.shape[0] != n_graphs or arr.shape[1] < 1:
+        raise SimulationInputError(f"theta_d has shape {arr.shape}: allowed (n_steps,) or ({n_graphs}, n_steps) "
+                                   f"for {n_graphs} controller(s), n_steps >= 1")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        b, k = (int(x) for x in np.argwhere(bad)[0])
+        raise SimulationInputError(f"theta_d contains NaN or infinity at controller {b}, step {k}: allowed finite "
+                                   f"angles in radians")
+    return np.ascontiguousarray(arr)

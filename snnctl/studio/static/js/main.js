@@ -1,0 +1,323 @@
+// The studio page: panels A/B (3D reference and reconstruction), C (joints), D (one DOF's plot and word).
+// The server keeps the state (shared by every tab); this page renders it and sends edits.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { buildCharacter, skeletonGeometry } from './character.js';
+import { createPlot } from './plot.js';
+
+const $ = id => document.getElementById(id);
+const S = { motion: null, state: null, dof: null, detail: null, t: 0, playing: true, revision: -1, wordTimer: null,
+            busy: 0 };
+window.studio = S;   // for the end-to-end test and for poking around in the console
+
+async function api(method, url, body) {
+  const opts = { method, headers: {} };
+  if (body !== undefined) { opts.headers['Content-Type'] = 'application/json'; opts.body = JSON.stringify(body); }
+  const r = await fetch(url, opts);
+  const data = r.headers.get('content-type')?.includes('json') ? await r.json() : await r.text();
+  if (!r.ok) { const e = new Error(data.detail || String(data)); e.status = r.status; e.data = data; throw e; }
+  return data;
+}
+function status(msg, bad = false) { const s = $('status'); s.textContent = msg; s.classList.toggle('bad', bad); }
+
+// ---------------------------------------------------------------------------------------------- 3D
+const viewport = $('viewport');
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(window.devicePixelRatio || 1);
+renderer.shadowMap.enabled = true;
+viewport.prepend(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0x1a1e25);
+scene.add(new THREE.HemisphereLight(0xdfe8ff, 0x2a2520, 1.6));
+const sun = new THREE.DirectionalLight(0xffffff, 2.2);
+sun.position.set(3, 6, 4); sun.castShadow = true; sun.shadow.mapSize.set(1024, 1024);
+Object.assign(sun.shadow.camera, { left: -4, right: 4, top: 4, bottom: -4 });
+scene.add(sun, sun.target);
+const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 100);
+const controls = new OrbitControls(camera, renderer.domElement);
+let chars = null, groundY = 0, lateral = 'z', prevCenter = null;
+
+function resize() {
+  const w = viewport.clientWidth, h = viewport.clientHeight;
+  renderer.setSize(w, h, false); camera.aspect = w / Math.max(h, 1); camera.updateProjectionMatrix();
+}
+new ResizeObserver(resize).observe(viewport);
+
+function buildScene(motion) {
+  const geo = skeletonGeometry(motion);
+  lateral = geo.lateral;
+  const ref = buildCharacter(motion, { color: 0x7fa8e8 });
+  const rec = buildCharacter(motion, { color: 0x6fd49a });
+  scene.add(ref.group, rec.group);
+  chars = { ref, rec };
+  // ground: the lowest point of the reference over the clip (sampled), in display units
+  let minY = Infinity;
+  const box = new THREE.Box3();
+  for (let f = 0; f < motion.angles.length; f += Math.max(1, Math.floor(motion.angles.length / 20))) {
+    ref.setPose(motion.angles[f], motion.root_positions[f]); ref.group.updateMatrixWorld(true);
+    box.setFromObject(ref.figure); minY = Math.min(minY, box.min.y);
+  }
+  groundY = minY;
+  const grid = new THREE.GridHelper(40, 80, 0x3a4250, 0x2a303a); grid.position.y = groundY; scene.add(grid);
+  const floor = new THREE.Mesh(new THREE.PlaneGeometry(40, 40), new THREE.ShadowMaterial({ opacity: 0.35 }));
+  floor.rotation.x = -Math.PI / 2; floor.position.y = groundY + 0.001; floor.receiveShadow = true; scene.add(floor);
+  layout();
+  const c = center();
+  const side = lateral === 'z' ? new THREE.Vector3(1.2, 0.35, 3.4) : new THREE.Vector3(3.4, 0.35, 1.2);
+  camera.position.copy(c).add(side.multiplyScalar(1.3)); controls.target.copy(c); controls.update();
+}
+
+function layout() {
+  const overlay = $('overlay').checked;
+  const d = overlay ? 0 : 0.55;
+  chars.ref.group.position.set(0, 0, 0); chars.rec.group.position.set(0, 0, 0);
+  chars.ref.group.position[lateral] = d; chars.rec.group.position[lateral] = -d;
+  for (const m of new Set(chars.rec.pickables.map(p => p.material))) { m.transparent = overlay; m.opacity = overlay ? 0.6 : 1; }
+}
+
+const tmpA = new THREE.Vector3(), tmpB = new THREE.Vector3();
+function center() {
+  chars.ref.group.updateMatrixWorld(true); chars.rec.group.updateMatrixWorld(true);
+  return chars.ref.rootWorld(tmpA).add(chars.rec.rootWorld(tmpB)).multiplyScalar(0.5).setY(groundY + 0.9);
+}
+
+function frameAt(t) {   // linear interpolation between frames
+  const ts = S.motion.times, n = ts.length;
+  if (t <= ts[0]) return [0, 0, 0]; if (t >= ts[n - 1]) return [n - 1, n - 1, 0];
+  let lo = 0, hi = n - 1;
+  while (hi - lo > 1) { const m = (lo + hi) >> 1; (ts[m] <= t ? (lo = m) : (hi = m)); }
+  return [lo, hi, (t - ts[lo]) / (ts[hi] - ts[lo])];
+}
+const mix = (a, b, u) => a.map((x, i) => x + u * (b[i] - x));
+
+function pose() {
+  const [a, b, u] = frameAt(S.t);
+  const M = S.motion, rec = S.state.angles, root = mix(M.root_positions[a], M.root_positions[b], u);
+  chars.ref.setPose(mix(M.angles[a], M.angles[b], u), root);
+  chars.rec.setPose(mix(rec[a], rec[b], u), root);
+}
+
+let last = performance.now();
+function tick(now) {
+  const dt = Math.min(0.1, (now - last) / 1000); last = now;
+  if (S.motion && chars) {
+    const T = S.motion.duration;
+    if (S.playing) {
+      S.t += dt * Number($('speed').value);
+      if (S.t > T) { if ($('loop').checked) S.t = S.t % Math.max(T, 1e-6); else { S.t = T; setPlaying(false); } }
+      $('scrubber').value = String(Math.round((S.t / (T || 1)) * 1000));
+    }
+    $('time-label').textContent = `${S.t.toFixed(2)} s`;
+    pose();
+    const c = center();
+    if (prevCenter) { const dd = c.clone().sub(prevCenter); if (dd.length() < 1) { camera.position.add(dd); controls.target.add(dd); } }
+    prevCenter = c.clone();
+    controls.update();
+    plot.setPlayhead(S.t);
+  }
+  renderer.render(scene, camera);
+  requestAnimationFrame(tick);
+}
+
+function setPlaying(on) { S.playing = on; $('play').textContent = on ? 'Pause' : 'Play'; }
+$('play').onclick = () => setPlaying(!S.playing);
+$('scrubber').oninput = ev => { setPlaying(false); S.t = (Number(ev.target.value) / 1000) * S.motion.duration; };
+$('overlay').onchange = layout;
+window.addEventListener('keydown', ev => {
+  if (ev.target.tagName === 'TEXTAREA' || ev.target.tagName === 'INPUT') return;
+  if (ev.code === 'Space') { ev.preventDefault(); setPlaying(!S.playing); }
+  if ((ev.ctrlKey || ev.metaKey) && ev.key === 'z') { ev.preventDefault(); undo(); }
+});
+
+// click a bone to select its joint (a click, not an orbit drag)
+let downAt = null;
+renderer.domElement.addEventListener('pointerdown', ev => { downAt = [ev.clientX, ev.clientY]; });
+renderer.domElement.addEventListener('pointerup', ev => {
+  if (!downAt || Math.hypot(ev.clientX - downAt[0], ev.clientY - downAt[1]) > 4) return;
+  const r = renderer.domElement.getBoundingClientRect();
+  const ndc = new THREE.Vector2(((ev.clientX - r.left) / r.width) * 2 - 1, -((ev.clientY - r.top) / r.height) * 2 + 1);
+  const ray = new THREE.Raycaster(); ray.setFromCamera(ndc, camera);
+  const hits = ray.intersectObjects([...chars.ref.pickables, ...chars.rec.pickables], false);
+  if (hits.length) selectJoint(hits[0].object.userData.joint);
+});
+
+// ---------------------------------------------------------------------------------------------- C: joints
+function buildTree(motion) {
+  const kids = new Map(motion.joints.map(j => [j.name, []]));
+  const roots = [];
+  for (const j of motion.joints) (j.parent === null ? roots : kids.get(j.parent)).push(j);
+  const item = j => {
+    const li = document.createElement('li');
+    const span = document.createElement('span');
+    span.className = 'joint' + (j.dofs.length ? '' : ' nodof');
+    span.textContent = j.name; span.dataset.joint = j.name;
+    if (j.dofs.length) span.onclick = () => selectJoint(j.name);
+    li.appendChild(span);
+    const ch = kids.get(j.name).filter(c => !c.end_site);
+    if (ch.length) { const ul = document.createElement('ul'); ch.forEach(c => ul.appendChild(item(c))); li.appendChild(ul); }
+    return li;
+  };
+  const tree = $('joint-tree'); tree.innerHTML = '';
+  roots.forEach(r => tree.appendChild(item(r)));
+  $('joint-filter').oninput = ev => {
+    const q = ev.target.value.toLowerCase();
+    tree.querySelectorAll('.joint').forEach(s => { s.style.opacity = !q || s.dataset.joint.toLowerCase().includes(q) ? 1 : 0.3; });
+  };
+}
+
+function markTree() {
+  const fitted = new Set(S.state.fitted.map(d => d.split('.')[0]));
+  const sel = S.dof && S.dof.split('.')[0];
+  document.querySelectorAll('#joint-tree .joint').forEach(s => {
+    s.classList.toggle('fitted', fitted.has(s.dataset.joint));
+    s.classList.toggle('selected', s.dataset.joint === sel);
+  });
+}
+
+function selectJoint(name) {
+  const j = S.motion.joints.find(x => x.name === name);
+  if (!j || !j.dofs.length) return;
+  selectDof(j.dofs[0]);
+}
+
+async function selectDof(dof) {
+  S.dof = dof;
+  const joint = dof.split('.')[0];
+  chars.ref.highlight(joint); chars.rec.highlight(joint);
+  const j = S.motion.joints.find(x => x.name === joint);
+  $('dof-name').textContent = dof;
+  const box = $('dof-buttons'); box.innerHTML = '';
+  for (const d of j.dofs) {
+    const b = document.createElement('button'); b.textContent = d.split('.')[1]; b.dataset.dof = d;
+    b.className = d === dof ? 'selected' : ''; b.onclick = () => selectDof(d); box.appendChild(b);
+  }
+  markTree();
+  showDetail(await api('GET', `/api/dofs/${encodeURIComponent(dof)}`));
+  $('retrain').disabled = false;
+}
+
+// ---------------------------------------------------------------------------------------------- D: plot and word
+const plot = createPlot($('plot'), { onTriggers: putTriggers });
+
+function showDetail(d, { keepWord = false } = {}) {
+  if (d.dof !== S.dof) return;
+  S.detail = d;
+  plot.setData(d);
+  const err = d.error === null ? '—' : d.error.toFixed(3);
+  $('dof-info').textContent = `${d.trigger_times.length} triggers · ERR ${err}` +
+    (d.genome ? ` · genome [${d.genome.join(',')}]` : '') + (d.stale ? ' · triggers edited: retrain' : '') +
+    (d.seconds != null ? ` · ${(d.seconds * 1000).toFixed(0)} ms` : '');
+  if (!keepWord) { $('word').value = d.word || ''; setWordError(null); }
+  $('undo').disabled = !d.can_undo;
+}
+
+async function refreshState() {
+  S.state = await api('GET', '/api/state');
+  S.revision = S.state.revision;
+  $('undo').disabled = !S.state.can_undo;
+  $('fitted-note').textContent = `${S.state.fitted.length}/${S.motion.dof_names.length} DOFs reconstructed by controllers; ` +
+    'the others follow the reference';
+  markTree();
+}
+
+async function putTriggers(times, values) {
+  const dof = S.dof;
+  try {
+    const d = await api('PUT', `/api/dofs/${encodeURIComponent(dof)}/triggers`, { times, values });
+    showDetail(d, { keepWord: true }); await refreshState(); status(`${dof}: ${times.length} triggers`);
+  } catch (e) { status(e.message, true); if (S.dof === dof) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(dof)}`)); }
+}
+
+async function retrain() {
+  const dof = S.dof;
+  S.busy++; $('retrain').disabled = true; status(`retraining ${dof}…`);
+  const t0 = performance.now();
+  try {
+    const d = await api('POST', `/api/dofs/${encodeURIComponent(dof)}/retrain`, {});
+    await refreshState(); showDetail(d);
+    status(`${dof} retrained in ${((performance.now() - t0) / 1000).toFixed(2)} s: ERR ${d.error?.toFixed(3)}, ` +
+      `${d.n_evaluated} controllers evaluated`);
+  } catch (e) { status(e.message, e.status !== 409); }
+  finally { S.busy--; $('retrain').disabled = false; }
+}
+$('retrain').onclick = retrain;
+
+function setWordError(data) {
+  const box = $('word-error');
+  $('word').classList.toggle('invalid', !!data);
+  if (!data) { box.hidden = true; box.textContent = ''; return; }
+  box.hidden = false;
+  box.textContent = data.line ? `line ${data.line}, column ${data.column}: ${data.label || data.detail.split('\n')[0]}\n${data.context}`
+    : data.detail;
+}
+
+$('word').addEventListener('input', () => {
+  clearTimeout(S.wordTimer);
+  S.wordTimer = setTimeout(async () => {
+    const dof = S.dof, text = $('word').value;
+    if (!dof || !text.trim()) return;
+    try {
+      const d = await api('PUT', `/api/dofs/${encodeURIComponent(dof)}/word`, { text });
+      setWordError(null); showDetail(d, { keepWord: true }); await refreshState(); status(`${dof}: word re-simulated`);
+    } catch (e) {
+      if (e.status === 409) return;
+      setWordError(e.data && typeof e.data === 'object' ? e.data : { detail: e.message });
+    }
+  }, 350);
+});
+
+async function undo() {
+  try {
+    const r = await api('POST', '/api/undo');
+    await refreshState();
+    if (r.dof !== S.dof) await selectDof(r.dof); else showDetail(await api('GET', `/api/dofs/${encodeURIComponent(r.dof)}`));
+    status(`undid the last edit of ${r.dof}`);
+  } catch (e) { status(e.message, e.status !== 409); }
+}
+$('undo').onclick = undo;
+
+// ---------------------------------------------------------------------------------------------- sessions
+$('save').onclick = async () => {
+  try { const r = await api('POST', '/api/session/save'); status(`saved ${r.n_controllers} controllers to ${r.path}`); }
+  catch (e) { status(e.message, true); }
+};
+$('load').onchange = async ev => {
+  const file = ev.target.files[0]; if (!file) return;
+  try {
+    const r = await api('POST', '/api/session/load', JSON.parse(await file.text()));
+    await refreshState(); if (S.dof) await selectDof(S.dof);
+    status(`loaded ${r.n_controllers} controllers from ${file.name}`);
+  } catch (e) { status(`cannot load ${file.name}: ${e.message}`, true); }
+  ev.target.value = '';
+};
+
+// other tabs may edit the same session: follow the shared revision
+setInterval(async () => {
+  if (S.busy || !S.motion) return;
+  try {
+    const { revision } = await api('GET', '/api/revision');
+    if (revision !== S.revision) {
+      await refreshState();
+      if (S.dof && !drag()) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(S.dof)}`), { keepWord: document.activeElement === $('word') });
+    }
+  } catch (e) { /* server gone: keep the page */ }
+}, 2000);
+const drag = () => false;
+
+// ---------------------------------------------------------------------------------------------- start
+(async function start() {
+  try {
+    const [health, motion] = await Promise.all([api('GET', '/api/health'), api('GET', '/api/motion')]);
+    S.motion = motion;
+    $('motion-name').textContent = `${motion.name} · ${motion.times.length} frames · ${motion.duration.toFixed(2)} s`;
+    $('engine-note').textContent = health.engine_available ? '' : `⚠ ${health.engine_note}`;
+    await refreshState();
+    buildTree(motion);
+    buildScene(motion);
+    resize();
+    requestAnimationFrame(tick);
+    const first = motion.dof_names.find(d => /knee/i.test(d)) || motion.dof_names[0];
+    await selectDof(first);
+    document.body.dataset.ready = '1';
+  } catch (e) { status(`cannot start: ${e.message}`, true); }
+})();

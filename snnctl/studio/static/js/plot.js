@@ -1,0 +1,129 @@
+// Panel D's plot (Fig. 11): reference angle, trigger points, target staircase and reconstruction of
+// one DOF, drawn on a canvas, with trigger editing by mouse:
+//   click on empty space   add a trigger there (its value is the reference angle at that time)
+//   drag a trigger         move it in time (value follows the reference; hold shift to set it freely)
+//   right-click a trigger  remove it
+// The first and last triggers (start and end of the clip, Algorithm 1) keep their times.
+const COLORS = { ref: '#5aa9ff', tgt: '#e8c547', rec: '#4cd08a', stale: '#4cd08a88', trg: '#ff5a5a',
+                 grid: '#2a2f38', text: '#8a94a3', head: '#ffffff55' };
+const PAD = { l: 52, r: 12, t: 10, b: 24 };
+const HIT = 8;
+
+function interp(ts, vs, t) {
+  if (t <= ts[0]) return vs[0];
+  for (let i = 1; i < ts.length; i++) if (t <= ts[i]) {
+    const u = (t - ts[i - 1]) / (ts[i] - ts[i - 1] || 1);
+    return vs[i - 1] + u * (vs[i] - vs[i - 1]);
+  }
+  return vs[vs.length - 1];
+}
+
+export function createPlot(canvas, { onTriggers }) {
+  const ctx = canvas.getContext('2d');
+  let d = null;            // the DofDetail from the API
+  let trig = null;         // [{t, v}] being edited
+  let playhead = 0;
+  let drag = null;         // {i, moved}
+  let yr = [0, 1];
+
+  const W = () => canvas.clientWidth, Hh = () => canvas.clientHeight;
+  const duration = () => d.times[d.times.length - 1];
+  const X = t => PAD.l + (t / (duration() || 1)) * (W() - PAD.l - PAD.r);
+  const Y = v => PAD.t + (1 - (v - yr[0]) / (yr[1] - yr[0])) * (Hh() - PAD.t - PAD.b);
+  const T = x => Math.min(duration(), Math.max(0, (x - PAD.l) / (W() - PAD.l - PAD.r) * duration()));
+  const V = y => yr[0] + (1 - (y - PAD.t) / (Hh() - PAD.t - PAD.b)) * (yr[1] - yr[0]);
+
+  function staircase(t) {  // value of the next trigger at or after t
+    for (const p of trig) if (p.t >= t - 1e-12) return p.v;
+    return trig[trig.length - 1].v;
+  }
+
+  function draw() {
+    const dpr = window.devicePixelRatio || 1;
+    if (canvas.width !== Math.round(W() * dpr) || canvas.height !== Math.round(Hh() * dpr)) {
+      canvas.width = Math.round(W() * dpr); canvas.height = Math.round(Hh() * dpr);
+    }
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.clearRect(0, 0, W(), Hh());
+    if (!d) return;
+    const all = [...d.reference, ...trig.map(p => p.v), ...(d.plot_theta || [])];
+    let lo = Math.min(...all), hi = Math.max(...all);
+    const m = Math.max((hi - lo) * 0.08, 1e-3); yr = [lo - m, hi + m];
+    // grid and axes (degrees on the axis, radians in the data)
+    ctx.font = '11px ui-monospace, monospace'; ctx.fillStyle = COLORS.text; ctx.strokeStyle = COLORS.grid; ctx.lineWidth = 1;
+    for (let k = 0; k <= 4; k++) {
+      const v = yr[0] + (k / 4) * (yr[1] - yr[0]);
+      ctx.beginPath(); ctx.moveTo(PAD.l, Y(v)); ctx.lineTo(W() - PAD.r, Y(v)); ctx.stroke();
+      ctx.fillText(`${(v * 180 / Math.PI).toFixed(0)}°`, 6, Y(v) + 4);
+    }
+    for (let k = 0; k <= 5; k++) {
+      const t = (k / 5) * duration();
+      ctx.fillText(`${t.toFixed(2)}s`, X(t) - 14, Hh() - 6);
+    }
+    const line = (ts, vs, color, width = 2, dash = []) => {
+      ctx.strokeStyle = color; ctx.lineWidth = width; ctx.setLineDash(dash); ctx.beginPath();
+      ts.forEach((t, i) => (i ? ctx.lineTo(X(t), Y(vs[i])) : ctx.moveTo(X(t), Y(vs[i]))));
+      ctx.stroke(); ctx.setLineDash([]);
+    };
+    // target staircase: constant at the next trigger's value on (s_k, s_k+1]
+    ctx.strokeStyle = COLORS.tgt; ctx.lineWidth = 2; ctx.beginPath();
+    ctx.moveTo(X(trig[0].t), Y(trig[0].v));
+    for (let k = 1; k < trig.length; k++) {
+      ctx.lineTo(X(trig[k - 1].t), Y(trig[k].v)); ctx.lineTo(X(trig[k].t), Y(trig[k].v));
+    }
+    ctx.stroke();
+    line(d.times, d.reference, COLORS.ref, 2);
+    if (d.plot_t) line(d.plot_t, d.plot_theta, d.stale ? COLORS.stale : COLORS.rec, 2, d.stale ? [6, 4] : []);
+    ctx.fillStyle = COLORS.trg;
+    for (const p of trig) { ctx.beginPath(); ctx.arc(X(p.t), Y(p.v), 5, 0, 2 * Math.PI); ctx.fill(); }
+    ctx.strokeStyle = COLORS.head; ctx.lineWidth = 1;
+    ctx.beginPath(); ctx.moveTo(X(playhead), PAD.t); ctx.lineTo(X(playhead), Hh() - PAD.b); ctx.stroke();
+  }
+
+  function hit(ev) {
+    const r = canvas.getBoundingClientRect(), x = ev.clientX - r.left, y = ev.clientY - r.top;
+    let best = -1, bd = HIT;
+    trig.forEach((p, i) => { const dd = Math.hypot(X(p.t) - x, Y(p.v) - y); if (dd < bd) { bd = dd; best = i; } });
+    return { i: best, x, y };
+  }
+  const commit = () => onTriggers(trig.map(p => p.t), trig.map(p => p.v));
+
+  canvas.addEventListener('pointerdown', ev => {
+    if (!d || ev.button !== 0) return;
+    const h = hit(ev);
+    if (h.i >= 0) { drag = { i: h.i, moved: false }; canvas.setPointerCapture(ev.pointerId); return; }
+    const t = T(h.x);
+    if (t <= 0 || t >= duration()) return;
+    trig.push({ t, v: interp(d.times, d.reference, t) });
+    trig.sort((a, b) => a.t - b.t);
+    draw(); commit();
+  });
+  canvas.addEventListener('pointermove', ev => {
+    if (!drag) return;
+    const h = hit(ev), p = trig[drag.i];
+    const endpoint = drag.i === 0 || drag.i === trig.length - 1;
+    if (!endpoint) {
+      const lo = trig[drag.i - 1].t + 1e-3, hi = trig[drag.i + 1].t - 1e-3;
+      p.t = Math.min(hi, Math.max(lo, T(h.x)));
+    }
+    p.v = ev.shiftKey ? V(h.y) : interp(d.times, d.reference, p.t);
+    drag.moved = true; draw();
+  });
+  canvas.addEventListener('pointerup', () => { if (drag && drag.moved) commit(); drag = null; });
+  canvas.addEventListener('contextmenu', ev => {
+    ev.preventDefault();
+    if (!d) return;
+    const h = hit(ev);
+    if (h.i > 0 && h.i < trig.length - 1) { trig.splice(h.i, 1); draw(); commit(); }
+  });
+  new ResizeObserver(draw).observe(canvas);
+
+  return {
+    setData(detail) { d = detail; trig = detail.trigger_times.map((t, i) => ({ t, v: detail.trigger_values[i] })); draw(); },
+    setPlayhead(t) { playhead = t; if (d && !drag) draw(); },
+    triggers: () => trig && trig.map(p => ({ ...p })),
+    // positions in client pixels, for tests and keyboard-free automation
+    clientPoint(t, v) { const r = canvas.getBoundingClientRect(); return { x: r.left + X(t), y: r.top + Y(v) }; },
+    staircase,
+  };
+}

@@ -1,0 +1,102 @@
+"""A tiny stand-in for the search layer, with the engine interface of ``snnctl.studio.engine``.
+
+The "controller" is a first-order lag towards the target staircase whose time
+constant is set by the genome's last pool size (bigger pool → faster joint).
+Fitting tries the seven pool sizes and keeps the best. It is deterministic,
+fast, and polls ``should_stop`` like the real search, so the studio's
+behaviour (superseding, limits, sessions) can be tested without the simulator.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+
+import numpy as np
+
+from snnctl.errors import ControllerFileError
+from snnctl.lang import format_word, genome_to_word, word_to_genome
+from snnctl.studio import _motion
+from snnctl.studio.engine import Outcome
+
+DT = 1e-3
+POOLS = (1, 5, 10, 15, 20, 35, 50)
+fit_delay = 0.0          # seconds per tried candidate (tests raise it to provoke overlap)
+started = threading.Event()
+
+
+def available():
+    return True, "fake engine (tests)"
+
+
+def _run(motion, dof, pool, times, values):
+    t = np.arange(0.0, motion.duration + DT / 2, DT)
+    target = _motion.target_staircase(times, values, t)
+    tau = 0.25 / pool ** 0.5
+    a = DT / (tau + DT)
+    theta = np.empty_like(target)
+    x = float(motion.dof(dof)[0])
+    for i, g in enumerate(target):
+        x += a * (g - x)
+        theta[i] = x
+    ref = _motion.reference_at(motion, dof, t)
+    rng = float(ref.max() - ref.min())
+    err = float(np.mean(np.abs(ref - theta)) / rng) if rng > 1e-12 else None
+    return t, theta, err
+
+
+def _outcome(motion, t, theta, genome, err, n, t0):
+    return Outcome(word=format_word(genome_to_word(genome)), genome=tuple(genome), error=err,
+                   theta=np.interp(_motion.clip_time(motion), t, theta), plot_t=t[::5], plot_theta=theta[::5],
+                   n_evaluated=n, seconds=time.perf_counter() - t0)
+
+
+def fit(motion, dof, trigger_times, trigger_values, *, limit, eps, seed, should_stop):
+    t0 = time.perf_counter()
+    started.set()
+    best = None
+    n = 0
+    for pool in POOLS[:limit]:
+        if should_stop():
+            break
+        time.sleep(fit_delay)
+        t, theta, err = _run(motion, dof, pool, trigger_times, trigger_values)
+        n += 1
+        if best is None or (err or 0) < (best[2] or 0):
+            best = (pool, (t, theta), err)
+    if best is None:
+        t, theta, err = _run(motion, dof, 1, trigger_times, trigger_values)
+        best = (1, (t, theta), err)
+    pool, (t, theta), err = best
+    return _outcome(motion, t, theta, (0, 0, 0, 0, 0, pool, pool), err, n, t0)
+
+
+def simulate(motion, dof, word, trigger_times, trigger_values, *, seed):
+    t0 = time.perf_counter()
+    try:
+        genome = word_to_genome(word)
+    except ValueError:
+        pool = min(50, max(1, int(word.plus.pool)))
+        genome = (0, 0, 0, 0, 0, pool, pool)
+    pool = max(1, int(genome[5]))
+    t, theta, err = _run(motion, dof, pool, trigger_times, trigger_values)
+    out = _outcome(motion, t, theta, genome, err, 1, t0)
+    return Outcome(**{**out.__dict__, "word": format_word(word)})
+
+
+def save_session(path, motion, entries):
+    from snnctl._io import atomic_write_text
+
+    atomic_write_text(path, json.dumps({"format": "fake-controllers", "motion": motion.name,
+                                        "entries": {e["dof"]: e for e in entries}}))
+
+
+def load_session(path, motion):
+    try:
+        doc = json.loads(open(path, encoding="utf-8").read())
+        if doc.get("format") != "fake-controllers":
+            raise ControllerFileError(f"{path}: not a controller file (no 'format': 'fake-controllers')")
+        return list(doc["entries"].values())
+    except (ValueError, KeyError, AttributeError, TypeError) as exc:
+        raise ControllerFileError(f"{path}: corrupt controller file ({exc})") from None
