@@ -9,7 +9,8 @@ from pathlib import Path
 from snnctl._io import atomic_write_bytes, atomic_write_text
 from snnctl.errors import InputFileNotFoundError
 
-__all__ = ["read_text_arg", "print_json", "atomic_write_bytes", "atomic_write_text", "existing_path"]
+__all__ = ["read_text_arg", "print_json", "atomic_write_bytes", "atomic_write_text", "existing_path",
+           "load_motion_arg"]
 
 
 def read_text_arg(path):
@@ -36,3 +37,15 @@ def existing_path(path):
 def print_json(obj):
     json.dump(obj, sys.stdout, indent=2, sort_keys=False)
     sys.stdout.write("\n")
+
+
+def load_motion_arg(file, units=None):
+    """Load a motion named on the command line: a file, or else the name of a bundled clip."""
+    from snnctl.motion.datasets import BUNDLED, list_bundled, load_bundled
+    from snnctl.motion.load import load_motion
+
+    if Path(file).is_file():
+        return load_motion(file, units=units)
+    if file in BUNDLED:
+        return load_bundled(file)
+    raise InputFileNotFoundError(f"{file}: no such file, and not a bundled clip ({', '.join(list_bundled())})")

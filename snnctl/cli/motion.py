@@ -11,21 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
-from snnctl.cli._common import atomic_write_bytes, print_json
+from snnctl.cli._common import atomic_write_bytes, load_motion_arg, print_json
 from snnctl.errors import InputFileNotFoundError, MotionFormatError
 
 __all__ = ["register"]
 
 
-def _load(file, units=None):
-    from snnctl.motion.datasets import BUNDLED, list_bundled, load_bundled
-    from snnctl.motion.load import load_motion
-
-    if Path(file).is_file():
-        return load_motion(file, units=units)
-    if file in BUNDLED:
-        return load_bundled(file)
-    raise InputFileNotFoundError(f"{file}: no such file, and not a bundled clip ({', '.join(list_bundled())})")
+_load = load_motion_arg
 
 
 def _info(args):

@@ -15,11 +15,14 @@ def register(subparsers):
     p.add_argument("motion", nargs="?", default=None,
                    help="motion file (BVH, DeepMimic .txt/.json, ...) or a bundled clip name (default: walk)")
     p.add_argument("--controllers", metavar="FILE", default=None,
-                   help="controller file to start from and to save to (created on save if missing)")
+                   help="controller file to start from (if it exists) and to save to "
+                        "(default: MOTION_NAME.controllers.json in the current folder)")
     p.add_argument("--host", default="127.0.0.1",
                    help="address to bind (default: 127.0.0.1, this machine only)")
     p.add_argument("--port", type=int, default=8765, help="port (default: 8765; 0 picks a free one)")
     p.add_argument("--max-retrains", type=int, default=2, metavar="N", help="retrains allowed at once (default: 2)")
+    p.add_argument("--retrain-seconds", type=float, default=5.0, metavar="S",
+                   help="a retrain stops after about this long and keeps the best controller so far (default: 5)")
     p.set_defaults(func=run)
 
 
@@ -38,9 +41,12 @@ def run(args):
         raise SearchError(f"--max-retrains {args.max_retrains}: must be at least 1")
     node_modules = find_node_modules()  # fail before loading anything if three.js is missing
     motion = _motion.load_default_motion() if args.motion is None else _motion.load_motion(args.motion)
-    start_from = args.controllers if args.controllers and Path(args.controllers).is_file() else None
-    app = create_app(motion, controllers=start_from, controllers_path=args.controllers,
-                     max_retrains=args.max_retrains, node_modules=node_modules)
+    if not args.retrain_seconds > 0:
+        raise SearchError(f"--retrain-seconds {args.retrain_seconds}: must be positive")
+    save_to = Path(args.controllers) if args.controllers else Path(f"{motion.name}.controllers.json")
+    start_from = save_to if save_to.is_file() else None
+    app = create_app(motion, controllers=start_from, controllers_path=save_to, max_retrains=args.max_retrains,
+                     retrain_seconds=args.retrain_seconds, node_modules=node_modules)
     config = uvicorn.Config(app, host=args.host, port=args.port, log_level="warning")
     server = uvicorn.Server(config)
 
@@ -54,6 +60,8 @@ def run(args):
                 host, port = sock.getsockname()[:2]
                 shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
                 print(f"snnctl studio: {motion.name} at http://{shown}:{port}/  (Ctrl+C to stop)", flush=True)
+                print(f"snnctl studio: sessions are saved to {save_to}"
+                      + (" (loaded)" if start_from else ""), flush=True)
                 if args.host not in ("127.0.0.1", "localhost", "::1"):
                     print(f"snnctl studio: warning: listening on {args.host}, reachable from other machines",
                           file=sys.stderr, flush=True)

@@ -5,9 +5,14 @@ Each function reconstructs a track on times ``t`` from a
 
 * :func:`cubic` — :class:`scipy.interpolate.CubicSpline`, the paper's "cubic
   polynomial interpolation" [Pullen and Bregler 2002]. Boundary condition:
-  ``"not-a-knot"`` by default (scipy's and MATLAB ``spline``'s default: no
-  assumption about the end slopes); pass ``bc_type="natural"`` or
-  ``"clamped"`` to compare. With two triggers it is a straight line.
+  ``"natural"`` (zero second derivative at the ends), the textbook cubic
+  spline. We measured the choices on the bundled clips (mean per-sample ERR
+  over every DOF, robust triggers on CMU): not-a-knot 0.170 / 0.102 / 0.296
+  (walk / run / CMU), natural 0.103 / 0.072 / 0.164, clamped 0.097 / 0.072 /
+  0.145. Not-a-knot, scipy's default, overshoots badly where triggers bunch up
+  near the clip's end, so it would be a straw man; natural is the standard
+  and close to the best. Pass ``bc_type=`` to compare. With two triggers it is
+  a straight line.
 * :func:`pchip` — monotone cubic (no overshoot between triggers).
 * :func:`linear` — straight lines between triggers.
 
@@ -41,7 +46,7 @@ def _times(triggers, t):
     return np.clip(t, triggers.times[0], triggers.times[-1])
 
 
-def cubic(triggers, t, *, bc_type="not-a-knot"):
+def cubic(triggers, t, *, bc_type="natural"):
     """Cubic spline through the trigger points, evaluated at ``t``."""
     if bc_type not in ("not-a-knot", "natural", "clamped", "periodic"):
         raise MotionError(f"cubic: bc_type must be 'not-a-knot', 'natural', 'clamped' or 'periodic', got {bc_type!r}")

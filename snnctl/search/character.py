@@ -57,7 +57,7 @@ def _new_set(motion, dt, backend, params, eps, limit, neighbourhood):
 
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   eps=0.08, limit=270, neighbourhood="paper", seed=0, params=DEFAULT_PARAMS, dt=1e-3,
-                  out=None, progress=True, robust=None):
+                  out=None, progress=True, robust=None, scheduler_timeout=10.0):
     """Fit one controller per DOF of ``motion``.
 
     Parameters
@@ -72,6 +72,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
     out : path, optional
         Controller file, written after each finished DOF; if it exists and holds controllers fitted on the
         same motion, its finished DOFs are kept (resume).
+    scheduler_timeout : float
+        Seconds to wait for the scheduler before :class:`SchedulerError`.
     progress : bool
         Show a progress bar (DOFs done, best error so far, time left) on standard error.
 
@@ -107,7 +109,7 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
 
     own_client = None
     if scheduler is not None and client is None:
-        client = own_client = connect(scheduler)
+        client = own_client = connect(scheduler, timeout=scheduler_timeout)
     if client is not None:
         executor = client.get_executor()
     elif (workers or os.cpu_count() or 1) > 1 and len(tasks) > 1:

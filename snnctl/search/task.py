@@ -20,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from snnctl.errors import MotionError, ParameterError
-from snnctl.motion import FLAT_RANGE, Triggers, find_triggers, find_triggers_robust, resample, target_staircase
+from snnctl.motion import Triggers, find_triggers, find_triggers_robust, resample, target_staircase
+from snnctl.motion.error import FLAT_RANGE
 
 __all__ = ["DofTask", "make_task", "task_from_track", "ROBUST_ABOVE_FPS"]
 

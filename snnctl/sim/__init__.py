@@ -85,8 +85,6 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
     -------
     SimResult
     """
-    from snnctl.sim.reference import compile_batch
-
     if hasattr(graphs, "nodes"):
         graphs = [graphs]
     graphs = list(graphs)
@@ -105,7 +103,7 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
         if not np.all(np.isfinite(theta0)):
             raise ParameterError(f"theta0 = {theta0!r} is not finite: allowed finite angles in radians")
     out = run(graphs, td, params=params, theta0=theta0, record=record)
-    layout = compile_batch(graphs, params)
+    layout = out["layout"]
     spk = out["spikes"]
     steps, cols = np.nonzero(spk)
     order = np.lexsort((steps, cols))
@@ -113,10 +111,10 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
     per_neuron = np.split(steps, np.searchsorted(cols, np.arange(1, spk.shape[1])))
     spikes, states = [], {name: [] for name in record}
     for b in range(len(graphs)):
-        lo, hi = layout.offsets[b], layout.offsets[b + 1]
-        spikes.append({nid: per_neuron[lo + k].astype(np.int64) for k, nid in enumerate(layout.node_ids[b])})
+        idx = layout.local[b]
+        spikes.append({nid: per_neuron[i].astype(np.int64) for i, nid in zip(idx, layout.node_ids[b])})
         for name in record:
-            states[name].append(np.ascontiguousarray(out[name][:, lo:hi]))
+            states[name].append(np.ascontiguousarray(out[name][:, idx]))
     n = td.shape[1]
     return SimResult(t=np.arange(n) * params.dt, theta=out["theta"], theta_d=td, spikes=tuple(spikes),
                      nodes=layout.node_ids, states={k: tuple(v) for k, v in states.items()}, backend=backend,

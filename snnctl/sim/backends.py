@@ -2,8 +2,8 @@
 
 A backend is a function ``run(graphs, theta_d, *, params, theta0, record) -> dict``
 returning ``theta`` (B, n_steps), ``spikes`` (n_steps, N) bool over the batch's
-neuron layout (:func:`snnctl.sim.reference.compile_batch`) and one (n_steps, N)
-array per recorded variable. :func:`snnctl.sim.simulate` wraps the result in a
+neuron layout, ``layout`` (that layout, :func:`snnctl.sim.reference.compile_batch`)
+and one (n_steps, N) array per recorded variable. :func:`snnctl.sim.simulate` wraps the result in a
 :class:`~snnctl.sim.SimResult`.
 
 Examples
@@ -49,7 +49,9 @@ def _reference(graphs, theta_d, *, params, theta0, record):
     from snnctl.sim import reference
 
     net = reference.compile_batch(graphs, params)
-    return reference.simulate(net, theta_d, theta0=theta0, record=record)
+    out = reference.simulate(net, theta_d, theta0=theta0, record=record)
+    out["layout"] = net
+    return out
 
 
 def _brian2(target):

@@ -185,11 +185,10 @@ def build_network(graphs, theta_d, *, params=DEFAULT_PARAMS, theta0=None, target
         syn = b2.Synapses(neurons, neurons, _SYN_EQS, on_pre=_SYN_ON_PRE, dt=dt, name="syn", order=1)
         syn.connect(i=net_layout.syn_pre, j=net_layout.syn_post)
         syn.W = net_layout.syn_W
-        fac = net_layout.syn_fac
-        syn.f = np.where(fac, params.f0, 1.0)
-        syn.dfac = np.where(fac, params.d_fac, 1.0)
-        syn.Ufac = np.where(fac, params.U_fac, 0.0)
-        syn.fmax = np.where(fac, params.f_max, 1.0)
+        syn.f = net_layout.f_init
+        syn.dfac = net_layout.dfac
+        syn.Ufac = net_layout.Ufac
+        syn.fmax = net_layout.fmax
         has_g = net_layout.syn_h >= 0
         syn.gtop = np.where(has_g, params.g_max, 1.0)
         syn.m = np.where(has_g, 1.0, 0.0)
@@ -203,7 +202,7 @@ def build_network(graphs, theta_d, *, params=DEFAULT_PARAMS, theta0=None, target
         objs.append(presyn)
     act = b2.Synapses(neurons, joint, "sgn : 1 (constant)", on_pre="count_post += sgn", dt=dt, name="act",
                       order=2)
-    act.connect(i=net_layout.mn_idx, j=net_layout.mn_ctrl)
+    act.connect(i=np.arange(net_layout.mn_lo, N), j=net_layout.ctrl[net_layout.mn_lo:])
     act.sgn = net_layout.mn_sign
     objs.append(act)
 
@@ -233,7 +232,7 @@ def run_network(network, objects):
     spikes = np.zeros((n_steps, N), dtype=bool)
     spikes[steps, np.asarray(spikemon.i, dtype=np.int64)] = True
     theta = np.array(objects["thetamon"].theta, dtype=np.float64)
-    out = {"theta": theta, "spikes": spikes}
+    out = {"theta": theta, "spikes": spikes, "layout": net_layout}
     if "statemon" in objects:
         for name in objects["statemon"].record_variables:
             out[name] = np.array(getattr(objects["statemon"], name), dtype=np.float64).T

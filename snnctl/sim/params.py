@@ -57,24 +57,24 @@ class Params:
     # --- LIF (Eq. 1), per neuron kind -----------------------------------------------------------
     du_eN: float = _f(0.5, "1/step", 0.0, 1.0, "eN current decay: short memory, so the eN rate follows the error "
                       "within a few ms but the dN inhibition still lasts a few steps")
-    dv_eN: float = _f(0.9, "1/step", 0.0, 1.0, "eN voltage decay: rate grows smoothly with the error (10-step "
-                      "integration window) instead of jumping between 0 and 1 kHz")
+    dv_eN: float = _f(0.98, "1/step", 0.0, 1.0, "eN voltage decay: a 50-step integration window, so the rate grows "
+                      "smoothly with the error and the dead band is small (2.5 mrad)")
     vth_eN: float = _f(1.0, "a.u.", 0.0, _INF, "eN threshold; the scale of u and v", lo_open=True)
     du_dN: float = _f(0.5, "1/step", 0.0, 1.0, "dN current decay, as eN")
-    dv_dN: float = _f(0.9, "1/step", 0.0, 1.0, "dN voltage decay, as eN")
+    dv_dN: float = _f(0.98, "1/step", 0.0, 1.0, "dN voltage decay, as eN")
     vth_dN: float = _f(1.0, "a.u.", 0.0, _INF, "dN threshold", lo_open=True)
     du_PSI: float = _f(0.5, "1/step", 0.0, 1.0, "PSI current decay, as eN: the PSI mirrors its eN's rate")
     dv_PSI: float = _f(0.9, "1/step", 0.0, 1.0, "PSI voltage decay")
-    vth_PSI: float = _f(2.0, "a.u.", 0.0, _INF, "PSI threshold: above 1 so that the PSI fires only when its "
+    vth_PSI: float = _f(1.6, "a.u.", 0.0, _INF, "PSI threshold: above 1 so that the PSI fires only when its "
                         "eN fires fast, i.e. only for large errors (range adaptation)", lo_open=True)
-    du_MN: float = _f(0.8, "1/step", 0.0, 1.0, "MN current decay: the motor synapse's 5-ms time constant, the main "
-                      "lag between error and movement")
-    dv_MN: float = _f(0.8, "1/step", 0.0, 1.0, "MN voltage decay")
+    du_MN: float = _f(0.78, "1/step", 0.0, 1.0, "MN current decay (4.5-ms time constant): the main lag between "
+                      "error and movement; calibrated on the walk/run knee")
+    dv_MN: float = _f(0.7, "1/step", 0.0, 1.0, "MN voltage decay")
     vth_MN: float = _f(1.0, "a.u.", 0.0, _INF, "MN threshold; with W ~ U(0,1) and the eN at full rate most MNs "
                        "of a pool fire at several hundred Hz", lo_open=True)
     # --- drives ---------------------------------------------------------------------------------
-    k_in: float = _f(2.0, "1/rad", 0.0, _INF, "eN drive per radian of error, I = k_in*s_bus*(θd-θ); sets the error "
-                     "at which the eN saturates (about 0.5 rad) and the dead band (0.025 rad)", lo_open=True)
+    k_in: float = _f(4.0, "1/rad", 0.0, _INF, "eN drive per radian of error, I = k_in*s_bus*(θd-θ): the eN fires "
+                     "above 2.5 mrad and saturates (1 spike/step) at 0.125 rad", lo_open=True)
     k_d: float = _f(0.05, "s/rad", 0.0, _INF, "dN drive per rad/s of joint speed, I = k_d*s_bus*dθ/dt")
     w_speed: float = _f(1.0, "a.u.", 0.0, _INF, "strength of the dN -> eN inhibition (multiplies the graph's "
                         "weight -1): damping")
@@ -82,22 +82,23 @@ class Params:
                          "weight 1)")
     w_motor: float = _f(1.0, "a.u.", 0.0, _INF, "scale of the motor weights W ~ U(0,1) (the paper's W; kept 1)")
     # --- facilitation (Eq. 3) -------------------------------------------------------------------
-    U_fac: float = _f(0.02, "1/spike", 0.0, _INF, "facilitation increment per eN spike: at the eN's full rate f "
-                      "reaches f_max in about 50 ms, a gradual onset")
-    d_fac: float = _f(0.98, "1/step", 0.0, 1.0, "facilitation decay (20-ms time constant): f falls back when the "
+    U_fac: float = _f(0.045, "1/spike", 0.0, _INF, "facilitation increment per eN spike: at the eN's full rate f "
+                      "reaches f_max in about 50 ms (gradual onset) and then exceeds the static weight")
+    d_fac: float = _f(0.97, "1/step", 0.0, 1.0, "facilitation decay (33-ms time constant): f falls back when the "
                       "eN stops, so each new movement starts gradually")
-    f_max: float = _f(1.0, "1", 0.0, _INF, "saturation of f: a facilitated synapse reaches the static one's "
-                      "strength", lo_open=True)
+    f_max: float = _f(1.5, "1", 0.0, _INF, "saturation of f: a fully facilitated synapse is 1.5x the static "
+                      "one, so fac trades a slow start for a fast middle", lo_open=True)
     f0: float = _f(0.0, "1", 0.0, _INF, "initial f of facilitating synapses: 0, a controller at rest "
                    "has fully decayed facilitation")
     # --- presynaptic inhibition (Eq. 4) ---------------------------------------------------------
-    U_PSI: float = _f(0.1, "1/spike", 0.0, _INF, "inhibition per PSI spike: g drops by U_PSI")
-    d_PSI: float = _f(0.97, "1/step", 0.0, 1.0, "decay of the inhibition h (33-ms time constant): g recovers "
+    U_PSI: float = _f(0.008, "1/spike", 0.0, _INF, "inhibition per PSI spike: g drops by U_PSI; with d_PSI, g stays "
+                     "above about 0.2 even at the PSI's full rate (no lock-up)")
+    d_PSI: float = _f(0.99, "1/step", 0.0, 1.0, "decay of the inhibition h (100-ms time constant): g recovers "
                       "towards g_max between PSI spikes")
     g_max: float = _f(1.0, "1", 0.0, _INF, "maximum of g (uninhibited synapse)", lo_open=True)
     # --- joint ----------------------------------------------------------------------------------
-    step: float = _f(0.0004, "rad/spike", 0.0, _INF, "joint movement per MN spike; a pool of 50 at full rate "
-                     "moves about 10 rad/s (running knee), a single MN about 0.2 rad/s", lo_open=True)
+    step: float = _f(0.00025, "rad/spike", 0.0, _INF, "joint movement per MN spike: a pool of 50 moves up to about "
+                     "12 rad/s (running knee), pool 1 about 0.2 rad/s (slow joints)", lo_open=True)
 
     def __post_init__(self):
         for fl in dataclasses.fields(self):
@@ -126,7 +127,7 @@ class Params:
         """Return ``(d_u, d_v, v_th)`` of neuron ``kind`` (one of :data:`NEURON_KINDS`).
 
         >>> DEFAULT_PARAMS.neuron("MN")
-        (0.8, 0.8, 1.0)
+        (0.78, 0.7, 1.0)
         """
         if kind not in NEURON_KINDS:
             raise ParameterError(f"neuron kind {kind!r} is unknown: allowed {', '.join(NEURON_KINDS)}")

@@ -70,9 +70,9 @@ Examples
 >>> import numpy as np
 >>> from snnctl.sim._fixtures import graph_from_genome
 >>> from snnctl.sim.params import DEFAULT_PARAMS
->>> net = compile_batch([graph_from_genome([0, 0, 0, 0, 0, 5, 5])], DEFAULT_PARAMS)
->>> out = simulate(net, np.full((1, 300), 0.5), theta0=0.0)
->>> bool(0.3 < out["theta"][0, -1] < 0.6)
+>>> net = compile_batch([graph_from_genome([0, 0, 0, 0, 0, 20, 20])], DEFAULT_PARAMS)
+>>> out = simulate(net, np.full((1, 400), 0.5), theta0=0.0)
+>>> bool(0.45 < out["theta"][0, -1] < 0.55)
 True
 """
 
@@ -96,14 +96,17 @@ _KIND_CODE = {k: i for i, k in enumerate(NEURON_KINDS)}
 class Batch(NamedTuple):
     """A compiled batch of controllers (flat structure of arrays).
 
-    Neurons of controller *b* occupy ``offsets[b]:offsets[b+1]``, ordered by kind
-    (eN, dN, PSI, MN), bus (+, -) and index. Synapses are the neuron-to-neuron
-    edges (motor, speed, static), sorted by (post, pre).
+    Neurons are laid out kind-major over the whole batch: every eN (controller
+    by controller), then every dN, PSI and MN; within a controller by bus (+, -)
+    and index. ``local[b]`` gives the positions of controller *b*'s neurons in
+    the order of ``node_ids[b]``. Synapses are the neuron-to-neuron edges
+    (motor, speed, static), sorted by (post, pre); ``slots[k]`` maps every
+    neuron to its k-th incoming synapse (or to ``S``, a zero pad).
     """
 
     n_ctrl: int
-    node_ids: tuple          # per controller, tuple of neuron node ids (local order)
-    offsets: np.ndarray      # (B+1,)
+    node_ids: tuple          # per controller, tuple of neuron node ids
+    local: tuple             # per controller, int array of global neuron positions
     ctrl: np.ndarray         # (N,) controller of each neuron
     kind: np.ndarray         # (N,) index into NEURON_KINDS
     du: np.ndarray
@@ -111,30 +114,28 @@ class Batch(NamedTuple):
     vth: np.ndarray
     a_in: np.ndarray         # (N,) k_in*sign for eN, else 0
     a_d: np.ndarray          # (N,) sign*k_d/dt for dN, else 0
-    en_idx: np.ndarray       # eN neurons and their controllers
+    n_en: int                # eN occupy [0, n_en), dN [n_en, n_en + n_dn), MN [mn_lo, N)
+    n_dn: int
+    mn_lo: int
     en_ctrl: np.ndarray
-    dn_idx: np.ndarray
     dn_ctrl: np.ndarray
+    mn_starts: np.ndarray    # start of each controller's MN block, relative to mn_lo
+    mn_sign: np.ndarray      # (n_MN,) +1.0 / -1.0
     syn_pre: np.ndarray      # (S,)
     syn_post: np.ndarray
     syn_W: np.ndarray        # static weight (W*w_motor, -w_speed, w_static)
     syn_kind: np.ndarray     # 0 motor, 1 speed, 2 static
     syn_fac: np.ndarray      # (S,) bool
     syn_h: np.ndarray        # (S,) index into h, or -1 (no psi)
-    slots: tuple             # ((syn indices, post neurons), ...) one per in-degree rank
-    fac_syn: np.ndarray      # synapses with facilitation, and their eN
-    fac_pre: np.ndarray
+    slots: tuple             # per in-degree rank k, (N,) synapse index or S
+    dfac: np.ndarray         # (S,) d_fac on fac synapses, else 1
+    Ufac: np.ndarray         # (S,) U_fac on fac synapses, else 0
+    fmax: np.ndarray         # (S,) f_max on fac synapses, else 1
+    f_init: np.ndarray       # (S,) f0 on fac synapses, else 1
     psi_en: np.ndarray       # (H,) eN with a PSI, and the PSI neuron
     psi_src: np.ndarray
     gsyn: np.ndarray         # motor synapses with psi, and their h index
     gsyn_h: np.ndarray
-    mn_idx: np.ndarray
-    mn_ctrl: np.ndarray
-    mn_sign: np.ndarray      # +1.0 / -1.0
-    d_fac: float
-    U_fac: float
-    f_max: float
-    f0: float
     d_PSI: float
     U_PSI: float
     g_max: float
@@ -149,14 +150,10 @@ class State(NamedTuple):
     v: np.ndarray            # (N,)
     s: np.ndarray            # (N,) bool, spikes of the last step
     isyn: np.ndarray         # (N,) synaptic input for the next step
-    f: np.ndarray            # (F,) facilitation of fac synapses
+    f: np.ndarray            # (S,) facilitation (1 on synapses without fac)
     h: np.ndarray            # (H,) inhibition of each PSI'd eN
     theta: np.ndarray        # (B,)
     theta_prev: np.ndarray   # (B,)
-
-
-def _bus_key(data):
-    return (0 if data.get("bus") == "+" else 1, int(data.get("index", 0)))
 
 
 def _sign(x, what):
@@ -165,96 +162,131 @@ def _sign(x, what):
     return float(x)
 
 
+def _graph_rows(b, g, p):
+    """Neurons ``(kind, bus, index, id, a_in, a_d, act_sign)`` and synapses ``(post, pre, W, kind, fac, psi)``
+    of graph ``g`` (node ids, not yet positions)."""
+    if not hasattr(g, "nodes") or g.graph.get("schema") != 1:
+        raise GraphError(f"graph {b}: not a schema-1 network graph (graph attribute schema="
+                         f"{getattr(g, 'graph', {}).get('schema')!r}); build it with snnctl.network.word_to_graph")
+    neurons = []
+    for n, d in g.nodes(data=True):
+        kind = d.get("kind")
+        if kind not in _KIND_CODE:
+            continue
+        a_in = a_d = act = 0.0
+        if kind == "eN":
+            ins = [e for e in g.in_edges(n, data=True) if e[2].get("kind") == "input"]
+            if len(ins) != 1:
+                raise GraphError(f"graph {b}: eN {n!r} has {len(ins)} input edges, expected 1")
+            a_in = p.k_in * _sign(ins[0][2].get("sign"), f"graph {b}: input edge of {n!r}")
+        elif kind == "dN":
+            ins = [e for e in g.in_edges(n, data=True) if e[2].get("kind") == "derivative"]
+            if len(ins) != 1:
+                raise GraphError(f"graph {b}: dN {n!r} has {len(ins)} derivative edges, expected 1")
+            a_d = _sign(ins[0][2].get("sign"), f"graph {b}: derivative edge of {n!r}") * p.k_d / p.dt
+        elif kind == "MN":
+            acts = [e for e in g.out_edges(n, data=True) if e[2].get("kind") == "actuation"]
+            if len(acts) != 1:
+                raise GraphError(f"graph {b}: MN {n!r} has {len(acts)} actuation edges, expected 1")
+            act = _sign(acts[0][2].get("sign"), f"graph {b}: actuation of {n!r}")
+        bus = d.get("bus")
+        if bus not in ("+", "-"):
+            raise GraphError(f"graph {b}: neuron {n!r} has bus {bus!r}: allowed '+' or '-'")
+        neurons.append((_KIND_CODE[kind], 0 if bus == "+" else 1, int(d.get("index", 0)), str(n), a_in, a_d, act))
+    syn = []
+    for u, v, d in g.edges(data=True):
+        k = d.get("kind")
+        if k == "motor":
+            psi = d.get("psi")
+            syn.append((v, u, float(d.get("W", d.get("weight"))) * p.w_motor, 0, bool(d.get("fac")), psi))
+        elif k == "speed":
+            syn.append((v, u, float(d.get("weight", -1)) * p.w_speed, 1, False, None))
+        elif k == "static":
+            syn.append((v, u, float(d.get("weight", 1)) * p.w_static, 2, False, None))
+        elif k not in ("input", "feedback", "derivative", "presynaptic", "actuation"):
+            raise GraphError(f"graph {b}: edge {u!r} -> {v!r} has unknown kind {k!r}")
+    return neurons, syn
+
+
 def compile_batch(graphs, params=DEFAULT_PARAMS):
     """Compile a list of schema-1 graphs into a :class:`Batch`.
 
     Raises :class:`~snnctl.errors.GraphError` for a graph the schema does not allow.
     """
     p = params
-    cols = {k: [] for k in ("ctrl", "kind", "du", "dv", "vth", "a_in", "a_d")}
-    syn = []  # (post, pre, W, kind, fac, psi_node_global_idx)
-    node_ids, offsets = [], [0]
-    mn = []
-    off = 0
+    rows = []   # (kind, ctrl, bus, index, id, a_in, a_d, act)
+    syns = []
     for b, g in enumerate(graphs):
-        if not hasattr(g, "nodes") or g.graph.get("schema") != 1:
-            raise GraphError(f"graph {b}: not a schema-1 network graph (graph attribute schema="
-                             f"{getattr(g, 'graph', {}).get('schema')!r}); build it with snnctl.network.word_to_graph")
-        neurons = [(n, d) for n, d in g.nodes(data=True) if d.get("kind") in _KIND_CODE]
-        neurons.sort(key=lambda nd: (_KIND_CODE[nd[1]["kind"]],) + _bus_key(nd[1]) + (str(nd[0]),))
-        local = {n: off + i for i, (n, _) in enumerate(neurons)}
-        node_ids.append(tuple(n for n, _ in neurons))
-        for n, d in neurons:
-            kind = d["kind"]
-            du, dv, vth = p.neuron(kind)
-            a_in = a_d = 0.0
-            if kind == "eN":
-                ins = [e for e in g.in_edges(n, data=True) if e[2].get("kind") == "input"]
-                if len(ins) != 1:
-                    raise GraphError(f"graph {b}: eN {n!r} has {len(ins)} input edges, expected 1")
-                a_in = p.k_in * _sign(ins[0][2].get("sign"), f"graph {b}: input edge of {n!r}")
-            elif kind == "dN":
-                ins = [e for e in g.in_edges(n, data=True) if e[2].get("kind") == "derivative"]
-                if len(ins) != 1:
-                    raise GraphError(f"graph {b}: dN {n!r} has {len(ins)} derivative edges, expected 1")
-                a_d = _sign(ins[0][2].get("sign"), f"graph {b}: derivative edge of {n!r}") * p.k_d / p.dt
-            elif kind == "MN":
-                acts = [e for e in g.out_edges(n, data=True) if e[2].get("kind") == "actuation"]
-                if len(acts) != 1:
-                    raise GraphError(f"graph {b}: MN {n!r} has {len(acts)} actuation edges, expected 1")
-                mn.append((local[n], b, _sign(acts[0][2].get("sign"), f"graph {b}: actuation of {n!r}")))
-            for key, val in zip(cols, (b, _KIND_CODE[kind], du, dv, vth, a_in, a_d)):
-                cols[key].append(val)
-        for u, v, d in g.edges(data=True):
-            k = d.get("kind")
-            if k == "motor":
-                w = float(d.get("W", d.get("weight"))) * p.w_motor
-                psi = d.get("psi")
-                syn.append((local[v], local[u], w, 0, bool(d.get("fac")), local[psi] if psi is not None else -1))
-            elif k == "speed":
-                syn.append((local[v], local[u], float(d.get("weight", -1)) * p.w_speed, 1, False, -1))
-            elif k == "static":
-                syn.append((local[v], local[u], float(d.get("weight", 1)) * p.w_static, 2, False, -1))
-            elif k not in ("input", "feedback", "derivative", "presynaptic", "actuation"):
-                raise GraphError(f"graph {b}: edge {u!r} -> {v!r} has unknown kind {k!r}")
-        off += len(neurons)
-        offsets.append(off)
-    arr = {k: np.asarray(v, dtype=np.int64 if k in ("ctrl", "kind") else np.float64) for k, v in cols.items()}
-    syn.sort(key=lambda r: (r[0], r[1]))
-    syn_post = np.array([r[0] for r in syn], dtype=np.int64)
-    syn_pre = np.array([r[1] for r in syn], dtype=np.int64)
-    syn_W = np.array([r[2] for r in syn], dtype=np.float64)
-    syn_kind = np.array([r[3] for r in syn], dtype=np.int64)
-    syn_fac = np.array([r[4] for r in syn], dtype=bool)
-    psi_node = np.array([r[5] for r in syn], dtype=np.int64)
-    # rank of each synapse among those of its post neuron -> slots
-    rank = np.zeros(len(syn), dtype=np.int64)
-    for i in range(1, len(syn)):
-        if syn_post[i] == syn_post[i - 1]:
-            rank[i] = rank[i - 1] + 1
-    slots = tuple((np.flatnonzero(rank == k), syn_post[rank == k]) for k in range(int(rank.max()) + 1 if len(syn) else 0))
-    # presynaptic inhibition: one h per eN that has a PSI
-    psi_pairs = sorted({(int(syn_pre[i]), int(psi_node[i])) for i in range(len(syn)) if psi_node[i] >= 0})
-    psi_en = np.array([a for a, _ in psi_pairs], dtype=np.int64)
-    psi_src = np.array([c for _, c in psi_pairs], dtype=np.int64)
-    h_of_en = {a: j for j, (a, _) in enumerate(psi_pairs)}
-    syn_h = np.array([h_of_en[int(syn_pre[i])] if psi_node[i] >= 0 else -1 for i in range(len(syn))],
-                     dtype=np.int64)
-    fac_syn = np.flatnonzero(syn_fac)
+        neurons, syn = _graph_rows(b, g, p)
+        rows += [(r[0], b) + r[1:] for r in neurons]
+        syns.append(syn)
+    rows.sort(key=lambda r: r[:5])
+    N = len(rows)
+    pos = {(r[1], r[4]): i for i, r in enumerate(rows)}
+    kind = np.array([r[0] for r in rows], dtype=np.int64)
+    ctrl = np.array([r[1] for r in rows], dtype=np.int64)
+    dud = {k: p.neuron(k) for k in NEURON_KINDS}
+    du = np.array([dud[NEURON_KINDS[k]][0] for k in kind])
+    dv = np.array([dud[NEURON_KINDS[k]][1] for k in kind])
+    vth = np.array([dud[NEURON_KINDS[k]][2] for k in kind])
+    a_in = np.array([r[5] for r in rows], dtype=np.float64)
+    a_d = np.array([r[6] for r in rows], dtype=np.float64)
+    act = np.array([r[7] for r in rows], dtype=np.float64)
+    node_ids, local = [], []
+    by_ctrl = [[] for _ in graphs]
+    for i, r in enumerate(rows):
+        by_ctrl[r[1]].append(i)
+    for b in range(len(graphs)):
+        idx = sorted(by_ctrl[b], key=lambda i: (rows[i][0], rows[i][2], rows[i][3], rows[i][4]))
+        local.append(np.array(idx, dtype=np.int64))
+        node_ids.append(tuple(rows[i][4] for i in idx))
+    flat = []
+    for b, syn in enumerate(syns):
+        for post, pre, w, k, fac, psi in syn:
+            flat.append((pos[(b, str(post))], pos[(b, str(pre))], w, k, fac,
+                         pos[(b, str(psi))] if psi is not None else -1))
+    flat.sort(key=lambda r: (r[0], r[1]))
+    S = len(flat)
+    syn_post = np.array([r[0] for r in flat], dtype=np.int64)
+    syn_pre = np.array([r[1] for r in flat], dtype=np.int64)
+    syn_W = np.array([r[2] for r in flat], dtype=np.float64)
+    syn_kind = np.array([r[3] for r in flat], dtype=np.int64)
+    syn_fac = np.array([r[4] for r in flat], dtype=bool)
+    psi_node = np.array([r[5] for r in flat], dtype=np.int64)
+    rank = np.zeros(S, dtype=np.int64)
+    if S:
+        new = np.r_[True, syn_post[1:] != syn_post[:-1]]
+        start = np.maximum.accumulate(np.where(new, np.arange(S), 0))
+        rank = np.arange(S) - start
+    slots = []
+    for k in range(int(rank.max()) + 1 if S else 0):
+        m = np.full(N, S, dtype=np.int64)
+        sel = np.flatnonzero(rank == k)
+        m[syn_post[sel]] = sel
+        slots.append(m)
+    pairs = sorted({(int(a), int(c)) for a, c in zip(syn_pre[psi_node >= 0], psi_node[psi_node >= 0])})
+    h_of_en = {a: j for j, (a, _) in enumerate(pairs)}
+    syn_h = np.array([h_of_en[int(a)] if c >= 0 else -1 for a, c in zip(syn_pre, psi_node)], dtype=np.int64)
     gsyn = np.flatnonzero(syn_h >= 0)
-    mn_arr = np.array(mn, dtype=np.float64).reshape(-1, 3)
-    kind = arr["kind"]
+    n_en = int(np.sum(kind == _KIND_CODE["eN"]))
+    n_dn = int(np.sum(kind == _KIND_CODE["dN"]))
+    mn_lo = int(np.searchsorted(kind, _KIND_CODE["MN"]))
+    mn_ctrl = ctrl[mn_lo:]
+    if np.any(np.bincount(mn_ctrl, minlength=len(graphs)) == 0):
+        b = int(np.flatnonzero(np.bincount(mn_ctrl, minlength=len(graphs)) == 0)[0])
+        raise GraphError(f"graph {b}: has no motor neuron (MN): every bus needs an MN pool")
     return Batch(
-        n_ctrl=len(graphs), node_ids=tuple(node_ids), offsets=np.array(offsets, dtype=np.int64),
-        ctrl=arr["ctrl"], kind=kind, du=arr["du"], dv=arr["dv"], vth=arr["vth"], a_in=arr["a_in"], a_d=arr["a_d"],
-        en_idx=np.flatnonzero(kind == _KIND_CODE["eN"]), en_ctrl=arr["ctrl"][kind == _KIND_CODE["eN"]],
-        dn_idx=np.flatnonzero(kind == _KIND_CODE["dN"]), dn_ctrl=arr["ctrl"][kind == _KIND_CODE["dN"]],
+        n_ctrl=len(graphs), node_ids=tuple(node_ids), local=tuple(local), ctrl=ctrl, kind=kind,
+        du=du, dv=dv, vth=vth, a_in=a_in, a_d=a_d, n_en=n_en, n_dn=n_dn, mn_lo=mn_lo,
+        en_ctrl=ctrl[:n_en].copy(), dn_ctrl=ctrl[n_en:n_en + n_dn].copy(),
+        mn_starts=np.searchsorted(mn_ctrl, np.arange(len(graphs))), mn_sign=act[mn_lo:].copy(),
         syn_pre=syn_pre, syn_post=syn_post, syn_W=syn_W, syn_kind=syn_kind, syn_fac=syn_fac, syn_h=syn_h,
-        slots=slots, fac_syn=fac_syn, fac_pre=syn_pre[fac_syn], psi_en=psi_en, psi_src=psi_src,
+        slots=tuple(slots),
+        dfac=np.where(syn_fac, p.d_fac, 1.0), Ufac=np.where(syn_fac, p.U_fac, 0.0),
+        fmax=np.where(syn_fac, p.f_max, 1.0), f_init=np.where(syn_fac, p.f0, 1.0),
+        psi_en=np.array([a for a, _ in pairs], dtype=np.int64), psi_src=np.array([c for _, c in pairs], dtype=np.int64),
         gsyn=gsyn, gsyn_h=syn_h[gsyn],
-        mn_idx=mn_arr[:, 0].astype(np.int64), mn_ctrl=mn_arr[:, 1].astype(np.int64), mn_sign=mn_arr[:, 2].copy(),
-        d_fac=p.d_fac, U_fac=p.U_fac, f_max=p.f_max, f0=p.f0, d_PSI=p.d_PSI, U_PSI=p.U_PSI, g_max=p.g_max,
-        joint_step=p.step, dt=p.dt,
+        d_PSI=p.d_PSI, U_PSI=p.U_PSI, g_max=p.g_max, joint_step=p.step, dt=p.dt,
     )
 
 
@@ -263,45 +295,41 @@ def init_state(net, theta0):
     n = len(net.ctrl)
     theta0 = np.array(np.broadcast_to(np.asarray(theta0, dtype=np.float64), (net.n_ctrl,)))
     return State(u=np.zeros(n), v=np.zeros(n), s=np.zeros(n, dtype=bool), isyn=np.zeros(n),
-                 f=np.full(len(net.fac_syn), net.f0), h=np.zeros(len(net.psi_en)),
-                 theta=theta0, theta_prev=theta0.copy())
+                 f=net.f_init.copy(), h=np.zeros(len(net.psi_en)), theta=theta0, theta_prev=theta0.copy())
 
 
 def step(state, theta_d, net):
     """Advance ``state`` by one time step; ``theta_d`` is the desired angle of each controller, shape (B,).
 
-    Pure: returns a new :class:`State` (the order of operations is in the module docstring).
+    Pure: returns a new :class:`State`. The operations and their order are those of
+    the module docstring; :func:`simulate` runs the same operations with in-place buffers.
     """
-    theta = state.theta
+    theta, E, D = state.theta, net.n_en, net.n_dn
     # 1. neurons
     I = np.zeros_like(state.u)
-    I[net.en_idx] = (theta_d[net.en_ctrl] - theta[net.en_ctrl]) * net.a_in[net.en_idx]
-    I[net.dn_idx] = (theta[net.dn_ctrl] - state.theta_prev[net.dn_ctrl]) * net.a_d[net.dn_idx]
+    I[:E] = (theta_d[net.en_ctrl] - theta[net.en_ctrl]) * net.a_in[:E]
+    I[E:E + D] = (theta[net.dn_ctrl] - state.theta_prev[net.dn_ctrl]) * net.a_d[E:E + D]
     u = state.u * net.du
-    u += state.isyn
-    u += I
+    u = u + state.isyn
+    u = u + I
     v = state.v * net.dv
-    v += u
+    v = v + u
     s = v >= net.vth
-    v[s] = 0.0
+    v = np.where(s, 0.0, v)
     # 2. synapses
     h = state.h * net.d_PSI
-    h += net.U_PSI * s[net.psi_src]
-    f = state.f * net.d_fac
-    spk = s[net.fac_pre]
-    f[spk] = np.minimum(f[spk] + net.U_fac, net.f_max)
-    w = net.syn_W.copy()
-    w[net.fac_syn] *= f
+    h = h + net.U_PSI * s[net.psi_src]
+    spk = s[net.syn_pre]
+    f = state.f * net.dfac
+    f = np.where(spk, np.minimum(f + net.Ufac, net.fmax), f)
+    w = net.syn_W * f
     w[net.gsyn] *= np.maximum(net.g_max - h[net.gsyn_h], 0.0)
-    c = w * s[net.syn_pre]
+    w = np.append(w * spk, 0.0)
     isyn = np.zeros_like(u)
-    for k, (si, post) in enumerate(net.slots):
-        if k == 0:
-            isyn[post] = c[si]
-        else:
-            isyn[post] += c[si]
+    for k, m in enumerate(net.slots):
+        isyn = w[m] if k == 0 else isyn + w[m]
     # 3. joint
-    count = np.bincount(net.mn_ctrl, weights=net.mn_sign * s[net.mn_idx], minlength=net.n_ctrl)
+    count = np.add.reduceat(net.mn_sign * s[net.mn_lo:], net.mn_starts)
     return State(u=u, v=v, s=s, isyn=isyn, f=f, h=h, theta=theta + net.joint_step * count, theta_prev=theta)
 
 
@@ -316,34 +344,38 @@ def simulate(net, theta_d, *, theta0=None, record=(), spikes=True):
     B, n_steps = theta_d.shape
     td = np.ascontiguousarray(theta_d.T)
     state = init_state(net, theta_d[:, 0] if theta0 is None else theta0)
+    N, S = len(net.ctrl), len(net.syn_W)
     theta = np.empty((n_steps, B))
-    spk = np.empty((n_steps, len(net.ctrl)), dtype=bool) if spikes else None
-    rec = {name: np.empty((n_steps, len(net.ctrl))) for name in record}
-    # The loop below is `step` written with in-place buffers: the same operations in the same order.
-    u, v, isyn = state.u, state.v, state.isyn
-    f, h, th, thp = state.f, state.h, state.theta, state.theta_prev
-    du, dv, vth = net.du, net.dv, net.vth
-    en_idx, en_ctrl, a_en = net.en_idx, net.en_ctrl, net.a_in[net.en_idx]
-    dn_idx, dn_ctrl, a_dn = net.dn_idx, net.dn_ctrl, net.a_d[net.dn_idx]
-    psi_src, fac_pre, fac_syn, gsyn, gsyn_h = net.psi_src, net.fac_pre, net.fac_syn, net.gsyn, net.gsyn_h
+    spk = np.empty((n_steps, N), dtype=bool) if spikes else None
+    rec = {name: np.empty((n_steps, N)) for name in record}
+    # `step`, written with in-place buffers: the same operations in the same order.
+    u, v, f, h, th, thp = state.u, state.v, state.f, state.h, state.theta, state.theta_prev
+    isyn = state.isyn
+    du, dv, vth, E, D, mn_lo = net.du, net.dv, net.vth, net.n_en, net.n_dn, net.mn_lo
+    en_ctrl, a_en, dn_ctrl, a_dn = net.en_ctrl, net.a_in[:E].copy(), net.dn_ctrl, net.a_d[E:E + D].copy()
+    u_en, u_dn = u[:E], u[E:E + D]
+    psi_src, gsyn, gsyn_h = net.psi_src, net.gsyn, net.gsyn_h
     syn_pre, syn_W, slots = net.syn_pre, net.syn_W, net.slots
-    mn_idx, mn_ctrl, mn_sign, B_ = net.mn_idx, net.mn_ctrl, net.mn_sign, net.n_ctrl
-    d_PSI, U_PSI, d_fac, U_fac, f_max, g_max = net.d_PSI, net.U_PSI, net.d_fac, net.U_fac, net.f_max, net.g_max
-    jstep = net.joint_step
-    has_dn, has_h, has_f = len(dn_idx) > 0, len(h) > 0, len(f) > 0
-    one_slot = len(slots) == 1
-    w = np.empty_like(syn_W)
-    s = np.empty(len(u), dtype=bool)
-    mn_theta = np.zeros(len(mn_idx))
+    dfac, Ufac, fmax = net.dfac, net.Ufac, net.fmax
+    mn_starts, mn_sign = net.mn_starts, net.mn_sign
+    d_PSI, U_PSI, g_max, jstep = net.d_PSI, net.U_PSI, net.g_max, net.joint_step
+    has_h, has_f = len(h) > 0, bool(np.any(net.syn_fac))
+    s = np.zeros(N, dtype=bool)
+    s_mn = s[mn_lo:]
+    spk_pre = np.empty(S, dtype=bool)
+    wx = np.zeros(S + 1)
+    w = wx[:S]
+    tmp = np.empty(S)
+    cnt = np.empty(N - mn_lo)
     for n in range(n_steps):
         theta[n] = th
         tdn = td[n]
         # 1. neurons
         np.multiply(u, du, out=u)
         u += isyn
-        u[en_idx] += (tdn[en_ctrl] - th[en_ctrl]) * a_en
-        if has_dn:
-            u[dn_idx] += (th[dn_ctrl] - thp[dn_ctrl]) * a_dn
+        u_en += (tdn[en_ctrl] - th[en_ctrl]) * a_en
+        if D:
+            u_dn += (th[dn_ctrl] - thp[dn_ctrl]) * a_dn
         np.multiply(v, dv, out=v)
         v += u
         np.greater_equal(v, vth, out=s)
@@ -354,29 +386,25 @@ def simulate(net, theta_d, *, theta0=None, record=(), spikes=True):
         if has_h:
             h *= d_PSI
             h += U_PSI * s[psi_src]
-        w[:] = syn_W
+        np.take(s, syn_pre, out=spk_pre)
         if has_f:
-            f *= d_fac
-            sp = s[fac_pre]
-            f[sp] = np.minimum(f[sp] + U_fac, f_max)
-            w[fac_syn] *= f
+            f *= dfac
+            np.add(f, Ufac, out=tmp)
+            np.minimum(tmp, fmax, out=f, where=spk_pre)
+            np.multiply(syn_W, f, out=w)
+        else:
+            w[:] = syn_W
         if has_h:
             w[gsyn] *= np.maximum(g_max - h[gsyn_h], 0.0)
-        w *= s[syn_pre]
-        if one_slot:
-            si, post = slots[0]
-            isyn.fill(0.0)
-            isyn[post] = w[si]
-        else:
-            isyn.fill(0.0)
-            for k, (si, post) in enumerate(slots):
-                if k == 0:
-                    isyn[post] = w[si]
-                else:
-                    isyn[post] += w[si]
+        w *= spk_pre
+        for k, m in enumerate(slots):
+            if k == 0:
+                np.take(wx, m, out=isyn)
+            else:
+                isyn += wx[m]
         # 3. joint
-        np.multiply(mn_sign, s[mn_idx], out=mn_theta)
-        count = np.bincount(mn_ctrl, weights=mn_theta, minlength=B_)
+        np.multiply(mn_sign, s_mn, out=cnt)
+        count = np.add.reduceat(cnt, mn_starts)
         thp = th
         th = th + jstep * count
         if rec:

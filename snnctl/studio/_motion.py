@@ -1,19 +1,16 @@
-"""Thin adapters over the motion layer (:mod:`snnctl.motion`) that the studio needs.
+"""The few motion-layer calls the studio makes, on the studio's clock.
 
-The motion layer is being built at the same time as the studio; where a function
-the studio needs is not there yet (trigger points, the target staircase), the
-studio uses the small implementation below, written to the same definition
-(Algorithm 1 of §3.5). Each adapter first tries the motion layer's own function.
+The studio keeps trigger times on the *clip clock* (0 at the first frame), the
+clock of controller files and of the search layer's ``DofTask``; the motion
+layer's functions take the motion's own frame times. These adapters convert.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from snnctl.errors import MotionError
-
-__all__ = ["load_motion", "load_default_motion", "DEFAULT_MOTION", "find_triggers", "target_staircase",
-           "reference_at", "format_bvh"]
+__all__ = ["load_motion", "load_default_motion", "DEFAULT_MOTION", "clip_time", "reference_at", "find_triggers",
+           "as_triggers", "target_staircase", "format_bvh", "ROBUST_ABOVE_FPS"]
 
 DEFAULT_MOTION = "walk"
 """The bundled clip the studio opens when no motion file is named."""
@@ -21,10 +18,13 @@ DEFAULT_MOTION = "walk"
 
 def load_motion(path):
     """Read a motion file, or a bundled clip when ``path`` names one (``walk``, ``cmu_01_01``...)."""
-    from snnctl.motion.datasets import BUNDLED, load_bundled
-    from snnctl.motion.load import load_motion as _load
+    from snnctl.motion import load_bundled
+    from snnctl.motion import load_motion as _load
+    from snnctl.motion.datasets import BUNDLED
 
-    if str(path) in BUNDLED:
+    from pathlib import Path
+
+    if str(path) in BUNDLED and not Path(path).exists():
         return load_bundled(str(path))
     return _load(path)
 
@@ -44,60 +44,41 @@ def reference_at(motion, dof, times):
     return np.interp(np.asarray(times, dtype=float), clip_time(motion), motion.dof(dof))
 
 
+ROBUST_ABOVE_FPS = 60.0
+"""Above this frame rate the robust trigger detector is used (the search layer's default too)."""
+
+
 def find_triggers(motion, dof):
-    """Algorithm 1: ``(times, values)`` of the trigger points of ``dof`` on the clip clock.
+    """Algorithm 1: ``(times, values)`` of the trigger points of ``dof``, times on the clip clock.
 
-    Start and end, and every frame where the sign of the derivative changes.
-    Uses ``snnctl.motion.find_triggers_robust`` when the motion layer has it
-    (its defaults are chosen for noisy 120 fps capture), else the exact algorithm.
+    The robust variant (``snnctl.motion.find_triggers_robust``) for motion
+    capture above :data:`ROBUST_ABOVE_FPS`, as the search layer does.
     """
-    try:  # the motion layer's own implementation, when it has landed
-        from snnctl.motion import triggers as _tr  # type: ignore[attr-defined]
+    from snnctl.motion import find_triggers as exact
+    from snnctl.motion import find_triggers_robust as robust
 
-        fn = getattr(_tr, "find_triggers_robust" if motion.fps > 60 else "find_triggers")
-        trig = fn(motion, dof) if _takes_motion(fn) else fn(clip_time(motion), motion.dof(dof))
-        return np.asarray(trig.times, float), np.asarray(trig.values, float)
-    except (ImportError, AttributeError, TypeError):
-        pass
-    t = clip_time(motion)
-    theta = np.asarray(motion.dof(dof), dtype=float)
-    if t.size < 2:
-        return t.copy(), theta.copy()
-    d = np.sign(np.diff(theta))
-    # carry the last non-zero slope over flat stretches so a plateau is not a turning point
-    for i in range(1, d.size):
-        if d[i] == 0:
-            d[i] = d[i - 1]
-    turns = [i + 1 for i in range(d.size - 1) if d[i] != 0 and d[i + 1] != 0 and d[i] != d[i + 1]]
-    idx = np.array(sorted({0, *turns, t.size - 1}), dtype=int)
-    return t[idx].copy(), theta[idx].copy()
+    fn = robust if motion.fps > ROBUST_ABOVE_FPS else exact
+    tr = fn(motion.times, motion.dof(dof))
+    return np.asarray(tr.times, dtype=float) - float(motion.times[0]), np.asarray(tr.values, dtype=float)
 
 
-def _takes_motion(fn):
-    import inspect
+def as_triggers(trigger_times, trigger_values, *, t0=0.0):
+    """A :class:`snnctl.motion.Triggers` from studio lists (``t0`` shifts clip times to another clock)."""
+    from snnctl.motion import Triggers
 
-    try:
-        first = next(iter(inspect.signature(fn).parameters))
-    except (TypeError, ValueError, StopIteration):
-        return False
-    return first in ("motion", "m")
+    times = np.asarray(trigger_times, dtype=float) + float(t0)
+    return Triggers(times, np.asarray(trigger_values, dtype=float), np.full(times.size, -1))
 
 
 def target_staircase(trigger_times, trigger_values, t):
-    """The Algorithm 1 target on times ``t``: the value of the next trigger at or after each time.
+    """The Algorithm 1 target at clip times ``t`` (``snnctl.motion.target_staircase``)."""
+    from snnctl.motion import target_staircase as staircase
 
-    Times after the last trigger hold the last value.
-    """
-    s = np.asarray(trigger_times, dtype=float)
-    g = np.asarray(trigger_values, dtype=float)
-    if s.size == 0:
-        raise MotionError("a target staircase needs at least one trigger point")
-    k = np.searchsorted(s, np.asarray(t, dtype=float) - 1e-12, side="left")
-    return g[np.minimum(k, s.size - 1)]
+    return staircase(as_triggers(trigger_times, trigger_values), np.asarray(t, dtype=float))
 
 
 def format_bvh(motion):
     """The BVH text of ``motion`` (the motion layer's writer)."""
-    from snnctl.motion.bvh import format_bvh as _fmt
+    from snnctl.motion import format_bvh as _fmt
 
     return _fmt(motion)

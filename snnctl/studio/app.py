@@ -31,7 +31,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from fastapi import Body, FastAPI, Request
+from fastapi import Body, FastAPI
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
 from snnctl.errors import (ControllerFileError, EngineUnavailableError, InputFileNotFoundError, MotionError,
@@ -100,11 +101,13 @@ class DofState:
     seed: int = 0
     stale: bool = False                   # triggers edited since the reconstruction was made
     seconds: float | None = None
+    stopped: str = ""
 
     def with_outcome(self, out, *, seed):
         return replace(self, word=out.word, genome=out.genome, error=out.error, theta=np.asarray(out.theta),
                        plot_t=np.asarray(out.plot_t), plot_theta=np.asarray(out.plot_theta),
-                       n_evaluated=out.n_evaluated, seed=seed, stale=False, seconds=out.seconds)
+                       n_evaluated=out.n_evaluated, seed=seed, stale=False, seconds=out.seconds,
+                       stopped=getattr(out, "stopped", ""))
 
 
 class Superseded(Exception):
@@ -192,7 +195,8 @@ def _detail(session, dof):
         genome=None if s.genome is None else list(s.genome), error=s.error, n_evaluated=s.n_evaluated,
         theta=None if s.theta is None else _floats(s.theta),
         plot_t=None if s.plot_t is None else _floats(s.plot_t),
-        plot_theta=None if s.plot_theta is None else _floats(s.plot_theta), seconds=s.seconds, can_undo=can_undo)
+        plot_theta=None if s.plot_theta is None else _floats(s.plot_theta), seconds=s.seconds, stopped=s.stopped,
+        can_undo=can_undo)
 
 
 def _reconstruction(session):
@@ -306,7 +310,11 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
                     session.check_dof(dof)
                 except UnknownDOFError as exc:
                     raise ControllerFileError(f"controller for {exc}") from None
-            times, values = _check_triggers(motion, e["trigger_times"], e["trigger_values"], dof)
+            if e.get("trigger_times") is None:  # fitted on another motion: keep this motion's triggers
+                with session.lock:
+                    times, values = session.dofs[dof].trigger_times, session.dofs[dof].trigger_values
+            else:
+                times, values = _check_triggers(motion, e["trigger_times"], e["trigger_values"], dof)
             try:
                 word = parse_word(e["word"], source=f"<controller {dof}>")
             except WordSyntaxError as exc:
@@ -340,6 +348,15 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
         return _error_response(422, str(exc), line=exc.line, column=exc.column, context=exc.context,
                                expected=list(exc.expected), label=exc.label)
 
+    @app.exception_handler(RequestValidationError)
+    async def _validation_error(request, exc):
+        # pydantic's own errors echo the input, which may be NaN and not JSON: keep location and message only
+        errors = [{"loc": [str(p) for p in e.get("loc", ())], "msg": str(e.get("msg", "")), "type": str(e.get("type", ""))}
+                  for e in exc.errors()]
+        text = "; ".join(f"{'.'.join(e['loc'][1:]) or e['loc'][0] if e['loc'] else 'request'}: {e['msg']}"
+                         for e in errors) or "invalid request"
+        return _error_response(422, f"invalid request: {text}", errors=errors)
+
     @app.exception_handler(SnnctlError)
     async def _snnctl_error(request, exc):
         if isinstance(exc, EngineUnavailableError):
@@ -358,6 +375,10 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
     @app.get("/", response_class=HTMLResponse, include_in_schema=False)
     def index():
         return FileResponse(STATIC_DIR / "index.html", media_type="text/html")
+
+    @app.get("/favicon.ico", include_in_schema=False)
+    def favicon():
+        return Response(status_code=204)
 
     @app.get("/static/{name:path}", include_in_schema=False)
     def static(name: str):

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snnctl.errors import ControllerFileError, EngineUnavailableError
+from snnctl.errors import EngineUnavailableError
 from snnctl.studio import _motion
 
 __all__ = ["Outcome", "fit", "simulate", "save_session", "load_session", "available", "DT", "PLOT_POINTS"]
@@ -49,6 +49,7 @@ class Outcome:
     plot_theta: np.ndarray    # reconstruction on plot_t
     n_evaluated: int
     seconds: float
+    stopped: str = ""         # why a fit ended: "eps", "limit", "exhausted", "cancelled" ("" for a simulation)
 
 
 def available():
@@ -69,27 +70,13 @@ def _search():
     return search
 
 
-def _triggers(motion, dof, times, values):
-    """A ``snnctl.motion.Triggers`` for the search layer, from studio trigger lists."""
-    times = np.asarray(times, dtype=float)
-    values = np.asarray(values, dtype=float)
-    try:
-        from snnctl.motion import Triggers  # type: ignore[attr-defined]
-    except ImportError:
-        from snnctl.motion.triggers import Triggers  # type: ignore[no-redef]
-    frame_t = _motion.clip_time(motion)
-    indices = np.clip(np.searchsorted(frame_t, times - 1e-9), 0, frame_t.size - 1)
-    try:
-        return Triggers(times=times, values=values, indices=indices)
-    except TypeError:  # a Triggers without indices
-        return Triggers(times=times, values=values)
-
-
 def _task(search, motion, dof, times, values):
-    return search.make_task(motion, dof, dt=DT, triggers=_triggers(motion, dof, times, values))
+    # the search layer takes triggers on the motion's own clock and shifts them to the clip clock itself
+    tr = _motion.as_triggers(times, values, t0=float(motion.times[0]))
+    return search.make_task(motion, dof, dt=DT, triggers=tr)
 
 
-def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started):
+def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started, stopped=""):
     t = np.asarray(task.t, dtype=float)
     theta_grid = np.asarray(theta_grid, dtype=float)
     frame_t = _motion.clip_time(motion)
@@ -98,16 +85,12 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
     idx = np.unique(np.r_[np.arange(0, t.size, step), t.size - 1])
     return Outcome(word=word, genome=None if genome is None else tuple(int(g) for g in genome),
                    error=None if error is None else float(error), theta=theta, plot_t=t[idx],
-                   plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started)
+                   plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started,
+                   stopped=stopped)
 
 
-def _err(task, theta_grid):
-    from snnctl.motion.error import err_mean
-
-    try:
-        return err_mean(np.asarray(task.reference), np.asarray(theta_grid), dof=task.dof)
-    except ValueError:  # a DOF that does not move has no ERR
-        return None
+def _err(search, task, theta_grid):
+    return float(search.track_error(task.reference, np.asarray(theta_grid)))
 
 
 def fit(motion, dof, trigger_times, trigger_values, *, limit, eps, seed, should_stop):
@@ -117,7 +100,7 @@ def fit(motion, dof, trigger_times, trigger_values, *, limit, eps, seed, should_
     task = _task(search, motion, dof, trigger_times, trigger_values)
     res = search.fit_dof(task, eps=eps, limit=limit, seed=seed, should_stop=should_stop)
     return _outcome(motion, task, res.theta, word=res.word, genome=res.genome, error=res.error,
-                    n_evaluated=res.n_evaluated, started=started)
+                    n_evaluated=res.n_evaluated, started=started, stopped=getattr(res, "stopped", ""))
 
 
 def simulate(motion, dof, word, trigger_times, trigger_values, *, seed):
@@ -128,48 +111,44 @@ def simulate(motion, dof, word, trigger_times, trigger_values, *, seed):
     search = _search()
     started = time.perf_counter()
     task = _task(search, motion, dof, trigger_times, trigger_values)
-    theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), dt=task.dt, seed=seed)
+    theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed)
     try:
         genome = word_to_genome(word)
     except NotRepresentableError:
         genome = None
-    return _outcome(motion, task, theta, word=format_word(word), genome=genome, error=_err(task, theta),
+    return _outcome(motion, task, theta, word=format_word(word), genome=genome, error=_err(search, task, theta),
                     n_evaluated=1, started=started)
 
 
-def save_session(path, motion, entries):
+def save_session(path, motion, entries, *, search_options=None):
     """Write the studio's controllers as a controller file of the search layer's format.
 
-    ``entries`` are dicts with the keys of ``ControllerEntry``.
+    ``entries`` are dicts with the fields of ``snnctl.search.ControllerEntry``
+    (trigger times on the clip clock, as in controller files).
     """
-    from snnctl import __version__
-
     search = _search()
-    params = {}
-    try:
-        import dataclasses
-
-        from snnctl.sim.params import DEFAULT_PARAMS
-
-        params = dataclasses.asdict(DEFAULT_PARAMS)
-    except ImportError:
-        pass
     cs = search.ControllerSet(
         entries={e["dof"]: search.ControllerEntry(
-            dof=e["dof"], genome=None if e["genome"] is None else tuple(e["genome"]), word=e["word"],
+            dof=e["dof"], word=e["word"], genome=None if e["genome"] is None else tuple(e["genome"]),
             error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
             trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
             n_evaluated=int(e["n_evaluated"])) for e in entries},
-        params=params, motion=motion.name, dt=DT, snnctl_version=__version__)
+        motion=motion.name, duration=float(motion.duration), dt=DT,
+        search=dict(search_options or {"tool": "snnctl studio"}))
     search.save_controllers(path, cs)
 
 
 def load_session(path, motion):
-    """Read a controller file; return its entries as dicts (checked against ``motion`` by the caller)."""
+    """Read a controller file; return its entries as dicts.
+
+    For a file fitted on another motion (name or duration differ), the trigger
+    times are ``None``: the studio keeps the loaded motion's own triggers and
+    runs the controllers on them, as ``snnctl.search.reconstruct`` does.
+    """
     search = _search()
     cs = search.load_controllers(path)
-    if not isinstance(cs.entries, dict):
-        raise ControllerFileError(f"{path}: entries must be a mapping from DOF to controller")
-    return [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error, trigger_times=list(e.trigger_times),
-                 trigger_values=list(e.trigger_values), seed=e.seed, n_evaluated=e.n_evaluated)
+    own = cs.motion == motion.name and abs(float(cs.duration) - motion.duration) < 1e-6
+    return [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
+                 trigger_times=list(e.trigger_times) if own else None,
+                 trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated)
             for e in cs.entries.values()]

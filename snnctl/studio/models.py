@@ -122,6 +122,7 @@ class DofDetail(BaseModel):
     plot_t: list[float] | None
     plot_theta: list[float] | None
     seconds: float | None = None
+    stopped: str = Field(default="", description="why the last fit ended: eps, limit, exhausted, cancelled")
     can_undo: bool
 
 
@@ -147,7 +148,7 @@ class WordRequest(_Strict):
 class RetrainRequest(_Strict):
     """Options of one retrain (Algorithm 2 for one DOF, with its current triggers)."""
 
-    limit: int = Field(default=60, ge=1, le=270, description="most controllers evaluated (the paper's 270)")
+    limit: int = Field(default=270, ge=1, le=270, description="most controllers evaluated (§4.7: 270)")
     eps: float = Field(default=0.08, gt=0.0, le=1.0, allow_inf_nan=False, description="stop below this ERR")
     seed: int = Field(default=0, ge=0, le=2**31 - 1)
 

@@ -35,7 +35,7 @@ export function skeletonGeometry(motion) {
 }
 
 export function buildCharacter(motion, { color = 0x8fb8ff, opacity = 1 } = {}) {
-  const { pos, box, height } = skeletonGeometry(motion);
+  const { pos, box, height, lateral } = skeletonGeometry(motion);
   const H = height;
   const scale = FIGURE_HEIGHT / H;
   const group = new THREE.Group();           // placed by the caller (side by side or overlaid)
@@ -54,7 +54,7 @@ export function buildCharacter(motion, { color = 0x8fb8ff, opacity = 1 } = {}) {
   for (const j of motion.joints) {
     if (j.parent !== null && pos.get(j.name).y > topY) { topY = pos.get(j.name).y; topBone = j.name; }
   }
-  const midX = (box.min.x + box.max.x) / 2, midZ = (box.min.z + box.max.z) / 2;
+  const rootRest = pos.get(motion.joints[0].name), midX = rootRest.x, midZ = rootRest.z;
 
   function addMesh(jointName, mesh) {
     mesh.userData.joint = jointName;
@@ -86,14 +86,16 @@ export function buildCharacter(motion, { color = 0x8fb8ff, opacity = 1 } = {}) {
     const dir = off.clone().normalize();
     const vertical = Math.abs(dir.y) > 0.8;
     const central = Math.hypot(a.x - midX, a.z - midZ) < 0.06 * H && Math.hypot(b.x - midX, b.z - midZ) < 0.08 * H;
-    const lowY = box.min.y + 0.45 * H, highY = box.min.y + 0.86 * H;
+    const lowY = box.min.y + 0.45 * H, highY = box.min.y + 0.9 * H;
     let mesh;
     if (j.name === topBone) {                                 // head
       mesh = new THREE.Mesh(new THREE.SphereGeometry(0.075 * H, 24, 18), material);
       mesh.position.copy(off).multiplyScalar(0.6);
-    } else if (vertical && central && Math.min(a.y, b.y) >= lowY - 0.02 * H && Math.max(a.y, b.y) <= highY) {
+    } else if (vertical && central && L > 0.06 * H && Math.min(a.y, b.y) >= lowY - 0.02 * H
+               && Math.max(a.y, b.y) <= highY) {
       mesh = new THREE.Mesh(new THREE.SphereGeometry(1, 24, 16), material);   // trunk: an ellipsoid
-      mesh.scale.set(0.1 * H, 0.62 * L, 0.075 * H);
+      const wide = (Math.max(a.y, b.y) > box.min.y + 0.72 * H ? 0.105 : 0.085) * H, deep = 0.06 * H;
+      mesh.scale.set(lateral === 'x' ? wide : deep, 0.5 * L + 0.025 * H, lateral === 'x' ? deep : wide);
       mesh.position.copy(off).multiplyScalar(0.5);
       mesh.quaternion.setFromUnitVectors(UP, dir);
     } else {                                                  // limb: a capsule

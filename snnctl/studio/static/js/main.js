@@ -58,13 +58,14 @@ function buildScene(motion) {
     box.setFromObject(ref.figure); minY = Math.min(minY, box.min.y);
   }
   groundY = minY;
+  ref.setPose(motion.angles[0], motion.root_positions[0]); rec.setPose(motion.angles[0], motion.root_positions[0]);
   const grid = new THREE.GridHelper(40, 80, 0x3a4250, 0x2a303a); grid.position.y = groundY; scene.add(grid);
   const floor = new THREE.Mesh(new THREE.PlaneGeometry(40, 40), new THREE.ShadowMaterial({ opacity: 0.35 }));
   floor.rotation.x = -Math.PI / 2; floor.position.y = groundY + 0.001; floor.receiveShadow = true; scene.add(floor);
   layout();
   const c = center();
   const side = lateral === 'z' ? new THREE.Vector3(1.2, 0.35, 3.4) : new THREE.Vector3(3.4, 0.35, 1.2);
-  camera.position.copy(c).add(side.multiplyScalar(1.3)); controls.target.copy(c); controls.update();
+  camera.position.copy(c).add(side.multiplyScalar(0.95)); controls.target.copy(c); controls.update();
 }
 
 function layout() {
@@ -110,7 +111,7 @@ function tick(now) {
     $('time-label').textContent = `${S.t.toFixed(2)} s`;
     pose();
     const c = center();
-    if (prevCenter) { const dd = c.clone().sub(prevCenter); if (dd.length() < 1) { camera.position.add(dd); controls.target.add(dd); } }
+    if (prevCenter) { const dd = c.clone().sub(prevCenter); camera.position.add(dd); controls.target.add(dd); }  // follow the walkers
     prevCenter = c.clone();
     controls.update();
     plot.setPlayhead(S.t);

@@ -1,0 +1,37 @@
+"""Step-response and tracking measures used by the calibration tests and validation figures.
+
+>>> import numpy as np
+>>> m = step_metrics(np.r_[np.zeros(10), np.linspace(0, 1, 11), np.ones(20)], amp=1.0, t0=10)
+>>> round(m["rise_time"], 3), m["overshoot"]
+(0.008, 0.0)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["step_metrics", "tracking_error", "initial_jerk"]
+
+
+def step_metrics(theta, *, amp, t0, dt=1e-3):
+    """ERR against the step, overshoot (fraction of ``amp``), 10–90 % rise time (s) and final value."""
+    x = np.asarray(theta[t0:], dtype=np.float64) / amp
+    above10, above90 = np.flatnonzero(x >= 0.1), np.flatnonzero(x >= 0.9)
+    rise = (above90[0] - above10[0]) * dt if len(above90) else float("inf")
+    return {"err": float(np.mean(np.abs(x - 1.0))), "overshoot": float(max(x.max() - 1.0, 0.0)),
+            "rise_time": float(rise), "t90": float(above90[0] * dt) if len(above90) else float("inf"),
+            "final": float(np.mean(x[-50:]))}
+
+
+def tracking_error(theta, reference):
+    """Eq. 5 as a mean: mean |θ - θ_rec| / (max θ_rec - min θ_rec)."""
+    reference = np.asarray(reference)
+    return np.mean(np.abs(np.asarray(theta) - reference), axis=-1) / (reference.max() - reference.min())
+
+
+def initial_jerk(theta, *, t0, window=0.1, smooth=0.01, dt=1e-3):
+    """Peak |d³θ/dt³| in the first ``window`` s after ``t0``, of θ smoothed by a ``smooth``-s moving average."""
+    k = max(1, int(round(smooth / dt)))
+    x = np.convolve(np.asarray(theta, dtype=np.float64), np.ones(k) / k, mode="same")
+    seg = x[t0: t0 + int(round(window / dt)) + 3]
+    return float(np.max(np.abs(np.diff(seg, 3))) / dt ** 3)

@@ -1,0 +1,68 @@
+"""Inputs and the comparison used by the parity test and ``validation/parity.py``.
+
+>>> xs = make_inputs(100, seed=0)
+>>> len(xs), xs[0].shape
+(8, (100,))
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["make_inputs", "knee_angle", "compare", "KNEE_CLIP"]
+
+KNEE_CLIP = Path("/work/shared/data/deepmimic/humanoid3d_walk.txt")
+
+
+def knee_angle(n_steps, *, path=KNEE_CLIP, column=20, dt=1e-3):
+    """The right-knee angle of a DeepMimic clip, linearly resampled to ``n_steps`` steps (wrapping)."""
+    frames = np.array(json.loads(Path(path).read_text())["Frames"])
+    t = np.concatenate([[0.0], np.cumsum(frames[:-1, 0])])
+    tt = (np.arange(n_steps) * dt) % t[-1]
+    return np.interp(tt, t, frames[:, column])
+
+
+def make_inputs(n_steps, *, seed=0, dt=1e-3):
+    """Seeded desired angles: steps (up, down, small), ramps, sinusoids, a random walk and a recorded knee."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n_steps) * dt
+    t0 = int(rng.integers(5, max(6, n_steps // 5)))
+    out = []
+    for amp in (rng.uniform(0.3, 1.2), -rng.uniform(0.3, 1.2), rng.uniform(0.02, 0.1)):
+        x = np.zeros(n_steps)
+        x[t0:] = amp
+        out.append(x)
+    a = rng.uniform(-1, 1)
+    out.append(a * np.clip((t - t0 * dt) / (0.5 * t[-1] + dt), 0, 1))
+    out.append(rng.uniform(0.2, 0.8) * np.sin(2 * np.pi * rng.uniform(0.5, 4) * t + rng.uniform(0, np.pi)))
+    out.append(rng.uniform(0.1, 0.5) * np.sin(2 * np.pi * rng.uniform(4, 8) * t))
+    out.append(np.cumsum(rng.normal(0, 0.02, n_steps)))
+    if KNEE_CLIP.is_file():
+        out.append(knee_angle(n_steps))
+    else:  # pragma: no cover - data not present
+        out.append(np.cumsum(rng.normal(0, 0.01, n_steps)))
+    return out
+
+
+def compare(graphs, theta_d, *, backend="brian2", params=None):
+    """Run the reference and ``backend`` on the same batch; count identical cases.
+
+    A case is identical when every neuron spikes at the same steps and θ agrees within 1e-9.
+    """
+    from snnctl.sim import DEFAULT_PARAMS, simulate
+
+    params = params or DEFAULT_PARAMS
+    a = simulate(graphs, theta_d, backend="reference", params=params)
+    b = simulate(graphs, theta_d, backend=backend, params=params)
+    diffs = np.max(np.abs(a.theta - b.theta), axis=1)
+    same = []
+    for k in range(len(graphs)):
+        sa, sb = a.spikes[k], b.spikes[k]
+        same.append(bool(sa.keys() == sb.keys() and all(np.array_equal(sa[i], sb[i]) for i in sa)
+                         and diffs[k] <= 1e-9))
+    return {"cases": len(graphs), "identical": int(sum(same)), "max_theta_diff": float(diffs.max()),
+            "n_spikes": int(sum(len(v) for s in a.spikes for v in s.values())),
+            "failed": [k for k, ok in enumerate(same) if not ok]}

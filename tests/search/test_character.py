@@ -1,0 +1,153 @@
+"""Whole-character fitting: parallel, Dask, controller files, resume, reconstruction and transfer."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from snnctl.errors import ControllerFileError, SchedulerError, SearchError, UnknownDOFError
+from snnctl.motion import load_bundled, read_bvh
+from snnctl.search import (ControllerEntry, fit_character, load_controllers, reconstruct, save_controllers,
+                           write_report)
+from snnctl.search.controllers import SCHEMA, controllers_to_data
+
+DOFS = ["RightKnee.z", "LeftKnee.z", "RightElbow.z"]
+FAST = dict(limit=40, progress=False)
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return load_bundled("walk")
+
+
+@pytest.fixture(scope="module")
+def fitted(walk, tmp_path_factory):
+    out = tmp_path_factory.mktemp("fit") / "c.json"
+    cs = fit_character(walk, dofs=DOFS, workers=1, out=out, **FAST)
+    return cs, out
+
+
+def test_fit_writes_a_complete_controller_file(fitted, walk):
+    cs, out = fitted
+    data = json.loads(out.read_text())
+    assert data["format"] == "snnctl-controllers" and data["schema"] == SCHEMA
+    assert sorted(data["dofs"]) == sorted(DOFS) and data["motion"] == "walk"
+    for dof, d in data["dofs"].items():
+        assert len(d["genome"]) == 7 and d["word"].startswith("net theta_d -> theta")
+        assert 0 < d["error"] < 1 and d["n_evaluated"] <= 40
+        assert d["triggers"]["times"][0] == 0.0 and len(d["triggers"]["times"]) == len(d["triggers"]["values"])
+    assert load_controllers(out) == cs
+
+
+def test_workers_and_dask_give_the_same_controllers(fitted, walk, tmp_path):
+    cs, _ = fitted
+    two = fit_character(walk, dofs=DOFS, workers=2, **FAST)
+    assert two.entries == cs.entries
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        via_dask = fit_character(walk, dofs=DOFS, client=client, **FAST)
+    assert via_dask.entries == cs.entries
+
+
+def test_resume_keeps_finished_dofs(fitted, walk, tmp_path):
+    cs, _ = fitted
+    out = tmp_path / "partial.json"
+    partial = cs.__class__(**{**cs.__dict__, "entries": {"RightKnee.z": cs.entries["RightKnee.z"]}})
+    save_controllers(out, partial)
+    calls = []
+    import snnctl.search.character as ch
+
+    orig = ch._fit_one
+    try:
+        ch._fit_one = lambda task, options: calls.append(task.dof) or orig(task, options)
+        resumed = fit_character(walk, dofs=DOFS, workers=1, out=out, **FAST)
+    finally:
+        ch._fit_one = orig
+    assert sorted(calls) == ["LeftKnee.z", "RightElbow.z"]
+    assert resumed.entries == cs.entries
+
+
+def test_interrupted_fit_resumes(tmp_path):
+    out = tmp_path / "c.json"
+    code = ("from snnctl.motion import load_bundled; from snnctl.search import fit_character;"
+            f"fit_character(load_bundled('walk'), workers=1, out={str(out)!r}, progress=False)")
+    p = subprocess.Popen([sys.executable, "-c", code])
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if out.exists() and len(json.loads(out.read_text())["dofs"]) >= 2:
+            break
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    p.wait(timeout=60)
+    done = json.loads(out.read_text())["dofs"]  # never half-written
+    assert len(done) >= 2
+    cs = fit_character(load_bundled("walk"), workers=1, out=out, progress=False, dofs=list(done)[:2])
+    assert all(cs.entries[d].genome == tuple(done[d]["genome"]) for d in list(done)[:2])
+
+
+def test_reconstruct_own_motion_and_transfer(fitted, walk, tmp_path):
+    cs, _ = fitted
+    rec, report = reconstruct(cs, walk)
+    assert set(report["dofs"]) == set(DOFS) and report["summary"]["own_motion"]
+    for dof in DOFS:
+        assert report["dofs"][dof]["snn"] == pytest.approx(cs.entries[dof].error, rel=1e-9)
+        assert not np.allclose(rec.dof(dof), walk.dof(dof))
+    untouched = [d for d in walk.dof_names if d not in DOFS]
+    assert np.array_equal(rec.select(untouched).angles, walk.select(untouched).angles)
+    variant = load_bundled("turn_left0")
+    rec2, rep2 = reconstruct(cs, variant)
+    assert not rep2["summary"]["own_motion"] and rec2.name == variant.name
+    write_report(rep2, tmp_path / "r")
+    assert {p.name for p in (tmp_path / "r").iterdir()} == {"report.json", "report.md", "best.png", "worst.png"}
+
+
+@pytest.mark.parametrize("mutate,message", [
+    (lambda d: d.update(schema=SCHEMA + 1), "newer than this snnctl"),
+    (lambda d: d.update(format="x"), "not a snnctl controller file"),
+    (lambda d: d["dofs"]["RightKnee.z"].update(word="net {"), "unexpected"),
+    (lambda d: d["dofs"]["RightKnee.z"].update(genome=[0, 0, 0, 0, 0, 1, 2]), "allowed pool sizes"),
+    (lambda d: d["dofs"]["RightKnee.z"]["triggers"].update(
+        times=[0.0] * len(d["dofs"]["RightKnee.z"]["triggers"]["values"])), "strictly increasing"),
+    (lambda d: d["dofs"]["RightKnee.z"]["triggers"].update(times=[0.0]), "the same length"),
+    (lambda d: d.pop("dt"), "missing field 'dt'"),
+])
+def test_bad_controller_files(fitted, tmp_path, mutate, message):
+    data = controllers_to_data(fitted[0])
+    mutate(data)
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(data))
+    with pytest.raises(ControllerFileError, match=message):
+        load_controllers(p)
+    p.write_text(json.dumps(controllers_to_data(fitted[0]))[:-20])
+    with pytest.raises(ControllerFileError, match="corrupt JSON"):
+        load_controllers(p)
+
+
+def test_bad_character_inputs(walk, fitted):
+    with pytest.raises(UnknownDOFError, match="RightKnee.z"):
+        fit_character(walk, dofs=["RightKnee.q"], **FAST)
+    with pytest.raises(SearchError, match="eps"):
+        fit_character(walk, dofs=DOFS, eps=2.0, **FAST)
+    t0 = time.perf_counter()
+    with pytest.raises(SchedulerError, match="cannot reach the Dask scheduler"):
+        fit_character(walk, dofs=DOFS, scheduler="tcp://127.0.0.1:9", scheduler_timeout=2, **FAST)
+    assert time.perf_counter() - t0 < 15
+    cmu = load_bundled("cmu_01_01")
+    with pytest.raises(SearchError, match="has no DOF"):
+        reconstruct(fitted[0], cmu)
+
+
+def test_a_dof_that_never_moves_is_reported_not_fitted(walk):
+    angles = walk.angles.copy()
+    i = walk.dof_index("RightElbow.z")
+    angles[:, i] = 0.3
+    cs = fit_character(walk.with_angles(angles), dofs=["RightElbow.z", "RightKnee.z"], workers=1, **FAST)
+    assert "RightElbow.z" in cs.skipped and "never moves" in cs.skipped["RightElbow.z"]
+    assert list(cs.entries) == ["RightKnee.z"]

@@ -1,0 +1,55 @@
+"""Reference and Brian2 (numpy target) agree spike for spike and in θ to 1e-9 (a fast seeded subset)."""
+
+import numpy as np
+import pytest
+
+from snnctl.sim import simulate
+from snnctl.sim._fixtures import PAPER_GENOMES, genome_graph
+from snnctl.sim.parity_cases import compare, knee_angle, make_inputs
+
+N_STEPS = 300
+
+
+def _words(n, seed):
+    from snnctl.lang import sample_words
+    from snnctl.network import word_to_graph
+
+    return [word_to_graph(w, seed=seed + i) for i, w in enumerate(sample_words(n, seed=seed))]
+
+
+def test_parity_paper_words_many_inputs():
+    graphs, inputs = [], []
+    for g in PAPER_GENOMES:
+        for x in make_inputs(N_STEPS, seed=1)[:5]:
+            graphs.append(genome_graph(g))
+            inputs.append(x)
+    inputs.append(knee_angle(N_STEPS))
+    graphs.append(genome_graph(PAPER_GENOMES[2]))
+    r = compare(graphs, np.array(inputs), backend="brian2")
+    assert r["identical"] == r["cases"], r
+    assert r["max_theta_diff"] <= 1e-9
+
+
+def test_parity_random_words():
+    graphs = _words(12, seed=7)
+    xs = make_inputs(N_STEPS, seed=2)
+    td = np.array([xs[i % len(xs)] for i in range(len(graphs))])
+    r = compare(graphs, td, backend="brian2")
+    assert r["identical"] == r["cases"], r
+    assert r["max_theta_diff"] <= 1e-9
+
+
+def test_parity_recorded_state():
+    g = genome_graph([1, 1, 0, 1, 0, 10, 5])
+    td = make_inputs(200, seed=3)[0]
+    a = simulate(g, td, record=("u", "v"))
+    b = simulate(g, td, record=("u", "v"), backend="brian2")
+    assert np.array_equal(a.states["u"][0], b.states["u"][0])
+    assert np.array_equal(a.states["v"][0], b.states["v"][0])
+
+
+@pytest.mark.slow
+def test_parity_cython_smoke():
+    graphs = [genome_graph(g) for g in PAPER_GENOMES]
+    r = compare(graphs, np.array(make_inputs(200, seed=4)[:3]), backend="brian2-cython")
+    assert r["identical"] == r["cases"], r

@@ -1,0 +1,51 @@
+"""Fixtures of the studio tests: an app over the bundled walking clip, with the real engine when the search
+layer can be imported (it can in CI), and with a small deterministic fake where a test needs control over
+timing (superseding, limits)."""
+
+import sys
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+import studio_fake_engine  # noqa: E402
+
+from snnctl.studio import engine as real_engine  # noqa: E402
+from snnctl.studio._motion import load_default_motion  # noqa: E402
+from snnctl.studio.app import create_app  # noqa: E402
+
+REAL_OK, REAL_NOTE = real_engine.available()
+
+
+@pytest.fixture(scope="session")
+def walk():
+    return load_default_motion()
+
+
+@pytest.fixture(scope="session")
+def engine():
+    """The real engine (snnctl.search); the fake only if the search layer is missing."""
+    return real_engine if REAL_OK else studio_fake_engine
+
+
+@pytest.fixture
+def client(walk, engine, tmp_path):
+    app = create_app(walk, engine=engine, controllers_path=tmp_path / "walk.controllers.json")
+    with TestClient(app) as c:
+        yield c
+
+
+@pytest.fixture
+def fake():
+    studio_fake_engine.fit_delay = 0.0
+    yield studio_fake_engine
+    studio_fake_engine.fit_delay = 0.0
+
+
+@pytest.fixture
+def fake_client(walk, fake, tmp_path):
+    app = create_app(walk, engine=fake, controllers_path=tmp_path / "walk.controllers.json", max_retrains=2)
+    with TestClient(app) as c:
+        yield c
