@@ -16,7 +16,6 @@ three.js files it needs (a fixed list) and the loaded motion (through the API)
 are served; no request names a file path.
 """
 
-from __future__ import annotations
 
 import asyncio
 import contextlib
@@ -28,10 +27,10 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
-from fastapi import Body, FastAPI
+from fastapi import Body, FastAPI, Path as PathParam
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
@@ -238,25 +237,32 @@ class _BodyLimit:
                     return await _error_response(400, "malformed Content-Length header")(scope, receive, send)
                 if n > self.limit:
                     return await too_big(scope, receive, send)
-        seen = 0
-
-        async def limited():
-            nonlocal seen
+        # read the whole body first (it is at most `limit` bytes), so an over-long chunked body is refused
+        # with 413 before the app sees any of it
+        chunks, seen = [], 0
+        while True:
             msg = await receive()
-            if msg["type"] == "http.request":
-                seen += len(msg.get("body", b""))
-                if seen > self.limit:
-                    raise _TooBig()
-            return msg
+            if msg["type"] != "http.request":
+                return  # the client went away
+            chunks.append(msg.get("body", b""))
+            seen += len(chunks[-1])
+            if seen > self.limit:
+                return await too_big(scope, receive, send)
+            if not msg.get("more_body", False):
+                break
+        body = b"".join(chunks)
+        sent = False
 
-        try:
-            await self.app(scope, limited, send)
-        except _TooBig:
-            await too_big(scope, receive, send)
+        async def replay():
+            nonlocal sent
+            if not sent:
+                sent = True
+                return {"type": "http.request", "body": body, "more_body": False}
+            return await receive()
+
+        await self.app(scope, replay, send)
 
 
-class _TooBig(Exception):
-    pass
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -293,7 +299,12 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
     save_path = Path(controllers_path) if controllers_path is not None else (
         Path(controllers) if controllers is not None else None)
     slots = threading.BoundedSemaphore(max_retrains)
-    pool = ThreadPoolExecutor(max_workers=max_retrains + 2, thread_name_prefix="snnctl-studio")
+    pools = []  # the retrain thread pool, made on first use and again after a shutdown
+
+    def get_pool():
+        if not pools:
+            pools.append(ThreadPoolExecutor(max_workers=max_retrains, thread_name_prefix="snnctl-studio-retrain"))
+        return pools[0]
     static_files = {p.relative_to(STATIC_DIR).as_posix(): p.resolve()
                     for p in STATIC_DIR.rglob("*") if p.is_file() and p.suffix in _MEDIA}
     vendor_files = {url: (node_modules / rel).resolve() for url, rel in VENDOR_FILES.items()}
@@ -333,9 +344,11 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
 
     @contextlib.asynccontextmanager
     async def lifespan(app):
+        session.closing = False
         yield
-        session.closing = True
-        pool.shutdown(wait=False, cancel_futures=True)
+        session.closing = True  # running retrains stop at their next poll
+        while pools:
+            pools.pop().shutdown(wait=False, cancel_futures=True)
 
     app = FastAPI(title="snnctl studio", version="1", lifespan=lifespan,
                   description="Edit trigger points, retrain and re-simulate SNN joint controllers "
@@ -370,6 +383,9 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
         return _error_response(status, str(exc))
 
     errs = {404: {"model": ErrorModel}, 422: {"model": ErrorModel}}
+    example = next((d for d in motion.dof_names if "knee" in d.lower()), motion.dof_names[0])
+    DofName = Annotated[str, PathParam(description="a DOF of the loaded motion, named Joint.axis",
+                                       examples=[example], max_length=200)]
 
     # --- pages and files -------------------------------------------------------------------------------
     @app.get("/", response_class=HTMLResponse, include_in_schema=False)
@@ -427,11 +443,11 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
                               can_undo=bool(session.undo), controllers_path=None if save_path is None else str(save_path))
 
     @app.get("/api/dofs/{dof}", response_model=DofDetail, responses=errs)
-    def get_dof(dof: str):
+    def get_dof(dof: DofName):
         return _detail(session, session.check_dof(dof))
 
     @app.put("/api/dofs/{dof}/triggers", response_model=DofDetail, responses=errs)
-    def put_triggers(dof: str, req: TriggersRequest):
+    def put_triggers(dof: DofName, req: TriggersRequest):
         session.check_dof(dof)
         times, values = _check_triggers(motion, req.times, req.values, dof)
         with session.lock:
@@ -442,7 +458,7 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
 
     @app.put("/api/dofs/{dof}/word", response_model=DofDetail,
              responses={**errs, 409: {"model": ErrorModel}, 422: {"model": WordErrorModel}})
-    def put_word(dof: str, req: WordRequest):
+    def put_word(dof: DofName, req: WordRequest):
         from snnctl.lang import parse_word
 
         session.check_dof(dof)
@@ -460,7 +476,7 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
     @app.post("/api/dofs/{dof}/retrain", response_model=DofDetail,
               responses={**errs, 409: {"model": ErrorModel}, 429: {"model": ErrorModel},
                          503: {"model": ErrorModel}})
-    async def retrain(dof: str, req: RetrainRequest | None = None):
+    async def retrain(dof: DofName, req: RetrainRequest | None = None):
         req = req or RetrainRequest()
         session.check_dof(dof)
         if not slots.acquire(blocking=False):
@@ -479,7 +495,7 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
                 return engine.fit(motion, dof, st.trigger_times, st.trigger_values, limit=req.limit, eps=req.eps,
                                   seed=req.seed, should_stop=should_stop)
 
-            out = await asyncio.get_running_loop().run_in_executor(pool, job)
+            out = await asyncio.get_running_loop().run_in_executor(get_pool(), job)
         finally:
             slots.release()
         try:

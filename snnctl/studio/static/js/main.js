@@ -199,6 +199,7 @@ async function selectDof(dof) {
 
 // ---------------------------------------------------------------------------------------------- D: plot and word
 const plot = createPlot($('plot'), { onTriggers: putTriggers });
+S.plot = plot;
 
 function showDetail(d, { keepWord = false } = {}) {
   if (d.dof !== S.dof) return;
@@ -235,9 +236,10 @@ async function retrain() {
   const t0 = performance.now();
   try {
     const d = await api('POST', `/api/dofs/${encodeURIComponent(dof)}/retrain`, {});
-    await refreshState(); showDetail(d);
-    status(`${dof} retrained in ${((performance.now() - t0) / 1000).toFixed(2)} s: ERR ${d.error?.toFixed(3)}, ` +
-      `${d.n_evaluated} controllers evaluated`);
+    const answered = (performance.now() - t0) / 1000;
+    showDetail(d); await refreshState();
+    status(`${dof} retrained: answer in ${answered.toFixed(2)} s (search ${d.seconds.toFixed(2)} s), ` +
+      `ERR ${d.error?.toFixed(3)}, ${d.n_evaluated} controllers evaluated` + (d.stopped ? `, stopped: ${d.stopped}` : ''));
   } catch (e) { status(e.message, e.status !== 409); }
   finally { S.busy--; $('retrain').disabled = false; }
 }

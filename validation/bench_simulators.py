@@ -1,0 +1,111 @@
+"""Throughput of the simulators: controller-seconds simulated per wall-second (issue #3).
+
+Batches of 1, 16, 180 and 1,000 random genome controllers on a 1-s random-walk
+input (1,000 steps of 1 ms), plus "one controller" run alone; medians of
+repeats. Compile (graph → arrays / Network build) and run times are reported
+separately and together. Ratios are against the reference at batch 1, measured
+in the same run. Brian2 (numpy target) runs batches up to ``--brian2-max``.
+
+    python validation/bench_simulators.py [--out validation/out] [--repeats 5] [--brian2-max 180]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _cpu():
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--brian2-max", type=int, default=180)
+    ap.add_argument("--batches", default="1,16,180,1000")
+    args = ap.parse_args(argv)
+
+    import brian2
+
+    from snnctl.lang import all_genomes
+    from snnctl.sim import brian2_backend, reference
+    from snnctl.sim._fixtures import genome_graph
+
+    rng = np.random.default_rng(0)
+    genomes = list(all_genomes())
+    n_steps = 1000
+    rows = []
+
+    def bench(backend, B):
+        idx = rng.choice(len(genomes), B, replace=B > len(genomes))
+        graphs = [genome_graph(list(genomes[i]), seed=int(i)) for i in idx]
+        td = np.cumsum(rng.normal(0, 0.02, (B, n_steps)), axis=1)
+        comp, run = [], []
+        reps = args.repeats if backend == "reference" else max(1, min(3, args.repeats))
+        for _ in range(reps):
+            if backend == "reference":
+                t0 = time.perf_counter()
+                net = reference.compile_batch(graphs)
+                t1 = time.perf_counter()
+                reference.simulate(net, td, spikes=True)
+                t2 = time.perf_counter()
+            else:
+                brian2.start_scope()
+                t0 = time.perf_counter()
+                network, objs = brian2_backend.build_network(graphs, td, target="numpy")
+                t1 = time.perf_counter()
+                brian2_backend.run_network(network, objs)
+                t2 = time.perf_counter()
+            comp.append(t1 - t0)
+            run.append(t2 - t1)
+        c, r = float(np.median(comp)), float(np.median(run))
+        return {"backend": backend, "batch": B, "compile_s": c, "run_s": r, "total_s": c + r,
+                "ctrl_s_per_wall_s": B * n_steps * 1e-3 / (c + r), "run_only_ctrl_s_per_wall_s": B * n_steps * 1e-3 / r,
+                "repeats": reps}
+
+    batches = [int(b) for b in args.batches.split(",")]
+    for backend in ("reference", "brian2"):
+        for B in batches:
+            if backend == "brian2" and B > args.brian2_max:
+                rows.append({"backend": backend, "batch": B, "skipped": f"batch > --brian2-max {args.brian2_max}"})
+                continue
+            rows.append(bench(backend, B))
+            print(rows[-1], flush=True)
+    base = next(r for r in rows if r["backend"] == "reference" and r["batch"] == 1)["ctrl_s_per_wall_s"]
+    print(f"\n{'backend':10} {'batch':>6} {'compile s':>10} {'run s':>8} {'ctrl-s/wall-s':>14} {'ratio':>8}")
+    for r in rows:
+        if "skipped" in r:
+            print(f"{r['backend']:10} {r['batch']:>6} {'skipped: ' + r['skipped']}")
+            continue
+        r["ratio_vs_reference_batch1"] = r["ctrl_s_per_wall_s"] / base
+        print(f"{r['backend']:10} {r['batch']:>6} {r['compile_s']:>10.4f} {r['run_s']:>8.4f} "
+              f"{r['ctrl_s_per_wall_s']:>14.1f} {r['ratio_vs_reference_batch1']:>8.2f}")
+    gen = next((r for r in rows if r["backend"] == "reference" and r["batch"] == 180), None)
+    if gen:
+        print(f"\ngeneration of 180 controllers x 1 s (reference): run {gen['run_s']:.3f} s, "
+              f"compile {gen['compile_s']:.3f} s, total {gen['total_s']:.3f} s (target < 0.1 s)")
+    info = {"platform": platform.platform(), "python": platform.python_version(), "cpu": _cpu(),
+            "numpy": np.__version__, "brian2": brian2.__version__, "n_steps": n_steps, "dt_s": 1e-3}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "bench_simulators.json").write_text(json.dumps({"machine": info, "rows": rows}, indent=2))
+    print(f"machine: {info}\nwrote {out / 'bench_simulators.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

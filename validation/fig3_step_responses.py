@@ -1,0 +1,170 @@
+"""Fig. 3 (step responses of the three Fig. 2 controllers) and the calibration panels (b)-(e), plus the knee check.
+
+Writes ``fig3_step_responses.png`` and ``fig3_step_responses.json`` into ``--out``:
+(a) the three paper words on a 0.5-rad step; (b) facilitation vs none (initial
+jerk); (c) range adaptation on small and large steps; (d) speed feedback vs
+none (overshoot); (e) rise time against pool size; and (f) the best of the
+1,568 genomes tracking the DeepMimic walk and run right knee from the
+Algorithm 1 staircase, against a cubic spline through the same trigger points.
+
+    python validation/fig3_step_responses.py [--out validation/out] [--no-knee]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+T0, N, AMP = 100, 1000, 0.5
+CLIPS = {"walk": "/work/shared/data/deepmimic/humanoid3d_walk.txt", "run": "/work/shared/data/deepmimic/humanoid3d_run.txt"}
+
+
+def _run(genomes, amp):
+    from snnctl.sim import simulate
+    from snnctl.sim._fixtures import genome_graph
+
+    td = np.zeros(N)
+    td[T0:] = amp
+    return simulate([genome_graph(g) for g in genomes], td, theta0=0.0)
+
+
+def knee_case(path, column=20):
+    """Truth (1 ms), Algorithm-1 staircase, cubic spline through the trigger points."""
+    from scipy.interpolate import CubicSpline
+
+    frames = np.array(json.loads(Path(path).read_text())["Frames"])
+    t = np.concatenate([[0.0], np.cumsum(frames[:-1, 0])])
+    y = frames[:, column]
+    s = np.sign(np.diff(y))
+    trig = [0] + [i for i in range(1, len(y) - 1) if s[i] != s[i - 1] and s[i] != 0] + [len(y) - 1]
+    tt = np.arange(0, t[-1], 1e-3)
+    truth = CubicSpline(t, y)(tt)
+    cubic = CubicSpline(t[trig], y[trig])(tt)
+    stair = np.full_like(tt, y[trig[-1]])
+    for a, b in zip(trig[:-1], trig[1:]):
+        stair[(tt >= t[a]) & (tt < t[b])] = y[b]
+    return {"t": tt, "truth": truth, "cubic": cubic, "stair": stair, "y0": y[0], "trig_t": t[trig], "trig_y": y[trig]}
+
+
+def knee_search(case):
+    from snnctl.lang import all_genomes
+    from snnctl.sim import reference
+    from snnctl.sim._fixtures import genome_graph
+    from snnctl.sim.metrics import tracking_error
+
+    genomes = [list(g) for g in all_genomes()]
+    net = reference.compile_batch([genome_graph(g) for g in genomes])
+    td = np.broadcast_to(case["stair"], (len(genomes), len(case["stair"])))
+    th = reference.simulate(net, td, theta0=case["y0"], spikes=False)["theta"]
+    err = tracking_error(th, case["truth"])
+    i = int(np.argmin(err))
+    return {"best_genome": genomes[i], "best_err": float(err[i]), "cubic_err": float(tracking_error(case["cubic"],
+            case["truth"])), "n_better_than_cubic": int(np.sum(err < tracking_error(case["cubic"], case["truth"]))),
+            "theta": th[i]}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--no-knee", action="store_true", help="skip the 1,568-genome knee search")
+    args = ap.parse_args(argv)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from snnctl.sim.metrics import initial_jerk, step_metrics
+
+    res = {}
+    t = np.arange(N) * 1e-3
+    fig, axes = plt.subplots(3, 3, figsize=(15, 11))
+    ax = axes.ravel()
+    paper = [[0, 0, 0, 0, 0, 1, 1], [1, 0, 1, 1, 0, 15, 15], [1, 1, 1, 1, 1, 50, 50]]
+    r = _run(paper, AMP)
+    res["a_fig3"] = []
+    ax[0].plot(t, r.theta_d[0], "k:", label="step")
+    for g, th, lab in zip(paper, r.theta, ("B1 shortest", "B2 intermediate", "B3 longest")):
+        m = step_metrics(th, amp=AMP, t0=T0)
+        res["a_fig3"].append({"genome": g, **m})
+        ax[0].plot(t, th, label=f"{lab} {g} ERR {m['err']:.3f}")
+    ax[0].set_title("(a) Fig. 3: step responses of the Fig. 2 words")
+
+    res["b_facilitation"] = []
+    for n, style in ((20, "-"), (50, "--")):
+        r = _run([[0, 0, 0, 0, 0, n, n], [0, 1, 1, 0, 0, n, n]], AMP)
+        js = [initial_jerk(x, t0=T0) for x in r.theta]
+        res["b_facilitation"].append({"pool": n, "jerk_static": js[0], "jerk_fac": js[1]})
+        ax[1].plot(t[:400], r.theta[0][:400], style, color="tab:blue", label=f"static n={n} jerk {js[0]:.3g}")
+        ax[1].plot(t[:400], r.theta[1][:400], style, color="tab:orange", label=f"fac n={n} jerk {js[1]:.3g}")
+    ax[1].set_title("(b) facilitation: gradual onset (peak |d³θ/dt³|, rad/s³)")
+
+    res["c_range_adaptation"] = []
+    for amp in (0.1, 1.0):
+        r = _run([[0, 0, 0, 0, 0, 50, 50], [0, 0, 0, 1, 1, 50, 50]], amp)
+        ms = [step_metrics(x, amp=amp, t0=T0) for x in r.theta]
+        res["c_range_adaptation"].append({"amp": amp, "plain": ms[0], "psi": ms[1]})
+        ax[2].plot(t[:500], r.theta[0][:500] / amp, color="tab:blue", ls="-" if amp < 1 else "--",
+                   label=f"no psi, step {amp}: overshoot {ms[0]['overshoot']:.3f}")
+        ax[2].plot(t[:500], r.theta[1][:500] / amp, color="tab:green", ls="-" if amp < 1 else "--",
+                   label=f"psi, step {amp}: overshoot {ms[1]['overshoot']:.3f}")
+    ax[2].set_title("(c) range adaptation (n=50), θ/amplitude")
+
+    r = _run([[0, 0, 0, 0, 0, 50, 50], [1, 0, 0, 0, 0, 50, 50]], AMP)
+    ms = [step_metrics(x, amp=AMP, t0=T0) for x in r.theta]
+    res["d_speed"] = {"plain": ms[0], "dN": ms[1]}
+    ax[3].plot(t[:400], r.theta[0][:400], label=f"no dN: overshoot {ms[0]['overshoot']:.4f}")
+    ax[3].plot(t[:400], r.theta[1][:400], label=f"dN: overshoot {ms[1]['overshoot']:.4f}")
+    ax[3].set_title("(d) speed feedback (n=50)")
+
+    sizes = (1, 5, 10, 15, 20, 35, 50)
+    r = _run([[0, 0, 0, 0, 0, n, n] for n in sizes], AMP)
+    ms = [step_metrics(x, amp=AMP, t0=T0) for x in r.theta]
+    speed = [float(np.max(np.convolve(np.diff(x), np.ones(10) / 10, "valid")) / 1e-3) for x in r.theta]
+    res["e_pool"] = [{"pool": n, "t90_s": m["t90"], "rise_time_s": m["rise_time"], "peak_speed_rad_s": v}
+                     for n, m, v in zip(sizes, ms, speed)]
+    for n, th in zip(sizes, r.theta):
+        ax[4].plot(t, th, label=f"n={n}")
+    ax[4].set_title("(e) pool size: step responses")
+    ax[5].plot(sizes, [m["t90"] for m in ms], "o-", label="t90 (s)")
+    ax5 = ax[5].twinx()
+    ax5.plot(sizes, speed, "s--", color="tab:red", label="peak speed (rad/s)")
+    ax5.set_ylabel("peak speed (rad/s)")
+    ax[5].set_xlabel("MN pool size")
+    ax[5].set_title("(e) time to 90 % and peak speed vs pool")
+
+    if not args.no_knee:
+        res["knee"] = {}
+        for k, (name, path) in enumerate(CLIPS.items()):
+            case = knee_case(path)
+            ks = knee_search(case)
+            th = ks.pop("theta")
+            res["knee"][name] = ks
+            a = ax[6 + k]
+            a.plot(case["t"], case["truth"], "k", label="DeepMimic right knee")
+            a.plot(case["t"], case["stair"], color="goldenrod", label="Algorithm 1 target")
+            a.plot(case["trig_t"], case["trig_y"], "o", color="red")
+            a.plot(case["t"], case["cubic"], "b--", label=f"cubic spline ERR {ks['cubic_err']:.4f}")
+            a.plot(case["t"], th, "tab:red", label=f"SNN {ks['best_genome']} ERR {ks['best_err']:.4f}")
+            a.set_title(f"(f) {name} knee: best of 1,568 genomes vs cubic")
+            print(f"{name} knee: best SNN {ks['best_genome']} ERR {ks['best_err']:.4f} vs cubic "
+                  f"{ks['cubic_err']:.4f} ({ks['n_better_than_cubic']} genomes beat cubic)")
+    ax[8 if args.no_knee else 8].axis("off") if args.no_knee else None
+    for a in ax[:8]:
+        a.legend(fontsize=7)
+        a.set_xlabel("time (s)") if a is not ax[5] else None
+    fig.tight_layout()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out / "fig3_step_responses.png", dpi=80)
+    (out / "fig3_step_responses.json").write_text(json.dumps(res, indent=2, default=float))
+    print(json.dumps({k: v for k, v in res.items() if k != "knee"}, default=float)[:1500])
+    print(f"wrote {out / 'fig3_step_responses.png'} and .json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,103 @@
+"""Fig. 7 / §4.2: walk and run reconstructed by controllers fitted on them.
+
+The paper: the controllers "recreated the reference joint motions"; the motions were "not identical to the
+reference ones" but the character "closely resembled the reference". We measure the per-DOF per-sample ERR
+(and how many DOFs reached the search's ε), the mean joint-position error of the whole skeleton (forward
+kinematics, as a fraction of the character's height), and draw reference and reconstructed stick figures side
+by side at a few instants.
+
+Run: ``python validation/fig7_reconstruction.py [--out DIR] [--quick]``
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import params as P
+from _figures import COLORS, forward_kinematics, plot_track, plt, pose_strip
+from snnctl.motion import load_bundled
+from snnctl.search import reconstruct
+
+NAME = "fig7_reconstruction"
+N_POSES = 4
+SHOW_DOF = "RightKnee.z"
+
+
+def position_error(ref, rec):
+    """Mean distance between reference and reconstructed joint positions, and the character's height."""
+    d, height = [], 0.0
+    for k in range(ref.n_frames):
+        a, b = forward_kinematics(ref, k), forward_kinematics(rec, k)
+        d.append(np.mean([np.linalg.norm(a[n] - b[n]) for n in a]))
+        ys = np.array([p[1] for p in a.values()])
+        height = max(height, float(np.ptp(ys)))
+    return float(np.mean(d)), height
+
+
+def reconstruct_clip(clip, args):
+    motion = load_bundled(clip)
+    cs, info = P.controllers(motion, args.out, dofs=P.clip_dofs(clip, args.quick), workers=args.workers)
+    rec, rep = reconstruct(cs, motion)
+    err = {d: r["snn"] for d, r in rep["dofs"].items()}
+    pos_err, height = position_error(motion, rec)
+    summary = {"n_dofs": len(err), "mean_err_snn": float(np.mean(list(err.values()))),
+               "median_err_snn": float(np.median(list(err.values()))),
+               "max_err_snn": float(max(err.values())), "worst_dof": max(err, key=err.get),
+               "reached_eps": float(np.mean([e <= P.EPS for e in err.values()])),
+               "mean_err_cubic": float(np.mean([r["cubic"] for r in rep["dofs"].values()])),
+               "joint_position_error_m": pos_err, "height_m": height,
+               "joint_position_error_rel": pos_err / height, "skipped": cs.skipped, "fit": info}
+    return motion, rec, rep, summary
+
+
+def main(argv=None):
+    args = P.parse_args(__doc__.splitlines()[0], argv)
+    results, shown = {}, {}
+    for clip in P.TRAIN_CLIPS:
+        motion, rec, rep, summary = reconstruct_clip(clip, args)
+        results[clip] = {"summary": summary,
+                         "dofs": {d: {k: r[k] for k in ("snn", "cubic", "lag_snn", "range_ratio")}
+                                  for d, r in rep["dofs"].items()}}
+        shown[clip] = (motion, rec, rep)
+
+    fig = plt.figure(figsize=(14, 11))
+    gs = fig.add_gridspec(4, N_POSES + 2)
+    for row, clip in enumerate(P.TRAIN_CLIPS):
+        motion, rec, rep = shown[clip]
+        times = np.linspace(0, motion.duration, N_POSES + 1)[:-1] + motion.duration / (2 * N_POSES)
+        axes = [fig.add_subplot(gs[row, i]) for i in range(N_POSES)]
+        pose_strip(axes, motion, rec, times, center="Root", title=f"A{row + 1} {clip}")
+        axes[0].legend(fontsize=6, loc="lower left")
+        ax = fig.add_subplot(gs[row, N_POSES:])
+        dof = SHOW_DOF if SHOW_DOF in rep["tracks"] else next(iter(rep["tracks"]))
+        plot_track(ax, rep["tracks"][dof], ("snn",), label=f"B{row + 1} {clip} {dof} "
+                   f"(ERR {rep['dofs'][dof]['snn']:.3f})")
+        ax.legend(fontsize=6, ncol=4)
+    for row, clip in enumerate(P.TRAIN_CLIPS):
+        ax = fig.add_subplot(gs[2 + row, :])
+        dofs = list(results[clip]["dofs"])
+        x = np.arange(len(dofs))
+        ax.bar(x - 0.2, [results[clip]["dofs"][d]["snn"] for d in dofs], 0.4, color=COLORS["snn"], label="SNN")
+        ax.bar(x + 0.2, [results[clip]["dofs"][d]["cubic"] for d in dofs], 0.4, color=COLORS["cubic"],
+               label="cubic")
+        ax.axhline(P.EPS, color="k", ls="--", lw=0.8, label=f"ε = {P.EPS}")
+        ax.set_xticks(x, dofs, rotation=70, fontsize=7)
+        ax.set_ylabel(f"{clip}: ERR")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+
+    holds = all(results[c]["summary"]["mean_err_snn"] <= P.EPS for c in P.TRAIN_CLIPS)
+    data = {"claim": "§4.2: controllers fitted on walk and run recreate the reference joint motions",
+            "criterion": f"mean per-sample ERR of each clip <= eps = {P.EPS}",
+            "clips": results, "holds": bool(holds)}
+    P.save_results(args.out, NAME, fig, data, args)
+    print(f"{NAME}: " + "; ".join(
+        f"{c}: mean ERR {s['mean_err_snn']:.3f} (cubic {s['mean_err_cubic']:.3f}), {s['reached_eps']:.0%} of "
+        f"{s['n_dofs']} DOFs <= eps, worst {s['worst_dof']} {s['max_err_snn']:.3f}, joint positions off by "
+        f"{100 * s['joint_position_error_m']:.1f} cm ({100 * s['joint_position_error_rel']:.1f}% of height)"
+        for c, s in ((c, results[c]["summary"]) for c in P.TRAIN_CLIPS)) + f"; claim holds: {holds}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

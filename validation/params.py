@@ -1,0 +1,220 @@
+"""Shared settings of the validation scripts (one module, as in Brian2's ``examples/frompapers/``).
+
+Every script in this folder imports this module for
+
+* the clips, DOF subsets, seed and search options (ε, limit) of the paper's §4 — the full set and the
+  ``--quick`` subset used by the tests;
+* the output folder (``--out``, default ``validation/out/``) and :func:`save_results`, which writes the
+  figure (PNG) and the numbers (JSON) atomically;
+* :func:`machine_info` (platform, CPU model, cores, library versions), stored in every JSON;
+* :func:`controllers`, a cache of fitted controller files in ``OUT/controllers/``: a fit of walk or run done by
+  one script is reused by the next within one ``run_all`` (the file name carries a hash of every setting that
+  changes the fit — clip, DOFs, ε, limit, seed, model parameters, snnctl version — so a parameter change
+  never reuses a stale fit).
+
+Nothing here holds a measured number: every result is computed when a script runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import io
+import json
+import os
+import platform
+import sys
+import time
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
+
+import snnctl  # noqa: E402
+from snnctl.sim import DEFAULT_PARAMS  # noqa: E402
+from snnctl._io import atomic_write_bytes, atomic_write_text  # noqa: E402
+
+DEFAULT_OUT = HERE / "out"
+
+#: Algorithm 2's options of §4.7: stop below ε = 0.08 (per-sample ERR) or after 270 genomes.
+EPS = 0.08
+LIMIT = 270
+SEED = 0
+#: Worker processes for the whole-character fits (this machine has 2 cores).
+WORKERS = 2
+
+#: Clips of the figures. DeepMimic clips are 30 fps; cmu_01_01 is 120 fps motion capture.
+TRAIN_CLIPS = ("walk", "run")
+SIMILAR_VARIANTS = ("turn_left0", "turn_right0", "0walk_forward")
+INTERPOLATION_CLIPS = ("walk", "run", "cmu_01_01")
+MOCAP_CLIP = "cmu_01_01"
+
+#: ``--quick``: a few DOFs that move in every DeepMimic clip (legs and arms), for tests.
+QUICK_DEEPMIMIC_DOFS = ("RightKnee.z", "RightHip.z", "LeftShoulder.z", "RightElbow.z")
+
+#: Hand and arm DOF groups of the CMU skeleton for Fig. 12 (the paper used a sensor glove; see README).
+HAND_GROUPS = {
+    "fingers": ("RightFingerBase.z", "RightFingerBase.y", "RightFingerBase.x",
+                "LeftFingerBase.z", "LeftFingerBase.y", "LeftFingerBase.x",
+                "RFingers.z", "LFingers.z"),
+    "thumb": ("RThumb.z", "RThumb.y", "RThumb.x", "LThumb.z", "LThumb.y", "LThumb.x"),
+    "wrist": ("RightHand.z", "RightHand.y", "RightHand.x", "LeftHand.z", "LeftHand.y", "LeftHand.x"),
+    "elbow": ("RightForeArm.z", "RightForeArm.y", "RightForeArm.x",
+              "LeftForeArm.z", "LeftForeArm.y", "LeftForeArm.x"),
+}
+HAND_DOFS = tuple(d for g in HAND_GROUPS.values() for d in g)
+#: ``--quick`` on the CMU clip: one DOF of each hand/arm group.
+QUICK_CMU_DOFS = ("RightFingerBase.z", "RThumb.y", "RightHand.x", "RightForeArm.z")
+
+#: The paper's numbers (§4.7) that the timings are compared with.
+PAPER_TRAIN_S = (40.12, 32.24)        # mean, std per joint, 1 s of motion
+PAPER_INFER_MS = (273.26, 16.62)      # mean, std for 1 s of motion
+PAPER_CPU = "Intel i5-1035G1, 8 cores at 1 GHz, no parallelization"
+
+
+def parse_args(description, argv=None, extra=None):
+    """The command line every script shares: ``--out DIR`` and ``--quick``."""
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default validation/out)")
+    p.add_argument("--quick", action="store_true", help="fewer DOFs / cases (for tests)")
+    p.add_argument("--workers", type=int, default=WORKERS, help="worker processes for fits (default 2)")
+    if extra is not None:
+        extra(p)
+    args = p.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    return args
+
+
+def settings(args):
+    """The settings a script ran with, for its JSON."""
+    return {"eps": EPS, "limit": LIMIT, "seed": SEED, "quick": bool(args.quick), "workers": args.workers,
+            "params": asdict(DEFAULT_PARAMS), "snnctl_version": snnctl.__version__}
+
+
+def machine_info():
+    """Platform, CPU model (from /proc/cpuinfo), core count and library versions."""
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    versions = {"python": platform.python_version(), "numpy": np.__version__, "snnctl": snnctl.__version__}
+    for mod in ("brian2", "scipy", "distributed"):
+        try:
+            versions[mod] = __import__(mod).__version__
+        except Exception:  # noqa: BLE001 - a missing optional library is just not listed
+            versions[mod] = None
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        load = None
+    return {"platform": platform.platform(), "cpu": cpu, "cores": os.cpu_count(), "load_1min": load,
+            "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "versions": versions}
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        return None if not np.isfinite(x) else float(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    return x
+
+
+def save_results(out, name, fig, data, args=None):
+    """Write ``OUT/NAME.png`` (the figure) and ``OUT/NAME.json`` (the numbers), each atomically."""
+    out = Path(out)
+    paths = {}
+    if fig is not None:
+        import matplotlib.pyplot as plt
+
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        atomic_write_bytes(out / f"{name}.png", buf.getvalue())
+        paths["png"] = f"{name}.png"
+    data = dict(data)
+    data.setdefault("name", name)
+    if args is not None:
+        data.setdefault("settings", settings(args))
+    data.setdefault("machine", machine_info())
+    atomic_write_text(out / f"{name}.json", json.dumps(_jsonable(data), indent=1) + "\n")
+    paths["json"] = f"{name}.json"
+    return paths
+
+
+def _key(motion, dofs):
+    blob = json.dumps({"motion": motion.name, "duration": round(motion.duration, 6), "dofs": dofs,
+                       "eps": EPS, "limit": LIMIT, "seed": SEED,
+                       "params": asdict(DEFAULT_PARAMS), "version": snnctl.__version__},
+                      sort_keys=True)
+    return hashlib.sha1(blob.encode()).hexdigest()[:10]
+
+
+def controllers(motion, out, *, dofs=None, workers=WORKERS, log=print):
+    """Fitted controllers of ``motion`` (all rotation DOFs or ``dofs``), from the cache or fitted now.
+
+    Returns ``(ControllerSet, info)``; ``info`` says whether the fit was cached and how long it took.
+    """
+    from snnctl.search import fit_character, load_controllers
+
+    dofs = None if dofs is None else sorted(dofs)
+    path = Path(out) / "controllers" / f"{motion.name}_{_key(motion, dofs)}.json"
+    marker = path.with_suffix(".done")
+    if marker.exists() and path.exists():
+        cs = load_controllers(path)
+        info = json.loads(marker.read_text())
+        info["cached"] = True
+        log(f"  controllers of {motion.name}: reused {path.name} ({len(cs.entries)} DOFs)")
+        return cs, info
+    path.parent.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    cs = fit_character(motion, dofs=dofs, workers=workers, eps=EPS, limit=LIMIT, seed=SEED, out=path,
+                       progress=False)
+    info = {"cached": False, "fit_seconds": time.perf_counter() - t0, "workers": workers,
+            "n_fitted": len(cs.entries), "n_skipped": len(cs.skipped), "file": str(path.name)}
+    atomic_write_text(marker, json.dumps(info))
+    log(f"  controllers of {motion.name}: fitted {len(cs.entries)} DOFs in {info['fit_seconds']:.1f} s "
+        f"({workers} workers) -> {path.name}")
+    return cs, info
+
+
+def moving_dofs(motion, dofs=None):
+    """Rotation DOFs of ``motion`` that move (the ones a controller can be fitted on)."""
+    from snnctl.motion.error import FLAT_RANGE
+    from snnctl.search import character_dofs
+
+    return [d for d in character_dofs(motion, dofs) if np.ptp(motion.dof(d)) > FLAT_RANGE]
+
+
+def clip_dofs(name, quick):
+    """The DOFs a script fits on clip ``name``: every rotation DOF (None), or the quick subset."""
+    if not quick:
+        return None
+    return list(QUICK_CMU_DOFS) if name == MOCAP_CLIP else list(QUICK_DEEPMIMIC_DOFS)
+
+
+def crop(motion, seconds):
+    """The first ``seconds`` of ``motion`` (the §4.7 timings use 1 s of motion)."""
+    keep = motion.times <= motion.times[0] + seconds + 1e-9
+    return replace(motion, name=f"{motion.name}_{seconds:g}s", times=motion.times[keep],
+                   angles=motion.angles[keep], root_positions=motion.root_positions[keep],
+                   rotation_orders=None, loop=False)
+
+
+def strip_tracks(report):
+    """A reconstruction report without its arrays (for JSON)."""
+    return {k: v for k, v in report.items() if k != "tracks"}
