@@ -21,8 +21,9 @@ def register(subparsers):
                    help="address to bind (default: 127.0.0.1, this machine only)")
     p.add_argument("--port", type=int, default=8765, help="port (default: 8765; 0 picks a free one)")
     p.add_argument("--max-retrains", type=int, default=2, metavar="N", help="retrains allowed at once (default: 2)")
-    p.add_argument("--retrain-seconds", type=float, default=5.0, metavar="S",
-                   help="a retrain stops after about this long and keeps the best controller so far (default: 5)")
+    p.add_argument("--retrain-seconds", type=float, default=0.9, metavar="S",
+                   help="time budget of a retrain: the search stops before a generation that would overrun it "
+                        "and keeps the best controller so far (default: 0.9)")
     p.set_defaults(func=run)
 
 

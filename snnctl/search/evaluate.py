@@ -12,7 +12,7 @@ import numpy as np
 
 from snnctl.lang import genome_to_word
 from snnctl.network import word_to_graph
-from snnctl.sim import DEFAULT_PARAMS, simulate
+from snnctl.sim import DEFAULT_PARAMS, reference, simulate
 
 __all__ = ["genome_graph", "evaluate_genomes", "simulate_controller", "track_error"]
 
@@ -37,7 +37,12 @@ def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="r
     """
     graphs = [genome_graph(tuple(g), seed) for g in genomes]
     theta0 = float(task.reference[0])
-    if batched:
+    if batched and backend == "reference":
+        # the search needs θ only: skip spike bookkeeping (same arithmetic as simulate())
+        net = reference.compile_batch(graphs, params)
+        target = np.broadcast_to(task.target, (len(graphs), len(task.target)))
+        theta = reference.simulate(net, target, theta0=theta0, spikes=False)["theta"]
+    elif batched:
         theta = simulate(graphs, task.target, params=params, backend=backend, theta0=theta0).theta
     else:
         theta = np.vstack([simulate([G], task.target, params=params, backend=backend, theta0=theta0).theta

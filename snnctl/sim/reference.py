@@ -78,6 +78,7 @@ True
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -162,11 +163,12 @@ def _sign(x, what):
     return float(x)
 
 
-def _graph_rows(b, g, p):
+@functools.lru_cache(maxsize=8192)
+def _graph_rows_cached(g, p):
     """Neurons ``(kind, bus, index, id, a_in, a_d, act_sign)`` and synapses ``(post, pre, W, kind, fac, psi)``
     of graph ``g`` (node ids, not yet positions)."""
     if not hasattr(g, "nodes") or g.graph.get("schema") != 1:
-        raise GraphError(f"graph {b}: not a schema-1 network graph (graph attribute schema="
+        raise GraphError(f"not a schema-1 network graph (graph attribute schema="
                          f"{getattr(g, 'graph', {}).get('schema')!r}); build it with snnctl.network.word_to_graph")
     neurons = []
     for n, d in g.nodes(data=True):
@@ -177,21 +179,21 @@ def _graph_rows(b, g, p):
         if kind == "eN":
             ins = [e for e in g.in_edges(n, data=True) if e[2].get("kind") == "input"]
             if len(ins) != 1:
-                raise GraphError(f"graph {b}: eN {n!r} has {len(ins)} input edges, expected 1")
-            a_in = p.k_in * _sign(ins[0][2].get("sign"), f"graph {b}: input edge of {n!r}")
+                raise GraphError(f"eN {n!r} has {len(ins)} input edges, expected 1")
+            a_in = p.k_in * _sign(ins[0][2].get("sign"), f"input edge of {n!r}")
         elif kind == "dN":
             ins = [e for e in g.in_edges(n, data=True) if e[2].get("kind") == "derivative"]
             if len(ins) != 1:
-                raise GraphError(f"graph {b}: dN {n!r} has {len(ins)} derivative edges, expected 1")
-            a_d = _sign(ins[0][2].get("sign"), f"graph {b}: derivative edge of {n!r}") * p.k_d / p.dt
+                raise GraphError(f"dN {n!r} has {len(ins)} derivative edges, expected 1")
+            a_d = _sign(ins[0][2].get("sign"), f"derivative edge of {n!r}") * p.k_d / p.dt
         elif kind == "MN":
             acts = [e for e in g.out_edges(n, data=True) if e[2].get("kind") == "actuation"]
             if len(acts) != 1:
-                raise GraphError(f"graph {b}: MN {n!r} has {len(acts)} actuation edges, expected 1")
-            act = _sign(acts[0][2].get("sign"), f"graph {b}: actuation of {n!r}")
+                raise GraphError(f"MN {n!r} has {len(acts)} actuation edges, expected 1")
+            act = _sign(acts[0][2].get("sign"), f"actuation of {n!r}")
         bus = d.get("bus")
         if bus not in ("+", "-"):
-            raise GraphError(f"graph {b}: neuron {n!r} has bus {bus!r}: allowed '+' or '-'")
+            raise GraphError(f"neuron {n!r} has bus {bus!r}: allowed '+' or '-'")
         neurons.append((_KIND_CODE[kind], 0 if bus == "+" else 1, int(d.get("index", 0)), str(n), a_in, a_d, act))
     syn = []
     for u, v, d in g.edges(data=True):
@@ -204,8 +206,19 @@ def _graph_rows(b, g, p):
         elif k == "static":
             syn.append((v, u, float(d.get("weight", 1)) * p.w_static, 2, False, None))
         elif k not in ("input", "feedback", "derivative", "presynaptic", "actuation"):
-            raise GraphError(f"graph {b}: edge {u!r} -> {v!r} has unknown kind {k!r}")
-    return neurons, syn
+            raise GraphError(f"edge {u!r} -> {v!r} has unknown kind {k!r}")
+    return tuple(neurons), tuple(syn)
+
+
+def _graph_rows(b, g, p):
+    """:func:`_graph_rows_cached` (graphs are cached by identity: the search compiles the same genome graphs
+    generation after generation), with the graph's batch index in any error."""
+    try:
+        return _graph_rows_cached(g, p)
+    except GraphError as exc:
+        raise GraphError(f"graph {b}: {exc}") from None
+    except TypeError:  # an unhashable stand-in for a graph
+        return _graph_rows_cached.__wrapped__(g, p)
 
 
 def compile_batch(graphs, params=DEFAULT_PARAMS):

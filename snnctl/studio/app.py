@@ -152,6 +152,28 @@ class Session:
             self.revision += 1
 
 
+class _TimeBudget:
+    """A retrain's time budget, checked before each generation of the search.
+
+    It stops *before* a generation that would likely overrun: the longest
+    generation so far is taken as the estimate of the next one.
+    """
+
+    def __init__(self, seconds):
+        self.seconds = float(seconds)
+        self.start = self.last = time.monotonic()
+        self.longest = 0.0
+        self.hit = False
+
+    def spent(self):
+        now = time.monotonic()
+        self.longest = max(self.longest, now - self.last)
+        self.last = now
+        if now - self.start + self.longest > self.seconds:
+            self.hit = True
+        return self.hit
+
+
 def _check_triggers(motion, times, values, dof):
     """Sort, deduplicate and check trigger times; return ``(times, values)`` tuples."""
     duration = float(motion.times[-1] - motion.times[0])
@@ -270,7 +292,7 @@ class _BodyLimit:
 
 
 def create_app(motion=None, controllers=None, engine=None, *, controllers_path=None, max_retrains=2,
-               retrain_seconds=5.0, node_modules=None):
+               retrain_seconds=0.9, node_modules=None):
     """Build the studio's FastAPI app.
 
     Parameters
@@ -288,7 +310,9 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
     max_retrains : int
         Retrains allowed to run at once; one more gets 429.
     retrain_seconds : float
-        A retrain stops after this long and keeps the best controller found.
+        Default time budget of a retrain: the search stops before a generation
+        that would end after it and keeps the best controller found (issue #7:
+        a retrain answers in under a second). A request may ask for more.
     node_modules : Path, optional
         Folder holding three.js (default: :func:`find_node_modules`).
     """
@@ -299,6 +323,7 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
     save_path = Path(controllers_path) if controllers_path is not None else (
         Path(controllers) if controllers is not None else None)
     slots = threading.BoundedSemaphore(max_retrains)
+    sim_slots = threading.BoundedSemaphore(max_retrains + 2)  # word edits: one simulation each
     pools = []  # the retrain thread pool, made on first use and again after a shutdown
 
     def get_pool():
@@ -457,16 +482,23 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
         return _detail(session, dof)
 
     @app.put("/api/dofs/{dof}/word", response_model=DofDetail,
-             responses={**errs, 409: {"model": ErrorModel}, 422: {"model": WordErrorModel}})
+             responses={**errs, 409: {"model": ErrorModel}, 422: {"model": WordErrorModel},
+                        429: {"model": ErrorModel}})
     def put_word(dof: DofName, req: WordRequest):
         from snnctl.lang import parse_word
 
         session.check_dof(dof)
         word = parse_word(req.text, source=f"<word of {dof}>")
-        gen = session.bump(dof)
-        with session.lock:
-            st = session.dofs[dof]
-        out = engine.simulate(motion, dof, word, st.trigger_times, st.trigger_values, seed=st.seed)
+        if not sim_slots.acquire(blocking=False):
+            return _error_response(429, f"too many simulations running (at most {max_retrains + 2} at once); "
+                                        "try again in a moment")
+        try:
+            gen = session.bump(dof)
+            with session.lock:
+                st = session.dofs[dof]
+            out = engine.simulate(motion, dof, word, st.trigger_times, st.trigger_values, seed=st.seed)
+        finally:
+            sim_slots.release()
         try:
             session.commit(dof, st.with_outcome(out, seed=st.seed), generation=gen)
         except Superseded:
@@ -486,10 +518,10 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
             gen = session.bump(dof)
             with session.lock:
                 st = session.dofs[dof]
-            deadline = time.monotonic() + retrain_seconds
+            budget = _TimeBudget(req.seconds if req.seconds is not None else retrain_seconds)
 
             def should_stop():
-                return session.closing or session.generation[dof] != gen or time.monotonic() > deadline
+                return session.closing or session.generation[dof] != gen or budget.spent()
 
             def job():
                 return engine.fit(motion, dof, st.trigger_times, st.trigger_values, limit=req.limit, eps=req.eps,
@@ -498,6 +530,8 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
             out = await asyncio.get_running_loop().run_in_executor(get_pool(), job)
         finally:
             slots.release()
+        if budget.hit:
+            out = replace(out, stopped="time")
         try:
             session.commit(dof, st.with_outcome(out, seed=req.seed), generation=gen)
         except Superseded:

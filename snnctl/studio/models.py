@@ -122,7 +122,7 @@ class DofDetail(BaseModel):
     plot_t: list[float] | None
     plot_theta: list[float] | None
     seconds: float | None = None
-    stopped: str = Field(default="", description="why the last fit ended: eps, limit, exhausted, cancelled")
+    stopped: str = Field(default="", description="why the last fit ended: eps, limit, exhausted, time (budget), cancelled")
     can_undo: bool
 
 
@@ -151,6 +151,8 @@ class RetrainRequest(_Strict):
     limit: int = Field(default=270, ge=1, le=270, description="most controllers evaluated (§4.7: 270)")
     eps: float = Field(default=0.08, gt=0.0, le=1.0, allow_inf_nan=False, description="stop below this ERR")
     seed: int = Field(default=0, ge=0, le=2**31 - 1)
+    seconds: float | None = Field(default=None, gt=0.0, le=60.0, allow_inf_nan=False,
+                                  description="time budget (s); default: the server's (0.9 s)")
 
 
 class UndoResult(BaseModel):

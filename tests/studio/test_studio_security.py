@@ -69,7 +69,6 @@ def test_raw_traversal_below_the_http_client(walk, fake):
 
 def test_no_endpoint_takes_a_path(fake_client):
     schema = fake_client.get("/openapi.json").json()
-    text = str(schema).lower()
     assert "path" not in {p.split("/")[-1] for p in schema["paths"]}
     for route in schema["paths"].values():
         for op in route.values():

@@ -301,11 +301,10 @@ setInterval(async () => {
     const { revision } = await api('GET', '/api/revision');
     if (revision !== S.revision) {
       await refreshState();
-      if (S.dof && !drag()) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(S.dof)}`), { keepWord: document.activeElement === $('word') });
+      if (S.dof) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(S.dof)}`), { keepWord: document.activeElement === $('word') });
     }
   } catch (e) { /* server gone: keep the page */ }
 }, 2000);
-const drag = () => false;
 
 // ---------------------------------------------------------------------------------------------- start
 (async function start() {

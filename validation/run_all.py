@@ -1,0 +1,241 @@
+"""Run every validation script and write ``OUT/RESULTS.md``: claim | paper's statement | our measurement | holds?
+
+Each script runs in its own subprocess, so one failure is reported and the others still run; the exit status is
+non-zero if any script failed. ``--quick`` passes fewer DOFs / cases to every script (for the tests).
+
+    python validation/run_all.py [--out validation/out] [--quick] [--only fig6_interpolation,timings]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import params as P  # noqa: E402
+
+#: (script, extra arguments for a full run, for a quick run, takes --quick/--workers?)
+SCRIPTS = (
+    ("fig3_step_responses", [], ["--no-knee"], False),
+    ("fig6_interpolation", [], [], True),
+    ("fig7_reconstruction", [], [], True),
+    ("fig8_transfer_similar", [], [], True),
+    ("fig9_transfer_different", [], [], True),
+    ("fig12_mocap_hand", [], [], True),
+    ("parity", [], ["--words", "3"], False),
+    ("timings", [], [], True),
+)
+TIMEOUT_S = 1200
+
+
+def run_script(name, extra, out, quick, ours, workers, log):
+    path = HERE / f"{name}.py"
+    if not path.exists():
+        return {"status": "missing", "seconds": 0.0, "rc": None}
+    cmd = [sys.executable, str(path), "--out", str(out), *extra]
+    if ours:
+        cmd += ["--workers", str(workers)] + (["--quick"] if quick else [])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), str(HERE.parent),
+                                                        os.environ.get("PYTHONPATH", "")]))
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run(cmd, cwd=HERE.parent, env=env, capture_output=True, text=True, timeout=TIMEOUT_S)
+        rc, stdout, stderr = p.returncode, p.stdout, p.stderr
+    except subprocess.TimeoutExpired as exc:
+        rc, stdout, stderr = "timeout", exc.stdout or "", f"timed out after {TIMEOUT_S} s"
+        stdout = stdout.decode() if isinstance(stdout, bytes) else stdout
+    seconds = time.perf_counter() - t0
+    (out / "logs").mkdir(exist_ok=True)
+    (out / "logs" / f"{name}.log").write_text(f"$ {' '.join(cmd)}\n--- stdout\n{stdout}\n--- stderr\n{stderr}\n")
+    status = "ok" if rc == 0 else "FAILED"
+    tail = [ln for ln in stdout.strip().splitlines() if ln.strip()][-1:] or [""]
+    log(f"[{status:6s}] {name} ({seconds:.1f} s) {tail[0][:300]}")
+    if rc != 0:
+        err = [ln for ln in (stderr or "").strip().splitlines() if ln.strip()][-3:]
+        for ln in err:
+            log(f"         {ln}")
+    return {"status": status, "seconds": seconds, "rc": rc}
+
+
+# -- the table ---------------------------------------------------------------------------------------------
+
+def _load(out, name):
+    p = out / f"{name}.json"
+    return json.loads(p.read_text()) if p.exists() else None
+
+
+def _yes(b):
+    return "yes" if b else "**no**"
+
+
+def _ms(s):
+    return f"{1e3 * s:+.1f} ms"
+
+
+def rows_fig3(d):
+    a = d["a_fig3"]
+    errs = [r["err"] for r in a]
+    best = min(range(len(errs)), key=errs.__getitem__)
+    return [("Fig. 3 step responses", "the longest word (B3) looks closest to the step",
+             "ERR vs step B1 / B2 / B3: " + " / ".join(f"{e:.3f}" for e in errs), _yes(best == len(errs) - 1))]
+
+
+def rows_fig6(d):
+    a, h = d["all"], d["holds"]
+    clips = ", ".join(f"{c} {v['summary']['n_dofs']}" for c, v in d["per_clip"].items())
+    return [
+        ("Fig. 6 / §4.1 SNN vs cubic", "SNN better than cubic interpolation through the same keyframes",
+         f"{a['n_dofs']} DOFs ({clips}): mean ERR SNN {a['mean_err_snn']:.3f} vs cubic {a['mean_err_cubic']:.3f}; "
+         f"SNN better on {a['snn_beats_cubic']:.0%} of DOFs", _yes(h["err_vs_cubic"])),
+        ("Fig. 6 / §4.1 lag", "cubic lags behind the movement; the SNN avoids the lag",
+         f"mean lag cubic {_ms(a['mean_lag_cubic_s'])}, SNN {_ms(a['mean_lag_snn_s'])} "
+         f"(mean abs. {1e3 * a['mean_abs_lag_cubic_s']:.1f} vs {1e3 * a['mean_abs_lag_snn_s']:.1f} ms)", _yes(h["lag"])),
+        ("§4.1 extra baselines", "(not in the paper) PCHIP and linear interpolation",
+         f"mean ERR PCHIP {a['mean_err_pchip']:.3f}, linear {a['mean_err_linear']:.3f}; SNN better on "
+         f"{a['snn_beats_pchip']:.0%} / {a['snn_beats_linear']:.0%} of DOFs; lag PCHIP {_ms(a['mean_lag_pchip_s'])}, "
+         f"linear {_ms(a['mean_lag_linear_s'])}", "—"),
+    ]
+
+
+def rows_fig7(d):
+    parts = []
+    for c, v in d["clips"].items():
+        s = v["summary"]
+        parts.append(f"{c}: mean ERR {s['mean_err_snn']:.3f} (cubic {s['mean_err_cubic']:.3f}), {s['reached_eps']:.0%} "
+                     f"of {s['n_dofs']} DOFs <= ε, joints off by {100 * s['joint_position_error_rel']:.1f}% of height")
+    return [("Fig. 7 / §4.2 reconstruction", "controllers fitted on walk and run recreate the joint motions",
+             "; ".join(parts) + f" (criterion: {d['criterion']})", _yes(d["holds"]))]
+
+
+def rows_fig8(d):
+    parts = [f"{n}: {v['mean_err_transfer']:.3f} vs own fit {v['mean_err_own']:.3f} (×{v['ratio_transfer_own']:.2f}; "
+             f"cubic {v['mean_err_cubic']:.3f})" for n, v in d["variants"].items()]
+    return [("Fig. 8 / §4.3 transfer to similar", "walk controllers accurately drive walking variants",
+             "mean ERR transfer vs own: " + "; ".join(parts) + f" (criterion: {d['criterion']})", _yes(d["holds"]))]
+
+
+def rows_fig9(d):
+    wr, rw, h = d["pairs"]["walk->run"], d["pairs"]["run->walk"], d["holds"]
+    return [
+        ("Fig. 9 / §4.4 walk → run lag", "walk controllers lag behind on run",
+         f"mean lag {_ms(wr['mean_lag_s'])} ({wr['frac_lagging']:.0%} of {wr['n_dofs']} DOFs lag; run's own fit "
+         f"{_ms(wr['own_mean_lag_s'])})", _yes(h["walk->run lags"])),
+        ("Fig. 9 / §4.4 walk → run range", "walk controllers cover less range on run",
+         f"range ratio {wr['mean_range_ratio']:.2f} (own fit {wr['own_mean_range_ratio']:.2f}; "
+         f"{wr['frac_range_below_1']:.0%} of DOFs < 1)", _yes(h["walk->run covers less range"])),
+        ("Fig. 9 / §4.4 run → walk lead", "run controllers lead on (sad) walk",
+         f"mean lag {_ms(rw['mean_lag_s'])} ({rw['frac_leading']:.0%} of {rw['n_dofs']} DOFs lead; walk's own fit "
+         f"{_ms(rw['own_mean_lag_s'])})", _yes(h["run->walk leads"])),
+    ]
+
+
+def rows_fig12(d):
+    g = ", ".join(f"{k} {v['mean_err_snn']:.3f}" for k, v in d["groups"].items())
+    return [("Fig. 12 / §4.6 motion capture hand", "controllers capture real human hand joint dynamics (glove data)",
+             f"CMU 01_01, {d['n_dofs']} hand/arm DOFs: mean ERR {d['mean_err_snn']:.3f} (cubic {d['mean_err_cubic']:.3f}), "
+             f"{d['reached_eps']:.0%} <= ε; by group {g}", _yes(d["holds"]))]
+
+
+def rows_parity(d):
+    parts, ok = [], True
+    for target, v in d["targets"].items():
+        parts.append(f"{target}: {v['identical']}/{v['cases']} identical, max |Δθ| {v['max_theta_diff']:.2g}")
+        ok = ok and v["identical"] == v["cases"]
+    return [("Parity Brian2 = reference", "(ours) identical spikes and θ on both backends",
+             f"{d['cases']} cases × {d['steps']} steps; " + "; ".join(parts), _yes(ok))]
+
+
+def rows_timings(d):
+    tr, inf, tg = d["training"], d["inference"], d["targets"]
+    n = d["clip"]["n_dofs"]
+    rr = tr["reference_batched"]
+    rows = [
+        ("§4.7 training per joint", "40.12 s ± 32.24 s per joint, 1 s of motion (8-core i5, sequential)",
+         f"reference batched: median {rr['median']:.3f} s (IQR {rr['iqr']:.3f}, mean {rr['mean']:.3f} ± "
+         f"{rr['std']:.3f} s, {rr['n']} DOFs); Brian2 batched {tr['brian2_batched']['median']:.1f} s; one Brian2 run "
+         f"per candidate {tr['brian2_sequential_extrapolated']['median']:.0f} s (extrapolated)", "—"),
+        ("§4.7 inference 1 s", "273.26 ms ± 16.62 ms per second of motion",
+         f"all {n} DOFs at once: reference {1e3 * inf['reference_batched']['median']:.1f} ms, Brian2 batched "
+         f"{1e3 * inf['brian2_batched']['median']:.0f} ms, Brian2 one run per DOF "
+         f"{1e3 * inf['brian2_sequential_all_dofs']['median']:.0f} ms", "—"),
+        ("target: search < 0.1 s", "(issue #5) one DOF's search < 0.1 s median, one core, reference",
+         f"{tg['search_median_below_0.1s']['value_s']:.3f} s", _yes(tg["search_median_below_0.1s"]["reached"])),
+        ("target: inference < 50 ms", f"(issue #5) all DOFs of a character, 1 s, < 50 ms",
+         f"{1e3 * tg['inference_all_dofs_below_50ms']['value_s']:.1f} ms ({n} DOFs)",
+         _yes(tg["inference_all_dofs_below_50ms"]["reached"])),
+        ("target: ≥ 100× sequential Brian2", "(issue #5) vs one Brian2 run per candidate",
+         f"training ×{tg['training_100x_sequential_brian2']['value']:.0f}, inference "
+         f"×{tg['inference_100x_sequential_brian2']['value']:.0f}",
+         _yes(tg["training_100x_sequential_brian2"]["reached"]) + " (training), "
+         + _yes(tg["inference_100x_sequential_brian2"]["reached"]) + " (inference)"),
+        ("whole walk, 1 vs 2 workers", "(issue #5) fit every DOF of the bundled walk",
+         f"1 worker {d['whole_walk']['workers']['1']['seconds']:.1f} s, 2 workers "
+         f"{d['whole_walk']['workers']['2']['seconds']:.1f} s (×{d['whole_walk']['speedup_2_vs_1']:.2f}), "
+         f"{d['whole_walk']['workers']['1']['n_dofs']} DOFs", "—"),
+    ]
+    return rows
+
+
+ROWS = {"fig3_step_responses": rows_fig3, "fig6_interpolation": rows_fig6, "fig7_reconstruction": rows_fig7,
+        "fig8_transfer_similar": rows_fig8, "fig9_transfer_different": rows_fig9, "fig12_mocap_hand": rows_fig12,
+        "parity": rows_parity, "timings": rows_timings}
+
+
+def results_table(out, runs):
+    lines = ["| claim | paper's statement | our measurement | holds? |", "|---|---|---|---|"]
+    for name, _, _, _ in SCRIPTS:
+        run = runs.get(name, {"status": "not run"})
+        d = _load(out, name) if run["status"] == "ok" else None
+        link = f"[{name}]({name}.png)" if (out / f"{name}.png").exists() else name
+        if d is None:
+            lines.append(f"| {link} | | script {run['status']} (see logs/{name}.log) | **not measured** |")
+            continue
+        try:
+            for claim, paper, ours, holds in ROWS[name](d):
+                lines.append(f"| {claim} ({link}) | {paper} | {ours} | {holds} |")
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            lines.append(f"| {link} | | JSON not understood ({type(exc).__name__}: {exc}); see {name}.json | ? |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=P.DEFAULT_OUT)
+    ap.add_argument("--quick", action="store_true", help="fewer DOFs / cases (for tests)")
+    ap.add_argument("--workers", type=int, default=P.WORKERS)
+    ap.add_argument("--only", default=None, help="comma-separated script names to run (default: all)")
+    args = ap.parse_args(argv)
+    out = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    only = None if args.only is None else set(args.only.split(","))
+    runs = {}
+    t0 = time.perf_counter()
+    for name, full, quick, ours in SCRIPTS:
+        if only is not None and name not in only:
+            continue
+        runs[name] = run_script(name, quick if args.quick else full, out, args.quick, ours, args.workers, print)
+    total = time.perf_counter() - t0
+    m = P.machine_info()
+    failed = [n for n, r in runs.items() if r["status"] == "FAILED"]
+    header = [f"# Validation results ({'quick' if args.quick else 'full'} run)", "",
+              f"{m['date']} · {m['cpu']} · {m['cores']} cores · {m['platform']} · numpy {m['versions']['numpy']} · "
+              f"brian2 {m['versions']['brian2']} · snnctl {m['versions']['snnctl']} · total {total:.0f} s", "",
+              "| script | status | seconds |", "|---|---|---|"]
+    header += [f"| {n} | {r['status']} | {r['seconds']:.1f} |" for n, r in runs.items()]
+    text = "\n".join(header) + "\n\n" + results_table(out, runs) + "\n"
+    P.atomic_write_text(out / "RESULTS.md", text)
+    print(f"run_all: {len(runs) - len(failed)} of {len(runs)} scripts ok in {total:.0f} s; wrote {out / 'RESULTS.md'}")
+    if failed:
+        print(f"run_all: FAILED: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
