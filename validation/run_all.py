@@ -209,9 +209,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=P.DEFAULT_OUT)
     ap.add_argument("--quick", action="store_true", help="fewer DOFs / cases (for tests)")
-    ap.add_argument("--workers", type=int, default=P.WORKERS)
+    ap.add_argument("--workers", type=int, default=None,
+                    help=f"worker processes for fits (default {P.WORKERS}; 1 with --quick, where spawning costs more)")
     ap.add_argument("--only", default=None, help="comma-separated script names to run (default: all)")
     args = ap.parse_args(argv)
+    if args.workers is None:
+        args.workers = 1 if args.quick else P.WORKERS
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     only = None if args.only is None else set(args.only.split(","))

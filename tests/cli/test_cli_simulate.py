@@ -18,7 +18,8 @@ def test_step_response_json_same_on_both_backends(capsys, tmp_path):
         assert (tmp_path / f"{backend}.png").read_bytes()[:4] == b"\x89PNG"
     a, b = out["reference"], out["brian2"]
     assert a["backend"] == "reference" and b["backend"] == "brian2" and a["genome"] == [1, 1, 1, 1, 1, 50, 50]
-    assert {k: v for k, v in a.items() if k != "backend"} == {k: v for k, v in b.items() if k != "backend"}
+    same = lambda d: {k: v for k, v in d.items() if k not in ("backend", "output")}
+    assert same(a) == same(b) and a["spike_counts"] and len(a["theta"]) == 300
 
 
 def test_csv_input(tmp_path, capsys):

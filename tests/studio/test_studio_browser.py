@@ -63,6 +63,15 @@ def test_select_joint_add_trigger_retrain(server, tmp_path):
         page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
         page.screenshot(path=str(shots / "1-loaded.png"))
 
+        # C: click a bone on the 3D character (the reference's right forearm) to select its joint
+        page.click("#play")  # pause, so the pose does not move between projecting and clicking
+        page.wait_for_timeout(200)
+        pt = page.evaluate("() => window.studio.screenPointOf('RightElbow')")
+        page.mouse.click(pt["x"], pt["y"])
+        page.wait_for_function("() => window.studio.detail && window.studio.detail.dof === 'RightElbow.z'",
+                               timeout=5_000)
+        page.click("#play")
+
         # C: select a joint in the tree; the plot shows its first DOF and both characters highlight it
         page.click('#joint-tree .joint[data-joint="LeftKnee"]')
         page.wait_for_function("() => window.studio.detail && window.studio.detail.dof === 'LeftKnee.z'")

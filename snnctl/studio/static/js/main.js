@@ -50,6 +50,7 @@ function buildScene(motion) {
   const rec = buildCharacter(motion, { color: 0x6fd49a });
   scene.add(ref.group, rec.group);
   chars = { ref, rec };
+  S.chars = chars; S.camera = camera;
   // ground: the lowest point of the reference over the clip (sampled), in display units
   let minY = Infinity;
   const box = new THREE.Box3();
@@ -140,6 +141,14 @@ renderer.domElement.addEventListener('pointerup', ev => {
   const ray = new THREE.Raycaster(); ray.setFromCamera(ndc, camera);
   const hits = ray.intersectObjects([...chars.ref.pickables, ...chars.rec.pickables], false);
   if (hits.length) selectJoint(hits[0].object.userData.joint);
+});
+
+// where a joint's first mesh (its bone) appears on screen, for the end-to-end test
+S.screenPointOf = (joint, which = 'ref') => {
+  const mesh = chars[which].pickables.filter(m => m.userData.joint === joint).at(-1);
+  const p = mesh.getWorldPosition(new THREE.Vector3()).project(camera);
+  const r = renderer.domElement.getBoundingClientRect();
+  return { x: r.left + (p.x + 1) / 2 * r.width, y: r.top + (1 - p.y) / 2 * r.height };
 });
 
 // ---------------------------------------------------------------------------------------------- C: joints
