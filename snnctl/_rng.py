@@ -12,7 +12,7 @@ def make_rng(seed=None):
 
     ``seed`` may be an int, ``None`` (fresh entropy) or a Generator (returned as is).
 
-    >>> make_rng(3).integers(100) == make_rng(3).integers(100)
+    >>> bool(make_rng(3).integers(100) == make_rng(3).integers(100))
     True
     """
     if isinstance(seed, np.random.Generator):

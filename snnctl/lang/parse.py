@@ -209,7 +209,7 @@ def parse_word(text, *, source="<string>"):
     >>> parse_word("net theta_d -> theta { bus + { ff eN => syn MN[1] } }")
     Traceback (most recent call last):
     ...
-    snnctl.errors.WordSyntaxError: <string>:1:54: unexpected '}': a Net has exactly two buses, '+' then '-' (rule 2)
+    snnctl.errors.WordSyntaxError: <string>:1:53: unexpected '}': a Net has exactly two buses, '+' then '-' (rule 2)
     ...
     """
     if not isinstance(text, str):

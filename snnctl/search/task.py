@@ -9,7 +9,7 @@ Examples
 --------
 >>> from snnctl.motion import load_bundled
 >>> task = make_task(load_bundled("walk"), "RightKnee.z")
->>> task.t[1] - task.t[0], task.t.shape == task.reference.shape == task.target.shape
+>>> float(task.t[1] - task.t[0]), task.t.shape == task.reference.shape == task.target.shape
 (0.001, True)
 """
 

@@ -375,7 +375,9 @@ def create_app(motion=None, controllers=None, engine=None, *, controllers_path=N
         while pools:
             pools.pop().shutdown(wait=False, cancel_futures=True)
 
-    app = FastAPI(title="snnctl studio", version="1", lifespan=lifespan,
+    # no /docs or /redoc: FastAPI's pages load their scripts from a CDN, and the studio loads nothing from
+    # the network; the schema itself is at /openapi.json
+    app = FastAPI(title="snnctl studio", version="1", lifespan=lifespan, docs_url=None, redoc_url=None,
                   description="Edit trigger points, retrain and re-simulate SNN joint controllers "
                               "(Polykretis et al. 2023, §4.5).")
     app.state.session = session

@@ -149,6 +149,7 @@ def test_index_and_vendor_files(client):
         assert r.status_code == 200, url
         assert "http://" not in r.text[:0]  # served, not redirected
     assert "openapi" in client.get("/openapi.json").json()
+    assert client.get("/docs").status_code == 404  # FastAPI's page would load scripts from a CDN
 
 
 # ------------------------------------------------------------------------------------------- bad requests

@@ -107,8 +107,8 @@ function tick(now) {
     if (S.playing) {
       S.t += dt * Number($('speed').value);
       if (S.t > T) { if ($('loop').checked) S.t = S.t % Math.max(T, 1e-6); else { S.t = T; setPlaying(false); } }
-      $('scrubber').value = String(Math.round((S.t / (T || 1)) * 1000));
     }
+    $('scrubber').value = String(Math.round((S.t / (T || 1)) * 1000));
     $('time-label').textContent = `${S.t.toFixed(2)} s`;
     pose();
     const c = center();
@@ -143,13 +143,13 @@ renderer.domElement.addEventListener('pointerup', ev => {
   if (hits.length) selectJoint(hits[0].object.userData.joint);
 });
 
-// where a joint's first mesh (its bone) appears on screen, for the end-to-end test
+// where a joint's bone (its last mesh) appears on screen, for the end-to-end test
 S.screenPointOf = (joint, which = 'ref') => {
   const mesh = chars[which].pickables.filter(m => m.userData.joint === joint).at(-1);
   const p = mesh.getWorldPosition(new THREE.Vector3()).project(camera);
   const r = renderer.domElement.getBoundingClientRect();
   return { x: r.left + (p.x + 1) / 2 * r.width, y: r.top + (1 - p.y) / 2 * r.height };
-});
+};
 
 // ---------------------------------------------------------------------------------------------- C: joints
 function buildTree(motion) {

@@ -1,0 +1,33 @@
+"""Every script of the ``examples/`` gallery runs to completion, writing only into its output folder."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+SCRIPTS = sorted(EXAMPLES.glob("[0-9][0-9]_*.py"))
+TIMEOUT_S = 180  # each runs in seconds alone; the slack is for a loaded 2-core machine
+
+
+def test_gallery_is_complete():
+    assert len(SCRIPTS) >= 8
+    listed = (EXAMPLES / "README.md").read_text()
+    for s in SCRIPTS:
+        assert s.name in listed, f"{s.name} is not listed in examples/README.md"
+
+
+@pytest.mark.parametrize("script", SCRIPTS, ids=[s.stem for s in SCRIPTS])
+def test_example_runs(script, tmp_path):
+    doc = script.read_text().split('"""')[1].strip().splitlines()
+    assert doc and doc[0].strip() and set(doc[1].strip()) == {"="}, "title docstring (sphinx-gallery style)"
+    env = dict(os.environ, SNNCTL_EXAMPLES_OUT=str(tmp_path / "out"), MPLBACKEND="Agg")
+    before = {p for p in EXAMPLES.rglob("*") if "__pycache__" not in p.parts}
+    p = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True,
+                       timeout=TIMEOUT_S)
+    assert p.returncode == 0, f"{script.name} failed:\n{p.stdout[-2000:]}\n{p.stderr[-3000:]}"
+    assert p.stdout.strip(), f"{script.name} printed nothing"
+    after = {p for p in EXAMPLES.rglob("*") if "__pycache__" not in p.parts}
+    assert after == before, f"{script.name} wrote into the repository: {sorted(map(str, after - before))}"

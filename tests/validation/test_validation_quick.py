@@ -1,0 +1,62 @@
+"""The validation suite runs (``run_all.py --quick``) and its table is filled from the scripts' JSON."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+VALIDATION = Path(__file__).resolve().parents[2] / "validation"
+sys.path.insert(0, str(VALIDATION))
+
+
+def _run_all(out, *extra, timeout=900):
+    return subprocess.run([sys.executable, str(VALIDATION / "run_all.py"), "--quick", "--out", str(out), *extra],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_one_cheap_script_and_its_row(tmp_path):
+    p = _run_all(tmp_path, "--only", "fig9_transfer_different", timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    data = json.loads((tmp_path / "fig9_transfer_different.json").read_text())
+    assert set(data["holds"]) == {"walk->run lags", "walk->run covers less range", "run->walk leads"}
+    assert data["machine"]["cores"] >= 1 and data["settings"]["eps"] == 0.08
+    assert (tmp_path / "fig9_transfer_different.png").stat().st_size > 1000
+    table = (tmp_path / "RESULTS.md").read_text()
+    assert "Fig. 9 / §4.4 walk → run lag" in table
+    # the fits are cached in the output folder and reused
+    assert list((tmp_path / "controllers").glob("walk_*.json"))
+    p = _run_all(tmp_path, "--only", "fig9_transfer_different", timeout=300)
+    assert "reused" in (tmp_path / "logs" / "fig9_transfer_different.log").read_text()
+
+
+def test_a_failing_script_is_reported(tmp_path, monkeypatch):
+    import run_all
+
+    monkeypatch.setattr(run_all, "SCRIPTS", (("fig6_interpolation", ["--no-such-option"], ["--no-such-option"],
+                                              False),))
+    assert run_all.main(["--out", str(tmp_path), "--quick"]) == 1
+    table = (tmp_path / "RESULTS.md").read_text()
+    assert "FAILED" in table and "**not measured**" in table
+
+
+def test_crop_keeps_one_second():
+    import params as P
+    from snnctl.motion import load_bundled
+
+    m = P.crop(load_bundled("walk"), 1.0)
+    assert m.duration == pytest.approx(1.0, abs=1 / 30)
+    assert m.angles.shape[0] == m.times.shape[0]
+
+
+@pytest.mark.slow
+def test_run_all_quick(tmp_path):
+    p = _run_all(tmp_path)
+    assert p.returncode == 0, p.stdout + p.stderr
+    table = (tmp_path / "RESULTS.md").read_text()
+    for name in ("fig6_interpolation", "fig7_reconstruction", "fig8_transfer_similar", "fig9_transfer_different",
+                 "fig12_mocap_hand", "timings"):
+        assert (tmp_path / f"{name}.png").exists() and (tmp_path / f"{name}.json").exists(), name
+        assert f"({name}.png)" in table, name
+    assert "not measured" not in table and "not understood" not in table
