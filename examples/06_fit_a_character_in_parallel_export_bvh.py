@@ -14,7 +14,7 @@ from _out import out_dir
 if __name__ == "__main__":  # worker processes are spawned: keep the work under the main guard
     out = out_dir()
     walk = load_bundled("walk")
-    cs = fit_character(walk, dofs=["RightHip.z", "RightKnee.z", "LeftHip.z", "LeftKnee.z"], workers=2,
+    cs = fit_character(walk, dofs=["RightHip.z", "RightKnee.z", "LeftKnee.z"], workers=2,
                        out=out / "walk_controllers.json", progress=False)
     motion, report = reconstruct(cs, walk)
     write_bvh(motion, out / "walk_reconstructed.bvh")

@@ -6,6 +6,9 @@ reference ones" but the character "closely resembled the reference". We measure 
 kinematics, as a fraction of the character's height), and draw reference and reconstructed stick figures side
 by side at a few instants.
 
+Criteria: mean per-DOF ERR of each clip <= ε (the joint motions), and mean joint-position error <= 5% of the
+character's height (the paper's "closely resembled the reference").
+
 Run: ``python validation/fig7_reconstruction.py [--out DIR] [--quick]``
 """
 
@@ -21,6 +24,8 @@ from snnctl.search import reconstruct
 NAME = "fig7_reconstruction"
 N_POSES = 4
 SHOW_DOF = "RightKnee.z"
+#: "closely resembled the reference": joints off by at most this fraction of the character's height.
+POSE_TOLERANCE = 0.05
 
 
 def position_error(ref, rec):
@@ -86,16 +91,20 @@ def main(argv=None):
         ax.legend(fontsize=7)
     fig.tight_layout()
 
-    holds = all(results[c]["summary"]["mean_err_snn"] <= P.EPS for c in P.TRAIN_CLIPS)
-    data = {"claim": "§4.2: controllers fitted on walk and run recreate the reference joint motions",
-            "criterion": f"mean per-sample ERR of each clip <= eps = {P.EPS}",
-            "clips": results, "holds": bool(holds)}
+    holds = {"err_le_eps": all(results[c]["summary"]["mean_err_snn"] <= P.EPS for c in P.TRAIN_CLIPS),
+             "poses_close": all(results[c]["summary"]["joint_position_error_rel"] <= POSE_TOLERANCE
+                                for c in P.TRAIN_CLIPS)}
+    data = {"claim": "§4.2: controllers fitted on walk and run recreate the reference joint motions; the "
+                     "character closely resembles the reference",
+            "criterion": {"err_le_eps": f"mean per-sample ERR of each clip <= eps = {P.EPS}",
+                          "poses_close": f"mean joint-position error <= {POSE_TOLERANCE:.0%} of the height"},
+            "clips": results, "holds": {k: bool(v) for k, v in holds.items()}}
     P.save_results(args.out, NAME, fig, data, args)
     print(f"{NAME}: " + "; ".join(
         f"{c}: mean ERR {s['mean_err_snn']:.3f} (cubic {s['mean_err_cubic']:.3f}), {s['reached_eps']:.0%} of "
         f"{s['n_dofs']} DOFs <= eps, worst {s['worst_dof']} {s['max_err_snn']:.3f}, joint positions off by "
         f"{100 * s['joint_position_error_m']:.1f} cm ({100 * s['joint_position_error_rel']:.1f}% of height)"
-        for c, s in ((c, results[c]["summary"]) for c in P.TRAIN_CLIPS)) + f"; claim holds: {holds}")
+        for c, s in ((c, results[c]["summary"]) for c in P.TRAIN_CLIPS)) + "; holds: " + ", ".join(f"{k} {v}" for k, v in holds.items()))
     return 0
 
 

@@ -97,6 +97,10 @@ def rows_fig6(d):
         ("Fig. 6 / §4.1 lag", "cubic lags behind the movement; the SNN avoids the lag",
          f"mean lag cubic {_ms(a['mean_lag_cubic_s'])}, SNN {_ms(a['mean_lag_snn_s'])} "
          f"(mean abs. {1e3 * a['mean_abs_lag_cubic_s']:.1f} vs {1e3 * a['mean_abs_lag_snn_s']:.1f} ms)", _yes(h["lag"])),
+        *[(f"§4.1 on {c} (issue #5)", "SNN lower ERR than cubic on most DOFs of walk and run",
+           f"SNN better on {v['summary']['snn_beats_cubic']:.0%} of {v['summary']['n_dofs']} DOFs; mean ERR "
+           f"{v['summary']['mean_err_snn']:.3f} vs {v['summary']['mean_err_cubic']:.3f}",
+           _yes(v["summary"]["snn_beats_cubic"] > 0.5)) for c, v in d["per_clip"].items() if c in ("walk", "run")],
         ("§4.1 extra baselines", "(not in the paper) PCHIP and linear interpolation",
          f"mean ERR PCHIP {a['mean_err_pchip']:.3f}, linear {a['mean_err_linear']:.3f}; SNN better on "
          f"{a['snn_beats_pchip']:.0%} / {a['snn_beats_linear']:.0%} of DOFs; lag PCHIP {_ms(a['mean_lag_pchip_s'])}, "
@@ -105,13 +109,18 @@ def rows_fig6(d):
 
 
 def rows_fig7(d):
-    parts = []
+    err, pose = [], []
     for c, v in d["clips"].items():
         s = v["summary"]
-        parts.append(f"{c}: mean ERR {s['mean_err_snn']:.3f} (cubic {s['mean_err_cubic']:.3f}), {s['reached_eps']:.0%} "
-                     f"of {s['n_dofs']} DOFs <= ε, joints off by {100 * s['joint_position_error_rel']:.1f}% of height")
-    return [("Fig. 7 / §4.2 reconstruction", "controllers fitted on walk and run recreate the joint motions",
-             "; ".join(parts) + f" (criterion: {d['criterion']})", _yes(d["holds"]))]
+        err.append(f"{c}: mean ERR {s['mean_err_snn']:.3f} (cubic {s['mean_err_cubic']:.3f}), {s['reached_eps']:.0%} "
+                   f"of {s['n_dofs']} DOFs <= ε, worst {s['worst_dof']} {s['max_err_snn']:.3f}")
+        pose.append(f"{c}: {100 * s['joint_position_error_m']:.1f} cm = {100 * s['joint_position_error_rel']:.1f}% "
+                    f"of height")
+    return [("Fig. 7 / §4.2 joint motions", "controllers fitted on walk and run recreate the joint motions",
+             "; ".join(err) + f" (criterion: {d['criterion']['err_le_eps']})", _yes(d["holds"]["err_le_eps"])),
+            ("Fig. 7 / §4.2 poses", "not identical, but the character closely resembles the reference",
+             "mean joint-position error " + "; ".join(pose) + f" (criterion: {d['criterion']['poses_close']})",
+             _yes(d["holds"]["poses_close"]))]
 
 
 def rows_fig8(d):
@@ -191,7 +200,9 @@ ROWS = {"fig3_step_responses": rows_fig3, "fig6_interpolation": rows_fig6, "fig7
 def results_table(out, runs):
     lines = ["| claim | paper's statement | our measurement | holds? |", "|---|---|---|---|"]
     for name, _, _, _ in SCRIPTS:
-        run = runs.get(name, {"status": "not run"})
+        run = runs.get(name)
+        if run is None:  # not run this time (--only): use the JSON of an earlier run, if any
+            run = {"status": "ok" if (out / f"{name}.json").exists() else "not run"}
         d = _load(out, name) if run["status"] == "ok" else None
         link = f"[{name}]({name}.png)" if (out / f"{name}.png").exists() else name
         if d is None:
@@ -232,6 +243,7 @@ def main(argv=None):
               f"brian2 {m['versions']['brian2']} · snnctl {m['versions']['snnctl']} · total {total:.0f} s", "",
               "| script | status | seconds |", "|---|---|---|"]
     header += [f"| {n} | {r['status']} | {r['seconds']:.1f} |" for n, r in runs.items()]
+    header += [f"| {n} | earlier run | |" for n, *_ in SCRIPTS if n not in runs and (out / f"{n}.json").exists()]
     text = "\n".join(header) + "\n\n" + results_table(out, runs) + "\n"
     P.atomic_write_text(out / "RESULTS.md", text)
     print(f"run_all: {len(runs) - len(failed)} of {len(runs)} scripts ok in {total:.0f} s; wrote {out / 'RESULTS.md'}")

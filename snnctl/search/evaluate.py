@@ -14,7 +14,7 @@ from snnctl.lang import genome_to_word
 from snnctl.network import word_to_graph
 from snnctl.sim import DEFAULT_PARAMS, reference, simulate
 
-__all__ = ["genome_graph", "evaluate_genomes", "simulate_controller", "track_error"]
+__all__ = ["genome_graph", "evaluate_genomes", "simulate_theta", "simulate_controller", "track_error"]
 
 
 @functools.lru_cache(maxsize=4096)
@@ -37,17 +37,26 @@ def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="r
     """
     graphs = [genome_graph(tuple(g), seed) for g in genomes]
     theta0 = float(task.reference[0])
-    if batched and backend == "reference":
-        # the search needs θ only: skip spike bookkeeping (same arithmetic as simulate())
-        net = reference.compile_batch(graphs, params)
-        target = np.broadcast_to(task.target, (len(graphs), len(task.target)))
-        theta = reference.simulate(net, target, theta0=theta0, spikes=False)["theta"]
-    elif batched:
-        theta = simulate(graphs, task.target, params=params, backend=backend, theta0=theta0).theta
+    if batched:
+        theta = simulate_theta(graphs, task.target, theta0=theta0, params=params, backend=backend)
     else:
         theta = np.vstack([simulate([G], task.target, params=params, backend=backend, theta0=theta0).theta
                            for G in graphs])
     return track_error(task.reference, theta), theta
+
+
+def simulate_theta(graphs, target, *, theta0, params=DEFAULT_PARAMS, backend="reference"):
+    """θ (B, n_steps) of a batch of graphs driven by ``target`` ((n_steps,) or (B, n_steps)).
+
+    On the reference backend this skips the spike bookkeeping of :func:`snnctl.sim.simulate` (the search and
+    reconstruction need θ only); the arithmetic is the same.
+    """
+    target = np.asarray(target, dtype=float)
+    if backend != "reference":
+        return simulate(graphs, target, params=params, backend=backend, theta0=theta0).theta
+    net = reference.compile_batch(graphs, params)
+    target = np.broadcast_to(target, (len(graphs), target.shape[-1]))
+    return reference.simulate(net, target, theta0=theta0, spikes=False)["theta"]
 
 
 def simulate_controller(word, target, *, theta0, seed=0, params=DEFAULT_PARAMS, backend="reference"):

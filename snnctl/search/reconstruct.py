@@ -15,9 +15,8 @@ from snnctl.errors import SearchError
 from snnctl.lang import parse_word
 from snnctl.motion import Triggers, cubic, linear, pchip, to_frame_times
 from snnctl.network import word_to_graph
-from snnctl.search.evaluate import track_error
+from snnctl.search.evaluate import simulate_theta, track_error
 from snnctl.search.task import make_task
-from snnctl.sim import simulate
 
 __all__ = ["reconstruct", "lag_seconds", "BASELINES", "same_motion"]
 
@@ -74,7 +73,7 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
         raise SearchError("there is nothing to reconstruct: no DOF selected")
     target = np.vstack([t.target for t in tasks])
     theta0 = np.array([t.reference[0] for t in tasks])
-    theta = simulate(graphs, target, params=params, backend=backend, theta0=theta0).theta
+    theta = simulate_theta(graphs, target, theta0=theta0, params=params, backend=backend)
     angles = motion.angles.copy()
     report = {}
     tracks = {}

@@ -83,10 +83,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from snnctl.errors import GraphError
+from snnctl.errors import GraphError, ParameterError
 from snnctl.sim.params import DEFAULT_PARAMS, NEURON_KINDS
 
-__all__ = ["Batch", "State", "compile_batch", "init_state", "step", "simulate", "RECORDABLE"]
+__all__ = ["Batch", "State", "compile_batch", "init_state", "step", "simulate", "RECORDABLE", "ENGINES"]
 
 #: State variables that ``simulate(record=...)`` can record (per neuron, after the step).
 RECORDABLE = ("u", "v", "isyn")
@@ -221,51 +221,100 @@ def _graph_rows(b, g, p):
         return _graph_rows_cached.__wrapped__(g, p)
 
 
+class _Template(NamedTuple):
+    """One graph's neurons (sorted by kind, bus, index, id) and synapses, with local indices."""
+
+    kind: np.ndarray
+    a_in: np.ndarray
+    a_d: np.ndarray
+    act: np.ndarray
+    ids: tuple
+    post: np.ndarray
+    pre: np.ndarray
+    W: np.ndarray
+    skind: np.ndarray
+    fac: np.ndarray
+    psi: np.ndarray
+
+
+@functools.lru_cache(maxsize=8192)
+def _template_cached(g, p):
+    neurons, syn = _graph_rows_cached(g, p)
+    order = sorted(range(len(neurons)), key=lambda i: neurons[i][:4])
+    rows = [neurons[i] for i in order]
+    where = {r[3]: j for j, r in enumerate(rows)}
+    return _Template(
+        kind=np.array([r[0] for r in rows], dtype=np.int64), a_in=np.array([r[4] for r in rows], dtype=np.float64),
+        a_d=np.array([r[5] for r in rows], dtype=np.float64), act=np.array([r[6] for r in rows], dtype=np.float64),
+        ids=tuple(r[3] for r in rows),
+        post=np.array([where[str(x[0])] for x in syn], dtype=np.int64),
+        pre=np.array([where[str(x[1])] for x in syn], dtype=np.int64),
+        W=np.array([x[2] for x in syn], dtype=np.float64), skind=np.array([x[3] for x in syn], dtype=np.int64),
+        fac=np.array([x[4] for x in syn], dtype=bool),
+        psi=np.array([where[str(x[5])] if x[5] is not None else -1 for x in syn], dtype=np.int64))
+
+
+def _template(b, g, p):
+    try:
+        return _template_cached(g, p)
+    except GraphError as exc:
+        raise GraphError(f"graph {b}: {exc}") from None
+    except TypeError:  # an unhashable stand-in for a graph
+        return _template_cached.__wrapped__(g, p)
+
+
 def compile_batch(graphs, params=DEFAULT_PARAMS):
     """Compile a list of schema-1 graphs into a :class:`Batch`.
+
+    Each graph's part is compiled once and cached by graph identity (the search compiles the same genome
+    graphs generation after generation); the batch is then assembled with array operations.
 
     Raises :class:`~snnctl.errors.GraphError` for a graph the schema does not allow.
     """
     p = params
-    rows = []   # (kind, ctrl, bus, index, id, a_in, a_d, act)
-    syns = []
-    for b, g in enumerate(graphs):
-        neurons, syn = _graph_rows(b, g, p)
-        rows += [(r[0], b) + r[1:] for r in neurons]
-        syns.append(syn)
-    rows.sort(key=lambda r: r[:5])
-    N = len(rows)
-    pos = {(r[1], r[4]): i for i, r in enumerate(rows)}
-    kind = np.array([r[0] for r in rows], dtype=np.int64)
-    ctrl = np.array([r[1] for r in rows], dtype=np.int64)
-    dud = {k: p.neuron(k) for k in NEURON_KINDS}
-    du = np.array([dud[NEURON_KINDS[k]][0] for k in kind])
-    dv = np.array([dud[NEURON_KINDS[k]][1] for k in kind])
-    vth = np.array([dud[NEURON_KINDS[k]][2] for k in kind])
-    a_in = np.array([r[5] for r in rows], dtype=np.float64)
-    a_d = np.array([r[6] for r in rows], dtype=np.float64)
-    act = np.array([r[7] for r in rows], dtype=np.float64)
-    node_ids, local = [], []
-    by_ctrl = [[] for _ in graphs]
-    for i, r in enumerate(rows):
-        by_ctrl[r[1]].append(i)
-    for b in range(len(graphs)):
-        idx = sorted(by_ctrl[b], key=lambda i: (rows[i][0], rows[i][2], rows[i][3], rows[i][4]))
-        local.append(np.array(idx, dtype=np.int64))
-        node_ids.append(tuple(rows[i][4] for i in idx))
-    flat = []
-    for b, syn in enumerate(syns):
-        for post, pre, w, k, fac, psi in syn:
-            flat.append((pos[(b, str(post))], pos[(b, str(pre))], w, k, fac,
-                         pos[(b, str(psi))] if psi is not None else -1))
-    flat.sort(key=lambda r: (r[0], r[1]))
-    S = len(flat)
-    syn_post = np.array([r[0] for r in flat], dtype=np.int64)
-    syn_pre = np.array([r[1] for r in flat], dtype=np.int64)
-    syn_W = np.array([r[2] for r in flat], dtype=np.float64)
-    syn_kind = np.array([r[3] for r in flat], dtype=np.int64)
-    syn_fac = np.array([r[4] for r in flat], dtype=bool)
-    psi_node = np.array([r[5] for r in flat], dtype=np.int64)
+    tpl = [_template(b, g, p) for b, g in enumerate(graphs)]
+    B, K = len(tpl), len(NEURON_KINDS)
+    sizes = np.array([len(t.kind) for t in tpl], dtype=np.int64)
+    kind_l = np.concatenate([t.kind for t in tpl]) if B else np.zeros(0, np.int64)
+    b_l = np.repeat(np.arange(B), sizes)
+    counts = np.zeros((B, K), dtype=np.int64)
+    np.add.at(counts, (b_l, kind_l), 1)
+    kind_start = np.concatenate([[0], np.cumsum(counts.sum(axis=0))[:-1]])
+    off = np.cumsum(counts, axis=0) - counts
+    first = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    # rank of each local neuron within its kind in its graph (local order is kind-major)
+    local_idx = np.arange(len(kind_l)) - np.repeat(first, sizes)
+    kind_lo = (np.cumsum(counts, axis=1) - counts)[b_l, kind_l]
+    glob = kind_start[kind_l] + off[b_l, kind_l] + (local_idx - kind_lo)
+    N = len(kind_l)
+    kind = np.empty(N, dtype=np.int64)
+    kind[glob] = kind_l
+    ctrl = np.empty(N, dtype=np.int64)
+    ctrl[glob] = b_l
+    a_in, a_d, act = np.empty(N), np.empty(N), np.empty(N)
+    if B:
+        a_in[glob] = np.concatenate([t.a_in for t in tpl])
+        a_d[glob] = np.concatenate([t.a_d for t in tpl])
+        act[glob] = np.concatenate([t.act for t in tpl])
+    table = np.array([p.neuron(k) for k in NEURON_KINDS], dtype=np.float64)
+    du, dv, vth = table[kind, 0], table[kind, 1], table[kind, 2]
+    local = tuple(glob[first[b]:first[b] + sizes[b]] for b in range(B))
+    node_ids = tuple(t.ids for t in tpl)
+    gpos = lambda b, x: np.where(x >= 0, local[b][np.maximum(x, 0)], -1)
+    if B:
+        syn_post = np.concatenate([local[b][t.post] for b, t in enumerate(tpl)])
+        syn_pre = np.concatenate([local[b][t.pre] for b, t in enumerate(tpl)])
+        psi_node = np.concatenate([gpos(b, t.psi) for b, t in enumerate(tpl)]).astype(np.int64)
+        syn_W = np.concatenate([t.W for t in tpl])
+        syn_kind = np.concatenate([t.skind for t in tpl])
+        syn_fac = np.concatenate([t.fac for t in tpl])
+    else:
+        syn_post = syn_pre = psi_node = syn_kind = np.zeros(0, np.int64)
+        syn_W, syn_fac = np.zeros(0), np.zeros(0, bool)
+    order = np.lexsort((syn_pre, syn_post))
+    syn_post, syn_pre, psi_node = syn_post[order], syn_pre[order], psi_node[order]
+    syn_W, syn_kind, syn_fac = syn_W[order], syn_kind[order], syn_fac[order]
+    S = len(syn_W)
     rank = np.zeros(S, dtype=np.int64)
     if S:
         new = np.r_[True, syn_post[1:] != syn_post[:-1]]
@@ -277,9 +326,9 @@ def compile_batch(graphs, params=DEFAULT_PARAMS):
         sel = np.flatnonzero(rank == k)
         m[syn_post[sel]] = sel
         slots.append(m)
-    pairs = sorted({(int(a), int(c)) for a, c in zip(syn_pre[psi_node >= 0], psi_node[psi_node >= 0])})
-    h_of_en = {a: j for j, (a, _) in enumerate(pairs)}
-    syn_h = np.array([h_of_en[int(a)] if c >= 0 else -1 for a, c in zip(syn_pre, psi_node)], dtype=np.int64)
+    has_psi = psi_node >= 0
+    pairs = np.unique(np.stack([syn_pre[has_psi], psi_node[has_psi]], axis=1), axis=0).reshape(-1, 2)
+    syn_h = np.where(has_psi, np.searchsorted(pairs[:, 0], syn_pre), -1).astype(np.int64)
     gsyn = np.flatnonzero(syn_h >= 0)
     n_en = int(np.sum(kind == _KIND_CODE["eN"]))
     n_dn = int(np.sum(kind == _KIND_CODE["dN"]))
@@ -297,7 +346,7 @@ def compile_batch(graphs, params=DEFAULT_PARAMS):
         slots=tuple(slots),
         dfac=np.where(syn_fac, p.d_fac, 1.0), Ufac=np.where(syn_fac, p.U_fac, 0.0),
         fmax=np.where(syn_fac, p.f_max, 1.0), f_init=np.where(syn_fac, p.f0, 1.0),
-        psi_en=np.array([a for a, _ in pairs], dtype=np.int64), psi_src=np.array([c for _, c in pairs], dtype=np.int64),
+        psi_en=np.ascontiguousarray(pairs[:, 0]), psi_src=np.ascontiguousarray(pairs[:, 1]),
         gsyn=gsyn, gsyn_h=syn_h[gsyn],
         d_PSI=p.d_PSI, U_PSI=p.U_PSI, g_max=p.g_max, joint_step=p.step, dt=p.dt,
     )
@@ -346,13 +395,31 @@ def step(state, theta_d, net):
     return State(u=u, v=v, s=s, isyn=isyn, f=f, h=h, theta=theta + net.joint_step * count, theta_prev=theta)
 
 
-def simulate(net, theta_d, *, theta0=None, record=(), spikes=True):
+ENGINES = ("auto", "numpy", "numba")
+
+
+def simulate(net, theta_d, *, theta0=None, record=(), spikes=True, engine="auto"):
     """Run ``net`` over the desired angles ``theta_d`` (shape (B, n_steps), radians).
 
     Returns a dict with ``theta`` (B, n_steps) — θ(n) as used in step n —,
     ``spikes`` (n_steps, N) bool (or ``None`` when ``spikes=False``) and one
     (n_steps, N) array per recorded variable (after the step).
+
+    ``engine``: ``"numpy"`` runs the loop below (array operations, the specification); ``"numba"`` runs
+    :mod:`snnctl.sim.kernel`, the same operations compiled (bit-identical, several times faster);
+    ``"auto"`` (default) uses numba when it is installed and no state is recorded.
     """
+    if engine not in ENGINES:
+        raise ParameterError(f"engine {engine!r} is unknown: allowed {', '.join(ENGINES)}")
+    if engine != "numpy" and not record:
+        from snnctl.sim import kernel
+
+        if kernel.available():
+            return kernel.simulate_compiled(net, theta_d, theta0=theta0, spikes=spikes)
+        if engine == "numba":
+            raise ParameterError("engine 'numba' needs the numba package (pip install numba)")
+    elif engine == "numba":
+        raise ParameterError("engine 'numba' records no state: use engine='numpy' with record=")
     theta_d = np.asarray(theta_d, dtype=np.float64)
     B, n_steps = theta_d.shape
     td = np.ascontiguousarray(theta_d.T)

@@ -6,7 +6,6 @@ Sizes are bounded here so that no request can make the server allocate much.
 
 from __future__ import annotations
 
-import math
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
@@ -166,7 +165,3 @@ class SessionResult(BaseModel):
     n_controllers: int
     revision: int
 
-
-def finite_list(values):
-    """True if every value is a finite float (for lists built server-side)."""
-    return all(math.isfinite(v) for v in values)

@@ -53,3 +53,19 @@ def test_parity_cython_smoke():
     graphs = [genome_graph(g) for g in PAPER_GENOMES]
     r = compare(graphs, np.array(make_inputs(200, seed=4)[:3]), backend="brian2-cython")
     assert r["identical"] == r["cases"], r
+
+
+def test_compiled_loop_matches_the_numpy_loop_bit_for_bit():
+    from snnctl.sim import reference
+    from snnctl.sim.kernel import available, simulate_compiled
+
+    assert available(), "numba is a declared dependency"
+    graphs = _words(25, seed=11) + [genome_graph(g) for g in PAPER_GENOMES]
+    xs = make_inputs(N_STEPS, seed=5)
+    td = np.array([xs[i % len(xs)] for i in range(len(graphs))])
+    net = reference.compile_batch(graphs)
+    a = reference.simulate(net, td, engine="numpy")
+    b = simulate_compiled(net, td)
+    assert np.array_equal(a["spikes"], b["spikes"]) and a["spikes"].any()
+    assert np.array_equal(a["theta"], b["theta"])
+    assert np.array_equal(reference.simulate(net, td, spikes=False)["theta"], a["theta"])
