@@ -6,11 +6,11 @@ OUT    ?= out
 
 .PHONY: setup demo test test-all validate bench studio clean
 
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml package.json
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --upgrade --quiet pip
 	$(PY) -m pip install --quiet -e '.[test]'
-	@if [ -f package.json ]; then npm install --no-audit --no-fund --silent; fi
+	npm ci --no-audit --no-fund --silent
 	touch $@
 
 setup: $(VENV)/.installed

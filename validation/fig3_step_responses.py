@@ -82,6 +82,7 @@ def main(argv=None):
     res = {}
     t = np.arange(N) * 1e-3
     fig, axes = plt.subplots(3, 3, figsize=(15, 11))
+    axes[2, 2].axis("off")  # eight panels on a 3x3 grid
     ax = axes.ravel()
     paper = [[0, 0, 0, 0, 0, 1, 1], [1, 0, 1, 1, 0, 15, 15], [1, 1, 1, 1, 1, 50, 50]]
     r = _run(paper, AMP)

@@ -19,7 +19,8 @@ import numpy as np
 import params as P
 from _figures import COLORS, forward_kinematics, plot_track, plt, pose_strip
 from snnctl.motion import load_bundled
-from snnctl.search import reconstruct
+from snnctl.lang import all_genomes
+from snnctl.search import evaluate_genomes, make_task, reconstruct
 
 NAME = "fig7_reconstruction"
 N_POSES = 4
@@ -39,6 +40,17 @@ def position_error(ref, rec):
     return float(np.mean(d)), height
 
 
+def exhaustive_best(motion, dof, chunk=256):
+    """Best per-sample ERR over all 1,568 genome words (is ε out of the grammar's reach, or of the search's?)."""
+    task = make_task(motion, dof)
+    genomes = list(all_genomes())
+    errs = np.concatenate([evaluate_genomes(genomes[i:i + chunk], task, seed=P.SEED)[0]
+                           for i in range(0, len(genomes), chunk)])
+    k = int(np.argmin(errs))
+    return {"best_err": float(errs[k]), "best_genome": list(genomes[k]), "n_genomes": len(genomes),
+            "n_below_eps": int(np.sum(errs <= P.EPS))}
+
+
 def reconstruct_clip(clip, args):
     motion = load_bundled(clip)
     cs, info = P.controllers(motion, args.out, dofs=P.clip_dofs(clip, args.quick), workers=args.workers)
@@ -52,6 +64,14 @@ def reconstruct_clip(clip, args):
                "mean_err_cubic": float(np.mean([r["cubic"] for r in rep["dofs"].values()])),
                "joint_position_error_m": pos_err, "height_m": height,
                "joint_position_error_rel": pos_err / height, "skipped": cs.skipped, "fit": info}
+    # For the DOFs the search left above ε: would the whole language (all 1,568 genomes) reach it?
+    above = sorted((d for d, e in err.items() if e > P.EPS), key=err.get, reverse=True)
+    above = above[:1] if args.quick else above
+    ex = {d: dict(exhaustive_best(motion, d), search_err=err[d]) for d in above}
+    summary["above_eps"] = {"n": len(above), "exhaustive": ex,
+                            "n_reachable": sum(v["best_err"] <= P.EPS for v in ex.values()),
+                            "mean_search_err": float(np.mean([v["search_err"] for v in ex.values()])) if ex else None,
+                            "mean_exhaustive_err": float(np.mean([v["best_err"] for v in ex.values()])) if ex else None}
     return motion, rec, rep, summary
 
 
@@ -103,7 +123,9 @@ def main(argv=None):
     print(f"{NAME}: " + "; ".join(
         f"{c}: mean ERR {s['mean_err_snn']:.3f} (cubic {s['mean_err_cubic']:.3f}), {s['reached_eps']:.0%} of "
         f"{s['n_dofs']} DOFs <= eps, worst {s['worst_dof']} {s['max_err_snn']:.3f}, joint positions off by "
-        f"{100 * s['joint_position_error_m']:.1f} cm ({100 * s['joint_position_error_rel']:.1f}% of height)"
+        f"{100 * s['joint_position_error_m']:.1f} cm ({100 * s['joint_position_error_rel']:.1f}% of height); "
+        f"of {s['above_eps']['n']} DOFs above eps, {s['above_eps']['n_reachable']} reach it with all 1,568 genomes "
+        f"(mean ERR {s['above_eps']['mean_search_err'] or 0:.3f} -> {s['above_eps']['mean_exhaustive_err'] or 0:.3f})"
         for c, s in ((c, results[c]["summary"]) for c in P.TRAIN_CLIPS)) + "; holds: " + ", ".join(f"{k} {v}" for k, v in holds.items()))
     return 0
 

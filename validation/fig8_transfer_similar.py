@@ -13,6 +13,7 @@ Run: ``python validation/fig8_transfer_similar.py [--out DIR] [--quick]``
 from __future__ import annotations
 
 import numpy as np
+from scipy.stats import spearmanr
 
 import params as P
 from _figures import COLORS, plot_track, plt
@@ -38,14 +39,21 @@ def main(argv=None):
         _, rep_o = reconstruct(cs_own, motion, dofs=dofs)
         rows = {d: {"transfer": rep_t["dofs"][d]["snn"], "own": rep_o["dofs"][d]["snn"],
                     "cubic": rep_t["dofs"][d]["cubic"], "lag_transfer": rep_t["dofs"][d]["lag_snn"],
-                    "range_ratio_transfer": rep_t["dofs"][d]["range_ratio"]} for d in dofs}
+                    "range_ratio_transfer": rep_t["dofs"][d]["range_ratio"],
+                    "range_variant_over_walk": float(np.ptp(motion.dof(d)) / np.ptp(walk.dof(d)))} for d in dofs}
+        # is the transfer worse where the variant's range differs more from walk's?
+        worse = np.log([r["transfer"] / r["own"] for r in rows.values()])
+        differ = np.abs(np.log([r["range_variant_over_walk"] for r in rows.values()]))
+        rho = float(spearmanr(worse, differ)[0]) if len(rows) > 2 else None
         mt = float(np.mean([r["transfer"] for r in rows.values()]))
         mo = float(np.mean([r["own"] for r in rows.values()]))
         mc = float(np.mean([r["cubic"] for r in rows.values()]))
         variants[name] = {"n_dofs": len(dofs), "mean_err_transfer": mt, "mean_err_own": mo, "mean_err_cubic": mc,
                           "ratio_transfer_own": mt / mo,
                           "transfer_beats_cubic": float(np.mean([r["transfer"] < r["cubic"] for r in rows.values()])),
-                          "holds": bool(mt <= TOLERANCE * mo), "dofs": rows, "own_fit": info}
+                          "holds": bool(mt <= TOLERANCE * mo), "dofs": rows, "own_fit": info,
+                          "spearman_worse_vs_range_difference": rho,
+                          "frac_transfer_beats_own": float(np.mean([r["transfer"] < r["own"] for r in rows.values()]))}
         d = SHOW_DOF if SHOW_DOF in dofs else dofs[0]
         tracks[name] = (d, rep_t["tracks"][d], rep_o["tracks"][d]["snn"])
 
@@ -78,7 +86,8 @@ def main(argv=None):
     P.save_results(args.out, NAME, fig, data, args)
     print(f"{NAME}: " + "; ".join(
         f"{n}: transfer {v['mean_err_transfer']:.3f} vs own {v['mean_err_own']:.3f} (x{v['ratio_transfer_own']:.2f}), "
-        f"cubic {v['mean_err_cubic']:.3f}" for n, v in variants.items()) + f"; claim holds: {holds}")
+        f"cubic {v['mean_err_cubic']:.3f}, rho(worse, range diff) {v['spearman_worse_vs_range_difference'] or 0:+.2f}"
+        for n, v in variants.items()) + f"; claim holds: {holds}")
     return 0
 
 

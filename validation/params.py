@@ -91,7 +91,7 @@ def parse_args(description, argv=None, extra=None):
 def settings(args):
     """The settings a script ran with, for its JSON."""
     return {"eps": EPS, "limit": LIMIT, "seed": SEED, "quick": bool(args.quick), "workers": args.workers,
-            "params": asdict(DEFAULT_PARAMS), "snnctl_version": snnctl.__version__}
+            "params": asdict(DEFAULT_PARAMS), "snnctl_version": snnctl.__version__, "code": _code_hash()}
 
 
 def machine_info():
@@ -156,8 +156,18 @@ def save_results(out, name, fig, data, args=None):
     return paths
 
 
+def _code_hash():
+    """Hash of the code a fit depends on, so a changed model or search never reuses a stale fit."""
+    h = hashlib.sha1()
+    root = Path(snnctl.__file__).resolve().parent
+    for sub in ("lang", "network", "sim", "motion", "search"):
+        for f in sorted((root / sub).glob("*.py")):
+            h.update(f.read_bytes())
+    return h.hexdigest()[:12]
+
+
 def _key(motion, dofs):
-    blob = json.dumps({"motion": motion.name, "duration": round(motion.duration, 6), "dofs": dofs,
+    blob = json.dumps({"code": _code_hash(), "motion": motion.name, "duration": round(motion.duration, 6), "dofs": dofs,
                        "eps": EPS, "limit": LIMIT, "seed": SEED,
                        "params": asdict(DEFAULT_PARAMS), "version": snnctl.__version__},
                       sort_keys=True)

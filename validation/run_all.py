@@ -112,8 +112,11 @@ def rows_fig7(d):
     err, pose = [], []
     for c, v in d["clips"].items():
         s = v["summary"]
+        a = s.get("above_eps") or {}
+        ex = (f"; of the {a['n']} above ε, {a['n_reachable']} reach it with all 1,568 genomes (mean "
+              f"{a['mean_search_err']:.3f} → {a['mean_exhaustive_err']:.3f})") if a.get("n") else ""
         err.append(f"{c}: mean ERR {s['mean_err_snn']:.3f} (cubic {s['mean_err_cubic']:.3f}), {s['reached_eps']:.0%} "
-                   f"of {s['n_dofs']} DOFs <= ε, worst {s['worst_dof']} {s['max_err_snn']:.3f}")
+                   f"of {s['n_dofs']} DOFs <= ε, worst {s['worst_dof']} {s['max_err_snn']:.3f}{ex}")
         pose.append(f"{c}: {100 * s['joint_position_error_m']:.1f} cm = {100 * s['joint_position_error_rel']:.1f}% "
                     f"of height")
     return [("Fig. 7 / §4.2 joint motions", "controllers fitted on walk and run recreate the joint motions",
@@ -187,7 +190,8 @@ def rows_timings(d):
         ("whole walk, 1 vs 2 workers", "(issue #5) fit every DOF of the bundled walk",
          f"1 worker {d['whole_walk']['workers']['1']['seconds']:.1f} s, 2 workers "
          f"{d['whole_walk']['workers']['2']['seconds']:.1f} s (×{d['whole_walk']['speedup_2_vs_1']:.2f}), "
-         f"{d['whole_walk']['workers']['1']['n_dofs']} DOFs", "—"),
+         f"{d['whole_walk']['workers']['1']['n_dofs']} DOFs; starting 2 worker processes alone: "
+         f"{d['whole_walk'].get('pool_startup_2_workers_s', float('nan')):.1f} s", "—"),
     ]
     return rows
 
@@ -244,6 +248,15 @@ def main(argv=None):
               "| script | status | seconds |", "|---|---|---|"]
     header += [f"| {n} | {r['status']} | {r['seconds']:.1f} |" for n, r in runs.items()]
     header += [f"| {n} | earlier run | |" for n, *_ in SCRIPTS if n not in runs and (out / f"{n}.json").exists()]
+    codes = {}
+    for n, *_ in SCRIPTS:
+        d = _load(out, n)
+        code = ((d or {}).get("settings") or {}).get("code")
+        if code:
+            codes.setdefault(code, []).append(n)
+    if len(codes) > 1:
+        header += ["", "**Note:** the scripts ran on different versions of the model/search code (it changed during "
+                   "the run): " + "; ".join(f"`{c}`: {', '.join(ns)}" for c, ns in codes.items())]
     text = "\n".join(header) + "\n\n" + results_table(out, runs) + "\n"
     P.atomic_write_text(out / "RESULTS.md", text)
     print(f"run_all: {len(runs) - len(failed)} of {len(runs)} scripts ok in {total:.0f} s; wrote {out / 'RESULTS.md'}")

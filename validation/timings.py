@@ -54,6 +54,21 @@ def timed(fn, *a, **kw):
     return time.perf_counter() - t0, out
 
 
+def _import_search(_):
+    import snnctl.search  # noqa: F401 - what a fresh worker process pays before its first DOF
+
+    return True
+
+
+def pool_start(workers):
+    """Start ``workers`` spawned processes (as fit_character does) and import snnctl in each."""
+    import concurrent.futures as cf
+    import multiprocessing
+
+    with cf.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
+        return list(ex.map(_import_search, range(workers)))
+
+
 def main(argv=None):
     args = P.parse_args(__doc__.splitlines()[0], argv)
     q = args.quick
@@ -121,9 +136,11 @@ def main(argv=None):
     # -- whole character: every DOF of the bundled walk, 1 and 2 workers -----------------------------------
     whole = {}
     for w in (1, 2):
+        genome_graph.cache_clear()  # both runs start without this process's warm graph cache
         s, cs = timed(fit_character, walk, dofs=P.clip_dofs("walk", q), workers=w, progress=False, **opts)
         whole[w] = {"seconds": s, "n_dofs": len(cs.entries)}
     whole_speedup = whole[1]["seconds"] / whole[2]["seconds"]
+    pool_startup, _ = timed(pool_start, 2)
 
     speedup_train = train_seq["median"] / train_ref["median"]
     speedup_infer = inf_seq["median"] / inf_ref["median"]
@@ -160,7 +177,8 @@ def main(argv=None):
         lines.append(f"{label:58s} {fmt(st['median']):>10s} {fmt(st.get('iqr')):>9s} {fmt(st.get('std')):>9s} "
                      f"{'' if n is None else n:>4} {st['median'] / ref_med:>8.1f}x  {note}")
     lines.append(f"whole walk ({whole[1]['n_dofs']} DOFs, {walk.duration:.2f} s): 1 worker {whole[1]['seconds']:.1f} s, "
-                 f"2 workers {whole[2]['seconds']:.1f} s (x{whole_speedup:.2f})")
+                 f"2 workers {whole[2]['seconds']:.1f} s (x{whole_speedup:.2f}); starting 2 spawned workers "
+                 f"(import snnctl) alone takes {pool_startup:.1f} s")
     lines.append(f"reference search evaluates {per_cand_ref['median'] * 1e3:.2f} ms per candidate (median); "
                  f"one Brian2 run per candidate takes {per_cand_seq * 1e3:.0f} ms")
     for k, v in targets.items():
@@ -200,7 +218,8 @@ def main(argv=None):
             "inference": {"reference_batched": inf_ref, "brian2_batched": inf_b2,
                           "brian2_sequential_all_dofs": inf_seq, "brian2_sequential_per_dof": inf_seq_per_dof,
                           "sequential_measured_dofs": seq_n},
-            "whole_walk": {"workers": whole, "speedup_2_vs_1": whole_speedup, "duration_s": walk.duration},
+            "whole_walk": {"workers": whole, "speedup_2_vs_1": whole_speedup, "duration_s": walk.duration,
+                           "pool_startup_2_workers_s": pool_startup},
             "speedup_vs_sequential_brian2": {"training": speedup_train, "inference": speedup_infer},
             "paper": {"training_s": {"mean": P.PAPER_TRAIN_S[0], "std": P.PAPER_TRAIN_S[1]},
                       "inference_ms": {"mean": P.PAPER_INFER_MS[0], "std": P.PAPER_INFER_MS[1]},

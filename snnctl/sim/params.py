@@ -73,8 +73,10 @@ class Params:
     vth_MN: float = _f(1.0, "a.u.", 0.0, _INF, "MN threshold; with W ~ U(0,1) and the eN at full rate most MNs "
                        "of a pool fire at several hundred Hz", lo_open=True)
     # --- drives ---------------------------------------------------------------------------------
-    k_in: float = _f(4.0, "1/rad", 0.0, _INF, "eN drive per radian of error, I = k_in*s_bus*(θd-θ): the eN fires "
-                     "above 2.5 mrad and saturates (1 spike/step) at 0.125 rad", lo_open=True)
+    k_in: float = _f(8.0, "1/rad", 0.0, _INF, "eN drive per radian of error, I = k_in*s_bus*(θd-θ): the eN fires "
+                     "above 1.25 mrad and saturates (1 spike/step) near 0.06 rad; chosen over 4 (smaller dead band "
+                     "on small-range DOFs) by a sweep over every DOF of walk and run, see docs/model.md",
+                     lo_open=True)
     k_d: float = _f(0.05, "s/rad", 0.0, _INF, "dN drive per rad/s of joint speed, I = k_d*s_bus*dθ/dt")
     w_speed: float = _f(1.0, "a.u.", 0.0, _INF, "strength of the dN -> eN inhibition (multiplies the graph's "
                         "weight -1): damping")
@@ -91,14 +93,16 @@ class Params:
     f0: float = _f(0.0, "1", 0.0, _INF, "initial f of facilitating synapses: 0, a controller at rest "
                    "has fully decayed facilitation")
     # --- presynaptic inhibition (Eq. 4) ---------------------------------------------------------
-    U_PSI: float = _f(0.008, "1/spike", 0.0, _INF, "inhibition per PSI spike: g drops by U_PSI; with d_PSI, g stays "
-                     "above about 0.2 even at the PSI's full rate (no lock-up)")
-    d_PSI: float = _f(0.99, "1/step", 0.0, 1.0, "decay of the inhibition h (100-ms time constant): g recovers "
+    U_PSI: float = _f(0.05, "1/spike", 0.0, _INF, "inhibition per PSI spike: g drops by U_PSI; fast enough (with "
+                      "d_PSI) to act within a 15-ms movement, so small fast steps of a 50-MN pool do not overshoot, "
+                      "while g recovers within ~10 ms once the PSI stops, so large steps still settle")
+    d_PSI: float = _f(0.9, "1/step", 0.0, 1.0, "decay of the inhibition h (10-ms time constant): g recovers "
                       "towards g_max between PSI spikes")
     g_max: float = _f(1.0, "1", 0.0, _INF, "maximum of g (uninhibited synapse)", lo_open=True)
     # --- joint ----------------------------------------------------------------------------------
-    step: float = _f(0.00025, "rad/spike", 0.0, _INF, "joint movement per MN spike: a pool of 50 moves up to about "
-                     "12 rad/s (running knee), pool 1 about 0.2 rad/s (slow joints)", lo_open=True)
+    step: float = _f(0.0002, "rad/spike", 0.0, _INF, "joint movement per MN spike: a pool of 50 moves up to about "
+                     "9 rad/s (running knee), pool 1 under 0.2 rad/s (slow joints); chosen with k_in by the same "
+                     "sweep", lo_open=True)
 
     def __post_init__(self):
         for fl in dataclasses.fields(self):

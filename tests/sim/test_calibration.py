@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from snnctl.sim import simulate
+from snnctl.sim import DEFAULT_PARAMS, simulate
 from snnctl.sim._fixtures import genome_graph
 from snnctl.sim.metrics import initial_jerk, step_metrics
 
@@ -36,8 +36,8 @@ def test_c_range_adaptation(n):
         th = _run([[0, 0, 0, 0, 0, n, n], [0, 0, 0, 1, 1, n, n]], amp)
         plain, psi = (step_metrics(x, amp=amp, t0=T0) for x in th)
         assert abs(psi["final"] - 1) < 0.05 and psi["overshoot"] < 0.1, (amp, psi)
-        # large steps: psi never overshoots more; small steps: within one joint step (0.25 mrad = 0.0025 of 0.1)
-        slack = 1e-12 if amp >= 1.0 else 0.0026
+        # psi never overshoots more than the plain word, up to one joint step (the plant's quantum)
+        slack = DEFAULT_PARAMS.step / amp + 1e-12
         assert psi["overshoot"] <= plain["overshoot"] + slack, (amp, plain, psi)
 
 
