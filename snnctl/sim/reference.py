@@ -210,17 +210,6 @@ def _graph_rows_cached(g, p):
     return tuple(neurons), tuple(syn)
 
 
-def _graph_rows(b, g, p):
-    """:func:`_graph_rows_cached` (graphs are cached by identity: the search compiles the same genome graphs
-    generation after generation), with the graph's batch index in any error."""
-    try:
-        return _graph_rows_cached(g, p)
-    except GraphError as exc:
-        raise GraphError(f"graph {b}: {exc}") from None
-    except TypeError:  # an unhashable stand-in for a graph
-        return _graph_rows_cached.__wrapped__(g, p)
-
-
 class _Template(NamedTuple):
     """One graph's neurons (sorted by kind, bus, index, id) and synapses, with local indices."""
 
@@ -255,6 +244,7 @@ def _template_cached(g, p):
 
 
 def _template(b, g, p):
+    """:func:`_template_cached` (cached by graph identity), with the graph's batch index in any error."""
     try:
         return _template_cached(g, p)
     except GraphError as exc:
