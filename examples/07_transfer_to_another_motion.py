@@ -14,4 +14,5 @@ cs = fit_character(load_bundled("walk"), dofs=dofs, workers=1, progress=False)
 for name in ("walk", "turn_left0"):
     _, report = reconstruct(cs, load_bundled(name))
     for d, row in report["dofs"].items():
-        print(f"{name:10s} {d:12s} SNN ERR {row['snn']:.3f}  cubic {row['cubic']:.3f}  lag {1e3 * row['lag_snn']:+.0f} ms")
+        print(f"{name:10s} {d:12s} SNN ERR {row['snn']:.3f}  cubic {row['cubic']:.3f}  "
+              f"lag {1e3 * row['lag_snn']:+.0f} ms")

@@ -22,6 +22,7 @@ from snnctl.search import reconstruct
 
 NAME = "fig12_mocap_hand"
 ARM_ROOT = "RightArm"
+HAND_ROOT = "RightHand"
 N_POSES = 4
 
 
@@ -53,34 +54,34 @@ def main(argv=None):
     mean_cubic = float(np.mean([r["cubic"] for r in rows.values()]))
     holds = mean_snn <= P.EPS
 
-    fig = plt.figure(figsize=(14, 8))
-    gs = fig.add_gridspec(2, max(4, N_POSES))
+    fig = plt.figure(figsize=(14, 11))
+    gs = fig.add_gridspec(3, max(4, N_POSES), height_ratios=(1.2, 1, 1))
     for i, (g, d) in enumerate(shown):
         ax = fig.add_subplot(gs[0, i])
         plot_track(ax, rep["tracks"][d], ("snn",), label=f"B: {g} — {d} (ERR {rows[d]['snn']:.3f})")
         if i == 0:
             ax.legend(fontsize=6)
-    joints = arm_joints(motion)
-    ref_pos = np.array([[forward_kinematics(motion, k)[n] for n in sorted(joints)] for k in
-                        range(0, motion.n_frames, 8)])
-    spread = ref_pos.reshape(-1, 3).std(axis=0)
-    axes = tuple(sorted(np.argsort(spread)[-2:]))  # the plane in which the arm moves most
     times = np.linspace(0, motion.duration, N_POSES + 1)[:-1] + motion.duration / (2 * N_POSES)
-    for i, t in enumerate(times):
-        ax = fig.add_subplot(gs[1, i])
-        k = frame_at(motion, t)
-        pr, pc = forward_kinematics(motion, k), forward_kinematics(rec, k)
-        c = pr[ARM_ROOT]
-        draw_stick(ax, motion, {n: v - c for n, v in pr.items()}, axes=axes, joints=joints, color="k",
-                   label="recorded")
-        draw_stick(ax, rec, {n: v - c for n, v in pc.items()}, axes=axes, joints=joints, color=COLORS["snn"],
-                   alpha=0.75, label="SNN")
-        ax.set_aspect("equal")
-        ax.set_xticks([])
-        ax.set_yticks([])
-        ax.set_title(f"A: right arm and hand, t = {motion.times[k] - motion.times[0]:.2f} s", fontsize=8)
-        if i == 0:
-            ax.legend(fontsize=6)
+    for row, (root, what) in enumerate(((ARM_ROOT, "right arm"), (HAND_ROOT, "right hand (close-up)")), start=1):
+        joints = arm_joints(motion, root)
+        ref_pos = np.array([[forward_kinematics(motion, k)[n] - forward_kinematics(motion, k)[root]
+                             for n in sorted(joints)] for k in range(0, motion.n_frames, 8)])
+        spread = ref_pos.reshape(-1, 3).std(axis=0)
+        axes = tuple(sorted(np.argsort(spread)[-2:]))  # the plane in which the chain moves most
+        for i, t in enumerate(times):
+            ax = fig.add_subplot(gs[row, i])
+            k = frame_at(motion, t)
+            pr, pc = forward_kinematics(motion, k), forward_kinematics(rec, k)
+            draw_stick(ax, motion, {n: v - pr[root] for n, v in pr.items()}, axes=axes, joints=joints, color="k",
+                       label="recorded")
+            draw_stick(ax, rec, {n: v - pc[root] for n, v in pc.items()}, axes=axes, joints=joints,
+                       color=COLORS["snn"], alpha=0.75, label="SNN")
+            ax.set_aspect("equal")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_title(f"A: {what}, t = {motion.times[k] - motion.times[0]:.2f} s", fontsize=8)
+            if i == 0:
+                ax.legend(fontsize=6)
     fig.suptitle(f"Fig. 12 (CMU {P.MOCAP_CLIP}): {len(rows)} hand/arm DOFs, mean ERR SNN {mean_snn:.3f}, "
                  f"cubic {mean_cubic:.3f}")
     fig.tight_layout()

@@ -12,6 +12,7 @@ Run: ``python validation/fig6_interpolation.py [--out DIR] [--quick]``
 from __future__ import annotations
 
 import numpy as np
+from scipy.stats import spearmanr
 
 import params as P
 from _figures import COLORS, METHODS, plot_track, plt
@@ -20,6 +21,14 @@ from snnctl.search import reconstruct
 
 NAME = "fig6_interpolation"
 SHOW_DOF = ("walk", "RightKnee.z")
+
+
+def speed_spread(triggers):
+    """Coefficient of variation of the segment speeds |Δθ|/Δt between triggers (time-weighted)."""
+    t, v = np.asarray(triggers.times), np.asarray(triggers.values)
+    sp, w = np.abs(np.diff(v)) / np.diff(t), np.diff(t)
+    mean = np.average(sp, weights=w)
+    return float(np.sqrt(np.average((sp - mean) ** 2, weights=w)) / mean) if mean > 0 else 0.0
 
 
 def summarize(rows):
@@ -32,6 +41,8 @@ def summarize(rows):
         out[f"median_err_{m}"] = float(np.median(e))
         out[f"mean_lag_{m}_s"] = float(lag.mean())
         out[f"mean_abs_lag_{m}_s"] = float(np.abs(lag).mean())
+        out[f"frac_{m}_behind"] = float(np.mean(lag > 0))
+        out[f"frac_{m}_ahead"] = float(np.mean(lag < 0))
         if m != "snn":
             out[f"snn_beats_{m}"] = float(np.mean(snn < e))
     return out
@@ -44,13 +55,21 @@ def main(argv=None):
         motion = load_bundled(clip)
         cs, info = P.controllers(motion, args.out, dofs=P.clip_dofs(clip, args.quick), workers=args.workers)
         _, rep = reconstruct(cs, motion)
-        rows = [dict(r, clip=clip, dof=d) for d, r in rep["dofs"].items()]
-        per_clip[clip] = {"summary": summarize(rows), "dofs": rep["dofs"], "skipped": cs.skipped}
+        rows = [dict(r, clip=clip, dof=d, speed_cv=speed_spread(rep["tracks"][d]["triggers"]))
+                for d, r in rep["dofs"].items()]
+        per_clip[clip] = {"summary": summarize(rows), "dofs": rep["dofs"], "skipped": cs.skipped,
+                          "duration_s": motion.duration}
         fits[clip] = info
         all_rows += rows
         if clip == SHOW_DOF[0]:
             show = rep["tracks"].get(SHOW_DOF[1]) or next(iter(rep["tracks"].values()))
     total = summarize(all_rows)
+    # A first look at why: is the SNN worse than linear interpolation where segment speeds vary more (one
+    # controller, one speed)? Spearman's rho over all DOFs.
+    total["spearman_speed_cv_vs_snn_minus_linear"] = float(spearmanr(
+        [r["speed_cv"] for r in all_rows], [r["snn"] - r["linear"] for r in all_rows])[0])
+    total["spearman_n_triggers_per_s_vs_snn"] = float(spearmanr(
+        [r["n_triggers"] / per_clip[r["clip"]]["duration_s"] for r in all_rows], [r["snn"] for r in all_rows])[0])
     holds_err = total["mean_err_snn"] < total["mean_err_cubic"] and total["snn_beats_cubic"] > 0.5
     holds_lag = total["mean_lag_cubic_s"] > 0 and total["mean_abs_lag_snn_s"] < total["mean_abs_lag_cubic_s"]
 
@@ -68,8 +87,8 @@ def main(argv=None):
             vals = [(per_clip[c]["summary"] if c != "all" else total)[key.format(m)] for c in clips]
             ax.bar(np.arange(len(clips)) + (i - 1.5) * width, vals, width, color=COLORS[m],
                    label="SNN" if m == "snn" else m)
-        ax.set_xticks(np.arange(len(clips)), [f"{c}\n({(per_clip[c]['summary'] if c != 'all' else total)['n_dofs']} DOFs)"
-                                              for c in clips], fontsize=8)
+        counts = [(per_clip[c]["summary"] if c != "all" else total)["n_dofs"] for c in clips]
+        ax.set_xticks(np.arange(len(clips)), [f"{c}\n({n} DOFs)" for c, n in zip(clips, counts)], fontsize=8)
         ax.set_ylabel(ylabel)
         ax.axhline(0, color="k", lw=0.5)
         ax.legend(fontsize=7)

@@ -126,7 +126,8 @@ def main(argv=None):
         f"{100 * s['joint_position_error_m']:.1f} cm ({100 * s['joint_position_error_rel']:.1f}% of height); "
         f"of {s['above_eps']['n']} DOFs above eps, {s['above_eps']['n_reachable']} reach it with all 1,568 genomes "
         f"(mean ERR {s['above_eps']['mean_search_err'] or 0:.3f} -> {s['above_eps']['mean_exhaustive_err'] or 0:.3f})"
-        for c, s in ((c, results[c]["summary"]) for c in P.TRAIN_CLIPS)) + "; holds: " + ", ".join(f"{k} {v}" for k, v in holds.items()))
+        for c, s in ((c, results[c]["summary"]) for c in P.TRAIN_CLIPS))
+        + "; holds: " + ", ".join(f"{k} {v}" for k, v in holds.items()))
     return 0
 
 

@@ -96,7 +96,9 @@ def rows_fig6(d):
          f"SNN better on {a['snn_beats_cubic']:.0%} of DOFs", _yes(h["err_vs_cubic"])),
         ("Fig. 6 / §4.1 lag", "cubic lags behind the movement; the SNN avoids the lag",
          f"mean lag cubic {_ms(a['mean_lag_cubic_s'])}, SNN {_ms(a['mean_lag_snn_s'])} "
-         f"(mean abs. {1e3 * a['mean_abs_lag_cubic_s']:.1f} vs {1e3 * a['mean_abs_lag_snn_s']:.1f} ms)", _yes(h["lag"])),
+         f"(mean abs. {1e3 * a['mean_abs_lag_cubic_s']:.1f} vs {1e3 * a['mean_abs_lag_snn_s']:.1f} ms); cubic behind on "
+         f"{a.get('frac_cubic_behind', float('nan')):.0%} of DOFs, SNN ahead on {a.get('frac_snn_ahead', float('nan')):.0%}",
+         _yes(h["lag"])),
         *[(f"§4.1 on {c} (issue #5)", "SNN lower ERR than cubic on most DOFs of walk and run",
            f"SNN better on {v['summary']['snn_beats_cubic']:.0%} of {v['summary']['n_dofs']} DOFs; mean ERR "
            f"{v['summary']['mean_err_snn']:.3f} vs {v['summary']['mean_err_cubic']:.3f}",
@@ -151,14 +153,15 @@ def rows_fig9(d):
 def rows_fig12(d):
     g = ", ".join(f"{k} {v['mean_err_snn']:.3f}" for k, v in d["groups"].items())
     return [("Fig. 12 / §4.6 motion capture hand", "controllers capture real human hand joint dynamics (glove data)",
-             f"CMU 01_01, {d['n_dofs']} hand/arm DOFs: mean ERR {d['mean_err_snn']:.3f} (cubic {d['mean_err_cubic']:.3f}), "
+             f"CMU 01_01, {d['n_dofs']} hand/arm DOFs: mean ERR {d['mean_err_snn']:.3f} "
+             f"(cubic {d['mean_err_cubic']:.3f}), "
              f"{d['reached_eps']:.0%} <= ε; by group {g}", _yes(d["holds"]))]
 
 
 def rows_parity(d):
     parts, ok = [], True
     for target, v in d["targets"].items():
-        parts.append(f"{target}: {v['identical']}/{v['cases']} identical, max |Δθ| {v['max_theta_diff']:.2g}")
+        parts.append(f"{target}: {v['identical']}/{v['cases']} identical, max abs(Δθ) {v['max_theta_diff']:.2g}")
         ok = ok and v["identical"] == v["cases"]
     return [("Parity Brian2 = reference", "(ours) identical spikes and θ on both backends",
              f"{d['cases']} cases × {d['steps']} steps; " + "; ".join(parts), _yes(ok))]

@@ -176,7 +176,8 @@ def main(argv=None):
         fmt = (lambda v: "—" if v is None else (f"{v:.3f} s" if v >= 0.1 else f"{1e3 * v:.1f} ms"))
         lines.append(f"{label:58s} {fmt(st['median']):>10s} {fmt(st.get('iqr')):>9s} {fmt(st.get('std')):>9s} "
                      f"{'' if n is None else n:>4} {st['median'] / ref_med:>8.1f}x  {note}")
-    lines.append(f"whole walk ({whole[1]['n_dofs']} DOFs, {walk.duration:.2f} s): 1 worker {whole[1]['seconds']:.1f} s, "
+    lines.append(f"whole walk ({whole[1]['n_dofs']} DOFs, {walk.duration:.2f} s): "
+                 f"1 worker {whole[1]['seconds']:.1f} s, "
                  f"2 workers {whole[2]['seconds']:.1f} s (x{whole_speedup:.2f}); starting 2 spawned workers "
                  f"(import snnctl) alone takes {pool_startup:.1f} s")
     lines.append(f"reference search evaluates {per_cand_ref['median'] * 1e3:.2f} ms per candidate (median); "

@@ -17,7 +17,7 @@ def _in_thread(fn):
 
 
 def test_superseded_retrain_is_discarded(fake_client, fake):
-    fake.fit_delay = 0.15          # 7 candidates: about a second
+    fake.fit_delay = 0.5           # 7 candidates: 3.5 s if it ran to the end
     fake.started.clear()
     t, out = _in_thread(lambda: fake_client.post(f"/api/dofs/{DOF}/retrain", json={}))
     assert fake.started.wait(5)
@@ -28,7 +28,8 @@ def test_superseded_retrain_is_discarded(fake_client, fake):
     t.join(10)
     r = out["r"]
     assert r.status_code == 409 and "superseded" in r.json()["detail"]
-    assert time.perf_counter() - t0 < 0.6, "the retrain should stop at its next poll, not run to the end"
+    # it stops at its next poll (within one 0.5-s candidate), far before the 3.5 s of a full run
+    assert time.perf_counter() - t0 < 2.0, "the retrain should stop at its next poll, not run to the end"
     now = fake_client.get(f"/api/dofs/{DOF}").json()
     assert now["trigger_times"] == pytest.approx(edited) and now["word"] is None
 
@@ -60,14 +61,14 @@ def test_concurrent_retrains_are_bounded(fake_client, fake):
 
 
 def test_other_requests_answer_while_retraining(fake_client, fake):
-    fake.fit_delay = 0.15
+    fake.fit_delay = 0.5           # the retrain takes 3.5 s
     fake.started.clear()
     t, out = _in_thread(lambda: fake_client.post(f"/api/dofs/{DOF}/retrain", json={}))
     assert fake.started.wait(5)
     t0 = time.perf_counter()
     assert fake_client.get("/api/state").status_code == 200
     assert fake_client.get("/api/dofs/LeftKnee.z").status_code == 200
-    assert time.perf_counter() - t0 < 0.5
+    assert time.perf_counter() - t0 < 2.0  # not blocked until the retrain ends
     t.join(10)
     assert out["r"].status_code == 200
 
@@ -102,32 +103,20 @@ def test_many_tabs_editing_different_dofs(client, walk):
             assert np.allclose(np.array(s["angles"])[:, col], det["theta"])
 
 
-def _latencies(client, dofs, repeats=2):
-    best = {}
-    for d in dofs:
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            r = client.post(f"/api/dofs/{d}/retrain", json={})
-            assert r.status_code == 200, r.text
-            best[d] = min(best.get(d, 1e9), time.perf_counter() - t0)
-    return best
+def test_retrain_answers_with_the_searched_controller(client, walk):
+    """A retrain of a walk DOF returns the best controller of the search, applied to the reconstruction.
+    (Its latency is measured by validation/bench_studio.py, not asserted here: speed is for benchmarks.)"""
+    for d in ("RightKnee.z", "LeftHip.z", "Chest.z"):
+        r = client.post(f"/api/dofs/{d}/retrain", json={})
+        assert r.status_code == 200, r.text
+        det = client.get(f"/api/dofs/{d}").json()
+        assert det["stopped"] in ("eps", "limit", "time") and 0 < det["n_evaluated"] <= 270
+        assert 0 < det["error"] < 1 and len(det["genome"]) == 7
 
 
-def test_retrain_latency_walk(client, engine):
-    """Issue #7: retraining one DOF of a 1–2 s clip answers in under a second (the walking clip is 1.27 s).
-
-    Best of two tries per DOF, since this runs next to another pytest worker on the same CPUs; the strict,
-    serial version is the slow test below.
-    """
-    best = _latencies(client, ("RightKnee.z", "LeftHip.z", "Chest.z"))
-    print("retrain latency, walk (s):", {k: round(v, 3) for k, v in best.items()}, "engine:", engine.__name__)
-    assert max(best.values()) < 1.0, best
-
-
-@pytest.mark.slow
-def test_retrain_latency_two_second_capture(engine):
-    """The same claim on 2 s of the 120 fps CMU capture, where the full 270-controller search would take
-    longer: the time budget stops the search in time and keeps the best controller found."""
+def test_time_budget_stops_the_search_and_keeps_the_best():
+    """On 2 s of the 120 fps CMU capture a tiny budget stops the search early; the best controller so far is
+    kept. This is what bounds a retrain's answer time on longer clips."""
     from dataclasses import replace
 
     from fastapi.testclient import TestClient
@@ -138,8 +127,8 @@ def test_retrain_latency_two_second_capture(engine):
     m = load_bundled("cmu_01_01")
     n = int(2.0 * m.fps) + 1
     m = replace(m, angles=m.angles[:n], times=m.times[:n], root_positions=m.root_positions[:n])
-    with TestClient(create_app(m, engine=engine)) as c:
-        best = _latencies(c, ("RightLeg.z", "LeftUpLeg.x", "RightArm.z"), repeats=1)
-        stopped = {d: c.get(f"/api/dofs/{d}").json()["stopped"] for d in best}
-    print("retrain latency, 2 s of CMU 01_01 (s):", {k: round(v, 3) for k, v in best.items()}, stopped)
-    assert max(best.values()) < 1.0, (best, stopped)
+    with TestClient(create_app(m)) as c:
+        r = c.post("/api/dofs/RightLeg.z/retrain", json={"seconds": 0.01})
+        assert r.status_code == 200, r.text
+        det = c.get("/api/dofs/RightLeg.z").json()
+    assert det["stopped"] == "time" and 1 <= det["n_evaluated"] < 270 and det["genome"] is not None
