@@ -26,12 +26,11 @@ def available():
 
 
 def _loop(td, theta0, du, dv, vth, a_in, a_d, n_en, n_dn, en_ctrl, dn_ctrl, mn_lo, mn_ctrl, mn_sign,
-          syn_pre, syn_W, slots, dfac, Ufac, fmax, f_init, has_f, psi_src, gsyn_h_of_syn, d_PSI, U_PSI, g_max,
-          jstep, want_spikes):
+          syn_pre, syn_post, syn_W, syn_fac, dfac, Ufac, fmax, f_init, has_f, psi_src, gsyn_h_of_syn, d_PSI,
+          U_PSI, g_max, jstep, want_spikes):
     n_steps, B = td.shape
     N = du.shape[0]
     S = syn_W.shape[0]
-    K = slots.shape[0]
     H = psi_src.shape[0]
     u = np.zeros(N)
     v = np.zeros(N)
@@ -39,7 +38,6 @@ def _loop(td, theta0, du, dv, vth, a_in, a_d, n_en, n_dn, en_ctrl, dn_ctrl, mn_l
     s = np.zeros(N, dtype=np.bool_)
     f = f_init.copy()
     h = np.zeros(H)
-    w = np.zeros(S + 1)
     th = theta0.copy()
     thp = theta0.copy()
     cnt = np.zeros(B)
@@ -61,40 +59,33 @@ def _loop(td, theta0, du, dv, vth, a_in, a_d, n_en, n_dn, en_ctrl, dn_ctrl, mn_l
             u[i] = x
             y = v[i] * dv[i]
             y = y + x
-            if y >= vth[i]:
-                s[i] = True
-                y = 0.0
-            else:
-                s[i] = False
-            v[i] = y
-            if want_spikes:
+            fired = y >= vth[i]
+            s[i] = fired
+            v[i] = 0.0 if fired else y
+        if want_spikes:
+            for i in range(N):
                 spk[n, i] = s[i]
-        # 2. synapses: h = h*d_PSI + U_PSI*s_PSI; f; w = (W*f)*g*s_pre
+        # 2. synapses: h = h*d_PSI + U_PSI*s_PSI; f; isyn(n+1) = sum of (W*f)*g over spiking synapses, in
+        #    increasing presynaptic order per neuron (synapses are sorted by (post, pre)). Silent synapses add
+        #    exactly zero in the NumPy loop, so skipping them changes no value.
         for j in range(H):
             hj = h[j] * d_PSI
-            if s[psi_src[j]]:
-                h[j] = hj + U_PSI * 1.0
-            else:
-                h[j] = hj + U_PSI * 0.0
+            h[j] = hj + (U_PSI * 1.0 if s[psi_src[j]] else U_PSI * 0.0)
+        for i in range(N):
+            isyn[i] = 0.0
         for k in range(S):
             sp = s[syn_pre[k]]
-            if has_f:
+            if syn_fac[k]:
                 fk = f[k] * dfac[k]
                 if sp:
                     fk = min(fk + Ufac[k], fmax[k])
                 f[k] = fk
-                wk = syn_W[k] * fk
-            else:
-                wk = syn_W[k]
-            hk = gsyn_h_of_syn[k]
-            if hk >= 0:
-                wk = wk * max(g_max - h[hk], 0.0)
-            w[k] = wk if sp else wk * 0.0
-        for i in range(N):
-            acc = w[slots[0, i]]
-            for r in range(1, K):
-                acc = acc + w[slots[r, i]]
-            isyn[i] = acc
+            if sp:
+                wk = syn_W[k] * f[k] if has_f else syn_W[k]
+                hk = gsyn_h_of_syn[k]
+                if hk >= 0:
+                    wk = wk * max(g_max - h[hk], 0.0)
+                isyn[syn_post[k]] += wk
         # 3. joint
         for b in range(B):
             cnt[b] = 0.0
@@ -121,13 +112,13 @@ def simulate_compiled(net, theta_d, *, theta0=None, spikes=True):
     th0 = np.array(np.broadcast_to(np.asarray(theta_d[:, 0] if theta0 is None else theta0, dtype=np.float64),
                                    (B,)))
     N, S = len(net.ctrl), len(net.syn_W)
-    slots = np.vstack(net.slots) if net.slots else np.full((1, N), S, dtype=np.int64)
     syn_h = np.full(S, -1, dtype=np.int64)
     syn_h[net.gsyn] = net.gsyn_h
     mn_ctrl = np.ascontiguousarray(net.ctrl[net.mn_lo:])
     theta, spk = _compiled(td, th0, net.du, net.dv, net.vth, net.a_in, net.a_d, net.n_en, net.n_dn,
-                           net.en_ctrl, net.dn_ctrl, net.mn_lo, mn_ctrl, net.mn_sign, net.syn_pre, net.syn_W,
-                           slots, net.dfac, net.Ufac, net.fmax, net.f_init, bool(np.any(net.syn_fac)),
+                           net.en_ctrl, net.dn_ctrl, net.mn_lo, mn_ctrl, net.mn_sign, net.syn_pre, net.syn_post,
+                           net.syn_W, net.syn_fac, net.dfac, net.Ufac, net.fmax, net.f_init,
+                           bool(np.any(net.syn_fac)),
                            net.psi_src, syn_h, float(net.d_PSI), float(net.U_PSI), float(net.g_max),
                            float(net.joint_step), bool(spikes))
     return {"theta": np.ascontiguousarray(theta.T), "spikes": spk if spikes else None}

@@ -63,9 +63,13 @@ def test_compiled_loop_matches_the_numpy_loop_bit_for_bit():
     graphs = _words(25, seed=11) + [genome_graph(g) for g in PAPER_GENOMES]
     xs = make_inputs(N_STEPS, seed=5)
     td = np.array([xs[i % len(xs)] for i in range(len(graphs))])
-    net = reference.compile_batch(graphs)
-    a = reference.simulate(net, td, engine="numpy")
-    b = simulate_compiled(net, td)
-    assert np.array_equal(a["spikes"], b["spikes"]) and a["spikes"].any()
-    assert np.array_equal(a["theta"], b["theta"])
-    assert np.array_equal(reference.simulate(net, td, spikes=False)["theta"], a["theta"])
+    from snnctl.sim import DEFAULT_PARAMS
+
+    # the defaults, and edge values of the dynamics (no facilitation decay, a non-zero start, no inhibition)
+    for params in (DEFAULT_PARAMS, DEFAULT_PARAMS.replace(d_fac=1.0, f0=0.3, U_PSI=0.0)):
+        net = reference.compile_batch(graphs, params)
+        a = reference.simulate(net, td, engine="numpy")
+        b = simulate_compiled(net, td)
+        assert np.array_equal(a["spikes"], b["spikes"]) and a["spikes"].any()
+        assert np.array_equal(a["theta"], b["theta"])
+        assert np.array_equal(reference.simulate(net, td, spikes=False)["theta"], a["theta"])
