@@ -96,8 +96,9 @@ def rows_fig6(d):
          f"SNN better on {a['snn_beats_cubic']:.0%} of DOFs", _yes(h["err_vs_cubic"])),
         ("Fig. 6 / §4.1 lag", "cubic lags behind the movement; the SNN avoids the lag",
          f"mean lag cubic {_ms(a['mean_lag_cubic_s'])}, SNN {_ms(a['mean_lag_snn_s'])} "
-         f"(mean abs. {1e3 * a['mean_abs_lag_cubic_s']:.1f} vs {1e3 * a['mean_abs_lag_snn_s']:.1f} ms); cubic behind on "
-         f"{a.get('frac_cubic_behind', float('nan')):.0%} of DOFs, SNN ahead on {a.get('frac_snn_ahead', float('nan')):.0%}",
+         f"(mean abs. {1e3 * a['mean_abs_lag_cubic_s']:.1f} vs {1e3 * a['mean_abs_lag_snn_s']:.1f} ms); "
+         f"cubic behind on {a.get('frac_cubic_behind', float('nan')):.0%} of DOFs, "
+         f"SNN ahead on {a.get('frac_snn_ahead', float('nan')):.0%}",
          _yes(h["lag"])),
         *[(f"§4.1 on {c} (issue #5)", "SNN lower ERR than cubic on most DOFs of walk and run",
            f"SNN better on {v['summary']['snn_beats_cubic']:.0%} of {v['summary']['n_dofs']} DOFs; mean ERR "
@@ -246,7 +247,8 @@ def main(argv=None):
     m = P.machine_info()
     failed = [n for n, r in runs.items() if r["status"] == "FAILED"]
     header = [f"# Validation results ({'quick' if args.quick else 'full'} run)", "",
-              f"{m['date']} · {m['cpu']} · {m['cores']} cores · {m['platform']} · numpy {m['versions']['numpy']} · "
+              f"{m['date']} · {m['cpu']} · {m['cores']} cores · {m['platform']} · "
+              f"numpy {m['versions']['numpy']} · "
               f"brian2 {m['versions']['brian2']} · snnctl {m['versions']['snnctl']} · total {total:.0f} s", "",
               "| script | status | seconds |", "|---|---|---|"]
     header += [f"| {n} | {r['status']} | {r['seconds']:.1f} |" for n, r in runs.items()]

@@ -23,7 +23,7 @@ def test_gallery_is_complete():
 def test_example_runs(script, tmp_path):
     doc = script.read_text().split('"""')[1].strip().splitlines()
     assert doc and doc[0].strip() and set(doc[1].strip()) == {"="}, "title docstring (sphinx-gallery style)"
-    env = dict(os.environ, SNNCTL_EXAMPLES_OUT=str(tmp_path / "out"), MPLBACKEND="Agg")
+    env = dict(os.environ, SNNCTL_EXAMPLES_OUT=str(tmp_path / "out"), MPLBACKEND="Agg", PYTHONDONTWRITEBYTECODE="1")
     before = {p for p in EXAMPLES.rglob("*") if "__pycache__" not in p.parts}
     p = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True,
                        timeout=TIMEOUT_S)
