@@ -4,7 +4,7 @@ Batches of 1, 16, 180 and 1,000 random genome controllers on a 1-s random-walk
 input (1,000 steps of 1 ms), plus "one controller" run alone; medians of
 repeats. Compile (graph → arrays / Network build) and run times are reported
 separately and together. Ratios are against the reference at batch 1, measured
-in the same run. Brian2 (numpy target) runs batches up to ``--brian2-max``.
+in the same run: the compiled reference loop (default), the NumPy loop (`reference-numpy`, its specification) and Brian2 (numpy target); the last two run batches up to ``--brian2-max``.
 
     python validation/bench_simulators.py [--out validation/out] [--repeats 5] [--brian2-max 180]
 """
@@ -55,13 +55,15 @@ def main(argv=None):
         graphs = [genome_graph(list(genomes[i]), seed=int(i)) for i in idx]
         td = np.cumsum(rng.normal(0, 0.02, (B, n_steps)), axis=1)
         comp, run = [], []
-        reps = args.repeats if backend == "reference" else max(1, min(3, args.repeats))
+        reps = args.repeats if backend.startswith("reference") else max(1, min(3, args.repeats))
         for _ in range(reps):
-            if backend == "reference":
+            if backend.startswith("reference"):
+                # "reference": the compiled loop (the default engine); "reference-numpy": the NumPy loop
+                engine = "numpy" if backend == "reference-numpy" else "auto"
                 t0 = time.perf_counter()
                 net = reference.compile_batch(graphs)
                 t1 = time.perf_counter()
-                reference.simulate(net, td, spikes=True)
+                reference.simulate(net, td, spikes=True, engine=engine)
                 t2 = time.perf_counter()
             else:
                 brian2.start_scope()
@@ -78,21 +80,21 @@ def main(argv=None):
                 "repeats": reps}
 
     batches = [int(b) for b in args.batches.split(",")]
-    for backend in ("reference", "brian2"):
+    for backend in ("reference", "reference-numpy", "brian2"):
         for B in batches:
-            if backend == "brian2" and B > args.brian2_max:
+            if backend != "reference" and B > args.brian2_max:
                 rows.append({"backend": backend, "batch": B, "skipped": f"batch > --brian2-max {args.brian2_max}"})
                 continue
             rows.append(bench(backend, B))
             print(rows[-1], flush=True)
     base = next(r for r in rows if r["backend"] == "reference" and r["batch"] == 1)["ctrl_s_per_wall_s"]
-    print(f"\n{'backend':10} {'batch':>6} {'compile s':>10} {'run s':>8} {'ctrl-s/wall-s':>14} {'ratio':>8}")
+    print(f"\n{'backend':15} {'batch':>6} {'compile s':>10} {'run s':>8} {'ctrl-s/wall-s':>14} {'ratio':>8}")
     for r in rows:
         if "skipped" in r:
-            print(f"{r['backend']:10} {r['batch']:>6} {'skipped: ' + r['skipped']}")
+            print(f"{r['backend']:15} {r['batch']:>6} {'skipped: ' + r['skipped']}")
             continue
         r["ratio_vs_reference_batch1"] = r["ctrl_s_per_wall_s"] / base
-        print(f"{r['backend']:10} {r['batch']:>6} {r['compile_s']:>10.4f} {r['run_s']:>8.4f} "
+        print(f"{r['backend']:15} {r['batch']:>6} {r['compile_s']:>10.4f} {r['run_s']:>8.4f} "
               f"{r['ctrl_s_per_wall_s']:>14.1f} {r['ratio_vs_reference_batch1']:>8.2f}")
     gen = next((r for r in rows if r["backend"] == "reference" and r["batch"] == 180), None)
     if gen:
