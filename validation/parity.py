@@ -6,7 +6,7 @@ Network. Identical = same spike steps for every neuron and θ within 1e-9.
 Prints a summary, writes ``parity.json`` into ``--out`` and exits 0 only if
 every case agrees.
 
-    python validation/parity.py [--words 30] [--steps 600] [--targets numpy,cython] [--out validation/out]
+    python validation/parity.py [--words 200] [--steps 600] [--targets numpy,cython] [--out validation/out]
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import numpy as np
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--words", type=int, default=30, help="random words (each with 8 inputs); default 30")
+    ap.add_argument("--words", type=int, default=200, help="random words (each with 8 inputs); default 200")
     ap.add_argument("--steps", type=int, default=600)
     ap.add_argument("--seed", type=int, default=2023)
     ap.add_argument("--targets", default="numpy", help="comma-separated Brian2 targets: numpy,cython")

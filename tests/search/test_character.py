@@ -151,3 +151,34 @@ def test_a_dof_that_never_moves_is_reported_not_fitted(walk):
     cs = fit_character(walk.with_angles(angles), dofs=["RightElbow.z", "RightKnee.z"], workers=1, **FAST)
     assert "RightElbow.z" in cs.skipped and "never moves" in cs.skipped["RightElbow.z"]
     assert list(cs.entries) == ["RightKnee.z"]
+
+
+def test_a_killed_worker_loses_no_finished_dof(tmp_path):
+    """Kill one worker process of a running `snnctl fit`: the command says so (exit 2), the controller file
+    keeps every DOF finished before, and the same command resumes from it."""
+    out = tmp_path / "c.json"
+    cmd = [sys.executable, "-m", "snnctl", "fit", "walk", "--workers", "2", "--no-progress", "-o", str(out)]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and p.poll() is None:
+        if out.exists() and len(json.loads(out.read_text())["dofs"]) >= 2:
+            break
+        time.sleep(0.05)
+    children = subprocess.run(["ps", "-o", "pid=", "--ppid", str(p.pid)], capture_output=True, text=True).stdout
+    # the pool's workers run multiprocessing's spawn_main (the resource tracker does not)
+    workers = [int(x) for x in children.split()
+               if "spawn_main" in open(f"/proc/{int(x)}/cmdline", "rb").read().decode(errors="replace")]
+    if p.poll() is not None or not workers:
+        p.kill()
+        pytest.fail("the fit ended before a worker could be killed")
+    saved = json.loads(out.read_text())["dofs"]
+    os.kill(workers[-1], signal.SIGKILL)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 2 and "a worker process died" in err and "run the same command again" in err
+    kept = json.loads(out.read_text())["dofs"]
+    assert set(saved) <= set(kept)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    final = json.loads(out.read_text())["dofs"]
+    assert {d: final[d]["genome"] for d in kept} == {d: kept[d]["genome"] for d in kept}
+    assert len(final) == 28
