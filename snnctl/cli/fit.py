@@ -94,6 +94,8 @@ def _demo(args):
     out.mkdir(parents=True, exist_ok=True)
     walk = load_bundled("walk")
     ctl = out / "walk_controllers.json"
+    # the demo owns this file: fit afresh, so a file left by another snnctl version or settings never blocks it
+    ctl.unlink(missing_ok=True)
     t0 = time.perf_counter()
     cs = fit_character(walk, workers=args.workers, out=ctl)
     print(f"fitted {len(cs.entries)} DOFs of the bundled walk in {time.perf_counter() - t0:.1f} s -> {ctl}")

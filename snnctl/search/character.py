@@ -49,6 +49,20 @@ def connect(scheduler, *, timeout=10.0):
                              "check the address (e.g. tcp://127.0.0.1:8786) and that the scheduler runs") from None
 
 
+def _check_resumable(out, cs, wanted):
+    """Refuse to resume a controller file fitted with other settings (its DOFs would not match the new ones)."""
+    have = dict(dt=cs.dt, backend=cs.backend, params=cs.params, search=cs.search,
+                seed=next((e.seed for e in cs.entries.values()), wanted["seed"]))
+    diff = [k for k in wanted if have[k] != wanted[k]]
+    if diff:
+        detail = "; ".join(f"{k}: file {have[k]!r}, now {wanted[k]!r}" for k in diff if k != "params")
+        if "params" in diff:
+            changed = [k for k in wanted["params"] if cs.params.get(k) != wanted["params"][k]]
+            detail = "; ".join(filter(None, [detail, "model parameters: " + ", ".join(changed)]))
+        raise SearchError(f"{out} was fitted with other settings ({detail}); resuming would mix controllers of "
+                          "both: choose another output file, or delete it to start again")
+
+
 def _new_set(motion, dt, backend, params, eps, limit, neighbourhood):
     return ControllerSet(entries={}, motion=motion.name, duration=float(motion.duration), dt=dt,
                          params=asdict(params), backend=backend,
@@ -91,6 +105,9 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         if cs.motion != motion.name or abs(cs.duration - motion.duration) > 1e-6:
             raise SearchError(f"{out} holds controllers of motion {cs.motion!r} ({cs.duration:g} s), not of "
                               f"{motion.name!r} ({motion.duration:g} s); choose another output file")
+        _check_resumable(out, cs, dict(dt=dt, backend=backend, params=asdict(params),
+                                       search={"eps": eps, "limit": limit, "neighbourhood": neighbourhood},
+                                       seed=seed))
     if cs is None:
         cs = _new_set(motion, dt, backend, params, eps, limit, neighbourhood)
     tasks = []

@@ -74,6 +74,18 @@ def test_resume_keeps_finished_dofs(fitted, walk, tmp_path):
     assert resumed.entries == cs.entries
 
 
+def test_resume_refuses_a_file_fitted_with_other_settings(fitted, walk):
+    _, out = fitted
+    with pytest.raises(SearchError, match=r"fitted with other settings \(search: .*'eps': 0.08.*'eps': 0.05"):
+        fit_character(walk, dofs=DOFS, workers=1, out=out, eps=0.05, **FAST)
+    with pytest.raises(SearchError, match="seed: file 0, now 4"):
+        fit_character(walk, dofs=DOFS, workers=1, out=out, seed=4, **FAST)
+    from snnctl.sim import DEFAULT_PARAMS
+
+    with pytest.raises(SearchError, match="model parameters: k_in"):
+        fit_character(walk, dofs=DOFS, workers=1, out=out, params=DEFAULT_PARAMS.replace(k_in=5.0), **FAST)
+
+
 def test_interrupted_fit_resumes(tmp_path):
     out = tmp_path / "c.json"
     code = ("from snnctl.motion import load_bundled; from snnctl.search import fit_character;"
