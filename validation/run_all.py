@@ -183,7 +183,7 @@ def rows_timings(d):
          f"{1e3 * inf['brian2_sequential_all_dofs']['median']:.0f} ms", "—"),
         ("target: search < 0.1 s", "(issue #5) one DOF's search < 0.1 s median, one core, reference",
          f"{tg['search_median_below_0.1s']['value_s']:.3f} s", _yes(tg["search_median_below_0.1s"]["reached"])),
-        ("target: inference < 50 ms", f"(issue #5) all DOFs of a character, 1 s, < 50 ms",
+        ("target: inference < 50 ms", "(issue #5) all DOFs of a character, 1 s, < 50 ms",
          f"{1e3 * tg['inference_all_dofs_below_50ms']['value_s']:.1f} ms ({n} DOFs)",
          _yes(tg["inference_all_dofs_below_50ms"]["reached"])),
         ("target: ≥ 100× sequential Brian2", "(issue #5) vs one Brian2 run per candidate",

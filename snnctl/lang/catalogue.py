@@ -9,12 +9,7 @@ from __future__ import annotations
 
 import functools
 
-import lark
-
 __all__ = ["CATALOGUE", "label_for"]
-
-_B1 = "bus + {{ {p} }} bus - {{ ff eN => syn MN[1] }}"
-
 
 def _net(body):
     return "net theta_d -> theta { " + body + " }"

@@ -14,7 +14,7 @@ import os
 from dataclasses import asdict
 from pathlib import Path
 
-from snnctl.errors import MotionError, SchedulerError, SearchError, SnnctlError
+from snnctl.errors import MotionError, SchedulerError, SearchError
 from snnctl.search.astar import check_search_options, fit_dof
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
 from snnctl.search.task import make_task
@@ -171,13 +171,6 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             finally:
                 for f in futures:
                     f.cancel()
-    except KeyboardInterrupt:
-        if bar is not None:
-            bar.close()
-            bar = None
-        raise
-    except SnnctlError:
-        raise
     finally:
         if executor is not None and client is None:
             executor.shutdown(wait=False, cancel_futures=True)

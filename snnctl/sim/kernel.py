@@ -111,7 +111,7 @@ def simulate_compiled(net, theta_d, *, theta0=None, spikes=True):
     td = np.ascontiguousarray(theta_d.T)
     th0 = np.array(np.broadcast_to(np.asarray(theta_d[:, 0] if theta0 is None else theta0, dtype=np.float64),
                                    (B,)))
-    N, S = len(net.ctrl), len(net.syn_W)
+    S = len(net.syn_W)
     syn_h = np.full(S, -1, dtype=np.int64)
     syn_h[net.gsyn] = net.gsyn_h
     mn_ctrl = np.ascontiguousarray(net.ctrl[net.mn_lo:])

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from snnctl.errors import ControllerFileError, SchedulerError, SearchError, UnknownDOFError
-from snnctl.motion import load_bundled, read_bvh
-from snnctl.search import (ControllerEntry, fit_character, load_controllers, reconstruct, save_controllers,
+from snnctl.motion import load_bundled
+from snnctl.search import (fit_character, load_controllers, reconstruct, save_controllers,
                            write_report)
 from snnctl.search.controllers import SCHEMA, controllers_to_data
 
