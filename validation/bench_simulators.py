@@ -6,7 +6,7 @@ repeats. Compile (graph → arrays / Network build) and run times are reported
 separately and together. Ratios are against the reference at batch 1, measured
 in the same run: the compiled reference loop (default), the NumPy loop (`reference-numpy`, its specification) and Brian2 (numpy target); the last two run batches up to ``--brian2-max``.
 
-    python validation/bench_simulators.py [--out validation/out] [--repeats 5] [--brian2-max 180]
+    python validation/bench_simulators.py [--out validation/out] [--repeats 5] [--brian2-max 1000]
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="validation/out")
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--brian2-max", type=int, default=180)
+    ap.add_argument("--brian2-max", type=int, default=1000)
     ap.add_argument("--batches", default="1,16,180,1000")
     args = ap.parse_args(argv)
 
@@ -100,11 +100,28 @@ def main(argv=None):
     if gen:
         print(f"\ngeneration of 180 controllers x 1 s (reference): run {gen['run_s']:.3f} s, "
               f"compile {gen['compile_s']:.3f} s, total {gen['total_s']:.3f} s (target < 0.1 s)")
+    # cost against duration: a generation (180 controllers) on 0.5, 1, 2 and 4 s of input, reference backend
+    graphs = [genome_graph(list(genomes[i]), seed=int(i)) for i in rng.choice(len(genomes), 180, replace=False)]
+    net = reference.compile_batch(graphs)
+    durations = []
+    for seconds in (0.5, 1.0, 2.0, 4.0):
+        steps = int(round(seconds / 1e-3))
+        td = np.cumsum(rng.normal(0, 0.02, (180, steps)), axis=1)
+        ts = []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            reference.simulate(net, td, spikes=True)
+            ts.append(time.perf_counter() - t0)
+        durations.append({"seconds": seconds, "run_s": float(np.median(ts)),
+                          "run_s_per_simulated_s": float(np.median(ts)) / seconds})
+    print("\nreference, 180 controllers, cost against duration (linear if the last column is flat):")
+    for d in durations:
+        print(f"  {d['seconds']:4.1f} s of input: run {d['run_s']:.3f} s, {d['run_s_per_simulated_s']:.3f} s per s")
     info = {"platform": platform.platform(), "python": platform.python_version(), "cpu": _cpu(),
             "numpy": np.__version__, "brian2": brian2.__version__, "n_steps": n_steps, "dt_s": 1e-3}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_simulators.json").write_text(json.dumps({"machine": info, "rows": rows}, indent=2))
+    (out / "bench_simulators.json").write_text(json.dumps({"machine": info, "rows": rows, "durations": durations}, indent=2))
     print(f"machine: {info}\nwrote {out / 'bench_simulators.json'}")
     return 0
 
