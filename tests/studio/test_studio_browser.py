@@ -4,6 +4,7 @@ Needs Debian's ``chromium`` at /usr/bin/chromium and playwright-python (CI insta
 browser the test is skipped with a loud reason; it never silently passes.
 """
 
+import os
 import shutil
 import socket
 import threading
@@ -121,6 +122,6 @@ def test_select_joint_add_trigger_retrain(server, tmp_path):
     outside = [u for u in requests if not u.startswith(server)]
     assert not outside, f"the page loaded something from the network: {outside}"
     assert any("/vendor/three/build/three.module.js" in u for u in requests)
-    DOCS_SHOT.parent.mkdir(exist_ok=True)
-    shutil.copyfile(shots / "3-retrained.png", DOCS_SHOT)
+    if os.environ.get("SNNCTL_UPDATE_SCREENSHOT"):  # refresh the README's picture on request only
+        shutil.copyfile(shots / "3-retrained.png", DOCS_SHOT)
     print("screenshots in", shots)
