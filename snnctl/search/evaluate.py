@@ -11,6 +11,7 @@ import functools
 import numpy as np
 
 from snnctl.lang import genome_to_word
+from snnctl.motion.error import SEARCH_ERROR
 from snnctl.network import word_to_graph
 from snnctl.sim import DEFAULT_PARAMS, reference, simulate
 
@@ -24,10 +25,8 @@ def genome_graph(genome, seed=0):
 
 
 def track_error(reference, theta):
-    """Per-sample mean ERR (Eq. 5 divided by the number of samples) along the last axis."""
-    reference = np.asarray(reference, dtype=float)
-    rng = float(np.ptp(reference))
-    return np.mean(np.abs(np.asarray(theta) - reference), axis=-1) / rng
+    """The search's error, :data:`snnctl.motion.error.SEARCH_ERROR` (per-sample mean ERR), along the last axis."""
+    return SEARCH_ERROR(reference, theta)
 
 
 def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="reference", batched=True):
