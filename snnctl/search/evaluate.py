@@ -13,7 +13,7 @@ import numpy as np
 from snnctl.lang import genome_to_word
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.network import word_to_graph
-from snnctl.sim import DEFAULT_PARAMS, reference, simulate
+from snnctl.sim import DEFAULT_PARAMS, simulate
 
 __all__ = ["genome_graph", "evaluate_genomes", "simulate_theta", "simulate_controller", "track_error"]
 
@@ -45,17 +45,8 @@ def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="r
 
 
 def simulate_theta(graphs, target, *, theta0, params=DEFAULT_PARAMS, backend="reference"):
-    """θ (B, n_steps) of a batch of graphs driven by ``target`` ((n_steps,) or (B, n_steps)).
-
-    On the reference backend this skips the spike bookkeeping of :func:`snnctl.sim.simulate` (the search and
-    reconstruction need θ only); the arithmetic is the same.
-    """
-    target = np.asarray(target, dtype=float)
-    if backend != "reference":
-        return simulate(graphs, target, params=params, backend=backend, theta0=theta0).theta
-    net = reference.compile_batch(graphs, params)
-    target = np.broadcast_to(target, (len(graphs), target.shape[-1]))
-    return reference.simulate(net, target, theta0=theta0, spikes=False)["theta"]
+    """θ (B, n_steps) of a batch of graphs driven by ``target`` ((n_steps,) or (B, n_steps)), without spikes."""
+    return simulate(graphs, target, params=params, backend=backend, theta0=theta0, spikes=False).theta
 
 
 def simulate_controller(word, target, *, theta0, seed=0, params=DEFAULT_PARAMS, backend="reference"):

@@ -38,8 +38,9 @@ class SimResult:
         Joint angle θ(n) used in step n, rad.
     theta_d : ndarray (B, n_steps)
         The desired angle, rad.
-    spikes : tuple of dict
-        Per controller, node id → int array of the steps at which that neuron spiked.
+    spikes : tuple of dict, or None
+        Per controller, node id → int array of the steps at which that neuron spiked (``None`` when
+        :func:`simulate` was asked for ``spikes=False``).
     nodes : tuple of tuple
         Per controller, its neuron node ids in the order of the ``states`` columns.
     states : dict
@@ -62,7 +63,8 @@ class SimResult:
         return self.theta.shape[0]
 
 
-def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", theta0=None, record=(), dt=None):
+def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", theta0=None, record=(), dt=None,
+             spikes=True):
     """Simulate one or many controller graphs.
 
     Parameters
@@ -80,6 +82,9 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
         Neuron variables to record, from ``RECORDABLE``.
     dt : float, optional
         Time step in s (overrides ``params.dt``).
+    spikes : bool
+        Collect spike trains (default). ``False`` skips them — the search and reconstruction need θ only — and
+        leaves the arithmetic, hence θ, exactly the same.
 
     Returns
     -------
@@ -102,20 +107,20 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
         theta0 = np.broadcast_to(np.asarray(theta0, dtype=np.float64), (len(graphs),))
         if not np.all(np.isfinite(theta0)):
             raise ParameterError(f"theta0 = {theta0!r} is not finite: allowed finite angles in radians")
-    out = run(graphs, td, params=params, theta0=theta0, record=record)
+    out = run(graphs, td, params=params, theta0=theta0, record=record, spikes=spikes)
     layout = out["layout"]
-    spk = out["spikes"]
-    steps, cols = np.nonzero(spk)
-    order = np.lexsort((steps, cols))
-    steps, cols = steps[order], cols[order]
-    per_neuron = np.split(steps, np.searchsorted(cols, np.arange(1, spk.shape[1])))
-    spikes, states = [], {name: [] for name in record}
-    for b in range(len(graphs)):
-        idx = layout.local[b]
-        spikes.append({nid: per_neuron[i].astype(np.int64) for i, nid in zip(idx, layout.node_ids[b])})
-        for name in record:
-            states[name].append(np.ascontiguousarray(out[name][:, idx]))
+    trains = None
+    if spikes:
+        spk = out["spikes"]
+        steps, cols = np.nonzero(spk)
+        order = np.lexsort((steps, cols))
+        steps, cols = steps[order], cols[order]
+        per_neuron = np.split(steps, np.searchsorted(cols, np.arange(1, spk.shape[1])))
+        trains = tuple({nid: per_neuron[i].astype(np.int64) for i, nid in zip(layout.local[b], layout.node_ids[b])}
+                       for b in range(len(graphs)))
+    states = {name: tuple(np.ascontiguousarray(out[name][:, layout.local[b]]) for b in range(len(graphs)))
+              for name in record}
     n = td.shape[1]
-    return SimResult(t=np.arange(n) * params.dt, theta=out["theta"], theta_d=td, spikes=tuple(spikes),
-                     nodes=layout.node_ids, states={k: tuple(v) for k, v in states.items()}, backend=backend,
+    return SimResult(t=np.arange(n) * params.dt, theta=out["theta"], theta_d=td, spikes=trains,
+                     nodes=layout.node_ids, states=states, backend=backend,
                      params=params)

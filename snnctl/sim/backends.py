@@ -1,8 +1,8 @@
 """The simulator backends, chosen by name from one registry (as Brian2 chooses devices).
 
-A backend is a function ``run(graphs, theta_d, *, params, theta0, record) -> dict``
+A backend is a function ``run(graphs, theta_d, *, params, theta0, record, spikes) -> dict``
 returning ``theta`` (B, n_steps), ``spikes`` (n_steps, N) bool over the batch's
-neuron layout, ``layout`` (that layout, :func:`snnctl.sim.reference.compile_batch`)
+neuron layout (or ``None`` when ``spikes`` is false and the backend can skip them), ``layout`` (that layout, :func:`snnctl.sim.reference.compile_batch`)
 and one (n_steps, N) array per recorded variable. :func:`snnctl.sim.simulate` wraps the result in a
 :class:`~snnctl.sim.SimResult`.
 
@@ -45,17 +45,17 @@ def available_backends():
     return tuple(_REGISTRY)
 
 
-def _reference(graphs, theta_d, *, params, theta0, record):
+def _reference(graphs, theta_d, *, params, theta0, record, spikes):
     from snnctl.sim import reference
 
     net = reference.compile_batch(graphs, params)
-    out = reference.simulate(net, theta_d, theta0=theta0, record=record)
+    out = reference.simulate(net, theta_d, theta0=theta0, record=record, spikes=spikes)
     out["layout"] = net
     return out
 
 
 def _brian2(target):
-    def run(graphs, theta_d, *, params, theta0, record):
+    def run(graphs, theta_d, *, params, theta0, record, spikes):  # Brian2 always monitors spikes
         from snnctl.sim import brian2_backend
 
         return brian2_backend.simulate(graphs, theta_d, params=params, theta0=theta0, record=record, target=target)

@@ -73,3 +73,12 @@ def test_compiled_loop_matches_the_numpy_loop_bit_for_bit():
         assert np.array_equal(a["spikes"], b["spikes"]) and a["spikes"].any()
         assert np.array_equal(a["theta"], b["theta"])
         assert np.array_equal(reference.simulate(net, td, spikes=False)["theta"], a["theta"])
+
+
+@pytest.mark.parametrize("backend", ["reference", "brian2"])
+def test_theta_only_runs_give_the_same_theta(backend):
+    graphs = _words(6, seed=13)
+    td = make_inputs(N_STEPS, seed=6)[0]
+    full = simulate(graphs, td, backend=backend)
+    lean = simulate(graphs, td, backend=backend, spikes=False)
+    assert lean.spikes is None and np.array_equal(lean.theta, full.theta)
