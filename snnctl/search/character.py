@@ -24,9 +24,9 @@ __all__ = ["fit_character", "connect", "character_dofs"]
 
 
 def character_dofs(motion, dofs=None):
-    """The rotation DOFs to fit (all, or the chosen ones, checked)."""
+    """The DOFs to fit: all of the motion's (rotation) DOFs, or the chosen ones, checked."""
     if dofs is None:
-        return [d for d in motion.dof_names if "position" not in d.split(".")[-1].lower()]
+        return list(motion.dof_names)
     return [motion.dof_names[motion.dof_index(d)] for d in dofs]
 
 

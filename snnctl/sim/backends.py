@@ -2,7 +2,8 @@
 
 A backend is a function ``run(graphs, theta_d, *, params, theta0, record, spikes) -> dict``
 returning ``theta`` (B, n_steps), ``spikes`` (n_steps, N) bool over the batch's
-neuron layout (or ``None`` when ``spikes`` is false and the backend can skip them), ``layout`` (that layout, :func:`snnctl.sim.reference.compile_batch`)
+neuron layout (or ``None`` when ``spikes`` is false and the backend can skip them),
+``layout`` (that layout, :func:`snnctl.sim.reference.compile_batch`)
 and one (n_steps, N) array per recorded variable. :func:`snnctl.sim.simulate` wraps the result in a
 :class:`~snnctl.sim.SimResult`.
 

@@ -163,8 +163,7 @@ def _sign(x, what):
     return float(x)
 
 
-@functools.lru_cache(maxsize=8192)
-def _graph_rows_cached(g, p):
+def _graph_rows(g, p):
     """Neurons ``(kind, bus, index, id, a_in, a_d, act_sign)`` and synapses ``(post, pre, W, kind, fac, psi)``
     of graph ``g`` (node ids, not yet positions)."""
     if not hasattr(g, "nodes") or g.graph.get("schema") != 1:
@@ -228,7 +227,7 @@ class _Template(NamedTuple):
 
 @functools.lru_cache(maxsize=8192)
 def _template_cached(g, p):
-    neurons, syn = _graph_rows_cached(g, p)
+    neurons, syn = _graph_rows(g, p)
     order = sorted(range(len(neurons)), key=lambda i: neurons[i][:4])
     rows = [neurons[i] for i in order]
     where = {r[3]: j for j, r in enumerate(rows)}
