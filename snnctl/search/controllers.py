@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from snnctl._io import atomic_write_text
@@ -78,10 +78,10 @@ class ControllerSet:
     snnctl_version: str = __version__
 
     def with_entry(self, entry):
-        return ControllerSet(**{**self.__dict__, "entries": {**self.entries, entry.dof: entry}})
+        return replace(self, entries={**self.entries, entry.dof: entry})
 
     def with_skipped(self, dof, reason):
-        return ControllerSet(**{**self.__dict__, "skipped": {**self.skipped, dof: reason}})
+        return replace(self, skipped={**self.skipped, dof: reason})
 
     def model_params(self):
         """The :class:`~snnctl.sim.Params` these controllers were fitted with."""

@@ -1,6 +1,7 @@
 """Whole-character fitting: parallel, Dask, controller files, resume, reconstruction and transfer."""
 
 import json
+from dataclasses import replace
 import os
 import signal
 import subprocess
@@ -59,7 +60,7 @@ def test_workers_and_dask_give_the_same_controllers(fitted, walk, tmp_path):
 def test_resume_keeps_finished_dofs(fitted, walk, tmp_path):
     cs, _ = fitted
     out = tmp_path / "partial.json"
-    partial = cs.__class__(**{**cs.__dict__, "entries": {"RightKnee.z": cs.entries["RightKnee.z"]}})
+    partial = replace(cs, entries={"RightKnee.z": cs.entries["RightKnee.z"]})
     save_controllers(out, partial)
     calls = []
     import snnctl.search.character as ch
