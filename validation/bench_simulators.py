@@ -43,7 +43,7 @@ def main(argv=None):
 
     from snnctl.lang import all_genomes
     from snnctl.sim import brian2_backend, reference
-    from snnctl.sim._fixtures import genome_graph
+    from snnctl.network import genome_graph
 
     rng = np.random.default_rng(0)
     genomes = list(all_genomes())

@@ -25,7 +25,7 @@ from snnctl._rng import make_rng
 from snnctl.lang.genome import genome_reason, word_to_genome
 from snnctl.lang.word import format_word
 
-__all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "word_to_graph", "count_by_kind",
+__all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "word_to_graph", "genome_graph", "count_by_kind",
            "neurons"]
 
 SCHEMA = 1
@@ -35,7 +35,17 @@ NEURON_KINDS = ("eN", "dN", "PSI", "MN")
 SYNAPSE_KINDS = ("input", "feedback", "derivative", "speed", "static", "motor", "presynaptic", "actuation")
 
 
-def word_to_graph(word, *, seed=0):
+def _positive(name, value):
+    import math
+
+    from snnctl.errors import GraphError
+
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise GraphError(f"{name} = {value!r}: allowed a positive finite number (1 is the neutral value)")
+    return float(value)
+
+
+def word_to_graph(word, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
     """Compile a :class:`~snnctl.lang.word.Word` into its network graph.
 
     Parameters
@@ -43,18 +53,27 @@ def word_to_graph(word, *, seed=0):
     word : Word
     seed : int
         Seed of the motor weights W ~ U(0, 1).
+    gain : float
+        Drive gain of every eN: the weight of its ``input`` edge (multiplies the model's ``k_in``).
+    speed : float
+        Strength of the MN pools: the weight of every ``actuation`` edge (multiplies the model's joint
+        ``step``) — the continuous pool-size spectrum of rule 10.
+    scale : float
+        Radians per controller unit, stored on the joint node: the controller works in units of ``scale``
+        (a DOF's range when fitted by the search; 1 for the absolute model).
 
     Returns
     -------
     networkx.DiGraph
     """
+    gain, speed, scale = _positive("gain", gain), _positive("speed", speed), _positive("scale", scale)
     rng = make_rng(seed)
     reason = genome_reason(word)
     G = nx.DiGraph(schema=SCHEMA, word=format_word(word, layout="line"),
                    genome=None if reason else list(word_to_genome(word)), genome_reason=reason,
                    input=INPUT, output=OUTPUT, seed=int(seed) if not hasattr(seed, "integers") else None)
     G.add_node(INPUT, kind="input")
-    G.add_node(OUTPUT, kind="joint")
+    G.add_node(OUTPUT, kind="joint", scale=scale)
     feedback = []
     for bus in word.buses:
         s = 1 if bus.sign == "+" else -1
@@ -62,13 +81,13 @@ def word_to_graph(word, *, seed=0):
         mns = [f"{b}/MN{j}" for j in range(bus.pool)]
         for j, mn in enumerate(mns):
             G.add_node(mn, kind="MN", bus=b, index=j, pos=_list(bus.pool_pos))
-            G.add_edge(mn, OUTPUT, kind="actuation", sign=s, weight=1.0)
+            G.add_edge(mn, OUTPUT, kind="actuation", sign=s, weight=speed)
         ens = []
         for i, path in enumerate(bus.ff):
             en = f"{b}/eN{i}"
             ens.append(en)
             G.add_node(en, kind="eN", bus=b, index=i, pos=_list(path.pos))
-            G.add_edge(INPUT, en, kind="input", sign=s, weight=1.0)
+            G.add_edge(INPUT, en, kind="input", sign=s, weight=gain)
             G.add_edge(OUTPUT, en, kind="feedback", sign=-s, weight=1.0)
             feedback.append([OUTPUT, en])
             psi = None
@@ -89,6 +108,17 @@ def word_to_graph(word, *, seed=0):
                 G.add_edge(dn, en, kind="speed", weight=-1.0)
     G.graph["feedback"] = feedback
     return G
+
+
+def genome_graph(genome, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
+    """The graph of a 7-number genome's canonical word: ``word_to_graph(genome_to_word(genome), ...)``.
+
+    >>> genome_graph([0, 0, 0, 0, 0, 1, 1]).graph["genome"]
+    [0, 0, 0, 0, 0, 1, 1]
+    """
+    from snnctl.lang import genome_to_word
+
+    return word_to_graph(genome_to_word(list(genome)), seed=seed, gain=gain, speed=speed, scale=scale)
 
 
 def _list(pos):

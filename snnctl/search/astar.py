@@ -1,21 +1,31 @@
-"""Algorithm 2: best-first (A*-like) search over genomes for one DOF.
+"""Algorithm 2 and the default search: best-first over genomes for one DOF, then the continuous genes.
 
-Start from the shortest word ``[0,0,0,0,0,1,1]``. Repeatedly take the best evaluated genome that has not yet
-been a parent, evaluate all of its offspring that were never evaluated — **one batch per generation** on the
-chosen backend — and insert them into a record sorted by error. Stop when the best error is at most ``eps``
-or when ``limit`` genomes have been evaluated (the last generation is cut to the remaining budget, in the
-neighbourhood's fixed order, so the count never exceeds ``limit``).
+Both searches start from the shortest word ``[0,0,0,0,0,1,1]``, repeatedly take the best evaluated genome
+that has not yet been a parent, evaluate all of its offspring that were never evaluated — **one batch per
+generation** on the chosen backend — and keep a record sorted by error. They stop when the best error is at
+most ``eps`` or when ``limit`` genomes have been evaluated (the last generation is cut to the remaining
+budget, in the neighbourhood's fixed order, so the count never exceeds ``limit``).
+
+Searches (``search=``)
+----------------------
+``"paper"``
+    Algorithm 2 as printed, with the paper's numbers: ε = 0.08, 270 genomes, the paper's 180-offspring
+    neighbourhood, absolute units (the controller works in radians, ``scale`` 1) and the model parameters
+    it was calibrated with (:data:`snnctl.sim.ABSOLUTE_PARAMS`); no continuous genes.
+``"refine"`` (default)
+    Range-normalised units (the controller works in units of the DOF's range, ``task.scale``) with
+    :data:`snnctl.sim.DEFAULT_PARAMS`; the first expansion is the paper's neighbourhood (a wide first
+    look), every later one the paper's own definition of a mutation, "a single allowed value change" (17
+    offspring), so the search can refine; no early stop (ε = 0) within the same budget of 270 genomes.
+    Then the continuous genes — the drive ``gain`` and the pool ``speed`` — are tuned for the best genomes on
+    a log grid, one batch per round (:func:`tune_genes`).
 
 Neighbourhoods
 --------------
-``"paper"`` (default)
-    The paper's count of 180 offspring per parent, "5 possible binary mutations × 6² MN pool size mutations":
-    flip exactly one of the five binary genes *and* move both pool sizes to any of their six other values.
-    This does not match the paper's own definition of a mutation ("a single allowed value change"), but it
-    is the number the paper reports, so it is the default.
-``"single"``
-    The "single value change" definition: flip one binary gene (5) or change one pool size to one of its six
-    other values (12): 17 offspring per parent.
+``"paper"``: flip exactly one of the five binary genes *and* move both pool sizes to any of their six other
+values (180 offspring: the number §3.6 reports). ``"single"``: flip one binary gene (5) or change one pool
+size to one of its six other values (12): 17 offspring. ``"refine"``: ``"paper"`` for the first parent,
+``"single"`` after.
 
 The error is the per-sample mean ERR (Eq. 5 divided by the number of samples; see
 :mod:`snnctl.motion.error` for why ε = 0.08 needs a per-sample measure).
@@ -29,20 +39,38 @@ Examples
 from __future__ import annotations
 
 import bisect
+import math
 from dataclasses import dataclass
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
 from snnctl.errors import SearchError
 from snnctl.lang import format_word, genome_to_word, validate_genome
 from snnctl.lang.genome import POOL_SIZES
-from snnctl.search.evaluate import evaluate_genomes
-from snnctl.sim import DEFAULT_PARAMS
+from snnctl.search.evaluate import evaluate
+from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
-__all__ = ["START", "NEIGHBOURHOODS", "FitResult", "mutate", "fit_dof", "check_search_options"]
+__all__ = ["START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "FitResult", "mutate", "fit_dof",
+           "tune_genes", "check_search_options", "search_settings", "GAIN_RANGE", "SPEED_RANGE"]
 
 START = (0, 0, 0, 0, 0, 1, 1)
-NEIGHBOURHOODS = ("paper", "single")
+NEIGHBOURHOODS = ("paper", "single", "refine")
+SEARCHES = ("refine", "paper")
+
+#: The settings each search implies (``fit_dof`` options left as ``None`` take these).
+SEARCH_PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {"eps": 0.08, "limit": 270, "neighbourhood": "paper", "units": "absolute", "tune": False},
+    "refine": {"eps": 0.0, "limit": 270, "neighbourhood": "refine", "units": "range", "tune": True},
+}
+
+#: Bounds of the continuous genes (factors of the model's k_in and step).
+GAIN_RANGE = (0.25, 4.0)
+SPEED_RANGE = (0.25, 4.0)
+#: The log2 grid of one tuning round, around the current best (round k uses steps / 2**k).
+_GRID_STEPS = (-1.0, -0.5, 0.0, 0.5, 1.0)
+_TUNE_ROUNDS = 3
+_TUNE_TOP = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,9 +87,13 @@ class FitResult:
     seed: int
     n_generations: int
     stopped: str  # "eps", "limit", "exhausted" or "cancelled"
+    gain: float = 1.0
+    speed: float = 1.0
+    scale: float = 1.0
+    search: str = "refine"
 
 
-def mutate(genome, neighbourhood="paper"):
+def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
     """Offspring of ``genome`` in a fixed order (see the module docstring)."""
     g = tuple(genome)
     bits, n_p, n_m = g[:5], g[5], g[6]
@@ -78,14 +110,25 @@ def mutate(genome, neighbourhood="paper"):
         out.extend(bits + (a, n_m) for a in other_p)
         out.extend(bits + (n_p, b) for b in other_m)
     else:
-        raise SearchError(f"neighbourhood {neighbourhood!r} is unknown; allowed: {', '.join(NEIGHBOURHOODS)}")
+        raise SearchError(f"neighbourhood {neighbourhood!r} is unknown; allowed: paper, single (and refine "
+                          "in a search: paper first, single after)")
     return out
 
 
-def check_search_options(eps, limit, neighbourhood="paper"):
+def search_settings(search: str = "refine", **overrides: Any) -> dict[str, Any]:
+    """The full settings of ``search`` with ``overrides`` (``None`` values keep the preset)."""
+    if search not in SEARCH_PRESETS:
+        raise SearchError(f"search {search!r} is unknown; allowed: {', '.join(SEARCHES)}")
+    out = dict(SEARCH_PRESETS[search])
+    out.update({k: v for k, v in overrides.items() if v is not None})
+    check_search_options(out["eps"], out["limit"], out["neighbourhood"])
+    return out
+
+
+def check_search_options(eps: Any, limit: Any, neighbourhood: str = "paper") -> None:
     """Raise :class:`SearchError` for options out of range."""
-    if not isinstance(eps, (int, float)) or not (0.0 <= eps <= 1.0) or eps != eps:
-        raise SearchError(f"eps = {eps!r} is out of range; allowed: 0 to 1 (a per-sample ERR; default 0.08)")
+    if isinstance(eps, bool) or not isinstance(eps, (int, float)) or not (0.0 <= eps <= 1.0) or eps != eps:
+        raise SearchError(f"eps = {eps!r} is out of range; allowed: 0 to 1 (a per-sample ERR; the paper's 0.08)")
     if isinstance(limit, bool) or not isinstance(limit, int) or not (1 <= limit <= 1568):
         raise SearchError(f"limit = {limit!r} is out of range; allowed: a whole number from 1 to 1568 "
                           "(the number of genomes; default 270)")
@@ -93,42 +136,111 @@ def check_search_options(eps, limit, neighbourhood="paper"):
         raise SearchError(f"neighbourhood {neighbourhood!r} is unknown; allowed: {', '.join(NEIGHBOURHOODS)}")
 
 
-def fit_dof(task, *, backend="reference", eps=0.08, limit=270, neighbourhood="paper", seed=0,
-            params=DEFAULT_PARAMS, start=START, should_stop=None, batched=True):
-    """Search the genome that best reproduces one DOF (Algorithm 2).
+def _clip_log(x: float, lo: float, hi: float) -> float:
+    return float(min(max(x, lo), hi))
+
+
+def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params, backend: str = "reference",
+               error: Callable | None = None, should_stop: Callable[[], bool] | None = None,
+               rounds: int = _TUNE_ROUNDS) -> tuple[tuple, float, float, float, np.ndarray, int]:
+    """Tune the continuous genes (gain, speed) of the best ``genomes``: a shrinking log2 grid, one batch a round.
+
+    Round *k* evaluates, for each genome, the 5 × 5 grid ``gain · 2^(i/2^(k+1))``, ``speed · 2^(j/2^(k+1))``
+    (i, j in -2..2) around its best so far, within :data:`GAIN_RANGE` and :data:`SPEED_RANGE`; every point is
+    deterministic, so the same task gives the same genes. Returns ``(genome, gain, speed, error, theta,
+    n_evaluated)`` of the best candidate (the neutral genes count as evaluated: they are never worse than
+    the search's own best).
+    """
+    best = {g: (1.0, 1.0) for g in genomes}
+    seen: dict[tuple, float] = {}
+    top: tuple = (None, math.inf, None)
+    n = 0
+    for k in range(rounds):
+        if should_stop is not None and should_stop():
+            break
+        step = 2.0 ** (-k)
+        cands = []
+        for g, (a0, s0) in best.items():
+            for i in _GRID_STEPS:
+                for j in _GRID_STEPS:
+                    a = _clip_log(a0 * 2.0 ** (i * step), *GAIN_RANGE)
+                    s = _clip_log(s0 * 2.0 ** (j * step), *SPEED_RANGE)
+                    c = (g, round(a, 12), round(s, 12))
+                    if c not in seen and c not in cands:
+                        cands.append(c)
+        if not cands:
+            break
+        errs, th = evaluate(cands, task, seed=seed, params=params, backend=backend, error=error)
+        n += len(cands)
+        for c, e, row in zip(cands, errs, th):
+            seen[c] = float(e)
+            if float(e) < top[1]:
+                top = (c, float(e), row)
+        for g in best:
+            mine = [(e, c) for c, e in seen.items() if c[0] == g]
+            e, c = min(mine)
+            best[g] = (c[1], c[2])
+    c, e, row = top
+    return c[0], c[1], c[2], e, row, n
+
+
+def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", eps: float | None = None,
+            limit: int | None = None, neighbourhood: str | None = None, tune: bool | None = None, seed: int = 0,
+            params: Params | None = None, start: Sequence[int] = START,
+            should_stop: Callable[[], bool] | None = None, batched: bool = True,
+            error: Callable | None = None) -> FitResult:
+    """Search the controller that best reproduces one DOF.
 
     Parameters
     ----------
     task : DofTask
-    backend : {"reference", "brian2"}
-    eps : float
-        Stop once the best per-sample ERR is at most this (default 0.08, §4.7).
-    limit : int
-        Evaluate at most this many genomes (default 270, §4.7).
-    neighbourhood : {"paper", "single"}
+    search : {"refine", "paper"}
+        The search and its preset settings (see the module docstring); the options below override them.
+    backend : {"reference", "brian2", "brian2-cython"}
+    eps : float, optional
+        Stop once the best per-sample ERR is at most this (the paper's 0.08; ``refine``: 0).
+    limit : int, optional
+        Evaluate at most this many genomes in the discrete phase (default 270, §4.7).
+    neighbourhood : {"paper", "single", "refine"}, optional
+    tune : bool, optional
+        Tune the continuous genes after the discrete search (``refine``: yes).
     seed : int
         Seed of the motor weights of every candidate.
+    params : Params, optional
+        Model parameters (default: the search's own, :data:`~snnctl.sim.ABSOLUTE_PARAMS` for ``paper``,
+        :data:`~snnctl.sim.DEFAULT_PARAMS` for ``refine``).
     start : sequence of int
         The first generation (default the shortest word).
     should_stop : callable, optional
         Polled before each generation; when it returns true the search ends with ``stopped="cancelled"``.
     batched : bool
         Evaluate each generation as one batch (default) or one simulation per genome (the paper's way).
+    error : callable, optional
+        ``error(reference, theta)`` to minimise (default: the per-sample ERR).
 
     Returns
     -------
     FitResult
     """
-    check_search_options(eps, limit, neighbourhood)
-    start = validate_genome(start)
-    errors = {}
-    thetas = {}
-    trace = []
-    record = []  # (error, order, genome) sorted ascending
-    parents = set()
+    opts = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune)
+    eps, limit, nb = opts["eps"], opts["limit"], opts["neighbourhood"]
+    if params is None:
+        params = ABSOLUTE_PARAMS if opts["units"] == "absolute" else DEFAULT_PARAMS
+    scale = 1.0 if opts["units"] == "absolute" else float(task.scale)
+    if scale != task.scale:
+        from dataclasses import replace
 
-    def run(generation):
-        errs, th = evaluate_genomes(generation, task, seed=seed, params=params, backend=backend, batched=batched)
+        task = replace(task, scale=scale)
+    start = validate_genome(start)
+    errors: dict[tuple, float] = {}
+    thetas: dict[tuple, np.ndarray] = {}
+    trace: list = []
+    record: list = []  # (error, order, genome) sorted ascending
+    parents: set = set()
+
+    def run(generation: list) -> None:
+        errs, th = evaluate([(g, 1.0, 1.0) for g in generation], task, seed=seed, params=params,
+                            backend=backend, batched=batched, error=error)
         for g, e, row in zip(generation, errs, th):
             e = float(e)
             errors[g] = e
@@ -155,13 +267,23 @@ def fit_dof(task, *, backend="reference", eps=0.08, limit=270, neighbourhood="pa
         if parent is None:
             stopped = "exhausted"
             break
+        kind = nb if nb != "refine" else ("paper" if not parents else "single")
         parents.add(parent)
-        offspring = [g for g in dict.fromkeys(mutate(parent, neighbourhood)) if g not in errors]
+        offspring = [g for g in dict.fromkeys(mutate(parent, kind)) if g not in errors]
         offspring = offspring[: limit - len(trace)]
         if offspring:
             run(offspring)
             generations += 1
     best_err, _, best = record[0]
+    theta, gain, speed, n_tuned = thetas[best], 1.0, 1.0, 0
+    if opts["tune"] and stopped != "cancelled" and best_err > eps:
+        top = [g for _, _, g in record[:_TUNE_TOP]]
+        g, a, s, e, row, n_tuned = tune_genes(task, top, seed=seed, params=params, backend=backend, error=error,
+                                              should_stop=should_stop)
+        if e < best_err:
+            best, gain, speed, best_err, theta = g, a, s, e, row
+        generations += 1
     return FitResult(dof=task.dof, genome=best, word=format_word(genome_to_word(best)), error=best_err,
-                     n_evaluated=len(trace), trace=tuple(trace), theta=thetas[best], seed=seed,
-                     n_generations=generations, stopped=stopped)
+                     n_evaluated=len(trace) + n_tuned, trace=tuple(trace), theta=theta, seed=seed,
+                     n_generations=generations, stopped=stopped, gain=gain, speed=speed, scale=scale,
+                     search=search)

@@ -15,10 +15,10 @@ from dataclasses import asdict
 from pathlib import Path
 
 from snnctl.errors import MotionError, SchedulerError, SearchError
-from snnctl.search.astar import check_search_options, fit_dof
+from snnctl.search.astar import fit_dof, search_settings
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
 from snnctl.search.task import make_task
-from snnctl.sim import DEFAULT_PARAMS
+from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS
 
 __all__ = ["fit_character", "connect", "character_dofs"]
 
@@ -35,7 +35,7 @@ def _fit_one(task, options):
     return ControllerEntry(dof=task.dof, word=r.word, genome=r.genome, error=r.error,
                            trigger_times=tuple(map(float, task.triggers.times)),
                            trigger_values=tuple(map(float, task.triggers.values)),
-                           seed=r.seed, n_evaluated=r.n_evaluated)
+                           seed=r.seed, n_evaluated=r.n_evaluated, gain=r.gain, speed=r.speed, scale=r.scale)
 
 
 def connect(scheduler, *, timeout=10.0):
@@ -63,14 +63,13 @@ def _check_resumable(out, cs, wanted):
                           "both: choose another output file, or delete it to start again")
 
 
-def _new_set(motion, dt, backend, params, eps, limit, neighbourhood):
-    return ControllerSet(entries={}, motion=motion.name, duration=float(motion.duration), dt=dt,
-                         params=asdict(params), backend=backend,
-                         search={"eps": eps, "limit": limit, "neighbourhood": neighbourhood})
+def _new_set(motion, backend, params, settings):
+    return ControllerSet(entries={}, motion=motion.name, duration=float(motion.duration), dt=params.dt,
+                         params=asdict(params), backend=backend, search=dict(settings))
 
 
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
-                  eps=0.08, limit=270, neighbourhood="paper", seed=0, params=DEFAULT_PARAMS, dt=1e-3,
+                  search="refine", eps=None, limit=None, neighbourhood=None, tune=None, seed=0, params=None,
                   out=None, progress=True, robust=None, scheduler_timeout=10.0):
     """Fit one controller per DOF of ``motion``.
 
@@ -95,7 +94,10 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
     -------
     ControllerSet
     """
-    check_search_options(eps, limit, neighbourhood)
+    settings = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune)
+    settings["search"] = search
+    if params is None:
+        params = ABSOLUTE_PARAMS if settings["units"] == "absolute" else DEFAULT_PARAMS
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise SearchError(f"workers = {workers!r}; allowed: a whole number >= 1")
     names = character_dofs(motion, dofs)
@@ -105,20 +107,20 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         if cs.motion != motion.name or abs(cs.duration - motion.duration) > 1e-6:
             raise SearchError(f"{out} holds controllers of motion {cs.motion!r} ({cs.duration:g} s), not of "
                               f"{motion.name!r} ({motion.duration:g} s); choose another output file")
-        _check_resumable(out, cs, dict(dt=dt, backend=backend, params=asdict(params),
-                                       search={"eps": eps, "limit": limit, "neighbourhood": neighbourhood},
+        _check_resumable(out, cs, dict(dt=params.dt, backend=backend, params=asdict(params), search=settings,
                                        seed=seed))
     if cs is None:
-        cs = _new_set(motion, dt, backend, params, eps, limit, neighbourhood)
+        cs = _new_set(motion, backend, params, settings)
     tasks = []
     for d in names:
         if d in cs.entries or d in cs.skipped:
             continue
         try:
-            tasks.append(make_task(motion, d, dt=dt, robust=robust))
+            tasks.append(make_task(motion, d, params=params, robust=robust))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
-    options = dict(backend=backend, eps=eps, limit=limit, neighbourhood=neighbourhood, seed=seed, params=params)
+    options = dict(search=search, backend=backend, eps=settings["eps"], limit=settings["limit"],
+                   neighbourhood=settings["neighbourhood"], tune=settings["tune"], seed=seed, params=params)
     if out is not None:
         save_controllers(out, cs)
     if not tasks:

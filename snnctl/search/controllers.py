@@ -1,21 +1,23 @@
 """The controller file: fitted controllers of a character, as versioned JSON.
 
-Schema 1 (``"format": "snnctl-controllers"``)::
+Schema 2 (``"format": "snnctl-controllers"``)::
 
     {
       "format": "snnctl-controllers",
-      "schema": 1,
+      "schema": 2,
       "snnctl_version": "0.1.0",
       "motion": "walk",                 # name of the motion the controllers were fitted on
       "duration": 1.27,                 # its duration (s), to recognise it again
       "dt": 0.001,                      # controller time step (s)
       "backend": "reference",
-      "search": {"eps": 0.08, "limit": 270, "neighbourhood": "paper"},
+      "search": {"search": "refine", "eps": 0.0, "limit": 270, "neighbourhood": "refine", ...},
       "params": {...},                  # the model parameter set (snnctl.sim.Params fields)
       "dofs": {
         "RightKnee.z": {
           "genome": [1, 0, 1, 1, 0, 15, 15],   # or null for a hand-written word without genome
           "word": "net theta_d -> theta {...}",
+          "gain": 1.19, "speed": 0.84,         # the continuous genes (eN drive gain, MN pool strength)
+          "scale": 2.09,                       # radians per controller unit (the DOF's range when fitted)
           "error": 0.043,                      # per-sample mean ERR on the fitted motion (or null)
           "triggers": {"times": [...], "values": [...]},   # seconds from the clip's start, radians
           "seed": 0,
@@ -24,6 +26,10 @@ Schema 1 (``"format": "snnctl-controllers"``)::
       },
       "skipped": {"Hips.Xposition": "never moves"}
     }
+
+Schema 1 files (before the continuous genes and range-normalised units) still load: their controllers work
+in radians (``scale`` 1, gains 1) with the model parameters stored in the file — the absolute model they were
+fitted with, never re-interpreted in today's units.
 
 Files are written atomically (temporary file + rename). :func:`load_controllers` refuses a file of a newer
 schema or a corrupt one with :class:`~snnctl.errors.ControllerFileError` naming the file and the field.
@@ -46,7 +52,7 @@ __all__ = ["FORMAT", "SCHEMA", "ControllerEntry", "ControllerSet", "save_control
            "controllers_to_data", "controllers_from_data"]
 
 FORMAT = "snnctl-controllers"
-SCHEMA = 1
+SCHEMA = 2
 
 
 @dataclass(frozen=True)
@@ -61,6 +67,9 @@ class ControllerEntry:
     trigger_values: tuple
     seed: int = 0
     n_evaluated: int = 0
+    gain: float = 1.0
+    speed: float = 1.0
+    scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -97,7 +106,8 @@ def controllers_to_data(cs):
         "dofs": {e.dof: {"genome": None if e.genome is None else list(e.genome), "word": e.word,
                          "error": e.error,
                          "triggers": {"times": list(e.trigger_times), "values": list(e.trigger_values)},
-                         "seed": e.seed, "n_evaluated": e.n_evaluated}
+                         "seed": e.seed, "n_evaluated": e.n_evaluated, "gain": e.gain, "speed": e.speed,
+                         "scale": e.scale}
                  for e in cs.entries.values()},
         "skipped": dict(cs.skipped),
     }
@@ -145,6 +155,9 @@ def controllers_from_data(data, *, source="<data>"):
         raise ControllerFileError(f"{source}: params: {exc}") from None
     except SnnctlError as exc:
         raise ControllerFileError(f"{source}: params: {exc}") from None
+    if float(params.get("dt", dt)) != float(dt):
+        raise ControllerFileError(f"{source}: dt {dt!r} differs from the model's params.dt {params.get('dt')!r}; "
+                                  "the controller grid is the model's time step")
     dofs = _need(data, "dofs", dict, "file", source)
     entries = {}
     for dof, d in dofs.items():
@@ -178,7 +191,16 @@ def controllers_from_data(data, *, source="<data>"):
                                       "length (at least 2) of finite numbers")
         if any(b <= a for a, b in zip(times, times[1:])):
             raise ControllerFileError(f"{source}: {where}.triggers.times must be strictly increasing")
-        entries[dof] = ControllerEntry(dof=dof, word=word, genome=genome, error=error,
+        genes = {}
+        for key in ("gain", "speed", "scale"):
+            if schema >= 2:
+                v = _need(d, key, float, where, source)
+                if not v > 0:
+                    raise ControllerFileError(f"{source}: {where}.{key} is {v!r}; expected a positive number")
+                genes[key] = float(v)
+            else:
+                genes[key] = 1.0  # schema 1: the absolute model
+        entries[dof] = ControllerEntry(dof=dof, word=word, genome=genome, error=error, **genes,
                                        trigger_times=tuple(float(x) for x in times),
                                        trigger_values=tuple(float(x) for x in values),
                                        seed=int(d.get("seed", 0)), n_evaluated=int(d.get("n_evaluated", 0)))

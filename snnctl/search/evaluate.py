@@ -1,56 +1,79 @@
-"""Evaluating genomes on a task: one batch per generation, on any backend.
+"""Evaluating candidate controllers on a task: one batch per generation, on any backend.
 
-Graphs of genome words are cached per (genome, seed), so a worker that fits many DOFs builds each of the
-1,568 graphs at most once.
+A candidate is a genome (the 7 discrete genes of §3.6) with its two continuous genes, the drive ``gain`` and
+the pool ``speed`` (1 and 1 are the neutral values). Its graph is the real ``word_to_graph`` of the genome's
+word, compiled once per (genome, seed, gain, speed, scale, params) and cached on those values — never on the
+identity of an object a caller could change.
+
+Examples
+--------
+>>> from snnctl.motion import load_bundled
+>>> from snnctl.search.task import make_task
+>>> task = make_task(load_bundled("walk"), "RightKnee.z")
+>>> err, theta = evaluate([((0, 0, 0, 0, 0, 1, 1), 1.0, 1.0)], task)
+>>> err.shape, theta.shape == (1, task.t.size)
+((1,), True)
 """
 
 from __future__ import annotations
 
 import functools
+from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from snnctl.lang import genome_to_word
 from snnctl.motion.error import SEARCH_ERROR
-from snnctl.network import word_to_graph
-from snnctl.sim import DEFAULT_PARAMS, simulate
+from snnctl.network import genome_graph, word_to_graph
+from snnctl.sim import DEFAULT_PARAMS, Params, simulate
+from snnctl.sim.reference import Template, assemble, graph_template
 
-__all__ = ["genome_graph", "evaluate_genomes", "simulate_theta", "simulate_controller", "track_error"]
+__all__ = ["Candidate", "candidate_template", "evaluate", "evaluate_genomes", "simulate_controller"]
 
-
-@functools.lru_cache(maxsize=4096)
-def genome_graph(genome, seed=0):
-    """The (cached) network graph of a genome word."""
-    return word_to_graph(genome_to_word(genome), seed=seed)
+#: A candidate controller: ``(genome, gain, speed)``.
+Candidate = tuple
 
 
-def track_error(reference, theta):
-    """The search's error, :data:`snnctl.motion.error.SEARCH_ERROR` (per-sample mean ERR), along the last axis."""
-    return SEARCH_ERROR(reference, theta)
+@functools.lru_cache(maxsize=8192)
+def candidate_template(genome: tuple, seed: int, gain: float, speed: float, scale: float,
+                       params: Params) -> Template:
+    """The compiled template of one candidate (cached on its values)."""
+    return graph_template(genome_graph(genome, seed=seed, gain=gain, speed=speed, scale=scale), params)
 
 
-def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="reference", batched=True):
-    """Simulate ``genomes`` on ``task``'s target; return (errors (B,), theta (B, n_steps)).
+def _run(templates: Sequence[Template], target: np.ndarray, theta0: Any, params: Params, backend: str) -> np.ndarray:
+    net = assemble(templates, params)
+    return simulate(net, target, params=params, backend=backend, theta0=theta0, spikes=False).theta
 
-    ``batched=False`` runs one simulation per genome in sequence (the paper's way; a baseline for timings).
+
+def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, params: Params = DEFAULT_PARAMS,
+             backend: str = "reference", batched: bool = True,
+             error: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Simulate ``candidates`` on ``task``'s target; return (errors (B,), theta (B, n_steps)).
+
+    ``error(reference, theta)`` scores the tracks (default: the per-sample ERR, :data:`SEARCH_ERROR`).
+    ``batched=False`` runs one simulation per candidate in sequence (the paper's way; a baseline for timings).
     """
-    graphs = [genome_graph(tuple(g), seed) for g in genomes]
+    cands = [(tuple(int(x) for x in g), float(a), float(s)) for g, a, s in candidates]
+    tpls = [candidate_template(g, int(seed), a, s, float(task.scale), params) for g, a, s in cands]
     theta0 = float(task.reference[0])
     if batched:
-        theta = simulate_theta(graphs, task.target, theta0=theta0, params=params, backend=backend)
+        theta = _run(tpls, task.target, theta0, params, backend)
     else:
-        theta = np.vstack([simulate([G], task.target, params=params, backend=backend, theta0=theta0).theta
-                           for G in graphs])
-    return track_error(task.reference, theta), theta
+        theta = np.vstack([_run([t], task.target, theta0, params, backend) for t in tpls])
+    return (error or SEARCH_ERROR)(task.reference, theta), theta
 
 
-def simulate_theta(graphs, target, *, theta0, params=DEFAULT_PARAMS, backend="reference"):
-    """θ (B, n_steps) of a batch of graphs driven by ``target`` ((n_steps,) or (B, n_steps)), without spikes."""
-    return simulate(graphs, target, params=params, backend=backend, theta0=theta0, spikes=False).theta
+def evaluate_genomes(genomes: Iterable[Sequence[int]], task: Any, *, seed: int = 0, params: Params = DEFAULT_PARAMS,
+                     backend: str = "reference", batched: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`evaluate` with the neutral continuous genes (gain 1, speed 1)."""
+    return evaluate([(tuple(g), 1.0, 1.0) for g in genomes], task, seed=seed, params=params, backend=backend,
+                    batched=batched)
 
 
-def simulate_controller(word, target, *, theta0, seed=0, params=DEFAULT_PARAMS, backend="reference"):
+def simulate_controller(word: Any, target: Any, *, theta0: float, seed: int = 0, gain: float = 1.0,
+                        speed: float = 1.0, scale: float = 1.0, params: Params = DEFAULT_PARAMS,
+                        backend: str = "reference") -> np.ndarray:
     """Drive one controller (any word of the language) with ``target``; return θ on the same grid."""
-    G = word_to_graph(word, seed=seed)
+    G = word_to_graph(word, seed=seed, gain=gain, speed=speed, scale=scale)
     return simulate([G], np.asarray(target, dtype=float), params=params, backend=backend,
-                    theta0=float(theta0)).theta[0]
+                    theta0=float(theta0), spikes=False).theta[0]

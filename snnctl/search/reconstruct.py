@@ -15,7 +15,8 @@ from snnctl.errors import SearchError
 from snnctl.lang import parse_word
 from snnctl.motion import Triggers, cubic, linear, pchip, to_frame_times
 from snnctl.network import word_to_graph
-from snnctl.search.evaluate import simulate_theta, track_error
+from snnctl.motion.error import SEARCH_ERROR as track_error
+from snnctl.sim import simulate
 from snnctl.search.task import make_task
 
 __all__ = ["reconstruct", "lag_seconds", "BASELINES", "same_motion"]
@@ -67,13 +68,14 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
         if own:
             tr = Triggers(np.array(e.trigger_times) + motion.times[0], np.array(e.trigger_values),
                           np.full(len(e.trigger_times), -1))
-        tasks.append(make_task(motion, d, dt=cs.dt, triggers=tr))
-        graphs.append(word_to_graph(parse_word(e.word), seed=e.seed))
+        # the controller keeps its own scale (units) on any motion: transfer never re-scales to the new clip
+        tasks.append(make_task(motion, d, params=params, triggers=tr, scale=e.scale))
+        graphs.append(word_to_graph(parse_word(e.word), seed=e.seed, gain=e.gain, speed=e.speed, scale=e.scale))
     if not tasks:
         raise SearchError("there is nothing to reconstruct: no DOF selected")
     target = np.vstack([t.target for t in tasks])
     theta0 = np.array([t.reference[0] for t in tasks])
-    theta = simulate_theta(graphs, target, theta0=theta0, params=params, backend=backend)
+    theta = simulate(graphs, target, theta0=theta0, params=params, backend=backend, spikes=False).theta
     angles = motion.angles.copy()
     report = {}
     tracks = {}

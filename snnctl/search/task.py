@@ -1,9 +1,13 @@
-"""One DOF's fitting problem as plain data: the time grid, the reference, the triggers and the target.
+"""One DOF's fitting problem as plain data: the time grid, the reference, the triggers, the target, the scale.
 
-The controller runs on a fixed grid of step ``dt`` from the clip's start. The reference angle is resampled
-onto it (linear interpolation between frames), the trigger points of Algorithm 1 are found on the frames
-(the robust variant by default for motion capture above 60 fps, whose sensor noise would otherwise put a
-trigger every few frames), and the target is the Algorithm 1 staircase on the grid.
+The controller runs on a fixed grid of the model's time step (``params.dt``, one ``dt`` for the model, the
+search, the studio and resampling) from the clip's start. The reference angle is resampled onto it (linear
+interpolation between frames), the trigger points of Algorithm 1 are found on the frames (the robust variant
+by default for motion capture above 60 fps, whose sensor noise would otherwise put a trigger every few
+frames), and the target is the Algorithm 1 staircase on the grid.
+
+``scale`` is the DOF's range (max - min of the reference, radians): a controller fitted on this task works
+in units of it (see ``docs/model.md``, "Range-normalised units"), and keeps it when it drives another motion.
 
 Examples
 --------
@@ -11,17 +15,21 @@ Examples
 >>> task = make_task(load_bundled("walk"), "RightKnee.z")
 >>> float(task.t[1] - task.t[0]), task.t.shape == task.reference.shape == task.target.shape
 (0.001, True)
+>>> round(task.scale, 3) == round(task.range, 3)
+True
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from snnctl.errors import MotionError, ParameterError
-from snnctl.motion import Triggers, find_triggers, find_triggers_robust, resample, target_staircase
+from snnctl.errors import MotionError
+from snnctl.motion import Motion, Triggers, find_triggers, find_triggers_robust, resample, target_staircase
 from snnctl.motion.error import FLAT_RANGE
+from snnctl.sim import DEFAULT_PARAMS, Params
 
 __all__ = ["DofTask", "make_task", "task_from_track", "ROBUST_ABOVE_FPS"]
 
@@ -39,21 +47,21 @@ class DofTask:
     triggers: Triggers
     target: np.ndarray
     dt: float
+    scale: float
 
     @property
-    def range(self):
+    def range(self) -> float:
+        """max - min of the reference (radians)."""
         return float(np.ptp(self.reference))
 
 
-def _check_dt(dt):
-    if not (isinstance(dt, (int, float)) and 1e-5 <= dt <= 0.05):
-        raise ParameterError(f"dt = {dt!r} s is out of range; allowed: 1e-5 to 0.05 s (default 0.001)")
-    return float(dt)
+def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAULT_PARAMS,
+                    triggers: Triggers | None = None, robust: bool = False, scale: float | None = None) -> DofTask:
+    """Build a :class:`DofTask` from one angle track (frame ``times`` and ``values`` in radians).
 
-
-def task_from_track(dof, times, values, *, dt=1e-3, triggers=None, robust=False):
-    """Build a :class:`DofTask` from one angle track (frame ``times`` and ``values`` in radians)."""
-    dt = _check_dt(dt)
+    ``scale`` defaults to the track's range; pass a controller's own scale to drive it on another track.
+    """
+    dt = params.dt
     times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float)
     if np.ptp(values) <= FLAT_RANGE:
@@ -64,10 +72,15 @@ def task_from_track(dof, times, values, *, dt=1e-3, triggers=None, robust=False)
     t0 = times[0]
     shifted = Triggers(triggers.times - t0, triggers.values, triggers.indices)
     target = target_staircase(shifted, t_grid - t_grid[0])
-    return DofTask(dof=dof, t=t_grid - t_grid[0], reference=ref, triggers=shifted, target=target, dt=dt)
+    scale = float(np.ptp(ref)) if scale is None else float(scale)
+    if not (np.isfinite(scale) and scale > 0):
+        raise MotionError(f"DOF {dof!r}: scale {scale!r} is not a positive number of radians")
+    return DofTask(dof=dof, t=t_grid - t_grid[0], reference=ref, triggers=shifted, target=target, dt=dt,
+                   scale=scale)
 
 
-def make_task(motion, dof, *, dt=1e-3, triggers=None, robust=None):
+def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, triggers: Triggers | None = None,
+              robust: bool | None = None, scale: float | None = None) -> DofTask:
     """Build the :class:`DofTask` of DOF ``dof`` of ``motion``.
 
     Parameters
@@ -75,14 +88,17 @@ def make_task(motion, dof, *, dt=1e-3, triggers=None, robust=None):
     motion : snnctl.motion.Motion
     dof : str
         DOF name, e.g. ``"RightKnee.z"`` (an unknown name raises ``UnknownDOFError`` with close matches).
-    dt : float
-        Controller time step (s).
+    params : Params
+        The model parameters; their ``dt`` is the grid step.
     triggers : snnctl.motion.Triggers, optional
         Trigger points (times on the motion's clock); found with Algorithm 1 when omitted.
     robust : bool, optional
         Use the robust trigger detector; default: when the motion's frame rate exceeds 60 fps.
+    scale : float, optional
+        The controller's unit in radians (default: the DOF's range on this motion).
     """
     values = motion.dof(dof)
     if robust is None:
         robust = motion.fps > ROBUST_ABOVE_FPS
-    return task_from_track(dof, motion.times, values, dt=dt, triggers=triggers, robust=robust)
+    return task_from_track(dof, motion.times, values, params=params, triggers=triggers, robust=robust,
+                           scale=scale)

@@ -2,8 +2,9 @@
 
 >>> import numpy as np
 >>> from snnctl.sim import simulate, DEFAULT_PARAMS
->>> from snnctl.sim._fixtures import graph_from_genome
->>> res = simulate([graph_from_genome([0, 0, 0, 0, 0, 5, 5])], np.full(200, 0.3), theta0=0.0)
+>>> from snnctl.lang import genome_to_word
+>>> from snnctl.network import word_to_graph
+>>> res = simulate([word_to_graph(genome_to_word([0, 0, 0, 0, 0, 5, 5]))], np.full(200, 0.3), theta0=0.0)
 >>> res.theta.shape, res.t.shape
 ((1, 200), (200,))
 >>> sorted(res.spikes[0])[:2]
@@ -19,10 +20,10 @@ import numpy as np
 from snnctl.errors import ParameterError
 from snnctl.sim.backends import available_backends, get_backend, register_backend
 from snnctl.sim.inputs import check_theta_d, input_from_spec, read_angle_csv
-from snnctl.sim.params import DEFAULT_PARAMS, Params, param_table
-from snnctl.sim.reference import RECORDABLE
+from snnctl.sim.params import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params, param_table
+from snnctl.sim.reference import RECORDABLE, Batch, compile_batch
 
-__all__ = ["simulate", "SimResult", "Params", "DEFAULT_PARAMS", "param_table", "get_backend",
+__all__ = ["simulate", "SimResult", "Params", "DEFAULT_PARAMS", "ABSOLUTE_PARAMS", "param_table", "get_backend",
            "available_backends", "register_backend", "input_from_spec", "read_angle_csv", "RECORDABLE"]
 
 
@@ -63,14 +64,15 @@ class SimResult:
         return self.theta.shape[0]
 
 
-def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", theta0=None, record=(), dt=None,
+def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", theta0=None, record=(),
              spikes=True):
     """Simulate one or many controller graphs.
 
     Parameters
     ----------
-    graphs : networkx.DiGraph or list of them
-        Schema-1 network graphs (``snnctl.network.word_to_graph``).
+    graphs : networkx.DiGraph, list of them, or Batch
+        Schema-1 network graphs (``snnctl.network.word_to_graph``), or a batch already compiled with
+        :func:`snnctl.sim.reference.compile_batch` / :func:`~snnctl.sim.reference.assemble` for ``params``.
     theta_d : array_like, (n_steps,) or (B, n_steps)
         Desired angle per step, rad; one row per controller or one for all.
     params : Params
@@ -80,8 +82,6 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
         Initial joint angle; default the first desired angle.
     record : sequence of str
         Neuron variables to record, from ``RECORDABLE``.
-    dt : float, optional
-        Time step in s (overrides ``params.dt``).
     spikes : bool
         Collect spike trains (default). ``False`` skips them — the search and reconstruction need θ only — and
         leaves the arithmetic, hence θ, exactly the same.
@@ -90,25 +90,28 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
     -------
     SimResult
     """
-    if hasattr(graphs, "nodes"):
-        graphs = [graphs]
-    graphs = list(graphs)
-    if not graphs:
-        raise ParameterError("graphs is empty: allowed one or more network graphs")
-    if dt is not None:
-        params = params.replace(dt=dt)
     run = get_backend(backend)
+    if isinstance(graphs, Batch):
+        net = graphs
+    else:
+        if hasattr(graphs, "nodes"):
+            graphs = [graphs]
+        graphs = list(graphs)
+        if not graphs:
+            raise ParameterError("graphs is empty: allowed one or more network graphs")
+        net = compile_batch(graphs, params)
+    n_ctrl = net.n_ctrl
     record = tuple(record)
     for name in record:
         if name not in RECORDABLE:
             raise ParameterError(f"record: {name!r} is not recordable: allowed {', '.join(RECORDABLE)}")
-    td = check_theta_d(theta_d, len(graphs))
+    td = check_theta_d(theta_d, n_ctrl)
     if theta0 is not None:
-        theta0 = np.broadcast_to(np.asarray(theta0, dtype=np.float64), (len(graphs),))
+        theta0 = np.broadcast_to(np.asarray(theta0, dtype=np.float64), (n_ctrl,))
         if not np.all(np.isfinite(theta0)):
             raise ParameterError(f"theta0 = {theta0!r} is not finite: allowed finite angles in radians")
-    out = run(graphs, td, params=params, theta0=theta0, record=record, spikes=spikes)
-    layout = out["layout"]
+    out = run(net, td, params=params, theta0=theta0, record=record, spikes=spikes)
+    layout = net
     trains = None
     if spikes:
         spk = out["spikes"]
@@ -117,8 +120,8 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
         steps, cols = steps[order], cols[order]
         per_neuron = np.split(steps, np.searchsorted(cols, np.arange(1, spk.shape[1])))
         trains = tuple({nid: per_neuron[i].astype(np.int64) for i, nid in zip(layout.local[b], layout.node_ids[b])}
-                       for b in range(len(graphs)))
-    states = {name: tuple(np.ascontiguousarray(out[name][:, layout.local[b]]) for b in range(len(graphs)))
+                       for b in range(n_ctrl))
+    states = {name: tuple(np.ascontiguousarray(out[name][:, layout.local[b]]) for b in range(n_ctrl))
               for name in record}
     n = td.shape[1]
     return SimResult(t=np.arange(n) * params.dt, theta=out["theta"], theta_d=td, spikes=trains,

@@ -1,10 +1,9 @@
 """The simulator backends, chosen by name from one registry (as Brian2 chooses devices).
 
-A backend is a function ``run(graphs, theta_d, *, params, theta0, record, spikes) -> dict``
-returning ``theta`` (B, n_steps), ``spikes`` (n_steps, N) bool over the batch's
-neuron layout (or ``None`` when ``spikes`` is false and the backend can skip them),
-``layout`` (that layout, :func:`snnctl.sim.reference.compile_batch`)
-and one (n_steps, N) array per recorded variable. :func:`snnctl.sim.simulate` wraps the result in a
+A backend is a function ``run(net, theta_d, *, params, theta0, record, spikes) -> dict`` over a compiled
+:class:`~snnctl.sim.reference.Batch` (both backends read the same layout), returning ``theta`` (B, n_steps),
+``spikes`` (n_steps, N) bool over the batch's neuron layout (or ``None`` when ``spikes`` is false and the
+backend can skip them) and one (n_steps, N) array per recorded variable. :func:`snnctl.sim.simulate` wraps the result in a
 :class:`~snnctl.sim.SimResult`.
 
 Examples
@@ -46,20 +45,17 @@ def available_backends():
     return tuple(_REGISTRY)
 
 
-def _reference(graphs, theta_d, *, params, theta0, record, spikes):
+def _reference(net, theta_d, *, params, theta0, record, spikes):
     from snnctl.sim import reference
 
-    net = reference.compile_batch(graphs, params)
-    out = reference.simulate(net, theta_d, theta0=theta0, record=record, spikes=spikes)
-    out["layout"] = net
-    return out
+    return reference.simulate(net, theta_d, theta0=theta0, record=record, spikes=spikes)
 
 
 def _brian2(target):
-    def run(graphs, theta_d, *, params, theta0, record, spikes):  # Brian2 always monitors spikes
+    def run(net, theta_d, *, params, theta0, record, spikes):  # Brian2 always monitors spikes
         from snnctl.sim import brian2_backend
 
-        return brian2_backend.simulate(graphs, theta_d, params=params, theta0=theta0, record=record, target=target)
+        return brian2_backend.simulate(net, theta_d, params=params, theta0=theta0, record=record, target=target)
 
     run.__name__ = f"brian2_{target}"
     return run

@@ -48,7 +48,7 @@ import numpy as np
 
 from snnctl.errors import BackendError
 from snnctl.sim.params import DEFAULT_PARAMS
-from snnctl.sim.reference import compile_batch
+from snnctl.sim.reference import Batch, compile_batch
 
 __all__ = ["build_network", "run_network", "simulate", "TARGETS", "cache_dir"]
 
@@ -133,18 +133,18 @@ def _set_prefs(b2, target):
         b2.prefs.codegen.cpp.extra_compile_args_gcc = ["-w", "-O2", "-ffp-contract=off", "-fno-fast-math"]
 
 
-def build_network(graphs, theta_d, *, params=DEFAULT_PARAMS, theta0=None, target="numpy", record=()):
-    """Build one :class:`brian2.Network` simulating every graph of ``graphs``.
+def build_network(net, theta_d, *, params=DEFAULT_PARAMS, theta0=None, target="numpy", record=()):
+    """Build one :class:`brian2.Network` simulating a batch of controllers.
 
-    ``theta_d`` has shape (B, n_steps). Returns ``(network, objects)``, where
-    ``objects`` is a dict of the named objects above plus ``batch`` (the
-    compiled layout from :func:`snnctl.sim.reference.compile_batch`) and the
-    monitors ``spikemon``, ``thetamon`` (and ``statemon`` when ``record``).
+    ``net`` is a compiled :class:`~snnctl.sim.reference.Batch` (or a list of graphs, compiled here);
+    ``theta_d`` has shape (B, n_steps). Returns ``(network, objects)``, where ``objects`` is a dict of the
+    named objects above plus ``batch`` (the compiled layout) and the monitors ``spikemon``, ``thetamon``
+    (and ``statemon`` when ``record``).
     """
     import brian2 as b2
 
     _set_prefs(b2, target)
-    net_layout = compile_batch(graphs, params)
+    net_layout = net if isinstance(net, Batch) else compile_batch(net, params)
     theta_d = np.asarray(theta_d, dtype=np.float64)
     B, n_steps = theta_d.shape
     dt = params.dt * b2.second
@@ -156,7 +156,7 @@ def build_network(graphs, theta_d, *, params=DEFAULT_PARAMS, theta0=None, target
                            name="joint")
     joint.theta = th0
     joint.theta_prev = th0
-    joint.jstep = params.step
+    joint.jstep = net_layout.joint_step
     # Two operations: in one code block Brian2's numpy target may alias theta_prev to theta.
     joint.run_regularly("theta_prev = theta", when="after_synapses", order=0, name="joint_prev")
     joint.run_regularly("sc = jstep*count\ntheta = theta + sc\ncount = 0", when="after_synapses", order=1,
@@ -232,7 +232,7 @@ def run_network(network, objects):
     spikes = np.zeros((n_steps, N), dtype=bool)
     spikes[steps, np.asarray(spikemon.i, dtype=np.int64)] = True
     theta = np.array(objects["thetamon"].theta, dtype=np.float64)
-    out = {"theta": theta, "spikes": spikes, "layout": net_layout}
+    out = {"theta": theta, "spikes": spikes}
     if "statemon" in objects:
         for name in objects["statemon"].record_variables:
             out[name] = np.array(getattr(objects["statemon"], name), dtype=np.float64).T
@@ -240,10 +240,10 @@ def run_network(network, objects):
     return out
 
 
-def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, theta0=None, record=(), target="numpy"):
+def simulate(net, theta_d, *, params=DEFAULT_PARAMS, theta0=None, record=(), target="numpy"):
     """Build and run one Network for the batch; return the same dict as :func:`snnctl.sim.reference.simulate`."""
     import brian2 as b2
 
     b2.start_scope()
-    network, objects = build_network(graphs, theta_d, params=params, theta0=theta0, target=target, record=record)
+    network, objects = build_network(net, theta_d, params=params, theta0=theta0, target=target, record=record)
     return run_network(network, objects)

@@ -1,42 +1,38 @@
-"""A compiled (numba) loop of the reference simulator: the same operations, in the same order, per element.
+"""The compiled engine: :func:`snnctl.sim.reference.step`'s arithmetic as one numba loop over a whole run.
 
-:func:`snnctl.sim.reference.simulate` is written with NumPy array operations, one call per equation and step;
-on a generation of 180 controllers that is a few hundred microseconds per step of Python and NumPy overhead.
-This module runs the very same arithmetic of the reference's step order (see its docstring) as one compiled
-loop over steps, neurons and synapses. numba does not reorder or contract floating-point operations unless
-asked to (``fastmath`` is off), so results are bit-identical to the NumPy loop and to Brian2 — the parity tests
-run all three. It is used by the reference backend when numba is installed (``engine="auto"``).
+:func:`snnctl.sim.reference.step` (the specification) costs a few hundred microseconds of Python and NumPy
+overhead per step; this module runs the very same operations, in the same order, per element and compiled.
+numba does not reorder or contract floating-point operations unless asked to (``fastmath`` is off), so the
+results are bit-identical to the specification and to Brian2: ``tests/sim/test_parity.py`` runs all three.
+The loop reads the batch's :class:`~snnctl.sim.reference.KernelArrays`, built once by
+:func:`snnctl.sim.reference.assemble`. Silent synapses are skipped: their terms are exactly zero in the
+specification, so skipping them changes no value.
+
+The compiled code is cached on disk (numba's ``cache=True``; ``NUMBA_CACHE_DIR`` chooses where), so a machine
+compiles it once; :func:`ensure_compiled` compiles (or loads) it explicitly, e.g. to tell the user.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
+import numba
 import numpy as np
 
-__all__ = ["available", "simulate_compiled"]
-
-try:  # numba is a declared dependency; the NumPy loop remains the fallback and the specification
-    import numba
-except ImportError:  # pragma: no cover
-    numba = None
+__all__ = ["simulate_compiled", "ensure_compiled", "is_compiled"]
 
 
-def available():
-    """Whether the compiled loop can run here."""
-    return numba is not None
-
-
-def _loop(td, theta0, du, dv, vth, a_in, a_d, n_en, n_dn, en_ctrl, dn_ctrl, mn_lo, mn_ctrl, mn_sign,
-          syn_pre, syn_post, syn_W, syn_fac, dfac, Ufac, fmax, f_init, has_f, psi_src, gsyn_h_of_syn, d_PSI,
-          U_PSI, g_max, jstep, want_spikes):
+def _loop(td: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool) -> tuple[np.ndarray, np.ndarray]:
     n_steps, B = td.shape
-    N = du.shape[0]
-    S = syn_W.shape[0]
-    H = psi_src.shape[0]
+    N = k.du.shape[0]
+    S = k.syn_W.shape[0]
+    H = k.psi_src.shape[0]
+    n_en, n_dn, mn_lo = k.n_en, k.n_dn, k.mn_lo
     u = np.zeros(N)
     v = np.zeros(N)
     isyn = np.zeros(N)
     s = np.zeros(N, dtype=np.bool_)
-    f = f_init.copy()
+    f = k.f_init.copy()
     h = np.zeros(H)
     th = theta0.copy()
     thp = theta0.copy()
@@ -48,60 +44,76 @@ def _loop(td, theta0, du, dv, vth, a_in, a_d, n_en, n_dn, en_ctrl, dn_ctrl, mn_l
             theta[n, b] = th[b]
         # 1. neurons: u = u*d_u; u = u + isyn; u = u + I; v = v*d_v; v = v + u; spike; reset
         for i in range(N):
-            x = u[i] * du[i]
+            x = u[i] * k.du[i]
             x = x + isyn[i]
             if i < n_en:
-                c = en_ctrl[i]
-                x = x + (td[n, c] - th[c]) * a_in[i]
+                c = k.en_ctrl[i]
+                x = x + (td[n, c] - th[c]) * k.a_in[i]
             elif i < n_en + n_dn:
-                c = dn_ctrl[i - n_en]
-                x = x + (th[c] - thp[c]) * a_d[i]
+                c = k.dn_ctrl[i - n_en]
+                x = x + (th[c] - thp[c]) * k.a_d[i]
             u[i] = x
-            y = v[i] * dv[i]
+            y = v[i] * k.dv[i]
             y = y + x
-            fired = y >= vth[i]
+            fired = y >= k.vth[i]
             s[i] = fired
             v[i] = 0.0 if fired else y
         if want_spikes:
             for i in range(N):
                 spk[n, i] = s[i]
         # 2. synapses: h = h*d_PSI + U_PSI*s_PSI; f; isyn(n+1) = sum of (W*f)*g over spiking synapses, in
-        #    increasing presynaptic order per neuron (synapses are sorted by (post, pre)). Silent synapses add
-        #    exactly zero in the NumPy loop, so skipping them changes no value.
+        #    increasing presynaptic order per neuron (synapses are sorted by (post, pre))
         for j in range(H):
-            hj = h[j] * d_PSI
-            h[j] = hj + (U_PSI * 1.0 if s[psi_src[j]] else U_PSI * 0.0)
+            hj = h[j] * k.d_PSI
+            h[j] = hj + (k.U_PSI * 1.0 if s[k.psi_src[j]] else k.U_PSI * 0.0)
         for i in range(N):
             isyn[i] = 0.0
-        for k in range(S):
-            sp = s[syn_pre[k]]
-            if syn_fac[k]:
-                fk = f[k] * dfac[k]
+        for q in range(S):
+            sp = s[k.syn_pre[q]]
+            if k.syn_fac[q]:
+                fq = f[q] * k.dfac[q]
                 if sp:
-                    fk = min(fk + Ufac[k], fmax[k])
-                f[k] = fk
+                    fq = min(fq + k.Ufac[q], k.fmax[q])
+                f[q] = fq
             if sp:
-                wk = syn_W[k] * f[k] if has_f else syn_W[k]
-                hk = gsyn_h_of_syn[k]
-                if hk >= 0:
-                    wk = wk * max(g_max - h[hk], 0.0)
-                isyn[syn_post[k]] += wk
-        # 3. joint
+                wq = k.syn_W[q] * f[q] if k.has_f else k.syn_W[q]
+                hq = k.syn_h[q]
+                if hq >= 0:
+                    wq = wq * max(k.g_max - h[hq], 0.0)
+                isyn[k.syn_post[q]] += wq
+        # 3. joint: count = Σ sign*s (exact integers); θ_prev = θ; θ = θ + Δ*count
         for b in range(B):
             cnt[b] = 0.0
         for i in range(mn_lo, N):
             if s[i]:
-                cnt[mn_ctrl[i - mn_lo]] += mn_sign[i - mn_lo]
+                cnt[k.mn_ctrl[i - mn_lo]] += k.mn_sign[i - mn_lo]
         for b in range(B):
             thp[b] = th[b]
-            th[b] = th[b] + jstep * cnt[b]
+            th[b] = th[b] + k.jstep[b] * cnt[b]
     return theta, spk
 
 
-_compiled = numba.njit(cache=True, fastmath=False, nogil=True)(_loop) if numba is not None else None
+_compiled = numba.njit(cache=True, fastmath=False, nogil=True)(_loop)
 
 
-def simulate_compiled(net, theta_d, *, theta0=None, spikes=True):
+def is_compiled() -> bool:
+    """Whether the loop is compiled (or loaded from numba's cache) in this process."""
+    return bool(_compiled.signatures)
+
+
+def ensure_compiled() -> None:
+    """Compile (or load from the on-disk cache) the loop now, on a one-controller batch."""
+    if is_compiled():
+        return
+    from snnctl.lang import genome_to_word
+    from snnctl.network import word_to_graph
+    from snnctl.sim.reference import compile_batch
+
+    net = compile_batch([word_to_graph(genome_to_word([1, 1, 1, 1, 1, 1, 1]))])
+    simulate_compiled(net, np.zeros((1, 2)), spikes=False)
+
+
+def simulate_compiled(net: Any, theta_d: Any, *, theta0: Any = None, spikes: bool = True) -> dict:
     """Run ``net`` (a :class:`~snnctl.sim.reference.Batch`) like :func:`snnctl.sim.reference.simulate`.
 
     Returns the same dict (``theta`` (B, n_steps), ``spikes`` (n_steps, N) or ``None``); records no state.
@@ -111,14 +123,5 @@ def simulate_compiled(net, theta_d, *, theta0=None, spikes=True):
     td = np.ascontiguousarray(theta_d.T)
     th0 = np.array(np.broadcast_to(np.asarray(theta_d[:, 0] if theta0 is None else theta0, dtype=np.float64),
                                    (B,)))
-    S = len(net.syn_W)
-    syn_h = np.full(S, -1, dtype=np.int64)
-    syn_h[net.gsyn] = net.gsyn_h
-    mn_ctrl = np.ascontiguousarray(net.ctrl[net.mn_lo:])
-    theta, spk = _compiled(td, th0, net.du, net.dv, net.vth, net.a_in, net.a_d, net.n_en, net.n_dn,
-                           net.en_ctrl, net.dn_ctrl, net.mn_lo, mn_ctrl, net.mn_sign, net.syn_pre, net.syn_post,
-                           net.syn_W, net.syn_fac, net.dfac, net.Ufac, net.fmax, net.f_init,
-                           bool(np.any(net.syn_fac)),
-                           net.psi_src, syn_h, float(net.d_PSI), float(net.U_PSI), float(net.g_max),
-                           float(net.joint_step), bool(spikes))
+    theta, spk = _compiled(td, th0, net.kernel, bool(spikes))
     return {"theta": np.ascontiguousarray(theta.T), "spikes": spk if spikes else None}

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["step_metrics", "tracking_error", "initial_jerk"]
+__all__ = ["step_metrics", "initial_jerk"]
 
 
 def step_metrics(theta, *, amp, t0, dt=1e-3):
@@ -21,12 +21,6 @@ def step_metrics(theta, *, amp, t0, dt=1e-3):
     return {"err": float(np.mean(np.abs(x - 1.0))), "overshoot": float(max(x.max() - 1.0, 0.0)),
             "rise_time": float(rise), "t90": float(above90[0] * dt) if len(above90) else float("inf"),
             "final": float(np.mean(x[-50:]))}
-
-
-def tracking_error(theta, reference):
-    """Eq. 5 as a mean: mean |θ - θ_rec| / (max θ_rec - min θ_rec)."""
-    reference = np.asarray(reference)
-    return np.mean(np.abs(np.asarray(theta) - reference), axis=-1) / (reference.max() - reference.min())
 
 
 def initial_jerk(theta, *, t0, window=0.1, smooth=0.01, dt=1e-3):

@@ -3,7 +3,13 @@
 Polykretis et al. (2023, §3.4) take their values from a paper we do not have,
 so the defaults below are our calibration (see ``docs/model.md`` for the
 measurements behind them). Every field is dimensionless unless its unit says
-otherwise; decay factors are per time step of ``dt``.
+otherwise; decay factors are per time step of ``dt``. ``u`` is the controller's
+unit: its ``scale`` in radians (the DOF's range for controllers the default
+search fits; 1 rad for the absolute model).
+
+Two calibrated sets: :data:`DEFAULT_PARAMS` (range-normalised units, the default
+search) and :data:`ABSOLUTE_PARAMS` (the earlier calibration in radians, used by
+the paper's search ``search="paper"`` and by controller files of schema 1).
 
 Examples
 --------
@@ -26,11 +32,10 @@ import math
 from dataclasses import dataclass, field
 
 from snnctl.errors import ParameterError
+from snnctl.network.graph import NEURON_KINDS
 
-__all__ = ["Params", "DEFAULT_PARAMS", "NEURON_KINDS", "param_table"]
+__all__ = ["Params", "DEFAULT_PARAMS", "ABSOLUTE_PARAMS", "NEURON_KINDS", "param_table"]
 
-#: The neuron kinds of the graph schema, in the order the simulators lay them out.
-NEURON_KINDS = ("eN", "dN", "PSI", "MN")
 
 _INF = math.inf
 
@@ -73,21 +78,23 @@ class Params:
     vth_MN: float = _f(1.0, "a.u.", 0.0, _INF, "MN threshold; with W ~ U(0,1) and the eN at full rate most MNs "
                        "of a pool fire at several hundred Hz", lo_open=True)
     # --- drives ---------------------------------------------------------------------------------
-    k_in: float = _f(8.0, "1/rad", 0.0, _INF, "eN drive per radian of error, I = k_in*s_bus*(θd-θ): the eN fires "
-                     "above 1.25 mrad and saturates (1 spike/step) near 0.06 rad; chosen over 4 (smaller dead band "
-                     "on small-range DOFs) by a sweep over every DOF of walk and run, see docs/model.md",
-                     lo_open=True)
-    k_d: float = _f(0.05, "s/rad", 0.0, _INF, "dN drive per rad/s of joint speed, I = k_d*s_bus*dθ/dt")
+    k_in: float = _f(4.0, "1/u", 0.0, _INF, "eN drive per unit of error, I = k_in*gain*s_bus*(θd-θ)/scale: the eN "
+                     "fires above 0.25 % of the unit and saturates (1 spike/step) near 12.5 % of it, so every DOF "
+                     "works in the proportional range whatever its size; chosen by a sweep over the calibration "
+                     "clips, see docs/model.md", lo_open=True)
+    k_d: float = _f(0.05, "s/u", 0.0, _INF, "dN drive per unit/s of joint speed, I = k_d*s_bus*dθ/dt/scale")
     w_speed: float = _f(1.0, "a.u.", 0.0, _INF, "strength of the dN -> eN inhibition (multiplies the graph's "
                         "weight -1): damping")
     w_static: float = _f(1.0, "a.u.", 0.0, _INF, "strength of the eN -> PSI synapse (multiplies the graph's "
                          "weight 1)")
     w_motor: float = _f(1.0, "a.u.", 0.0, _INF, "scale of the motor weights W ~ U(0,1) (the paper's W; kept 1)")
     # --- facilitation (Eq. 3) -------------------------------------------------------------------
-    U_fac: float = _f(0.045, "1/spike", 0.0, _INF, "facilitation increment per eN spike: at the eN's full rate f "
-                      "reaches f_max in about 50 ms (gradual onset) and then exceeds the static weight")
-    d_fac: float = _f(0.97, "1/step", 0.0, 1.0, "facilitation decay (33-ms time constant): f falls back when the "
-                      "eN stops, so each new movement starts gradually")
+    U_fac: float = _f(0.0045, "1/spike", 0.0, _INF, "facilitation increment per eN spike: at the eN's full rate f "
+                      "reaches 1 in about 300 ms and f_max in about 1 s, so speed builds up over a whole movement "
+                      "(150-600 ms between trigger points) instead of its first 50 ms")
+    d_fac: float = _f(0.997, "1/step", 0.0, 1.0, "facilitation decay (333-ms time constant, of the order of a "
+                      "movement between two trigger points): each new movement starts gradually and its speed "
+                      "peaks later in the segment; chosen by a sweep, see docs/model.md")
     f_max: float = _f(1.5, "1", 0.0, _INF, "saturation of f: a fully facilitated synapse is 1.5x the static "
                       "one, so fac trades a slow start for a fast middle", lo_open=True)
     f0: float = _f(0.0, "1", 0.0, _INF, "initial f of facilitating synapses: 0, a controller at rest "
@@ -100,9 +107,9 @@ class Params:
                       "towards g_max between PSI spikes")
     g_max: float = _f(1.0, "1", 0.0, _INF, "maximum of g (uninhibited synapse)", lo_open=True)
     # --- joint ----------------------------------------------------------------------------------
-    step: float = _f(0.0002, "rad/spike", 0.0, _INF, "joint movement per MN spike: a pool of 50 moves up to about "
-                     "9 rad/s (running knee), pool 1 under 0.2 rad/s (slow joints); chosen with k_in by the same "
-                     "sweep", lo_open=True)
+    step: float = _f(0.0002, "u/spike", 0.0, _INF, "joint movement per MN spike, times the controller's speed "
+                     "gene and scale: a pool of 50 moves up to about 9 units/s, pool 1 under 0.2 units/s; chosen "
+                     "with k_in by the same sweep", lo_open=True)
 
     def __post_init__(self):
         for fl in dataclasses.fields(self):
@@ -164,5 +171,9 @@ def param_table():
     return rows
 
 
-#: The calibrated defaults.
+#: The calibrated defaults (range-normalised units).
 DEFAULT_PARAMS = Params()
+
+#: The earlier calibration, in radians (scale 1): k_in 8 /rad, facilitation with a 33-ms time constant.
+#: The paper's search (``search="paper"``) uses it, so that search reproduces its published numbers.
+ABSOLUTE_PARAMS = Params(k_in=8.0, k_d=0.05, U_fac=0.045, d_fac=0.97, f_max=1.5, step=0.0002)

@@ -1,4 +1,4 @@
-"""Inputs and the comparison used by the parity test and ``validation/parity.py``.
+"""Inputs and the comparison used by the parity tests and ``validation/parity.py``.
 
 >>> xs = make_inputs(100, seed=0)
 >>> len(xs), xs[0].shape
@@ -7,25 +7,24 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-__all__ = ["make_inputs", "knee_angle", "compare", "KNEE_CLIP"]
-
-KNEE_CLIP = Path("/work/shared/data/deepmimic/humanoid3d_walk.txt")
+__all__ = ["make_inputs", "knee_angle", "compare"]
 
 
-def knee_angle(n_steps, *, path=KNEE_CLIP, column=20, dt=1e-3):
-    """The right-knee angle of a DeepMimic clip, linearly resampled to ``n_steps`` steps (wrapping)."""
-    frames = np.array(json.loads(Path(path).read_text())["Frames"])
-    t = np.concatenate([[0.0], np.cumsum(frames[:-1, 0])])
+def knee_angle(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
+    """The right-knee angle of the bundled walk, linearly resampled to ``n_steps`` steps (wrapping)."""
+    from snnctl.motion import load_bundled
+
+    m = load_bundled("walk")
+    t = m.times - m.times[0]
     tt = (np.arange(n_steps) * dt) % t[-1]
-    return np.interp(tt, t, frames[:, column])
+    return np.interp(tt, t, m.dof("RightKnee.z"))
 
 
-def make_inputs(n_steps, *, seed=0, dt=1e-3):
+def make_inputs(n_steps: int, *, seed: int = 0, dt: float = 1e-3) -> list[np.ndarray]:
     """Seeded desired angles: steps (up, down, small), ramps, sinusoids, a random walk and a recorded knee."""
     rng = np.random.default_rng(seed)
     t = np.arange(n_steps) * dt
@@ -40,17 +39,14 @@ def make_inputs(n_steps, *, seed=0, dt=1e-3):
     out.append(rng.uniform(0.2, 0.8) * np.sin(2 * np.pi * rng.uniform(0.5, 4) * t + rng.uniform(0, np.pi)))
     out.append(rng.uniform(0.1, 0.5) * np.sin(2 * np.pi * rng.uniform(4, 8) * t))
     out.append(np.cumsum(rng.normal(0, 0.02, n_steps)))
-    if KNEE_CLIP.is_file():
-        out.append(knee_angle(n_steps))
-    else:  # pragma: no cover - data not present
-        out.append(np.cumsum(rng.normal(0, 0.01, n_steps)))
+    out.append(knee_angle(n_steps, dt=dt))
     return out
 
 
-def compare(graphs, theta_d, *, backend="brian2", params=None):
+def compare(graphs: Any, theta_d: np.ndarray, *, backend: str = "brian2", params: Any = None) -> dict:
     """Run the reference and ``backend`` on the same batch; count identical cases.
 
-    A case is identical when every neuron spikes at the same steps and θ agrees within 1e-9.
+    A case is identical when every neuron spikes at the same steps and θ is bit for bit the same.
     """
     from snnctl.sim import DEFAULT_PARAMS, simulate
 
@@ -59,10 +55,10 @@ def compare(graphs, theta_d, *, backend="brian2", params=None):
     b = simulate(graphs, theta_d, backend=backend, params=params)
     diffs = np.max(np.abs(a.theta - b.theta), axis=1)
     same = []
-    for k in range(len(graphs)):
+    for k in range(a.n_ctrl):
         sa, sb = a.spikes[k], b.spikes[k]
         same.append(bool(sa.keys() == sb.keys() and all(np.array_equal(sa[i], sb[i]) for i in sa)
-                         and diffs[k] <= 1e-9))
-    return {"cases": len(graphs), "identical": int(sum(same)), "max_theta_diff": float(diffs.max()),
+                         and np.array_equal(a.theta[k], b.theta[k])))
+    return {"cases": a.n_ctrl, "identical": int(sum(same)), "max_theta_diff": float(diffs.max()),
             "n_spikes": int(sum(len(v) for s in a.spikes for v in s.values())),
             "failed": [k for k, ok in enumerate(same) if not ok]}

@@ -1,12 +1,15 @@
 """Algorithm 2 on exact tiny cases and on real DOFs."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from snnctl.errors import SearchError
 from snnctl.lang import POOL_SIZES
 from snnctl.motion import cubic, load_bundled
-from snnctl.search import START, evaluate_genomes, fit_dof, make_task, mutate, track_error
+from snnctl.motion.error import err_mean
+from snnctl.search import START, evaluate, evaluate_genomes, fit_dof, make_task, mutate, tune_genes
 from snnctl.search import astar
 
 
@@ -39,15 +42,17 @@ class _Fake:
     def error(self, g):
         return sum(abs(a - b) for a, b in zip(g, self.best)) / 100 + 0.01
 
-    def __call__(self, genomes, task, **kw):
-        self.calls.append(list(genomes))
+    def __call__(self, candidates, task, **kw):
+        genomes = [c[0] for c in candidates]
+        assert all(c[1:] == (1.0, 1.0) for c in candidates), "the discrete phase uses the neutral genes"
+        self.calls.append(genomes)
         return np.array([self.error(g) for g in genomes]), np.zeros((len(genomes), 3))
 
 
 def test_best_first_logic_on_a_known_landscape(monkeypatch, knee):
     fake = _Fake((1, 0, 0, 0, 0, 50, 50))
-    monkeypatch.setattr(astar, "evaluate_genomes", fake)
-    r = fit_dof(knee, eps=0.0, limit=400, neighbourhood="single")
+    monkeypatch.setattr(astar, "evaluate", fake)
+    r = fit_dof(knee, eps=0.0, limit=400, neighbourhood="single", tune=False)
     # every generation is one batch, and no genome is evaluated twice
     flat = [g for call in fake.calls for g in call]
     assert len(flat) == len(set(flat)) == r.n_evaluated <= 400
@@ -64,16 +69,28 @@ def test_best_first_logic_on_a_known_landscape(monkeypatch, knee):
 
 
 def test_limit_is_exact_and_eps_stops(monkeypatch, knee):
-    monkeypatch.setattr(astar, "evaluate_genomes", _Fake((1, 1, 1, 1, 1, 50, 50)))
-    r = fit_dof(knee, eps=0.0, limit=270)
+    monkeypatch.setattr(astar, "evaluate", _Fake((1, 1, 1, 1, 1, 50, 50)))
+    r = fit_dof(knee, search="paper", eps=0.0, limit=270)
     assert r.n_evaluated == 270 and r.stopped == "limit" and r.n_generations == 3
-    monkeypatch.setattr(astar, "evaluate_genomes", _Fake(START))
-    r = fit_dof(knee, eps=0.05, limit=270)
+    monkeypatch.setattr(astar, "evaluate", _Fake(START))
+    r = fit_dof(knee, search="paper", eps=0.05, limit=270)
     assert r.n_evaluated == 1 and r.stopped == "eps"
 
 
+def test_refine_expands_wide_once_then_by_single_value_changes(monkeypatch, knee):
+    fake = _Fake((1, 0, 1, 0, 0, 35, 20))
+    monkeypatch.setattr(astar, "evaluate", fake)
+    r = fit_dof(knee, search="refine", tune=False)
+    assert fake.calls[0] == [START] and len(fake.calls[1]) == 180
+    assert all(len(c) <= 17 for c in fake.calls[2:]) and r.n_evaluated == 270
+    # the paper's neighbourhood never changes a pool size alone, so only refinement reaches the optimum
+    assert r.genome == (1, 0, 1, 0, 0, 35, 20) and r.error == pytest.approx(0.01)
+    p = fit_dof(knee, search="paper", eps=0.0)
+    assert p.error > r.error
+
+
 def test_cancellation_between_generations(monkeypatch, knee):
-    monkeypatch.setattr(astar, "evaluate_genomes", _Fake((1, 1, 1, 1, 1, 50, 50)))
+    monkeypatch.setattr(astar, "evaluate", _Fake((1, 1, 1, 1, 1, 50, 50)))
     r = fit_dof(knee, eps=0.0, limit=1000, should_stop=lambda: True)
     assert r.stopped == "cancelled" and r.n_evaluated == 1
 
@@ -83,6 +100,7 @@ def test_cancellation_between_generations(monkeypatch, knee):
     ({"limit": 0}, "limit = 0 is out of range"),
     ({"limit": 2.5}, "limit = 2.5"),
     ({"neighbourhood": "wide"}, "neighbourhood 'wide' is unknown; allowed: paper, single"),
+    ({"search": "fast"}, "search 'fast' is unknown; allowed: refine, paper"),
 ])
 def test_bad_options(kw, message, knee):
     with pytest.raises(SearchError, match=message):
@@ -90,13 +108,13 @@ def test_bad_options(kw, message, knee):
 
 
 def test_real_search_is_seeded_and_consistent(knee):
-    a = fit_dof(knee, limit=60, eps=0.0, seed=3)
-    b = fit_dof(knee, limit=60, eps=0.0, seed=3)
-    assert a.trace == b.trace and a.genome == b.genome
-    assert a.n_evaluated == 60 and a.error == min(e for _, e in a.trace)
-    # the stored reconstruction is the best genome's, and its error is what the trace says
-    errs, theta = evaluate_genomes([a.genome], knee, seed=3)
-    assert np.allclose(theta[0], a.theta) and errs[0] == pytest.approx(a.error)
+    a = fit_dof(knee, limit=60, seed=3)
+    b = fit_dof(knee, limit=60, seed=3)
+    assert a.trace == b.trace and a.genome == b.genome and (a.gain, a.speed) == (b.gain, b.speed)
+    assert a.error <= min(e for _, e in a.trace) and a.scale == knee.scale
+    # the stored reconstruction is the chosen controller's, and its error is what the result says
+    errs, theta = evaluate([(a.genome, a.gain, a.speed)], knee, seed=3)
+    assert np.array_equal(theta[0], a.theta) and errs[0] == a.error
     # batched and sequential evaluation agree exactly
     g = [a.genome, START, (1, 1, 1, 1, 1, 50, 50)]
     e1, t1 = evaluate_genomes(g, knee, seed=3)
@@ -104,11 +122,25 @@ def test_real_search_is_seeded_and_consistent(knee):
     assert np.array_equal(t1, t2)
 
 
-def test_search_improves_on_the_shortest_word_and_tracks_the_knee(knee):
+def test_search_improves_on_the_shortest_word_and_beats_cubic_on_the_knee(knee):
     r = fit_dof(knee)
-    start_err = r.trace[0][1]
-    assert r.error < start_err
-    assert r.error < 0.1
-    cub = float(track_error(knee.reference, cubic(knee.triggers, knee.t)))
-    # recorded, not asserted here: validation/ measures SNN vs cubic on every DOF
-    assert np.isfinite(cub)
+    assert r.error < r.trace[0][1]
+    # the walk's right knee: the default search beats a natural cubic spline through the same triggers
+    assert r.error < err_mean(knee.reference, cubic(knee.triggers, knee.t))
+
+
+def test_tuning_never_worsens_and_stays_in_bounds(knee):
+    genomes = [(1, 1, 0, 1, 1, 20, 20), (0, 1, 1, 0, 0, 35, 35)]
+    g, gain, speed, e, theta, n = tune_genes(knee, genomes, seed=0, params=astar.DEFAULT_PARAMS)
+    neutral, _ = evaluate([(x, 1.0, 1.0) for x in genomes], knee)
+    assert e <= neutral.min() and g in genomes and n > 25
+    assert astar.GAIN_RANGE[0] <= gain <= astar.GAIN_RANGE[1] and astar.SPEED_RANGE[0] <= speed <= astar.SPEED_RANGE[1]
+    e2, th2 = evaluate([(g, gain, speed)], knee)
+    assert e2[0] == e and np.array_equal(th2[0], theta)
+
+
+def test_paper_search_works_in_radians_with_its_own_parameters(knee):
+    r = fit_dof(knee, search="paper")
+    assert r.scale == 1.0 and (r.gain, r.speed) == (1.0, 1.0) and r.stopped in ("eps", "limit")
+    errs, _ = evaluate([(r.genome, 1.0, 1.0)], replace(knee, scale=1.0), params=astar.ABSOLUTE_PARAMS)
+    assert errs[0] == r.error

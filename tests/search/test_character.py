@@ -18,7 +18,7 @@ from snnctl.search import (fit_character, load_controllers, reconstruct, save_co
 from snnctl.search.controllers import SCHEMA, controllers_to_data
 
 DOFS = ["RightKnee.z", "LeftKnee.z", "RightElbow.z"]
-FAST = dict(limit=40, progress=False)
+FAST = dict(limit=40, tune=False, progress=False)
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +77,7 @@ def test_resume_keeps_finished_dofs(fitted, walk, tmp_path):
 
 def test_resume_refuses_a_file_fitted_with_other_settings(fitted, walk):
     _, out = fitted
-    with pytest.raises(SearchError, match=r"fitted with other settings \(search: .*'eps': 0.08.*'eps': 0.05"):
+    with pytest.raises(SearchError, match=r"fitted with other settings \(search: .*'eps': 0.0.*'eps': 0.05"):
         fit_character(walk, dofs=DOFS, workers=1, out=out, eps=0.05, **FAST)
     with pytest.raises(SearchError, match="seed: file 0, now 4"):
         fit_character(walk, dofs=DOFS, workers=1, out=out, seed=4, **FAST)

@@ -1,17 +1,9 @@
-import numpy as np
 import pytest
 
-from snnctl.sim._fixtures import genome_graph
+from snnctl.lang import PAPER_GENOMES, genome_to_word
+from snnctl.network import word_to_graph
 
 
 @pytest.fixture(scope="session")
 def paper_graphs():
-    from snnctl.sim._fixtures import PAPER_GENOMES
-
-    return [genome_graph(g) for g in PAPER_GENOMES]
-
-
-def step_input(n, amp, t0=100):
-    x = np.zeros(n)
-    x[t0:] = amp
-    return x
+    return [word_to_graph(genome_to_word(g)) for g in PAPER_GENOMES.values()]

@@ -1,33 +1,56 @@
-"""The calibration properties (a)-(e) of issue #3, as assertions on the default parameters."""
+"""The calibration properties (a)-(e) of docs/model.md, as assertions on both calibrated parameter sets.
+
+(a) is the paper's Fig. 3 claim; it holds for the absolute set (the paper's search). The range-normalised set
+trades it for a slow facilitation that shapes movements between trigger points (docs/model.md): there the
+facilitating words are slower on a step, which the test states.
+"""
 
 import numpy as np
 import pytest
 
-from snnctl.sim import DEFAULT_PARAMS, simulate
-from snnctl.sim._fixtures import genome_graph
+from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, simulate
+from snnctl.network import genome_graph
 from snnctl.sim.metrics import initial_jerk, step_metrics
 
 T0, N = 100, 1000
 
 
-def _run(genomes, amp):
+SETS = {"absolute": ABSOLUTE_PARAMS, "range": DEFAULT_PARAMS}
+
+
+def _run(genomes, amp, params=DEFAULT_PARAMS):
     td = np.zeros(N)
     td[T0:] = amp
-    res = simulate([genome_graph(g) for g in genomes], td, theta0=0.0)
+    res = simulate([genome_graph(g) for g in genomes], td, theta0=0.0, params=params)
     return res.theta
 
 
 def test_a_fig3_longest_word_closest_to_step():
-    th = _run([[0, 0, 0, 0, 0, 1, 1], [1, 0, 1, 1, 0, 15, 15], [1, 1, 1, 1, 1, 50, 50]], 0.5)
-    errs = [step_metrics(x, amp=0.5, t0=T0)["err"] for x in th]
+    words = [[0, 0, 0, 0, 0, 1, 1], [1, 0, 1, 1, 0, 15, 15], [1, 1, 1, 1, 1, 50, 50]]
+    errs = [step_metrics(x, amp=0.5, t0=T0)["err"] for x in _run(words, 0.5, ABSOLUTE_PARAMS)]
     assert errs[2] < errs[1] < errs[0], errs
+    slow = [step_metrics(x, amp=0.5, t0=T0)["err"] for x in _run(words, 0.5, DEFAULT_PARAMS)]
+    assert slow[1] < slow[0] and slow[2] < slow[0] and slow[2] > errs[2], slow
 
 
 def test_b_facilitation_gradual_onset():
     for n in (20, 50):
-        th = _run([[0, 0, 0, 0, 0, n, n], [0, 1, 1, 0, 0, n, n]], 0.5)
+        th = _run([[0, 0, 0, 0, 0, n, n], [0, 1, 1, 0, 0, n, n]], 0.5, ABSOLUTE_PARAMS)
         j_static, j_fac = (initial_jerk(x, t0=T0) for x in th)
         assert j_fac < 0.7 * j_static, (n, j_static, j_fac)
+
+
+def _speed_peak(theta, t0=T0, smooth=10):
+    v = np.convolve(np.diff(theta[t0:]), np.ones(smooth) / smooth, mode="same")
+    return int(np.argmax(np.abs(v)))
+
+
+def test_b_range_set_facilitation_moves_the_speed_peak_into_the_movement():
+    # the range set's facilitation (333-ms time constant) builds speed up over the movement: the peak of the
+    # speed comes later, as in human movements between trigger points (docs/model.md)
+    for n in (20, 50):
+        plain, fac = _run([[0, 0, 0, 0, 0, n, n], [0, 1, 1, 0, 0, n, n]], 0.5, DEFAULT_PARAMS)
+        assert _speed_peak(fac) > _speed_peak(plain) + 20, (n, _speed_peak(plain), _speed_peak(fac))
 
 
 @pytest.mark.parametrize("n", [20, 50])

@@ -5,11 +5,27 @@ import pytest
 
 from snnctl.errors import BackendError, GraphError, ParameterError, SimulationInputError
 from snnctl.sim import DEFAULT_PARAMS, Params, available_backends, get_backend, simulate
-from snnctl.sim._fixtures import graph_from_genome, graph_from_paths
+from snnctl.lang import genome_to_word, parse_word
+from snnctl.network import word_to_graph
 from snnctl.sim.inputs import check_theta_d, input_from_spec, read_angle_csv
 from snnctl.sim.reference import compile_batch, init_state, simulate as ref_simulate, step
 
 P = DEFAULT_PARAMS
+
+
+def graph_from_genome(genome, *, seed=0):
+    return word_to_graph(genome_to_word(genome), seed=seed)
+
+
+def graph_from_word(text, *, seed=0):
+    return word_to_graph(parse_word(text), seed=seed)
+
+
+# two ff paths on bus + (fac; adapt), one static on bus -, a dN on bus + only, pools 7 and 3
+MULTI_PATH = """net theta_d -> theta {
+  bus + { ff eN => syn fac  ff eN => syn adapt  fb dN => syn  MN[7] }
+  bus - { ff eN => syn  MN[3] }
+}"""
 
 
 def _mn_and_en(net):
@@ -58,7 +74,8 @@ def test_facilitation_one_synapse():
         assert st.f[k] == f
         expected_isyn = (W * f) * 1.0 if st.s[pos["+/eN0"]] else 0.0
         assert st.isyn[pos["+/MN0"]] == expected_isyn
-    assert 1.4 < f <= P.f_max  # f approaches f_max = U_fac/(1-d_fac) at full rate
+    # at the eN's full rate f follows U_fac * (1 - d_fac**n) / (1 - d_fac), below f_max
+    assert 0.5 * P.U_fac * (1 - P.d_fac ** 200) / (1 - P.d_fac) < f <= P.f_max
 
 
 def test_psi_inhibition_one_eN():
@@ -82,7 +99,7 @@ def test_psi_inhibition_one_eN():
 
 def test_step_and_simulate_agree():
     gs = [graph_from_genome([1, 1, 0, 1, 1, 5, 10], seed=3),
-          graph_from_paths(([{"fac": True}, {"psi": True}], [{}]), speed=(True, False), pool=(7, 3), seed=1)]
+          graph_from_word(MULTI_PATH, seed=1)]
     net = compile_batch(gs, P)
     td = np.zeros((2, 150))
     td[:, 20:] = [[0.4], [-0.3]]
@@ -150,8 +167,10 @@ def test_bad_graph():
 def test_batching_equals_individual():
     gs = [graph_from_genome(g, seed=i) for i, g in enumerate(
         [[0, 0, 0, 0, 0, 1, 1], [1, 0, 1, 1, 0, 15, 15], [1, 1, 1, 1, 1, 50, 50], [0, 1, 1, 0, 1, 5, 35]])]
-    gs.append(graph_from_paths(([{"fac": True}, {"psi": True, "fac": True}], [{}, {}]), speed=(True, True),
-                               pool=(9, 4), seed=5))
+    gs.append(graph_from_word("""net theta_d -> theta {
+      bus + { ff eN => syn fac  ff eN => syn fac adapt  fb dN => syn  MN[9] }
+      bus - { ff eN => syn  ff eN => syn  fb dN => syn  MN[4] }
+    }""", seed=5))
     rng = np.random.default_rng(0)
     td = np.cumsum(rng.normal(0, 0.01, (len(gs), 400)), axis=1)
     batch = simulate(gs, td, record=("u",))

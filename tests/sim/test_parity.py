@@ -4,10 +4,16 @@ import numpy as np
 import pytest
 
 from snnctl.sim import simulate
-from snnctl.sim._fixtures import PAPER_GENOMES, genome_graph
+from snnctl.lang import PAPER_GENOMES as _PAPER, genome_to_word
+from snnctl.network import word_to_graph
 from snnctl.sim.parity_cases import compare, knee_angle, make_inputs
 
 N_STEPS = 300
+PAPER_GENOMES = list(_PAPER.values())
+
+
+def genome_graph(genome, seed=0):
+    return word_to_graph(genome_to_word(genome), seed=seed)
 
 
 def _words(n, seed):
@@ -27,7 +33,7 @@ def test_parity_paper_words_many_inputs():
     graphs.append(genome_graph(PAPER_GENOMES[2]))
     r = compare(graphs, np.array(inputs), backend="brian2")
     assert r["identical"] == r["cases"], r
-    assert r["max_theta_diff"] <= 1e-9
+    assert r["max_theta_diff"] == 0.0
 
 
 def test_parity_random_words():
@@ -36,7 +42,7 @@ def test_parity_random_words():
     td = np.array([xs[i % len(xs)] for i in range(len(graphs))])
     r = compare(graphs, td, backend="brian2")
     assert r["identical"] == r["cases"], r
-    assert r["max_theta_diff"] <= 1e-9
+    assert r["max_theta_diff"] == 0.0
 
 
 def test_parity_recorded_state():
@@ -57,9 +63,7 @@ def test_parity_cython_smoke():
 
 def test_compiled_loop_matches_the_numpy_loop_bit_for_bit():
     from snnctl.sim import reference
-    from snnctl.sim.kernel import available, simulate_compiled
-
-    assert available(), "numba is a declared dependency"
+    from snnctl.sim.kernel import simulate_compiled
     graphs = _words(25, seed=11) + [genome_graph(g) for g in PAPER_GENOMES]
     xs = make_inputs(N_STEPS, seed=5)
     td = np.array([xs[i % len(xs)] for i in range(len(graphs))])
