@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 OUT    ?= out
 
-.PHONY: setup demo test test-all validate bench studio clean
+.PHONY: setup demo test test-all validate bench studio wheel check-wheel docs clean
 
 $(VENV)/.installed: pyproject.toml package.json
 	$(PYTHON) -m venv $(VENV)
@@ -33,5 +33,21 @@ bench: setup
 studio: setup
 	$(PY) -m snnctl studio
 
+# sdist and wheel in dist/; the wheel carries three.js (copied from node_modules by setup.py's build step)
+wheel: setup
+	$(PY) -m build --outdir dist .
+
+# build the wheel, install it into a fresh venv outside the checkout, run the demo and the studio from there
+check-wheel: setup
+	$(PY) .ci/check_wheel.py
+
+# the documentation site (Sphinx, warnings are errors) in docs/_build/html/index.html
+$(VENV)/.docs-installed: $(VENV)/.installed
+	$(PY) -m pip install --quiet -e '.[test,docs]'
+	touch $@
+
+docs: $(VENV)/.docs-installed
+	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
+
 clean:
-	rm -rf $(VENV) node_modules $(OUT) validation/out
+	rm -rf $(VENV) node_modules $(OUT) validation/out dist docs/_build docs/api/generated docs/gallery

@@ -38,6 +38,7 @@ from snnctl.errors import (ControllerFileError, EngineUnavailableError, InputFil
                            SnnctlError, UnknownDOFError, WordSyntaxError)
 from snnctl.studio import _motion
 from snnctl.studio import engine as default_engine
+from snnctl.studio.assets import VENDOR_FILES, find_node_modules
 from snnctl.studio.models import (MAX_BODY_BYTES, DofDetail, DofSummary, ErrorModel, HealthModel, JointModel,
                                   MotionModel, RetrainRequest, RevisionModel, SessionResult, StateModel, TriggersRequest,
                                   UndoResult, WordErrorModel, WordRequest)
@@ -46,38 +47,11 @@ __all__ = ["create_app", "find_node_modules", "VENDOR_FILES", "STATIC_DIR"]
 
 STATIC_DIR = Path(__file__).with_name("static")
 
-VENDOR_FILES = {
-    "three/build/three.module.js": "three/build/three.module.js",
-    "three/build/three.core.js": "three/build/three.core.js",
-    "three/examples/jsm/controls/OrbitControls.js": "three/examples/jsm/controls/OrbitControls.js",
-}
-"""URL path under ``/vendor/`` → path under ``node_modules``: the only npm files served."""
 
 _MEDIA = {".js": "text/javascript", ".css": "text/css", ".html": "text/html", ".png": "image/png",
           ".svg": "image/svg+xml", ".json": "application/json"}
 _UNDO_DEPTH = 200
 _TIME_TOL = 1e-6
-
-
-def find_node_modules(start=None):
-    """The ``node_modules`` folder holding three.js; raise a clear error saying to run ``npm install``.
-
-    Looked for, in order: ``$SNNCTL_NODE_MODULES``; ``node_modules`` next to the
-    ``package.json`` of the checkout snnctl was installed from (the repository
-    root, two folders above this package); the current directory.
-    """
-    candidates = []
-    if os.environ.get("SNNCTL_NODE_MODULES"):
-        candidates.append(Path(os.environ["SNNCTL_NODE_MODULES"]))
-    here = Path(start) if start is not None else Path(__file__).resolve().parents[2]
-    candidates += [here / "node_modules", Path.cwd() / "node_modules"]
-    for c in candidates:
-        if all((c / rel).is_file() for rel in VENDOR_FILES.values()):
-            return c.resolve()
-    raise InputFileNotFoundError(
-        "three.js is not installed: looked for node_modules/three/build/three.module.js in "
-        + ", ".join(str(c) for c in candidates)
-        + ". Run `npm install` in the snnctl checkout (the folder with package.json), or set SNNCTL_NODE_MODULES.")
 
 
 # ---------------------------------------------------------------------------------------------------
