@@ -33,6 +33,9 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="snnctl",
         description="Spiking-neural-network joint controllers for 3D character motion (Polykretis et al. 2023).",
+        epilog="examples:\n  snnctl demo\n  snnctl parse examples/words/fig2_b2.snn\n  snnctl fit walk -o walk.json\n"
+               "  snnctl studio\n\n`snnctl COMMAND --help` describes each command, with examples.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"snnctl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")

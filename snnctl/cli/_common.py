@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -10,7 +11,23 @@ from snnctl._io import atomic_write_bytes, atomic_write_text
 from snnctl.errors import InputFileNotFoundError
 
 __all__ = ["read_text_arg", "print_json", "atomic_write_bytes", "atomic_write_text", "existing_path",
-           "load_motion_arg"]
+           "load_motion_arg", "command_help", "BACKENDS_HELP"]
+
+#: The simulator backends, for ``--backend`` help texts (``snnctl.sim.available_backends()``).
+BACKENDS_HELP = ("simulator backend: reference (batched NumPy, default), brian2 (Brian2, numpy target) or "
+                 "brian2-cython (Brian2, Cython target; needs a C compiler)")
+
+
+def command_help(description, *examples):
+    """Keyword arguments of ``add_parser``: `description` and an ``examples:`` epilog, laid out as written.
+
+    >>> kw = command_help("Parse a word.", "snnctl parse word.snn")
+    >>> print(kw["epilog"])
+    examples:
+      snnctl parse word.snn
+    """
+    return {"description": description, "formatter_class": argparse.RawDescriptionHelpFormatter,
+            "epilog": "examples:\n" + "\n".join(f"  {e}" for e in examples)}
 
 
 def read_text_arg(path):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from snnctl.cli._common import load_motion_arg, print_json
+from snnctl.cli._common import BACKENDS_HELP, command_help, load_motion_arg, print_json
 
 __all__ = ["register"]
 
@@ -15,33 +15,56 @@ def _dofs_arg(text):
 
 
 def register(sub):
-    f = sub.add_parser("fit", help="fit one controller per DOF of a motion (Algorithm 2)")
-    f.add_argument("motion", help="motion file (BVH, DeepMimic, CSV) or bundled clip name")
+    f = sub.add_parser("fit", help="fit one controller per DOF of a motion (Algorithm 2)", **command_help(
+        "Fit one controller per DOF of a motion: find its trigger points (Algorithm 1), then search the genome\n"
+        "whose network best follows the DOF between them (Algorithm 2). The controller file is written after\n"
+        "each DOF, so an interrupted fit resumes where it stopped.",
+        "snnctl fit walk -o walk.json                       # every DOF of the bundled walk",
+        "snnctl fit walk -o knees.json --dofs RightKnee.z,LeftKnee.z --workers 2",
+        "snnctl fit clip.bvh -o clip.json --scheduler tcp://127.0.0.1:8786   # on a Dask cluster",
+        "snnctl fit angles.csv --units deg -o angles.json --neighbourhood single"))
+    f.add_argument("motion", help="motion file (.bvh, DeepMimic .txt/.json, .csv table) or a bundled clip name "
+                                    "(snnctl motion info --list)")
     f.add_argument("-o", "--output", required=True, help="controller file to write (resumes if it exists)")
     f.add_argument("--dofs", help="comma-separated DOFs to fit (default: every rotation DOF)")
-    f.add_argument("--backend", default="reference", help="simulator: reference (default) or brian2")
+    f.add_argument("--backend", default="reference", help=BACKENDS_HELP)
     g = f.add_mutually_exclusive_group()
     g.add_argument("--workers", type=int, help="worker processes on this machine (default: CPU count)")
     g.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://127.0.0.1:8786")
     f.add_argument("--seed", type=int, default=0, help="seed of the motor weights (default 0)")
     f.add_argument("--eps", type=float, default=0.08, help="stop a DOF's search at this ERR (default 0.08)")
     f.add_argument("--limit", type=int, default=270, help="genomes evaluated per DOF at most (default 270)")
-    f.add_argument("--neighbourhood", default="paper", help="paper (180 offspring, default) or single (17)")
-    f.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
+    f.add_argument("--neighbourhood", default="paper", help="offspring of a genome in the search: paper (180, the paper's, default) or single "
+                        "(17, one gene changed at a time)")
+    f.add_argument("--units", help="angle units of a CSV joint-angle table: deg or rad (required for .csv)")
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
     f.set_defaults(func=_fit)
 
-    r = sub.add_parser("reconstruct", help="drive fitted controllers with a motion's triggers; write BVH")
+    r = sub.add_parser("reconstruct", help="drive fitted controllers with a motion's triggers; write BVH",
+                       **command_help(
+        "Drive fitted controllers with the trigger points of a motion (the fitted one, or another with the\n"
+        "same DOFs: transfer, §4.3-4.4) and write the reconstruction as BVH; with --report, per-DOF ERR next\n"
+        "to cubic, PCHIP and linear interpolation, as JSON, Markdown and plots.",
+        "snnctl reconstruct walk.json walk -o walk_reconstructed.bvh",
+        "snnctl reconstruct walk.json turn_left0 -o turn_left0.bvh --report report/",
+        "snnctl reconstruct walk.json run -o run.bvh --json --backend brian2"))
     r.add_argument("controllers", help="controller file from 'snnctl fit'")
-    r.add_argument("motion", help="motion to reconstruct (the fitted one, or another with the same DOFs)")
+    r.add_argument("motion", help="motion to reconstruct (the fitted one, or another with the same DOFs): "
+                                  "a file or a bundled clip name")
     r.add_argument("-o", "--output", required=True, help="BVH file to write")
     r.add_argument("--report", help="folder for the report (JSON, Markdown, plots)")
-    r.add_argument("--backend", default="reference", help="simulator: reference (default) or brian2")
-    r.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
+    r.add_argument("--backend", default="reference", help=BACKENDS_HELP)
+    r.add_argument("--units", help="angle units of a CSV joint-angle table: deg or rad (required for .csv)")
     r.add_argument("--json", action="store_true", help="print the report numbers as JSON")
     r.set_defaults(func=_reconstruct)
 
-    d = sub.add_parser("demo", help="the main job: fit the bundled walk, reconstruct it and a variant")
+    d = sub.add_parser("demo", help="the main job: fit the bundled walk, reconstruct it and a variant",
+                       **command_help(
+        "Fit every DOF of the bundled walk, reconstruct the walk and a turning walk (turn_left0) with the\n"
+        "controllers, and write OUT/walk_controllers.json, OUT/*_reconstructed.bvh and OUT/report_*/.\n"
+        "`snnctl studio --controllers OUT/walk_controllers.json` then opens the result.",
+        "snnctl demo",
+        "snnctl demo --out results --workers 2"))
     d.add_argument("--out", default="out", help="output folder (default out/)")
     d.add_argument("--workers", type=int, help="worker processes (default: CPU count)")
     d.set_defaults(func=_demo)

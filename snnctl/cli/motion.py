@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from snnctl.cli._common import atomic_write_bytes, load_motion_arg, print_json
+from snnctl.cli._common import atomic_write_bytes, command_help, load_motion_arg, print_json
 from snnctl.errors import InputFileNotFoundError, MotionFormatError
 
 __all__ = ["register"]
@@ -101,29 +101,50 @@ def _convert(args):
 
 def register(subparsers):
     """Add the ``motion`` command and its actions to ``subparsers``."""
-    p = subparsers.add_parser("motion", help="inspect, plot and convert motion files",
-                              description=__doc__.split("\n\n")[0])
+    p = subparsers.add_parser("motion", help="inspect, plot and convert motion files", **command_help(
+        "Inspect motion files, plot a DOF's trigger points, convert to BVH. Formats read: .bvh, DeepMimic\n"
+        ".txt/.json, .csv joint-angle tables (with --units). Wherever a FILE is expected, the name of a\n"
+        "bundled clip (walk, run, turn_left0, ..., cmu_01_01; `snnctl motion info --list`) is accepted.",
+        "snnctl motion info --list",
+        "snnctl motion info walk",
+        "snnctl motion triggers walk --dof RightKnee.z -o triggers.png",
+        "snnctl motion convert humanoid3d_walk.txt walk.bvh"))
     sub = p.add_subparsers(dest="motion_command", metavar="ACTION")
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
     units = {"choices": ("deg", "rad"), "default": None, "help": "angle units of a CSV table (required for .csv)"}
 
-    info = sub.add_parser("info", help="joints, DOFs with ranges, frames, fps, duration")
+    info = sub.add_parser("info", help="joints, DOFs with ranges, frames, fps, duration", **command_help(
+        "Print a motion's joints, its DOFs with their ranges, the number of frames, the frame rate and the\n"
+        "duration; --list prints the bundled clips instead.",
+        "snnctl motion info --list",
+        "snnctl motion info walk --json",
+        "snnctl motion info angles.csv --units deg"))
     info.add_argument("file", nargs="?", metavar="FILE", help="motion file or bundled clip name")
     info.add_argument("--json", action="store_true", help="print JSON")
     info.add_argument("--list", action="store_true", help="list the bundled clips")
     info.add_argument("--units", **units)
     info.set_defaults(func=_info)
 
-    trig = sub.add_parser("triggers", help="plot a DOF's angle, trigger points and target staircase (Fig. 4)")
-    trig.add_argument("file", metavar="FILE")
+    trig = sub.add_parser("triggers", help="plot a DOF's angle, trigger points and target staircase (Fig. 4)",
+                          **command_help(
+        "Plot one DOF's angle, its trigger points (Algorithm 1: where the derivative changes sign) and the\n"
+        "target staircase the controller follows between them (Fig. 4).",
+        "snnctl motion triggers walk --dof RightKnee.z -o triggers.png",
+        "snnctl motion triggers cmu_01_01 --dof RightForeArm.x --robust -o elbow.svg"))
+    trig.add_argument("file", metavar="FILE", help="motion file or bundled clip name")
     trig.add_argument("--dof", required=True, help="DOF name, e.g. RightKnee.z")
     trig.add_argument("--robust", action="store_true", help="smoothed, minimum-excursion triggers (noisy mocap)")
     trig.add_argument("-o", "--output", required=True, help="output image (.png, .svg, .pdf)")
     trig.add_argument("--units", **units)
     trig.set_defaults(func=_triggers)
 
-    conv = sub.add_parser("convert", help="convert a motion file to BVH (e.g. DeepMimic -> BVH)")
-    conv.add_argument("input", metavar="IN")
-    conv.add_argument("output", metavar="OUT")
+    conv = sub.add_parser("convert", help="convert a motion file to BVH (e.g. DeepMimic -> BVH)", **command_help(
+        "Convert the motion IN (.bvh, DeepMimic .txt/.json, .csv with --units, or a bundled clip name) to the\n"
+        "BVH file OUT (its name must end in .bvh), which Blender and any BVH viewer open.",
+        "snnctl motion convert walk walk.bvh                   # a bundled clip",
+        "snnctl motion convert humanoid3d_run.txt run.bvh     # DeepMimic -> BVH",
+        "snnctl motion convert angles.csv angles.bvh --units deg"))
+    conv.add_argument("input", metavar="IN", help="motion to read: a file or a bundled clip name")
+    conv.add_argument("output", metavar="OUT", help="BVH file to write (.bvh)")
     conv.add_argument("--units", **units)
     conv.set_defaults(func=_convert)

@@ -6,21 +6,27 @@ import io
 
 import numpy as np
 
-from snnctl.cli._common import atomic_write_bytes, print_json, read_text_arg
+from snnctl.cli._common import BACKENDS_HELP, atomic_write_bytes, command_help, print_json, read_text_arg
 from snnctl.errors import ParameterError
 
 __all__ = ["register"]
 
 
 def register(sub):
-    p = sub.add_parser("simulate", help="simulate a word file on an input (step, ramp, sine or CSV)")
+    p = sub.add_parser("simulate", help="simulate a word file on an input (step, ramp, sine or CSV)", **command_help(
+        "Simulate one controller word on a desired-angle input θd(t) and print the final angle, the ERR\n"
+        "against θd and the spike counts per population; with -o, plot θ(t), θd(t) and the spike raster\n"
+        "(the paper's Fig. 3 for a step).",
+        "snnctl simulate examples/words/fig2_b3.snn --input step:0.5 -o step.png",
+        "snnctl simulate examples/words/fig2_b2.snn --input sine:0.4:2 --duration 2 --backend brian2",
+        "snnctl simulate word.snn --input angles.csv --json     # a CSV of time,angle (s, rad)"))
     p.add_argument("file", metavar="WORD_FILE", help="word file, or - for standard input")
     p.add_argument("--input", default="step:0.5",
                    help="step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE] or a CSV of time,angle "
                         "(radians, seconds; default step:0.5)")
     p.add_argument("--duration", type=float, default=None,
                    help="seconds to simulate (default 1.0, or the CSV's length)")
-    p.add_argument("--backend", default="reference", help="reference (default), brian2 or brian2-cython")
+    p.add_argument("--backend", default="reference", help=BACKENDS_HELP)
     p.add_argument("--seed", type=int, default=0, help="seed of the motor weights W (default 0)")
     p.add_argument("--theta0", type=float, default=None, help="initial joint angle (default: the first θd)")
     p.add_argument("-o", "--output", default=None, help="PNG of θ(t), θd(t) and the spike raster")

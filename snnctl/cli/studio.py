@@ -4,14 +4,20 @@ from __future__ import annotations
 
 import sys
 
+from snnctl.cli._common import command_help
+
 __all__ = ["register", "run"]
 
 
 def register(subparsers):
     p = subparsers.add_parser(
         "studio", help="open the interactive studio (3D reference and reconstruction, trigger editing, retraining)",
-        description="Start a local web app to select joints, edit trigger points, retrain a DOF's controller and "
-                    "watch the reference and the reconstruction side by side in 3D. Open the printed address.")
+        **command_help(
+            "Start a local web app to select joints, edit trigger points, retrain a DOF's controller and watch\n"
+            "the reference and the reconstruction side by side in 3D. Open the address it prints.",
+            "snnctl studio                                    # the bundled walk",
+            "snnctl studio walk --controllers out/walk_controllers.json   # after `snnctl demo`",
+            "snnctl studio clip.bvh --port 0                  # any free port"))
     p.add_argument("motion", nargs="?", default=None,
                    help="motion file (BVH, DeepMimic .txt/.json, ...) or a bundled clip name (default: walk)")
     p.add_argument("--controllers", metavar="FILE", default=None,
