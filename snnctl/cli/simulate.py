@@ -77,25 +77,55 @@ def _run(args):
     return 0
 
 
+def _population(nid):
+    """``'+/MN12'`` -> ``('+', 'MN')``."""
+    bus, _, name = nid.partition("/")
+    return bus, name.rstrip("0123456789")
+
+
+def _raster(ax, t, spikes):
+    """Spike raster: one labelled band per population, the + bus above the − bus, coloured as in the drawing."""
+    from snnctl.network.draw import _COLOURS
+
+    order = {"eN": 0, "dN": 1, "PSI": 2, "MN": 3}
+    groups = {}
+    for nid in spikes:
+        groups.setdefault(_population(nid), []).append(nid)
+    # bottom to top: the − bus's MN pool ... its eN, then the + bus's eN ... its MN pool (as in the drawing)
+    keys = (sorted((k for k in groups if k[0] == "-"), key=lambda k: -order.get(k[1], 9))
+            + sorted((k for k in groups if k[0] != "-"), key=lambda k: order.get(k[1], 9)))
+    # one band of equal height per population (a 50-neuron pool and a single eN are both readable)
+    for band, key in enumerate(keys):
+        ids = groups[key]
+        for i, nid in enumerate(ids):
+            st = np.asarray(spikes[nid], dtype=int)
+            y = band + (i + 0.5) / len(ids)
+            ax.plot(t[st], np.full(len(st), y), "|", ms=max(1.5, 12 / len(ids)), mew=0.8,
+                    color=_COLOURS.get(key[1], "black"))
+        if band:
+            ax.axhline(band, color="0.6" if key[0] != keys[band - 1][0] else "0.88", lw=0.8)
+    labels = [f"{k[0].replace('-', '−')}{k[1]}" + (f" ×{len(groups[k])}" if len(groups[k]) > 1 else "") for k in keys]
+    ax.set_yticks(np.arange(len(keys)) + 0.5, labels, fontsize=8)
+    ax.set_ylim(0, len(keys))
+    ax.set_ylabel("spikes")
+    ax.tick_params(axis="y", length=0)
+
+
 def _plot(res, theta_d, summary):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     ax.plot(res.t, theta_d, color="goldenrod", label="θd (desired)")
     ax.plot(res.t, res.theta[0], color="tab:red", label="θ (controlled)")
     ax.set_ylabel("angle (rad)")
-    ax.set_title(f"ERR {summary['err']:.4f} — {summary['backend']}", fontsize=9)
+    genome = summary.get("genome")
+    ax.set_title((f"genome {list(genome)}, " if genome else "") + f"ERR {summary['err']:.4f} vs θd, "
+                 f"{summary['backend']} backend", fontsize=9)
     ax.legend(loc="best", fontsize=8)
-    ids = list(res.spikes[0])
-    for k, nid in enumerate(ids):
-        st = res.spikes[0][nid]
-        ax2.plot(res.t[st], np.full(len(st), k), "|", ms=3, color="tab:blue" if nid.startswith("+") else "tab:green")
-    ax2.set_yticks(range(len(ids)))
-    ax2.set_yticklabels(ids if len(ids) <= 12 else [i if k % max(1, len(ids) // 12) == 0 else "" for k, i in
-                                                     enumerate(ids)], fontsize=6)
+    _raster(ax2, res.t, res.spikes[0])
     ax2.set_xlabel("time (s)")
     fig.tight_layout()
     buf = io.BytesIO()

@@ -62,10 +62,10 @@ def draw_graph(G, *, ax=None, title=None):
         for k, y in enumerate(mn_ys):
             _circle(ax, (5.0, y), "MN", "MN", r=0.2)
             _arrow(ax, (5.0, y), (7.0, 0.0), lw=0.6)
-        if n_mn > drawn:
-            ax.text(5.45, y0, f"×{n_mn}", fontsize=9, va="center")
-        elif n_mn > 1:
-            ax.text(5.45, y0, f"×{n_mn}", fontsize=9, va="center")
+        # the pool size above the + pool and below the - pool, clear of the arrows to θ
+        edge = max(mn_ys) if sgn > 0 else min(mn_ys)
+        ax.text(5.0, edge + sgn * 0.42, f"{n_mn} MN" if n_mn > 1 else "1 MN", fontsize=8, ha="center",
+                va="center")
         en_ys = [y0 + sgn * 0.7 * (i - (len(ens) - 1) / 2) for i in range(len(ens))]
         for en, y in zip(ens, en_ys):
             _circle(ax, (2.2, y), "eN", "eN")
@@ -75,8 +75,6 @@ def draw_graph(G, *, ax=None, title=None):
             psi = next((d["psi"] for d in motor if d["psi"]), None)
             for my in mn_ys:
                 _arrow(ax, (2.2, y), (5.0, my), lw=2.2 if fac else 0.8, color="#dd8452" if fac else "black")
-            if fac:
-                ax.text(3.3, y + sgn * 0.35, "fac", fontsize=8, color="#dd8452", ha="center")
             if psi:
                 py = y + sgn * 1.0
                 _circle(ax, (3.6, py), "PSI", "PSI")
@@ -89,7 +87,7 @@ def draw_graph(G, *, ax=None, title=None):
             _arrow(ax, (7.0, 0.0), (3.6, dy), lw=0.8, ls=":")
             for en, y in zip(ens, en_ys):
                 _arrow(ax, (3.6, dy), (2.2, y), inhibitory=True, lw=1.0, color="#55a868")
-        ax.text(-0.3, y0, f"bus {bus}", fontsize=10, ha="left", va="center", fontweight="bold")
+        ax.text(-0.3, y0, f"bus {bus.replace('-', '−')}", fontsize=10, ha="left", va="center", fontweight="bold")
     # the feedback loop: θ back to the comparison with θd
     ax.annotate("", xy=(0.9, -0.25), xytext=(7.0, -0.25), arrowprops=dict(arrowstyle="-|>", lw=1.0, ls="--",
                 connectionstyle="arc3,rad=0.0", shrinkA=9, shrinkB=4), zorder=1)
@@ -98,7 +96,29 @@ def draw_graph(G, *, ax=None, title=None):
     ax.set_title(title or (f"genome {genome}" if genome else "word (no genome)"), fontsize=10)
     ax.set_xlim(-0.6, 7.6)
     ax.set_ylim(-3.9, 3.9)
+    _legend(ax)
     return fig
+
+
+def _legend(ax):
+    """Neuron kinds and connection types, below the drawing (outside the axes, so over nothing)."""
+    from matplotlib.lines import Line2D
+
+    def dot(kind, label):
+        return Line2D([], [], ls="", marker="o", ms=9, mfc=_COLOURS[kind], mec="black", label=label)
+
+    handles = [
+        dot("eN", "eN: error neuron"), dot("MN", "MN: motor neuron"), dot("dN", "dN: speed (dθ/dt) neuron"),
+        dot("PSI", "PSI: range adaptation"),
+        Line2D([], [], color="black", lw=1.0, label="excitatory synapse"),
+        Line2D([], [], color="#dd8452", lw=2.2, label="facilitating synapse"),
+        Line2D([], [], color="#c44e52", lw=1.2, ls="--", label="presynaptic inhibition"),
+        Line2D([], [], color="#55a868", lw=1.0, label="inhibition of eN by dN"),
+        Line2D([], [], color="black", lw=0.8, ls=":", label="θ to dN"),
+        Line2D([], [], color="black", lw=1.0, ls="--", label="θ fed back to Σ"),
+    ]
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=3, fontsize=7,
+              frameon=False, handlelength=2.2, columnspacing=1.2)
 
 
 def save_drawing(G, path, *, title=None, dpi=120):
