@@ -6,6 +6,10 @@ A controller is a word of the grammar (``grammar/snnctl.lark``): plain text, fre
 Parsing checks it, gives the canonical text, and — for the words the search explores — its 7-gene genome.
 """
 
+import matplotlib
+
+matplotlib.use("Agg")
+
 import snnctl
 
 text = """
@@ -28,3 +32,8 @@ try:
     snnctl.parse_word("net theta_d -> theta { bus + { MN[7] } }")
 except snnctl.SnnctlError as exc:
     print("error:", str(exc).splitlines()[0])
+
+# %%
+# The parsed word compiles to its network: here the + bus has range adaptation (a PSI neuron), the − bus a
+# facilitating synapse, and both have speed feedback (dN).
+snnctl.draw_graph(snnctl.word_to_graph(word, seed=0), title="the word above, as a network")

@@ -6,6 +6,10 @@ Give ``fit_character`` a ``distributed.Client`` (or ``scheduler="tcp://host:8786
 cluster's workers instead of local processes — the same code path. Here the cluster is a ``LocalCluster``.
 """
 
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
 from distributed import Client, LocalCluster
 
 from snnctl.motion import load_bundled
@@ -17,3 +21,16 @@ if __name__ == "__main__":
         cs = fit_character(load_bundled("walk"), dofs=["RightKnee.z", "LeftKnee.z"], client=client, progress=False)
         for d, e in cs.entries.items():
             print(f"{d}: genome {e.genome}, ERR {e.error:.3f}")
+
+    # each DOF's ERR and the word the cluster found for it
+    fig, ax = plt.subplots(figsize=(7, 2.8))
+    names = list(cs.entries)
+    ax.barh(names, [cs.entries[d].error for d in names], color="tab:red", label="SNN ERR")
+    ax.axvline(0.08, color="black", ls="--", lw=1, label="ε = 0.08 (search stops)")
+    for k, d in enumerate(names):
+        ax.text(cs.entries[d].error, k, f"  {list(cs.entries[d].genome)}", va="center", fontsize=8)
+    ax.set_xlabel("ERR (Eq. 5)")
+    ax.set_xlim(0, 0.16)
+    ax.set_title("fitted on a Dask LocalCluster (2 workers)")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
