@@ -28,7 +28,7 @@ if __name__ == "__main__":
     ax.barh(names, [cs.entries[d].error for d in names], color="tab:red", label="SNN ERR")
     ax.axvline(0.08, color="black", ls="--", lw=1, label="ε = 0.08 (search stops)")
     for k, d in enumerate(names):
-        ax.text(cs.entries[d].error, k, f"  {list(cs.entries[d].genome)}", va="center", fontsize=8)
+        ax.text(0.002, k, f"genome {list(cs.entries[d].genome)}", va="center", fontsize=8, color="white")
     ax.set_xlabel("ERR (Eq. 5)")
     ax.set_xlim(0, 0.16)
     ax.set_title("fitted on a Dask LocalCluster (2 workers)")

@@ -41,7 +41,8 @@ def draw_graph(G, *, ax=None, title=None):
     import matplotlib.pyplot as plt
 
     if ax is None:
-        fig, ax = plt.subplots(figsize=(8, 5))
+        fig, ax = plt.subplots(figsize=(7.5, 6.2))
+        fig.subplots_adjust(left=0.02, right=0.98, top=0.94, bottom=0.16)  # room for the legend below
     else:
         fig = ax.figure
     ax.set_aspect("equal")
