@@ -134,6 +134,10 @@ def main(argv=None):
     ax5 = ax[5].twinx()
     ax5.plot(sizes, speed, "s--", color="tab:red", label="peak speed (rad/s)")
     ax5.set_ylabel("peak speed (rad/s)")
+    ax[5].set_ylabel("t90 (s)")
+    h1, l1 = ax[5].get_legend_handles_labels()
+    h2, l2 = ax5.get_legend_handles_labels()
+    ax[5].legend(h1 + h2, l1 + l2, loc="center right", fontsize=7)
     ax[5].set_xlabel("MN pool size")
     ax[5].set_title("(e) time to 90 % and peak speed vs pool")
 
@@ -154,9 +158,23 @@ def main(argv=None):
             print(f"{name} knee: best SNN {ks['best_genome']} ERR {ks['best_err']:.4f} vs cubic "
                   f"{ks['cubic_err']:.4f} ({ks['n_better_than_cubic']} genomes beat cubic)")
     ax[8 if args.no_knee else 8].axis("off") if args.no_knee else None
-    for a in ax[:8]:
-        a.legend(fontsize=7)
-        a.set_xlabel("time (s)") if a is not ax[5] else None
+    # legends where the curves are not
+    where = {0: dict(loc="center right"), 1: dict(loc="lower right"), 2: dict(loc="lower right"),
+             3: dict(loc="lower right"), 4: dict(loc="center right", bbox_to_anchor=(1.0, 0.52), ncol=2),
+             }
+    for k, a in enumerate(ax[:8]):
+        if k == 5 or not a.has_data():
+            continue
+        if k < 6:
+            a.legend(fontsize=7, **where.get(k, {}))
+        a.set_xlabel("time (s)")
+        a.set_ylabel("θ / step amplitude" if k == 2 else "θ (rad)")
+    if not args.no_knee:  # the knee panels' legends go to the empty ninth panel, clear of the curves
+        for k, (y, name) in enumerate(((1.0, "walk"), (0.48, "run"))):
+            h, lab = ax[6 + k].get_legend_handles_labels()
+            leg = ax[8].legend(h, lab, loc="upper left", bbox_to_anchor=(0.0, y), fontsize=8,
+                               title=f"(f) {name} knee", title_fontsize=8, alignment="left")
+            ax[8].add_artist(leg)
     fig.tight_layout()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
