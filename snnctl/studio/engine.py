@@ -1,7 +1,7 @@
 """The studio's one door into the search layer (:mod:`snnctl.search`).
 
 Every call the studio makes into ``snnctl.search`` is in this module, so the
-names of the search API (``docs/search-api.md``) are reconciled in one place.
+names of the search API (:mod:`snnctl.search`) are reconciled in one place.
 The app (:mod:`snnctl.studio.app`) takes an *engine*: any object with the
 functions below as attributes. This module is the default engine; tests may
 pass a small fake with the same four functions.
