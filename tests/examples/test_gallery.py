@@ -25,9 +25,15 @@ def test_example_runs(script, tmp_path):
     assert doc and doc[0].strip() and set(doc[1].strip()) == {"="}, "title docstring (sphinx-gallery style)"
     env = dict(os.environ, SNNCTL_EXAMPLES_OUT=str(tmp_path / "out"), MPLBACKEND="Agg", PYTHONDONTWRITEBYTECODE="1")
     before = {p for p in EXAMPLES.rglob("*") if "__pycache__" not in p.parts}
-    p = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True,
-                       timeout=TIMEOUT_S)
+    # run as `python script.py` would (as __main__, its folder on sys.path), then count the figures it left
+    # open: sphinx-gallery shows those under the example's code
+    runner = ("import runpy, sys; import matplotlib.pyplot as plt; sys.path.insert(0, sys.argv[2]); "
+              "runpy.run_path(sys.argv[1], run_name='__main__'); print('\\nfigures:', len(plt.get_fignums()))")
+    p = subprocess.run([sys.executable, "-c", runner, str(script), str(EXAMPLES)], cwd=tmp_path, env=env,
+                       capture_output=True, text=True, timeout=TIMEOUT_S)
     assert p.returncode == 0, f"{script.name} failed:\n{p.stdout[-2000:]}\n{p.stderr[-3000:]}"
-    assert p.stdout.strip(), f"{script.name} printed nothing"
+    body, _, figures = p.stdout.rpartition("\nfigures:")
+    assert body.strip(), f"{script.name} printed nothing"
+    assert int(figures) >= 1, f"{script.name} draws no figure for the gallery"
     after = {p for p in EXAMPLES.rglob("*") if "__pycache__" not in p.parts}
     assert after == before, f"{script.name} wrote into the repository: {sorted(map(str, after - before))}"
