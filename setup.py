@@ -90,4 +90,5 @@ class SDist(sdist):
         copy_assets(Path(base_dir) / PACKAGED)
 
 
-setup(cmdclass={"build_py": BuildPy, "sdist": SDist})
+if __name__ == "__main__":  # setuptools runs this file as __main__; tests import the helpers above
+    setup(cmdclass={"build_py": BuildPy, "sdist": SDist})
