@@ -18,7 +18,7 @@ BACKENDS_HELP = ("simulator backend: reference (batched NumPy, default), brian2 
                  "brian2-cython (Brian2, Cython target; needs a C compiler)")
 
 
-def command_help(description, *examples):
+def command_help(description: str, *examples: str) -> dict:
     """Keyword arguments of ``add_parser``: `description` and an ``examples:`` epilog, laid out as written.
 
     >>> kw = command_help("Parse a word.", "snnctl parse word.snn")
