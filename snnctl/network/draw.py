@@ -97,27 +97,28 @@ def draw_graph(G, *, ax=None, title=None):
     ax.set_title(title or (f"genome {genome}" if genome else "word (no genome)"), fontsize=10)
     ax.set_xlim(-0.6, 7.6)
     ax.set_ylim(-3.9, 3.9)
-    _legend(ax)
+    kinds = {d["kind"] for _, d in G.nodes(data=True)}
+    motor = [d for _, _, d in G.edges(data=True) if d["kind"] == "motor"]
+    _legend(ax, dn="dN" in kinds, psi=any(d["psi"] for d in motor), fac=any(d["fac"] for d in motor))
     return fig
 
 
-def _legend(ax):
-    """Neuron kinds and connection types, below the drawing (outside the axes, so over nothing)."""
+def _legend(ax, *, dn=True, psi=True, fac=True):
+    """The neuron kinds and connection types drawn, below the drawing (outside the axes, so over nothing)."""
     from matplotlib.lines import Line2D
 
     def dot(kind, label):
         return Line2D([], [], ls="", marker="o", ms=9, mfc=_COLOURS[kind], mec="black", label=label)
 
-    handles = [
-        dot("eN", "eN: error neuron"), dot("MN", "MN: motor neuron"), dot("dN", "dN: speed (dθ/dt) neuron"),
-        dot("PSI", "PSI: range adaptation"),
-        Line2D([], [], color="black", lw=1.0, label="excitatory synapse"),
-        Line2D([], [], color="#dd8452", lw=2.2, label="facilitating synapse"),
-        Line2D([], [], color="#c44e52", lw=1.2, ls="--", label="presynaptic inhibition"),
-        Line2D([], [], color="#55a868", lw=1.0, label="inhibition of eN by dN"),
-        Line2D([], [], color="black", lw=0.8, ls=":", label="θ to dN"),
-        Line2D([], [], color="black", lw=1.0, ls="--", label="θ fed back to Σ"),
-    ]
+    handles = [dot("eN", "eN: error neuron"), dot("MN", "MN: motor neuron")]
+    handles += [dot("dN", "dN: speed (dθ/dt) neuron")] if dn else []
+    handles += [dot("PSI", "PSI: range adaptation")] if psi else []
+    handles += [Line2D([], [], color="black", lw=1.0, label="excitatory synapse")]
+    handles += [Line2D([], [], color="#dd8452", lw=2.2, label="facilitating synapse")] if fac else []
+    handles += [Line2D([], [], color="#c44e52", lw=1.2, ls="--", label="presynaptic inhibition")] if psi else []
+    handles += [Line2D([], [], color="#55a868", lw=1.0, label="inhibition of eN by dN"),
+                Line2D([], [], color="black", lw=0.8, ls=":", label="θ to dN")] if dn else []
+    handles += [Line2D([], [], color="black", lw=1.0, ls="--", label="θ fed back to Σ")]
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=3, fontsize=7,
               frameon=False, handlelength=2.2, columnspacing=1.2)
 
