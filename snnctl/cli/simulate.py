@@ -6,21 +6,27 @@ import io
 
 import numpy as np
 
-from snnctl.cli._common import atomic_write_bytes, print_json, read_text_arg
+from snnctl.cli._common import BACKENDS_HELP, atomic_write_bytes, command_help, print_json, read_text_arg
 from snnctl.errors import ParameterError
 
 __all__ = ["register"]
 
 
 def register(sub):
-    p = sub.add_parser("simulate", help="simulate a word file on an input (step, ramp, sine or CSV)")
+    p = sub.add_parser("simulate", help="simulate a word file on an input (step, ramp, sine or CSV)", **command_help(
+        "Simulate one controller word on a desired-angle input θd(t) and print the final angle, the ERR\n"
+        "against θd and the spike counts per population; with -o, plot θ(t), θd(t) and the spike raster\n"
+        "(the paper's Fig. 3 for a step).",
+        "snnctl simulate examples/words/fig2_b3.snn --input step:0.5 -o step.png",
+        "snnctl simulate examples/words/fig2_b2.snn --input sine:0.4:2 --duration 2 --backend brian2",
+        "snnctl simulate word.snn --input angles.csv --json     # a CSV of time,angle (s, rad)"))
     p.add_argument("file", metavar="WORD_FILE", help="word file, or - for standard input")
     p.add_argument("--input", default="step:0.5",
                    help="step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE] or a CSV of time,angle "
                         "(radians, seconds; default step:0.5)")
     p.add_argument("--duration", type=float, default=None,
                    help="seconds to simulate (default 1.0, or the CSV's length)")
-    p.add_argument("--backend", default="reference", help="reference (default), brian2 or brian2-cython")
+    p.add_argument("--backend", default="reference", help=BACKENDS_HELP)
     p.add_argument("--seed", type=int, default=0, help="seed of the motor weights W (default 0)")
     p.add_argument("--theta0", type=float, default=None, help="initial joint angle (default: the first θd)")
     p.add_argument("-o", "--output", default=None, help="PNG of θ(t), θd(t) and the spike raster")
@@ -71,25 +77,55 @@ def _run(args):
     return 0
 
 
+def _population(nid):
+    """``'+/MN12'`` -> ``('+', 'MN')``."""
+    bus, _, name = nid.partition("/")
+    return bus, name.rstrip("0123456789")
+
+
+def _raster(ax, t, spikes):
+    """Spike raster: one labelled band per population, the + bus above the − bus, coloured as in the drawing."""
+    from snnctl.network.draw import _COLOURS
+
+    order = {"eN": 0, "dN": 1, "PSI": 2, "MN": 3}
+    groups = {}
+    for nid in spikes:
+        groups.setdefault(_population(nid), []).append(nid)
+    # bottom to top: the − bus's MN pool ... its eN, then the + bus's eN ... its MN pool (as in the drawing)
+    keys = (sorted((k for k in groups if k[0] == "-"), key=lambda k: -order.get(k[1], 9))
+            + sorted((k for k in groups if k[0] != "-"), key=lambda k: order.get(k[1], 9)))
+    # one band of equal height per population (a 50-neuron pool and a single eN are both readable)
+    for band, key in enumerate(keys):
+        ids = groups[key]
+        for i, nid in enumerate(ids):
+            st = np.asarray(spikes[nid], dtype=int)
+            y = band + (i + 0.5) / len(ids)
+            ax.plot(t[st], np.full(len(st), y), "|", ms=max(1.5, 12 / len(ids)), mew=0.8,
+                    color=_COLOURS.get(key[1], "black"))
+        if band:
+            ax.axhline(band, color="0.6" if key[0] != keys[band - 1][0] else "0.88", lw=0.8)
+    labels = [f"{k[0].replace('-', '−')}{k[1]}" + (f" ×{len(groups[k])}" if len(groups[k]) > 1 else "") for k in keys]
+    ax.set_yticks(np.arange(len(keys)) + 0.5, labels, fontsize=8)
+    ax.set_ylim(0, len(keys))
+    ax.set_ylabel("spikes")
+    ax.tick_params(axis="y", length=0)
+
+
 def _plot(res, theta_d, summary):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     ax.plot(res.t, theta_d, color="goldenrod", label="θd (desired)")
     ax.plot(res.t, res.theta[0], color="tab:red", label="θ (controlled)")
     ax.set_ylabel("angle (rad)")
-    ax.set_title(f"ERR {summary['err']:.4f} — {summary['backend']}", fontsize=9)
+    genome = summary.get("genome")
+    ax.set_title((f"genome {list(genome)}, " if genome else "") + f"ERR {summary['err']:.4f} vs θd, "
+                 f"{summary['backend']} backend", fontsize=9)
     ax.legend(loc="best", fontsize=8)
-    ids = list(res.spikes[0])
-    for k, nid in enumerate(ids):
-        st = res.spikes[0][nid]
-        ax2.plot(res.t[st], np.full(len(st), k), "|", ms=3, color="tab:blue" if nid.startswith("+") else "tab:green")
-    ax2.set_yticks(range(len(ids)))
-    ax2.set_yticklabels(ids if len(ids) <= 12 else [i if k % max(1, len(ids) // 12) == 0 else "" for k, i in
-                                                     enumerate(ids)], fontsize=6)
+    _raster(ax2, res.t, res.spikes[0])
     ax2.set_xlabel("time (s)")
     fig.tight_layout()
     buf = io.BytesIO()
