@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from snnctl.search.task import ROBUST_ABOVE_FPS
+
 __all__ = ["load_motion", "load_default_motion", "DEFAULT_MOTION", "clip_time", "reference_at", "find_triggers",
            "as_triggers", "target_staircase", "format_bvh", "ROBUST_ABOVE_FPS"]
 
@@ -42,10 +44,6 @@ def clip_time(motion):
 def reference_at(motion, dof, times):
     """The reference angle of ``dof`` at arbitrary clip ``times`` (linear between frames)."""
     return np.interp(np.asarray(times, dtype=float), clip_time(motion), motion.dof(dof))
-
-
-ROBUST_ABOVE_FPS = 60.0
-"""Above this frame rate the robust trigger detector is used (the search layer's default too)."""
 
 
 def find_triggers(motion, dof):

@@ -1,37 +1,42 @@
 """The studio's one door into the search layer (:mod:`snnctl.search`).
 
 Every call the studio makes into ``snnctl.search`` is in this module, so the
-names of the search API (``docs/search-api.md``) are reconciled in one place.
-The app (:mod:`snnctl.studio.app`) takes an *engine*: any object with the
-functions below as attributes. This module is the default engine; tests may
-pass a small fake with the same four functions.
+search API is reconciled in one place. The app (:mod:`snnctl.studio.app`)
+takes an *engine*: any object with the functions below as attributes. This
+module is the default engine; tests that need control over timing pass a
+small fake with the same functions, by name.
 
 The engine works on the clip clock (0 at the first frame) and hands back
 reconstructions on the motion's frame times, plus a decimated copy on the
-controller grid for the plot.
+controller grid for the plot. The controller grid's step is the model's
+``params.dt`` (:data:`snnctl.sim.DEFAULT_PARAMS`, or the loaded controller
+file's parameters): the studio has no time step of its own.
 
 Functions
 ---------
-fit(motion, dof, trigger_times, trigger_values, *, limit, eps, seed, should_stop) -> Outcome
-simulate(motion, dof, word, trigger_times, trigger_values, *, seed) -> Outcome
-save_session(path, motion, entries)
-load_session(path, motion) -> list of dict
+fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop) -> Outcome
+simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed) -> Outcome
+save_session(path, motion, entries, *, params)
+load_session(path, motion) -> LoadedSession
+warm_up(motion, params) -> int
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
-from snnctl.errors import EngineUnavailableError
+import snnctl.search as search
+from snnctl.errors import ControllerFileError
+from snnctl.sim import Params
 from snnctl.studio import _motion
 
-__all__ = ["Outcome", "fit", "simulate", "save_session", "load_session", "available", "DT", "PLOT_POINTS"]
-
-DT = 1e-3
-"""Controller time step (s): the search layer's default."""
+__all__ = ["Outcome", "LoadedSession", "fit", "simulate", "save_session", "load_session", "warm_up",
+           "PLOT_POINTS"]
 
 PLOT_POINTS = 600
 """At most this many samples of the controller grid are sent for the plot."""
@@ -52,28 +57,27 @@ class Outcome:
     stopped: str = ""         # why a fit ended: "eps", "limit", "exhausted", "cancelled" ("" for a simulation)
 
 
-def available():
-    """``(True, "")`` if :mod:`snnctl.search` can be imported, else ``(False, reason)``."""
-    try:
-        import snnctl.search  # noqa: F401
-    except ImportError as exc:
-        return False, f"the search layer (snnctl.search) is not available: {exc}"
-    return True, ""
+@dataclass(frozen=True)
+class LoadedSession:
+    """A controller file as the studio uses it.
+
+    ``entries`` are dicts with the fields of ``snnctl.search.ControllerEntry``;
+    for a file fitted on another motion (``same_motion`` false) their trigger
+    times are ``None``: the studio keeps the loaded motion's own triggers and
+    runs the controllers on them, as ``snnctl.search.reconstruct`` does.
+    """
+
+    entries: list
+    params: Params
+    motion: str
+    duration: float
+    same_motion: bool
 
 
-def _search():
-    try:
-        import snnctl.search as search
-    except ImportError as exc:
-        raise EngineUnavailableError(f"cannot retrain or simulate: the search layer (snnctl.search) is not installed "
-                          f"or not built yet ({exc})") from None
-    return search
-
-
-def _task(search, motion, dof, times, values):
+def _task(motion, dof, times, values, params):
     # the search layer takes triggers on the motion's own clock and shifts them to the clip clock itself
     tr = _motion.as_triggers(times, values, t0=float(motion.times[0]))
-    return search.make_task(motion, dof, dt=DT, triggers=tr)
+    return search.make_task(motion, dof, dt=float(params.dt), triggers=tr)
 
 
 def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started, stopped=""):
@@ -89,66 +93,79 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
                    stopped=stopped)
 
 
-def _err(search, task, theta_grid):
-    return float(search.track_error(task.reference, np.asarray(theta_grid)))
-
-
-def fit(motion, dof, trigger_times, trigger_values, *, limit, eps, seed, should_stop):
+def fit(motion, dof: str, trigger_times, trigger_values, *, params: Params, limit: int, eps: float, seed: int,
+        should_stop: Callable[[], bool]) -> Outcome:
     """Algorithm 2 for one DOF with the given triggers; ``should_stop()`` is polled between generations."""
-    search = _search()
     started = time.perf_counter()
-    task = _task(search, motion, dof, trigger_times, trigger_values)
-    res = search.fit_dof(task, eps=eps, limit=limit, seed=seed, should_stop=should_stop)
+    task = _task(motion, dof, trigger_times, trigger_values, params)
+    res = search.fit_dof(task, eps=eps, limit=limit, seed=seed, params=params, should_stop=should_stop)
     return _outcome(motion, task, res.theta, word=res.word, genome=res.genome, error=res.error,
-                    n_evaluated=res.n_evaluated, started=started, stopped=getattr(res, "stopped", ""))
+                    n_evaluated=res.n_evaluated, started=started, stopped=res.stopped)
 
 
-def simulate(motion, dof, word, trigger_times, trigger_values, *, seed):
+def simulate(motion, dof: str, word, trigger_times, trigger_values, *, params: Params, seed: int) -> Outcome:
     """Run the controller ``word`` (a :class:`snnctl.lang.Word`) on the target of the given triggers."""
     from snnctl.errors import NotRepresentableError
     from snnctl.lang import format_word, word_to_genome
 
-    search = _search()
     started = time.perf_counter()
-    task = _task(search, motion, dof, trigger_times, trigger_values)
-    theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed)
+    task = _task(motion, dof, trigger_times, trigger_values, params)
+    theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed, params=params)
     try:
         genome = word_to_genome(word)
     except NotRepresentableError:
         genome = None
-    return _outcome(motion, task, theta, word=format_word(word), genome=genome, error=_err(search, task, theta),
-                    n_evaluated=1, started=started)
+    error = float(search.track_error(task.reference, np.asarray(theta)))
+    return _outcome(motion, task, theta, word=format_word(word), genome=genome, error=error, n_evaluated=1,
+                    started=started)
 
 
-def save_session(path, motion, entries, *, search_options=None):
-    """Write the studio's controllers as a controller file of the search layer's format.
+def save_session(path, motion, entries, *, params: Params) -> None:
+    """Write the studio's controllers as a controller file of the search layer's format (atomically)."""
+    from dataclasses import asdict
 
-    ``entries`` are dicts with the fields of ``snnctl.search.ControllerEntry``
-    (trigger times on the clip clock, as in controller files).
-    """
-    search = _search()
     cs = search.ControllerSet(
         entries={e["dof"]: search.ControllerEntry(
             dof=e["dof"], word=e["word"], genome=None if e["genome"] is None else tuple(e["genome"]),
             error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
             trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
             n_evaluated=int(e["n_evaluated"])) for e in entries},
-        motion=motion.name, duration=float(motion.duration), dt=DT,
-        search=dict(search_options or {"tool": "snnctl studio"}))
+        motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
+        search={"tool": "snnctl studio"})
     search.save_controllers(path, cs)
 
 
-def load_session(path, motion):
-    """Read a controller file; return its entries as dicts.
-
-    For a file fitted on another motion (name or duration differ), the trigger
-    times are ``None``: the studio keeps the loaded motion's own triggers and
-    runs the controllers on them, as ``snnctl.search.reconstruct`` does.
-    """
-    search = _search()
-    cs = search.load_controllers(path)
+def load_session(path, motion) -> LoadedSession:
+    """Read a controller file for ``motion``; see :class:`LoadedSession`."""
+    try:
+        cs = search.load_controllers(path)
+    except (TypeError, AttributeError, KeyError, OverflowError) as exc:
+        # a field of the wrong type that the reader does not name itself: still the file's fault
+        raise ControllerFileError(f"{Path(path).name}: corrupt controller file ({type(exc).__name__}: {exc})") \
+            from None
     own = cs.motion == motion.name and abs(float(cs.duration) - motion.duration) < 1e-6
-    return [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
-                 trigger_times=list(e.trigger_times) if own else None,
-                 trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated)
-            for e in cs.entries.values()]
+    entries = [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
+                    trigger_times=list(e.trigger_times) if own else None,
+                    trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated)
+               for e in cs.entries.values()]
+    return LoadedSession(entries=entries, params=cs.model_params(), motion=cs.motion, duration=float(cs.duration),
+                         same_motion=own)
+
+
+def warm_up(motion, params: Params) -> int:
+    """Compile the simulator and run one short search, so the first retrain meets its time budget.
+
+    Returns the number of controllers evaluated (the search of the first moving DOF on the clip's first
+    0.3 s, at most 8 controllers).
+    """
+    for dof in motion.dof_names:
+        values = np.asarray(motion.dof(dof), dtype=float)
+        if np.ptp(values) > 1e-9:
+            break
+    else:
+        return 0
+    n = max(2, min(motion.n_frames, int(round(0.3 * motion.fps)) + 1))
+    task = search.task_from_track(dof, np.asarray(motion.times[:n], dtype=float), values[:n], dt=float(params.dt))
+    res = search.fit_dof(task, limit=8, seed=0, params=params)
+    return int(res.n_evaluated)
+

@@ -12,12 +12,19 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 __all__ = ["MAX_TRIGGERS", "MAX_WORD_CHARS", "MAX_BODY_BYTES", "JointModel", "MotionModel", "DofSummary",
            "StateModel", "DofDetail", "TriggersRequest", "WordRequest", "RetrainRequest", "UndoResult",
-           "SessionResult", "RevisionModel", "ErrorModel", "WordErrorModel", "HealthModel"]
+           "SessionResult", "RevisionModel", "ErrorModel", "WordErrorModel", "HealthModel", "MAX_FF_PATHS",
+           "MAX_NEURONS", "MAX_SYNAPSES", "FitAllModel", "FitAllRequest", "SaveAsRequest"]
 
 MAX_TRIGGERS = 2000
 MAX_WORD_CHARS = 20_000
 MAX_BODY_BYTES = 2_000_000
 """Largest request body accepted (a controller file upload is the largest legitimate one)."""
+MAX_FF_PATHS = 32
+"""Most feed-forward paths per bus of a word the studio simulates (the paper's genomes have at most 3)."""
+MAX_NEURONS = 2_200
+"""Most neurons of a word's network the studio simulates (two pools of 1,000 motor neurons and their paths)."""
+MAX_SYNAPSES = 20_000
+"""Most motor synapses (feed-forward paths × pool size, summed over both buses) the studio simulates."""
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
@@ -43,8 +50,8 @@ class HealthModel(BaseModel):
     ok: bool
     motion: str
     engine: str
-    engine_available: bool
-    engine_note: str
+    warm: bool = Field(description="the simulator is compiled and a first search has run")
+    warm_note: str
 
 
 class RevisionModel(BaseModel):
@@ -98,6 +105,8 @@ class StateModel(BaseModel):
     angles: list[list[float]]
     can_undo: bool
     controllers_path: str | None
+    started_from: str | None = Field(default=None, description="the controller file the studio started from")
+    dt: float = Field(description="the model's time step (s), from the model parameters in use")
 
 
 class DofDetail(BaseModel):
@@ -165,3 +174,27 @@ class SessionResult(BaseModel):
     n_controllers: int
     revision: int
 
+
+
+class FitAllRequest(_Strict):
+    seed: int = Field(default=0, ge=0, le=2**31 - 1)
+
+
+class FitAllModel(BaseModel):
+    """Progress of fitting every DOF (Algorithm 2 per DOF, one after the other)."""
+
+    running: bool
+    done: int
+    total: int
+    current: str | None
+    fitted: list[str]
+    skipped: dict[str, str]
+    stopped: str = Field(description="'' while running; then done, cancelled or error: ...")
+
+
+class SaveAsRequest(_Strict):
+    """Save the session under a new file name, next to the studio's controller file."""
+
+    name: str = Field(min_length=6, max_length=125, pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*\.json$",
+                      examples=["walk.edited.controllers.json"])
+    overwrite: bool = False

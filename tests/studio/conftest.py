@@ -1,6 +1,6 @@
-"""Fixtures of the studio tests: an app over the bundled walking clip, with the real engine when the search
-layer can be imported (it can in CI), and with a small deterministic fake where a test needs control over
-timing (superseding, limits)."""
+"""Fixtures of the studio tests: an app over the bundled walking clip with the real engine (snnctl.search),
+and — only for the tests that ask for it by name (``fake``, ``fake_client``) — a small deterministic stand-in
+where a test needs control over timing (superseding, limits)."""
 
 import sys
 from pathlib import Path
@@ -12,11 +12,16 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import studio_fake_engine  # noqa: E402
 
-from snnctl.studio import engine as real_engine  # noqa: E402
+from snnctl.studio import engine as real_engine  # noqa: E402  (a broken search layer fails here, loudly)
 from snnctl.studio._motion import load_default_motion  # noqa: E402
 from snnctl.studio.app import create_app  # noqa: E402
 
-REAL_OK, REAL_NOTE = real_engine.available()
+BASE = "http://127.0.0.1:8765"
+
+
+def authed(app, **kw):
+    """A TestClient that talks to ``app`` as the studio's own page does: its Host, its token."""
+    return TestClient(app, base_url=BASE, headers={"X-Snnctl-Token": app.state.token}, **kw)
 
 
 @pytest.fixture(scope="session")
@@ -26,14 +31,14 @@ def walk():
 
 @pytest.fixture(scope="session")
 def engine():
-    """The real engine (snnctl.search); the fake only if the search layer is missing."""
-    return real_engine if REAL_OK else studio_fake_engine
+    """The real engine (snnctl.search)."""
+    return real_engine
 
 
 @pytest.fixture
 def client(walk, engine, tmp_path):
     app = create_app(walk, engine=engine, controllers_path=tmp_path / "walk.controllers.json")
-    with TestClient(app) as c:
+    with authed(app) as c:
         yield c
 
 
@@ -47,5 +52,5 @@ def fake():
 @pytest.fixture
 def fake_client(walk, fake, tmp_path):
     app = create_app(walk, engine=fake, controllers_path=tmp_path / "walk.controllers.json", max_retrains=2)
-    with TestClient(app) as c:
+    with authed(app) as c:
         yield c

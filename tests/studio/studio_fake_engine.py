@@ -18,19 +18,25 @@ import numpy as np
 from snnctl.errors import ControllerFileError
 from snnctl.lang import format_word, genome_to_word, word_to_genome
 from snnctl.studio import _motion
-from snnctl.studio.engine import Outcome
+from snnctl.sim import DEFAULT_PARAMS
+from snnctl.studio.engine import LoadedSession, Outcome
 
-DT = 1e-3
 POOLS = (1, 5, 10, 15, 20, 35, 50)
 fit_delay = 0.0          # seconds per tried candidate (tests raise it to provoke overlap)
 started = threading.Event()
 
 
-def available():
-    return True, "fake engine (tests)"
+warm_ups = 0            # how often warm_up ran
 
 
-def _run(motion, dof, pool, times, values):
+def warm_up(motion, params):
+    global warm_ups
+    warm_ups += 1
+    return 0
+
+
+def _run(motion, dof, pool, times, values, dt):
+    DT = float(dt)
     t = np.arange(0.0, motion.duration + DT / 2, DT)
     target = _motion.target_staircase(times, values, t)
     tau = 0.25 / pool ** 0.5
@@ -49,30 +55,34 @@ def _run(motion, dof, pool, times, values):
 def _outcome(motion, t, theta, genome, err, n, t0):
     return Outcome(word=format_word(genome_to_word(genome)), genome=tuple(genome), error=err,
                    theta=np.interp(_motion.clip_time(motion), t, theta), plot_t=t[::5], plot_theta=theta[::5],
-                   n_evaluated=n, seconds=time.perf_counter() - t0)
+                   n_evaluated=n, seconds=time.perf_counter() - t0,
+                   stopped="")
 
 
-def fit(motion, dof, trigger_times, trigger_values, *, limit, eps, seed, should_stop):
+def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop):
     t0 = time.perf_counter()
     started.set()
     best = None
     n = 0
+    stopped = "limit"
     for pool in POOLS[:limit]:
         if should_stop():
+            stopped = "cancelled"
             break
         time.sleep(fit_delay)
-        t, theta, err = _run(motion, dof, pool, trigger_times, trigger_values)
+        t, theta, err = _run(motion, dof, pool, trigger_times, trigger_values, params.dt)
         n += 1
         if best is None or (err or 0) < (best[2] or 0):
             best = (pool, (t, theta), err)
     if best is None:
-        t, theta, err = _run(motion, dof, 1, trigger_times, trigger_values)
+        t, theta, err = _run(motion, dof, 1, trigger_times, trigger_values, params.dt)
         best = (1, (t, theta), err)
     pool, (t, theta), err = best
-    return _outcome(motion, t, theta, (0, 0, 0, 0, 0, pool, pool), err, n, t0)
+    out = _outcome(motion, t, theta, (0, 0, 0, 0, 0, pool, pool), err, n, t0)
+    return Outcome(**{**out.__dict__, "stopped": stopped})
 
 
-def simulate(motion, dof, word, trigger_times, trigger_values, *, seed):
+def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed):
     t0 = time.perf_counter()
     try:
         genome = word_to_genome(word)
@@ -80,15 +90,16 @@ def simulate(motion, dof, word, trigger_times, trigger_values, *, seed):
         pool = min(50, max(1, int(word.plus.pool)))
         genome = (0, 0, 0, 0, 0, pool, pool)
     pool = max(1, int(genome[5]))
-    t, theta, err = _run(motion, dof, pool, trigger_times, trigger_values)
+    t, theta, err = _run(motion, dof, pool, trigger_times, trigger_values, params.dt)
     out = _outcome(motion, t, theta, genome, err, 1, t0)
     return Outcome(**{**out.__dict__, "word": format_word(word)})
 
 
-def save_session(path, motion, entries):
+def save_session(path, motion, entries, *, params):
     from snnctl._io import atomic_write_text
 
     atomic_write_text(path, json.dumps({"format": "fake-controllers", "motion": motion.name,
+                                        "duration": motion.duration, "dt": params.dt,
                                         "entries": {e["dof"]: e for e in entries}}))
 
 
@@ -97,6 +108,10 @@ def load_session(path, motion):
         doc = json.loads(open(path, encoding="utf-8").read())
         if doc.get("format") != "fake-controllers":
             raise ControllerFileError(f"{path}: not a controller file (no 'format': 'fake-controllers')")
-        return list(doc["entries"].values())
+        same = doc["motion"] == motion.name and abs(float(doc["duration"]) - motion.duration) < 1e-6
+        entries = [dict(e, trigger_times=e["trigger_times"] if same else None,
+                        trigger_values=e["trigger_values"] if same else None) for e in doc["entries"].values()]
+        return LoadedSession(entries=entries, params=DEFAULT_PARAMS.replace(dt=float(doc["dt"])),
+                             motion=doc["motion"], duration=float(doc["duration"]), same_motion=same)
     except (ValueError, KeyError, AttributeError, TypeError) as exc:
         raise ControllerFileError(f"{path}: corrupt controller file ({exc})") from None

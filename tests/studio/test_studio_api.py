@@ -10,7 +10,7 @@ DOF = "RightKnee.z"
 
 def test_health_and_motion(client, walk):
     h = client.get("/api/health").json()
-    assert h["ok"] and h["motion"] == "walk"
+    assert h["ok"] and h["motion"] == "walk" and h["engine"] == "snnctl.studio.engine"
     m = client.get("/api/motion").json()
     assert m["dof_names"] == list(walk.dof_names)
     assert len(m["angles"]) == walk.n_frames and len(m["angles"][0]) == walk.n_dofs
@@ -105,27 +105,28 @@ def test_session_save_download_load_roundtrip(client, tmp_path, walk):
     assert d["word"] == fit["word"] and np.allclose(d["theta"], fit["theta"], atol=1e-9)
 
 
-def test_saved_file_is_read_by_the_search_layer(client, tmp_path, engine):
-    if engine.__name__.endswith("studio_fake_engine"):
-        pytest.skip("the search layer is not available; the fake engine writes its own format")
+def test_saved_file_is_read_by_the_search_layer(client, tmp_path):
     from snnctl.search import load_controllers
+    from snnctl.sim import DEFAULT_PARAMS
 
     client.post(f"/api/dofs/{DOF}/retrain", json={})
     client.post("/api/session/save")
     cs = load_controllers(tmp_path / "walk.controllers.json")
     assert list(cs.entries) == [DOF] and cs.motion == "walk"
+    assert cs.dt == DEFAULT_PARAMS.dt and cs.model_params() == DEFAULT_PARAMS
 
 
 def test_startup_from_controller_file(walk, engine, tmp_path, client):
-    from fastapi.testclient import TestClient
+    from conftest import authed
 
     from snnctl.studio.app import create_app
 
     client.post(f"/api/dofs/{DOF}/retrain", json={})
     client.post("/api/session/save")
     app = create_app(walk, controllers=tmp_path / "walk.controllers.json", engine=engine)
-    with TestClient(app) as c2:
-        assert c2.get("/api/state").json()["fitted"] == [DOF]
+    with authed(app) as c2:
+        s = c2.get("/api/state").json()
+        assert s["fitted"] == [DOF] and s["started_from"].endswith("walk.controllers.json")
 
 
 def test_export_bvh_is_the_reconstruction(client, walk):
@@ -142,12 +143,18 @@ def test_export_bvh_is_the_reconstruction(client, walk):
 def test_index_and_vendor_files(client):
     html = client.get("/").text
     assert '"three": "/vendor/three/build/three.module.js"' in html and "https://" not in html
-    for url in ("/static/js/main.js", "/static/js/character.js", "/static/js/plot.js", "/static/style.css",
-                "/vendor/three/build/three.module.js", "/vendor/three/build/three.core.js",
-                "/vendor/three/examples/jsm/controls/OrbitControls.js"):
-        r = client.get(url)
-        assert r.status_code == 200, url
-        assert "http://" not in r.text[:0]  # served, not redirected
+    expected = {"/static/js/main.js": ("text/javascript", "createPlot"),
+                "/static/js/character.js": ("text/javascript", "export function buildCharacter"),
+                "/static/js/plot.js": ("text/javascript", "export function createPlot"),
+                "/static/style.css": ("text/css", "#panel-c"),
+                "/vendor/three/build/three.module.js": ("text/javascript", "three.core.js"),
+                "/vendor/three/build/three.core.js": ("text/javascript", "REVISION"),
+                "/vendor/three/examples/jsm/controls/OrbitControls.js": ("text/javascript", "class OrbitControls")}
+    for url, (media, marker) in expected.items():
+        r = client.get(url, follow_redirects=False)
+        assert r.status_code == 200, url  # served, not redirected
+        assert r.headers["content-type"].startswith(media), (url, r.headers["content-type"])
+        assert marker in r.text, url
     assert "openapi" in client.get("/openapi.json").json()
     assert client.get("/docs").status_code == 404  # FastAPI's page would load scripts from a CDN
 
