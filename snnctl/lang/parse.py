@@ -174,11 +174,12 @@ class _ToWord(lark.Transformer):
     @lark.v_args(meta=True)
     def mn_pool(self, meta, children):
         tok = children[0]
-        size = int(tok)
+        size = int(tok) if len(tok) <= len(str(MAX_POOL)) else MAX_POOL + 1  # no int() of a 5000-digit text
         if size > MAX_POOL:
             lines = self._text.splitlines()
             ctx = lines[tok.line - 1] + "\n" + " " * (tok.column - 1) + "^" if tok.line <= len(lines) else ""
-            label = f"pool size {size} is too large (allowed: 1 to {MAX_POOL} motor neurons)"
+            shown = tok if len(tok) <= 12 else f"{tok[:6]}… ({len(tok)} digits)"
+            label = f"pool size {shown} is too large (allowed: 1 to {MAX_POOL} motor neurons)"
             raise WordSyntaxError(f"{self._source}:{tok.line}:{tok.column}: {label}\n{ctx}", line=tok.line,
                                   column=tok.column, context=ctx, expected=[f"1..{MAX_POOL}"], label=label,
                                   source=self._source)

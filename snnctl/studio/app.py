@@ -161,10 +161,9 @@ def create_app(motion: Any = None, controllers: str | Path | None = None, engine
         state.closing = False
         warming = None
         if warm_up:
+            state.warm.clear()
+            state.warm_note = "warming up"
             warming = asyncio.get_running_loop().run_in_executor(state.pool(), state.warm_up)
-        else:
-            state.warm_note = "warm-up switched off"
-            state.warm.set()
         yield
         state.shutdown()  # running retrains stop at their next poll
         if warming is not None and warming.done() and not warming.cancelled():

@@ -31,7 +31,7 @@ from typing import Callable
 import numpy as np
 
 import snnctl.search as search
-from snnctl.errors import ControllerFileError
+from snnctl.errors import ControllerFileError, SnnctlError
 from snnctl.sim import Params
 from snnctl.studio import _motion
 
@@ -139,7 +139,9 @@ def load_session(path, motion) -> LoadedSession:
     """Read a controller file for ``motion``; see :class:`LoadedSession`."""
     try:
         cs = search.load_controllers(path)
-    except (TypeError, AttributeError, KeyError, OverflowError) as exc:
+    except SnnctlError:
+        raise
+    except (TypeError, ValueError, AttributeError, KeyError, OverflowError) as exc:
         # a field of the wrong type that the reader does not name itself: still the file's fault
         raise ControllerFileError(f"{Path(path).name}: corrupt controller file ({type(exc).__name__}: {exc})") \
             from None

@@ -196,8 +196,9 @@ class StudioState:
         self.max_sims = self.max_retrains + 2
         self.sim_slots = threading.BoundedSemaphore(self.max_sims)
         self._pool: ThreadPoolExecutor | None = None
-        self.warm = threading.Event()
-        self.warm_note = "not warmed up yet"
+        self.warm = threading.Event()  # cleared while a warm-up runs (see the app's lifespan)
+        self.warm.set()
+        self.warm_note = "no warm-up ran"
         self.fit_all_job = FitAllModel(running=False, done=0, total=0, current=None, fitted=[], skipped={},
                                        stopped="")
         self._fit_all_cancel = threading.Event()

@@ -27,6 +27,8 @@ started = threading.Event()
 
 
 warm_ups = 0            # how often warm_up ran
+last_fit = {}           # the last fit's DOF and how many candidates it tried before it ended
+running = threading.Event()  # set while a fit runs
 
 
 def warm_up(motion, params):
@@ -61,7 +63,16 @@ def _outcome(motion, t, theta, genome, err, n, t0):
 
 def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop):
     t0 = time.perf_counter()
+    running.set()
     started.set()
+    try:
+        return _fit(motion, dof, trigger_times, trigger_values, params=params, limit=limit, should_stop=should_stop,
+                    t0=t0)
+    finally:
+        running.clear()
+
+
+def _fit(motion, dof, trigger_times, trigger_values, *, params, limit, should_stop, t0):
     best = None
     n = 0
     stopped = "limit"
@@ -79,6 +90,8 @@ def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed,
         best = (1, (t, theta), err)
     pool, (t, theta), err = best
     out = _outcome(motion, t, theta, (0, 0, 0, 0, 0, pool, pool), err, n, t0)
+    last_fit.clear()
+    last_fit.update(dof=dof, tried=n, stopped=stopped)
     return Outcome(**{**out.__dict__, "stopped": stopped})
 
 

@@ -1,4 +1,7 @@
-"""Retrains run off the event loop, are bounded in number, and a superseded one is discarded."""
+"""Retrains run off the event loop, are bounded in number, and a superseded one is discarded.
+
+Behaviour only; how fast a superseded retrain stops and how fast reads answer during a retrain are measured by
+validation/bench_studio.py."""
 
 import threading
 import time
@@ -23,13 +26,12 @@ def test_superseded_retrain_is_discarded(fake_client, fake):
     assert fake.started.wait(5)
     d = fake_client.get(f"/api/dofs/{DOF}").json()
     edited = sorted(d["trigger_times"] + [0.33])
-    t0 = time.perf_counter()
     assert fake_client.put(f"/api/dofs/{DOF}/triggers", json={"times": edited}).status_code == 200
     t.join(10)
     r = out["r"]
     assert r.status_code == 409 and "superseded" in r.json()["detail"]
-    # it stops at its next poll (within one 0.5-s candidate), far before the 3.5 s of a full run
-    assert time.perf_counter() - t0 < 2.0, "the retrain should stop at its next poll, not run to the end"
+    # it stopped at its next poll, not after all 7 candidates
+    assert fake.last_fit["stopped"] == "cancelled" and fake.last_fit["tried"] < 7
     now = fake_client.get(f"/api/dofs/{DOF}").json()
     assert now["trigger_times"] == pytest.approx(edited) and now["word"] is None
 
@@ -65,10 +67,9 @@ def test_other_requests_answer_while_retraining(fake_client, fake):
     fake.started.clear()
     t, out = _in_thread(lambda: fake_client.post(f"/api/dofs/{DOF}/retrain", json={}))
     assert fake.started.wait(5)
-    t0 = time.perf_counter()
     assert fake_client.get("/api/state").status_code == 200
     assert fake_client.get("/api/dofs/LeftKnee.z").status_code == 200
-    assert time.perf_counter() - t0 < 2.0  # not blocked until the retrain ends
+    assert fake.running.is_set() and t.is_alive()  # answered while the retrain still ran
     t.join(10)
     assert out["r"].status_code == 200
 
@@ -119,7 +120,7 @@ def test_time_budget_stops_the_search_and_keeps_the_best():
     kept. This is what bounds a retrain's answer time on longer clips."""
     from dataclasses import replace
 
-    from fastapi.testclient import TestClient
+    from conftest import authed
 
     from snnctl.motion import load_bundled
     from snnctl.studio.app import create_app
@@ -127,7 +128,7 @@ def test_time_budget_stops_the_search_and_keeps_the_best():
     m = load_bundled("cmu_01_01")
     n = int(2.0 * m.fps) + 1
     m = replace(m, angles=m.angles[:n], times=m.times[:n], root_positions=m.root_positions[:n])
-    with TestClient(create_app(m)) as c:
+    with authed(create_app(m)) as c:
         r = c.post("/api/dofs/RightLeg.z/retrain", json={"seconds": 0.01})
         assert r.status_code == 200, r.text
         det = c.get("/api/dofs/RightLeg.z").json()

@@ -1,6 +1,6 @@
 """Schemathesis: requests generated from the studio's OpenAPI schema never get a 5xx answer.
 
-Two runs over the real engine: every operation on its own (40 examples each, over 1,000 in all), and a
+Two runs over the real engine: every operation on its own (60 examples each, over 1,000 in all), and a
 stateful run that chains operations (edits, retrains, undo, save, load) the way a session does. Slow (a few
 minutes): ``.ci/run`` runs it; ``pytest -m "not slow"`` does not.
 """
@@ -24,7 +24,7 @@ app = create_app(engine=real_engine, controllers_path=_tmp / "walk.controllers.j
 HEADERS = {"X-Snnctl-Token": "schemathesis-token", "Host": "127.0.0.1:8765"}
 schema = schemathesis.openapi.from_asgi("/openapi.json", app, headers=HEADERS)
 N_OPERATIONS = sum(1 for _ in schema.get_all_operations())
-EXAMPLES = 40
+EXAMPLES = 60
 
 
 def test_schema_covers_the_api():
