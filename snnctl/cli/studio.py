@@ -2,52 +2,75 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
+from pathlib import Path
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "DEMO_CONTROLLERS"]
+
+DEMO_CONTROLLERS = Path("out") / "walk_controllers.json"
+"""The controller file ``make demo`` writes; the studio starts from it when it opens the walk without a file."""
 
 
 def register(subparsers):
     p = subparsers.add_parser(
         "studio", help="open the interactive studio (3D reference and reconstruction, trigger editing, retraining)",
         description="Start a local web app to select joints, edit trigger points, retrain a DOF's controller and "
-                    "watch the reference and the reconstruction side by side in 3D. Open the printed address.")
+                    "watch the reference and the reconstruction side by side in 3D. Open the printed address: it "
+                    "carries the launch token the studio requires (other web pages and other machines cannot drive "
+                    "it). With no motion and no --controllers, the studio opens the bundled walk and starts from "
+                    f"{DEMO_CONTROLLERS} when that file exists (what `make demo` writes).",
+        epilog="examples:\n  snnctl studio\n  snnctl studio cmu_01_01 --controllers cmu.controllers.json\n"
+               "  snnctl studio walk --host 0.0.0.0 --port 9000   # reachable from other machines, token required",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("motion", nargs="?", default=None,
                    help="motion file (BVH, DeepMimic .txt/.json, ...) or a bundled clip name (default: walk)")
     p.add_argument("--controllers", metavar="FILE", default=None,
                    help="controller file to start from (if it exists) and to save to "
                         "(default: MOTION_NAME.controllers.json in the current folder)")
     p.add_argument("--host", default="127.0.0.1",
-                   help="address to bind (default: 127.0.0.1, this machine only)")
+                   help="address to bind (default: 127.0.0.1, this machine only); any other address needs the token")
     p.add_argument("--port", type=int, default=8765, help="port (default: 8765; 0 picks a free one)")
     p.add_argument("--max-retrains", type=int, default=2, metavar="N", help="retrains allowed at once (default: 2)")
     p.add_argument("--retrain-seconds", type=float, default=0.9, metavar="S",
                    help="time budget of a retrain: the search stops before a generation that would overrun it "
                         "and keeps the best controller so far (default: 0.9)")
+    p.add_argument("--no-token", action="store_true",
+                   help="do not require the launch token (only with a loopback --host; other pages on this "
+                        "machine's browser are still kept out by the Host and Origin checks)")
     p.set_defaults(func=run)
 
 
 def run(args):
-    from pathlib import Path
-
     import uvicorn
 
     from snnctl.errors import SearchError
     from snnctl.studio import _motion
     from snnctl.studio.app import create_app, find_node_modules
+    from snnctl.studio.security import LOOPBACK_HOSTS, is_loopback
 
     if not 0 <= args.port <= 65535:
         raise SearchError(f"--port {args.port}: must be between 0 and 65535")
     if args.max_retrains < 1:
         raise SearchError(f"--max-retrains {args.max_retrains}: must be at least 1")
-    node_modules = find_node_modules()  # fail before loading anything if three.js is missing
-    motion = _motion.load_default_motion() if args.motion is None else _motion.load_motion(args.motion)
     if not args.retrain_seconds > 0:
         raise SearchError(f"--retrain-seconds {args.retrain_seconds}: must be positive")
+    loopback = is_loopback(args.host)
+    if args.no_token and not loopback:
+        raise SearchError(f"--host {args.host} makes the studio reachable from other machines and requires the "
+                          "token: drop --no-token")
+    node_modules = find_node_modules()  # fail before loading anything if three.js is missing
+    motion = _motion.load_default_motion() if args.motion is None else _motion.load_motion(args.motion)
     save_to = Path(args.controllers) if args.controllers else Path(f"{motion.name}.controllers.json")
     start_from = save_to if save_to.is_file() else None
+    from_demo = (start_from is None and args.controllers is None and args.motion is None
+                 and DEMO_CONTROLLERS.is_file())
+    if from_demo:
+        start_from = DEMO_CONTROLLERS
     app = create_app(motion, controllers=start_from, controllers_path=save_to, max_retrains=args.max_retrains,
-                     retrain_seconds=args.retrain_seconds, node_modules=node_modules)
+                     retrain_seconds=args.retrain_seconds, node_modules=node_modules, require_token=not args.no_token,
+                     allowed_hosts=(set(LOOPBACK_HOSTS) | {args.host}) if loopback else None)
+    token = app.state.token
     config = uvicorn.Config(app, host=args.host, port=args.port, log_level="warning")
     server = uvicorn.Server(config)
 
@@ -59,12 +82,21 @@ def run(args):
         for s in server.servers:
             for sock in s.sockets:
                 host, port = sock.getsockname()[:2]
-                shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
-                print(f"snnctl studio: {motion.name} at http://{shown}:{port}/  (Ctrl+C to stop)", flush=True)
-                print(f"snnctl studio: sessions are saved to {save_to}"
-                      + (" (loaded)" if start_from else ""), flush=True)
-                if args.host not in ("127.0.0.1", "localhost", "::1"):
-                    print(f"snnctl studio: warning: listening on {args.host}, reachable from other machines",
+                shown = "127.0.0.1" if host in ("0.0.0.0", "::") else (f"[{host}]" if ":" in host else host)
+                query = f"?token={token}" if token else ""
+                print(f"snnctl studio: {motion.name} at http://{shown}:{port}/{query}  (Ctrl+C to stop)", flush=True)
+                if from_demo:
+                    n = len(app.state.studio.entries())
+                    print(f"snnctl studio: started from {DEMO_CONTROLLERS} (written by `make demo`): {n} controllers; "
+                          f"Save writes {save_to}", flush=True)
+                else:
+                    print(f"snnctl studio: sessions are saved to {save_to}" + (" (loaded)" if start_from else ""),
+                          flush=True)
+                if not loopback:
+                    print(f"snnctl studio: warning: listening on {args.host}, reachable from other machines; the "
+                          "token in the address is required for every request", file=sys.stderr, flush=True)
+                elif not token:
+                    print("snnctl studio: warning: --no-token: any program on this machine can drive the studio",
                           file=sys.stderr, flush=True)
                 return
 

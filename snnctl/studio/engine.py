@@ -155,19 +155,19 @@ def load_session(path, motion) -> LoadedSession:
 
 
 def warm_up(motion, params: Params) -> int:
-    """Compile the simulator and run one short search, so the first retrain meets its time budget.
+    """Compile the simulator and run one whole search, so the first retrain meets its time budget.
 
-    Returns the number of controllers evaluated (the search of the first moving DOF on the clip's first
-    0.3 s, at most 8 controllers).
+    The search (Algorithm 2, up to 270 controllers) runs on the first 2 s of the first moving DOF; it
+    compiles the kernel and builds the graphs the search visits. Returns the number of controllers
+    evaluated (0 for a motion where nothing moves).
     """
     for dof in motion.dof_names:
         values = np.asarray(motion.dof(dof), dtype=float)
-        if np.ptp(values) > 1e-9:
+        if np.ptp(values) > 1e-3:
             break
     else:
         return 0
-    n = max(2, min(motion.n_frames, int(round(0.3 * motion.fps)) + 1))
+    n = max(2, min(motion.n_frames, int(round(2.0 * motion.fps)) + 1))
     task = search.task_from_track(dof, np.asarray(motion.times[:n], dtype=float), values[:n], dt=float(params.dt))
-    res = search.fit_dof(task, limit=8, seed=0, params=params)
+    res = search.fit_dof(task, limit=270, eps=1e-6, seed=0, params=params)
     return int(res.n_evaluated)
-

@@ -44,9 +44,9 @@ def client(walk, engine, tmp_path):
 
 @pytest.fixture
 def fake():
-    studio_fake_engine.fit_delay = 0.0
+    studio_fake_engine.fit_delay = studio_fake_engine.warm_delay = 0.0
     yield studio_fake_engine
-    studio_fake_engine.fit_delay = 0.0
+    studio_fake_engine.fit_delay = studio_fake_engine.warm_delay = 0.0
 
 
 @pytest.fixture

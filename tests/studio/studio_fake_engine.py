@@ -31,8 +31,12 @@ last_fit = {}           # the last fit's DOF and how many candidates it tried be
 running = threading.Event()  # set while a fit runs
 
 
+warm_delay = 0.0        # seconds the warm-up takes (tests raise it)
+
+
 def warm_up(motion, params):
     global warm_ups
+    time.sleep(warm_delay)
     warm_ups += 1
     return 0
 

@@ -3,6 +3,7 @@
 import subprocess
 import sys
 import time
+import urllib.error
 import urllib.request
 
 import pytest
@@ -36,30 +37,79 @@ def test_found_from_the_checkout():
     (["studio", "no-such-file.bvh"], "no-such-file.bvh: no such file"),
     (["studio", "--port", "70000"], "--port 70000"),
     (["studio", "--max-retrains", "0"], "--max-retrains 0"),
+    (["studio", "--host", "0.0.0.0", "--no-token"], "--host 0.0.0.0 makes the studio reachable from other machines "
+                                                    "and requires the token"),
 ])
 def test_bad_arguments_exit_2(argv, message, capsys):
     assert main(argv) == 2
     assert message in capsys.readouterr().err
 
 
-def test_starts_and_prints_its_address(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "snnctl", "studio", "--port", "0"], cwd=tmp_path,
+def _start(cwd, *args):
+    proc = subprocess.Popen([sys.executable, "-m", "snnctl", "studio", "--port", "0", *args], cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()
+    assert line.startswith("snnctl studio: walk at http://127.0.0.1:"), (line, proc.stderr.read() if proc.poll() else "")
+    return proc, line.split(" at ")[1].split()[0]
+
+
+def _get(url, headers=None):
+    deadline = time.time() + 10
+    while True:
+        try:
+            with urllib.request.urlopen(urllib.request.Request(url, headers=headers or {}), timeout=2) as r:
+                return r.read()
+        except urllib.error.HTTPError:
+            raise
+        except OSError:
+            if time.time() > deadline:
+                raise
+            time.sleep(0.2)
+
+
+def test_starts_and_prints_its_address_with_a_token(tmp_path):
+    proc, url = _start(tmp_path)
     try:
-        line = proc.stdout.readline()
-        assert line.startswith("snnctl studio: walk at http://127.0.0.1:"), (line, proc.stderr.read() if proc.poll() else "")
-        url = line.split(" at ")[1].split()[0]
-        deadline = time.time() + 10
-        while True:
-            try:
-                with urllib.request.urlopen(url + "api/health", timeout=2) as r:
-                    assert b'"motion":"walk"' in r.read()
-                break
-            except OSError:
-                if time.time() > deadline:
-                    raise
-                time.sleep(0.2)
+        base, _, query = url.partition("?")
+        assert query.startswith("token=") and len(query) > 30
+        token = query[len("token="):]
+        assert b'"motion":"walk"' in _get(base + "api/health?" + query)
+        assert b'"motion":"walk"' in _get(base + "api/health", {"X-Snnctl-Token": token})
+        with pytest.raises(urllib.error.HTTPError) as e:
+            _get(base + "api/health")
+        assert e.value.code == 403
+        with pytest.raises(urllib.error.HTTPError) as e:
+            _get(base + "api/health", {"X-Snnctl-Token": token, "Host": "evil.example"})
+        assert e.value.code == 403
         assert "walk.controllers.json" in proc.stdout.readline()
+    finally:
+        proc.terminate()
+        proc.wait(10)
+
+
+def test_starts_from_the_demo_controllers_and_says_so(tmp_path):
+    """`make demo` writes out/walk_controllers.json; a plain `snnctl studio` in that folder starts from it."""
+    from snnctl.search import load_controllers
+    from snnctl.studio import engine
+    from snnctl.studio._motion import load_default_motion
+
+    walk = load_default_motion()
+    (tmp_path / "out").mkdir()
+    entries = [dict(dof="RightKnee.z", genome=(0, 0, 0, 0, 0, 10, 10), word=None, error=0.1,
+                    trigger_times=[0.0, walk.duration], trigger_values=[0.0, 0.0], seed=0, n_evaluated=1)]
+    from snnctl.lang import format_word, genome_to_word
+    from snnctl.sim import DEFAULT_PARAMS
+
+    entries[0]["word"] = format_word(genome_to_word(entries[0]["genome"]))
+    engine.save_session(tmp_path / "out" / "walk_controllers.json", walk, entries, params=DEFAULT_PARAMS)
+    assert list(load_controllers(tmp_path / "out" / "walk_controllers.json").entries) == ["RightKnee.z"]
+    proc, url = _start(tmp_path)
+    try:
+        note = proc.stdout.readline()
+        assert "started from out/walk_controllers.json (written by `make demo`): 1 controllers" in note, note
+        assert "Save writes walk.controllers.json" in note
+        base, _, query = url.partition("?")
+        assert b'"fitted":["RightKnee.z"]' in _get(base + "api/state?" + query)
     finally:
         proc.terminate()
         proc.wait(10)
