@@ -40,6 +40,7 @@ let chars = null, groundY = 0, lateral = 'z', prevCenter = null;
 function resize() {
   const w = viewport.clientWidth, h = viewport.clientHeight;
   renderer.setSize(w, h, false); camera.aspect = w / Math.max(h, 1); camera.updateProjectionMatrix();
+  if (!userMoved) aim();
 }
 new ResizeObserver(resize).observe(viewport);
 
@@ -64,10 +65,51 @@ function buildScene(motion) {
   const floor = new THREE.Mesh(new THREE.PlaneGeometry(40, 40), new THREE.ShadowMaterial({ opacity: 0.35 }));
   floor.rotation.x = -Math.PI / 2; floor.position.y = groundY + 0.001; floor.receiveShadow = true; scene.add(floor);
   layout();
-  const c = center();
-  const side = lateral === 'z' ? new THREE.Vector3(1.2, 0.35, 3.4) : new THREE.Vector3(3.4, 0.35, 1.2);
-  camera.position.copy(c).add(side.multiplyScalar(0.95)); controls.target.copy(c); controls.update();
+  frameView();
 }
+
+// Frame the figures: the box both characters fill over the clip (around the followed centre), fitted into
+// the camera's view from the side, so any skeleton is whole in view (head and feet included).
+let viewSide = null, userMoved = false;
+function frameView() {
+  const M = S.motion, n = M.angles.length, box = new THREE.Box3(), b = new THREE.Box3();
+  for (let f = 0; f < n; f += Math.max(1, Math.floor(n / 30))) {
+    for (const ch of [chars.ref, chars.rec]) ch.setPose(M.angles[f], M.root_positions[f]);
+    const c = center();
+    for (const ch of [chars.ref, chars.rec]) { b.setFromObject(ch.figure); box.union(b.translate(c.clone().negate())); }
+  }
+  S.viewBox = box;
+  viewSide = (lateral === 'z' ? new THREE.Vector3(1.2, 0.35, 3.4) : new THREE.Vector3(3.4, 0.35, 1.2)).normalize();
+  pose();
+  aim();
+}
+function aim() {
+  if (!S.viewBox || !chars) return;
+  const c = center(), mid = S.viewBox.getCenter(new THREE.Vector3()), target = c.clone().add(mid);
+  const fwd = viewSide.clone().negate(), right = new THREE.Vector3().crossVectors(fwd, camera.up).normalize();
+  const up = new THREE.Vector3().crossVectors(right, fwd);
+  const tanV = Math.tan(THREE.MathUtils.degToRad(camera.fov / 2)) * 0.95, tanH = tanV * camera.aspect;
+  let d = 0.5;
+  const { min, max } = S.viewBox;
+  for (const x of [min.x, max.x]) for (const y of [min.y, max.y]) for (const z of [min.z, max.z]) {
+    const p = new THREE.Vector3(x, y, z).sub(mid);
+    const depth = p.dot(fwd);
+    d = Math.max(d, Math.abs(p.dot(right)) / tanH - depth, Math.abs(p.dot(up)) / tanV - depth);
+  }
+  camera.position.copy(target).addScaledVector(viewSide, d); controls.target.copy(target); controls.update();
+  prevCenter = c.clone();
+}
+controls.addEventListener('start', () => { userMoved = true; });
+// where the figures appear on screen (normalised device coordinates of the view box), for the end-to-end test
+S.viewExtent = () => {
+  const c = center(), out = { minX: Infinity, maxX: -Infinity, minY: Infinity, maxY: -Infinity };
+  const { min, max } = S.viewBox;
+  for (const x of [min.x, max.x]) for (const y of [min.y, max.y]) for (const z of [min.z, max.z]) {
+    const p = new THREE.Vector3(x, y, z).add(c).project(camera);
+    out.minX = Math.min(out.minX, p.x); out.maxX = Math.max(out.maxX, p.x); out.minY = Math.min(out.minY, p.y); out.maxY = Math.max(out.maxY, p.y);
+  }
+  return out;
+};
 
 function layout() {
   const overlay = $('overlay').checked;
@@ -160,7 +202,7 @@ function buildTree(motion) {
     const li = document.createElement('li');
     const span = document.createElement('span');
     span.className = 'joint' + (j.dofs.length ? '' : ' nodof');
-    span.textContent = j.name; span.dataset.joint = j.name;
+    span.textContent = j.name; span.dataset.joint = j.name; span.title = j.dofs.length ? `${j.name}: ${j.dofs.join(', ')}` : j.name;
     if (j.dofs.length) span.onclick = () => selectJoint(j.name);
     li.appendChild(span);
     const ch = kids.get(j.name).filter(c => !c.end_site);
@@ -289,10 +331,23 @@ async function undo() {
 $('undo').onclick = undo;
 
 // ---------------------------------------------------------------------------------------------- sessions
+async function saveAs(reason) {
+  const name = window.prompt((reason ? reason + '\n\n' : '') + 'Save as (a file name next to the current controller file):',
+                             `${S.motion.name}.edited.controllers.json`);
+  if (!name) { status('not saved', true); return; }
+  try { const r = await api('POST', '/api/session/save-as', { name }); status(`saved ${r.n_controllers} controllers to ${r.path}`); await refreshState(); }
+  catch (e) {
+    if (e.status === 409 && /exists/.test(e.message) && window.confirm(`${e.message}\n\nOverwrite ${name}?`)) {
+      const r = await api('POST', '/api/session/save-as', { name, overwrite: true });
+      status(`saved ${r.n_controllers} controllers to ${r.path}`); await refreshState();
+    } else status(e.message, true);
+  }
+}
 $('save').onclick = async () => {
   try { const r = await api('POST', '/api/session/save'); status(`saved ${r.n_controllers} controllers to ${r.path}`); }
-  catch (e) { status(e.message, true); }
+  catch (e) { if (e.status === 409) await saveAs(e.message); else status(e.message, true); }
 };
+$('save-as').onclick = () => saveAs('');
 $('load').onchange = async ev => {
   const file = ev.target.files[0]; if (!file) return;
   try {
@@ -301,6 +356,44 @@ $('load').onchange = async ev => {
     status(`loaded ${r.n_controllers} controllers from ${file.name}`);
   } catch (e) { status(`cannot load ${file.name}: ${e.message}`, true); }
   ev.target.value = '';
+};
+
+async function waitWarm() {
+  $('engine-note').textContent = 'compiling the simulator (once)…';
+  for (;;) {
+    await new Promise(r => setTimeout(r, 500));
+    try { const h = await api('GET', '/api/health'); if (h.warm) { $('engine-note').textContent = ''; return; } }
+    catch (e) { return; }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------- fit every DOF
+function showFitAll(p) {
+  $('fit-all').textContent = p.running ? 'Cancel fit' : 'Fit all DOFs';
+  $('fit-all-progress').hidden = !p.running; $('fit-all-progress').max = p.total; $('fit-all-progress').value = p.done;
+  if (p.running) status(`fitting every DOF: ${p.done}/${p.total}` + (p.current ? ` · ${p.current}` : ''));
+  else if (p.stopped) status(`fitted ${p.fitted.length} DOFs` + (Object.keys(p.skipped).length ? `, skipped ${Object.keys(p.skipped).length}` : '') +
+    (p.stopped !== 'done' ? ` (${p.stopped})` : ''), p.stopped.startsWith('error'));
+}
+async function followFitAll() {
+  S.busy++;
+  try {
+    let last = -1;
+    for (;;) {
+      const p = await api('GET', '/api/fit-all');
+      S.fitAll = p; showFitAll(p);
+      if (p.done !== last) { last = p.done; await refreshState(); if (S.dof) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(S.dof)}`)); }
+      if (!p.running) break;
+      await new Promise(r => setTimeout(r, 400));
+    }
+  } finally { S.busy--; }
+}
+$('fit-all').onclick = async () => {
+  try {
+    if (S.fitAll && S.fitAll.running) { await api('POST', '/api/fit-all/cancel'); return; }
+    S.fitAll = await api('POST', '/api/fit-all', {}); showFitAll(S.fitAll); followFitAll();
+  }
+  catch (e) { status(e.message, e.status !== 409); }
 };
 
 // other tabs may edit the same session: follow the shared revision
@@ -321,14 +414,18 @@ setInterval(async () => {
     const [health, motion] = await Promise.all([api('GET', '/api/health'), api('GET', '/api/motion')]);
     S.motion = motion;
     $('motion-name').textContent = `${motion.name} · ${motion.times.length} frames · ${motion.duration.toFixed(2)} s`;
-    $('engine-note').textContent = health.engine_available ? '' : `⚠ ${health.engine_note}`;
+    if (!health.warm) waitWarm();
+    if (location.search.includes('token=')) history.replaceState(null, '', location.pathname);  // keep it out of sight
     await refreshState();
+    if (S.state.started_from) status(`started from ${S.state.started_from}: ${S.state.fitted.length} DOFs reconstructed`);
     buildTree(motion);
     buildScene(motion);
     resize();
     requestAnimationFrame(tick);
     const first = motion.dof_names.find(d => /knee/i.test(d)) || motion.dof_names[0];
     await selectDof(first);
+    const fa = await api('GET', '/api/fit-all');
+    if (fa.running) followFitAll();
     document.body.dataset.ready = '1';
   } catch (e) { status(`cannot start: ${e.message}`, true); }
 })();

@@ -6,8 +6,18 @@
 // The first and last triggers (start and end of the clip, Algorithm 1) keep their times.
 const COLORS = { ref: '#5aa9ff', tgt: '#e8c547', rec: '#4cd08a', stale: '#4cd08a88', trg: '#ff5a5a',
                  grid: '#2a2f38', text: '#8a94a3', head: '#ffffff55' };
-const PAD = { l: 52, r: 12, t: 10, b: 24 };
+const PAD = { l: 52, r: 14, t: 10, b: 24 };
 const HIT = 8;
+
+// Round tick values (1, 2 or 5 × 10^k apart) covering [lo, hi], about `count` of them; decimals to show them.
+export function niceTicks(lo, hi, count = 5) {
+  const span = Math.max(hi - lo, 1e-12), raw = span / Math.max(1, count);
+  const mag = 10 ** Math.floor(Math.log10(raw));
+  const step = [1, 2, 5, 10].map(m => m * mag).find(x => x >= raw * (1 - 1e-9));
+  const ticks = [];
+  for (let k = Math.ceil(lo / step - 1e-9); k * step <= hi + step * 1e-9; k++) ticks.push(Number((k * step).toPrecision(12)));
+  return { ticks, step, decimals: Math.max(0, -Math.floor(Math.log10(step) + 1e-9)) };
+}
 
 function interp(ts, vs, t) {
   if (t <= ts[0]) return vs[0];
@@ -25,6 +35,7 @@ export function createPlot(canvas, { onTriggers }) {
   let playhead = 0;
   let drag = null;         // {i, moved}
   let yr = [0, 1];
+  let ticksDrawn = null;   // what the axes show, for tests
 
   const W = () => canvas.clientWidth, Hh = () => canvas.clientHeight;
   const duration = () => d.times[d.times.length - 1];
@@ -51,15 +62,24 @@ export function createPlot(canvas, { onTriggers }) {
     const m = Math.max((hi - lo) * 0.08, 1e-3); yr = [lo - m, hi + m];
     // grid and axes (degrees on the axis, radians in the data)
     ctx.font = '11px ui-monospace, monospace'; ctx.fillStyle = COLORS.text; ctx.strokeStyle = COLORS.grid; ctx.lineWidth = 1;
-    for (let k = 0; k <= 4; k++) {
-      const v = yr[0] + (k / 4) * (yr[1] - yr[0]);
-      ctx.beginPath(); ctx.moveTo(PAD.l, Y(v)); ctx.lineTo(W() - PAD.r, Y(v)); ctx.stroke();
-      ctx.fillText(`${(v * 180 / Math.PI).toFixed(0)}°`, 6, Y(v) + 4);
+    const deg = 180 / Math.PI, yt = niceTicks(yr[0] * deg, yr[1] * deg, Math.max(2, Math.floor((Hh() - PAD.t - PAD.b) / 28)));
+    ctx.textAlign = 'right';
+    for (const v of yt.ticks) {
+      ctx.beginPath(); ctx.moveTo(PAD.l, Y(v / deg)); ctx.lineTo(W() - PAD.r, Y(v / deg)); ctx.stroke();
+      ctx.fillText(`${v.toFixed(yt.decimals)}°`, PAD.l - 6, Y(v / deg) + 4);
     }
-    for (let k = 0; k <= 5; k++) {
-      const t = (k / 5) * duration();
-      ctx.fillText(`${t.toFixed(2)}s`, X(t) - 14, Hh() - 6);
+    const xt = niceTicks(0, duration(), Math.max(2, Math.floor((W() - PAD.l - PAD.r) / 70)));
+    const xLabels = [];
+    for (const t of xt.ticks) {
+      const text = `${t.toFixed(xt.decimals)} s`, w = ctx.measureText(text).width;
+      // centred under the tick, but kept inside the canvas (the last label is never cut off)
+      const left = Math.min(W() - 2 - w, Math.max(2, X(t) - w / 2));
+      ctx.textAlign = 'left'; ctx.fillText(text, left, Hh() - 6);
+      ctx.beginPath(); ctx.moveTo(X(t), Hh() - PAD.b); ctx.lineTo(X(t), Hh() - PAD.b + 4); ctx.stroke();
+      xLabels.push({ t, text, left, right: left + w });
     }
+    ctx.textAlign = 'left';
+    ticksDrawn = { x: xLabels, y: yt.ticks, width: W() };
     const line = (ts, vs, color, width = 2, dash = []) => {
       ctx.strokeStyle = color; ctx.lineWidth = width; ctx.setLineDash(dash); ctx.beginPath();
       ts.forEach((t, i) => (i ? ctx.lineTo(X(t), Y(vs[i])) : ctx.moveTo(X(t), Y(vs[i]))));
@@ -125,5 +145,6 @@ export function createPlot(canvas, { onTriggers }) {
     // positions in client pixels, for tests and keyboard-free automation
     clientPoint(t, v) { const r = canvas.getBoundingClientRect(); return { x: r.left + X(t), y: r.top + Y(v) }; },
     staircase,
+    ticks: () => ticksDrawn,
   };
 }
