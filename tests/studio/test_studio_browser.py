@@ -1,9 +1,12 @@
-"""End to end in headless Chromium: load the studio, select a joint, add a trigger, retrain, see the change.
+"""End to end in headless Chromium: load the studio, select a joint, add a trigger, retrain, see the change;
+open a demo-like fit with every DOF reconstructed; other sites' pages cannot drive the studio.
 
 Needs Debian's ``chromium`` at /usr/bin/chromium and playwright-python (CI installs both). Without the
 browser the test is skipped with a loud reason; it never silently passes.
 """
 
+import contextlib
+import json
 import os
 import shutil
 import socket
@@ -25,33 +28,49 @@ if not CHROMIUM.exists():
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright (python) is not installed")
 
 
-@pytest.fixture
-def server(walk, engine, tmp_path):
-    import uvicorn
-
-    from snnctl.studio.app import create_app
-
-    app = create_app(walk, engine=engine, controllers_path=tmp_path / "walk.controllers.json")
+def _free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def _serve(app, port=None):
+    import uvicorn
+
+    port = port or _free_port()
     srv = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
     th = threading.Thread(target=srv.run, daemon=True)
     th.start()
-    for _ in range(200):
+    for _ in range(400):
         if srv.started:
             break
         time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}"
-    srv.should_exit = True
-    th.join(10)
+    try:
+        yield f"http://127.0.0.1:{port}"
+    finally:
+        srv.should_exit = True
+        th.join(10)
+
+
+@pytest.fixture
+def studio_app(walk, engine, tmp_path):
+    from snnctl.studio.app import create_app
+
+    return create_app(walk, engine=engine, controllers_path=tmp_path / "walk.controllers.json")
+
+
+@pytest.fixture
+def server(studio_app):
+    with _serve(studio_app) as url:
+        yield url
 
 
 def _detail(page):
     return page.evaluate("() => window.studio.detail")
 
 
-def test_select_joint_add_trigger_retrain(server, tmp_path):
+def test_select_joint_add_trigger_retrain(server, studio_app, tmp_path):
     shots = tmp_path / "screenshots"
     shots.mkdir()
     requests, errors = [], []
@@ -60,9 +79,11 @@ def test_select_joint_add_trigger_retrain(server, tmp_path):
         page = browser.new_page(viewport={"width": 1400, "height": 850})
         page.on("request", lambda r: requests.append(r.url))
         page.on("pageerror", lambda e: errors.append(str(e)))
-        page.goto(server + "/")
+        page.goto(server + "/?token=" + studio_app.state.token)
         page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
+        assert "token" not in page.url  # dropped from the address bar; the page works from its cookie
         page.screenshot(path=str(shots / "1-loaded.png"))
+        _check_layout(page)
 
         # C: click a bone on the 3D character (the reference's right forearm) to select its joint
         page.click("#play")  # pause, so the pose does not move between projecting and clicking
@@ -122,6 +143,132 @@ def test_select_joint_add_trigger_retrain(server, tmp_path):
     outside = [u for u in requests if not u.startswith(server)]
     assert not outside, f"the page loaded something from the network: {outside}"
     assert any("/vendor/three/build/three.module.js" in u for u in requests)
-    if os.environ.get("SNNCTL_UPDATE_SCREENSHOT"):  # refresh the README's picture on request only
-        shutil.copyfile(shots / "3-retrained.png", DOCS_SHOT)
     print("screenshots in", shots)
+
+
+def _check_layout(page):
+    """The figures are whole in view, every joint name is readable, the plot's ticks are round and inside."""
+    ext = page.evaluate("() => window.studio.viewExtent()")
+    assert -1 <= ext["minX"] and ext["maxX"] <= 1 and -1 <= ext["minY"] and ext["maxY"] <= 1, ext
+    clipped = page.evaluate("""() => { const t = document.getElementById('joint-tree').getBoundingClientRect();
+        return [...document.querySelectorAll('#joint-tree .joint')].filter(s => {
+          const r = s.getBoundingClientRect(); return r.right > t.right + 0.5 || r.left < t.left - 0.5; })
+          .map(s => s.dataset.joint); }""")
+    assert not clipped, f"joint names cut off in the tree: {clipped}"
+    ticks = page.evaluate("() => window.studio.plot.ticks()")
+    assert ticks["x"] and ticks["x"][-1]["right"] <= ticks["width"] and ticks["x"][0]["left"] >= 0
+    for t in [x["t"] for x in ticks["x"]] + ticks["y"]:
+        step = abs(ticks["x"][1]["t"] - ticks["x"][0]["t"]) if t in [x["t"] for x in ticks["x"]] else abs(ticks["y"][1] - ticks["y"][0])
+        assert abs(t / step - round(t / step)) < 1e-6, (t, step)
+    for step in (abs(ticks["x"][1]["t"] - ticks["x"][0]["t"]), abs(ticks["y"][1] - ticks["y"][0])):
+        mant = step / 10 ** np.floor(np.log10(step))
+        assert min(abs(mant - m) for m in (1, 2, 5, 10)) < 1e-6, step
+
+
+def test_opens_a_demo_like_fit_with_every_dof_reconstructed(walk, tmp_path):
+    """After `snnctl fit walk` (what `make demo` runs), the studio starts from its controllers: all DOFs shown."""
+    from snnctl.cli import main
+    from snnctl.studio.app import create_app
+
+    ctl = tmp_path / "walk_controllers.json"
+    assert main(["fit", "walk", "-o", str(ctl), "--workers", "1"]) == 0
+    doc = json.loads(ctl.read_text())
+    n_fitted = len(doc["dofs"])
+    assert n_fitted + len(doc.get("skipped", {})) == walk.n_dofs
+    app = create_app(walk, controllers=ctl, controllers_path=tmp_path / "walk.controllers.json")
+    with _serve(app) as url, sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        page = browser.new_page(viewport={"width": 1400, "height": 850})
+        page.goto(url + "/?token=" + app.state.token)
+        page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
+        assert page.evaluate("() => window.studio.state.fitted.length") == n_fitted
+        note = page.inner_text("#fitted-note")
+        assert note.startswith(f"{n_fitted}/{walk.n_dofs} DOFs reconstructed"), note
+        assert "started from" in page.inner_text("#status")
+        fitted_joints = page.evaluate("() => [...document.querySelectorAll('#joint-tree .joint.fitted')].length")
+        assert fitted_joints >= 10
+        page.click("#play")  # pause on a telling pose for the screenshot
+        page.evaluate("() => { window.studio.t = 0.45; }")
+        page.wait_for_timeout(400)
+        page.screenshot(path=str(tmp_path / "demo.png"))
+        browser.close()
+    if os.environ.get("SNNCTL_UPDATE_SCREENSHOT"):  # refresh the docs' picture on request only
+        shutil.copyfile(tmp_path / "demo.png", DOCS_SHOT)
+
+
+def test_cmu_skeleton_is_framed_and_its_tree_readable(tmp_path):
+    """The 31-joint CMU skeleton: head and feet in view, long joint names (RightFingerBase) not cut off."""
+    from snnctl.motion import load_bundled
+    from snnctl.studio.app import create_app
+
+    app = create_app(load_bundled("cmu_01_01"), controllers_path=tmp_path / "c.json")
+    with _serve(app) as url, sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        page = browser.new_page(viewport={"width": 1400, "height": 850})
+        page.goto(url + "/?token=" + app.state.token)
+        page.wait_for_selector('body[data-ready="1"]', timeout=30_000)
+        _check_layout(page)
+        browser.close()
+
+
+def test_other_sites_cannot_drive_the_studio(studio_app, server, tmp_path):
+    """A page on another site posts text/plain (no preflight) and submits a form; a rebinding name reaches the
+    studio's port. Nothing changes and nothing is saved; without the token even the studio's own page is refused."""
+    import http.server
+
+    port = int(server.rsplit(":", 1)[1])
+    evil = f"""<html><body><form id=f method=post enctype=text/plain action="{server}/api/session/save">
+        <input name=x value=y></form><script>
+        Promise.all([
+          fetch("{server}/api/undo", {{method: "POST", mode: "no-cors", credentials: "include",
+                headers: {{"Content-Type": "text/plain"}}, body: "x"}}),
+          fetch("{server}/api/dofs/RightKnee.z/retrain", {{method: "POST", mode: "no-cors", credentials: "include",
+                headers: {{"Content-Type": "text/plain"}}, body: "{{}}"}}),
+        ]).finally(() => {{ document.title = "sent"; }});
+        </script></body></html>""".encode()
+
+    class Evil(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html")
+            self.end_headers()
+            self.wfile.write(evil)
+
+        def log_message(self, *a):
+            pass
+
+    evil_srv = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Evil)
+    threading.Thread(target=evil_srv.serve_forever, daemon=True).start()
+    state = studio_app.state.studio
+    seen = []
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=str(CHROMIUM),
+                                        args=ARGS + ["--host-resolver-rules=MAP rebind.test 127.0.0.1"])
+            ctx = browser.new_context()
+            page = ctx.new_page()
+            page.goto(server + "/?token=" + studio_app.state.token)  # the user has the studio open (cookie set)
+            page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
+            page.on("response", lambda r: seen.append((r.url, r.status)))
+            before = (state.revision, len(state.undo_stack), dict(state.generation))
+            attacker = ctx.new_page()
+            attacker.on("response", lambda r: seen.append((r.url, r.status)))
+            attacker.goto(f"http://localhost:{evil_srv.server_port}/")
+            attacker.wait_for_function("() => document.title === 'sent'", timeout=10_000)
+            with attacker.expect_navigation() as nav:
+                attacker.evaluate("() => document.getElementById('f').submit()")
+            assert nav.value.status == 403 and "refused" in attacker.content()
+            assert (state.revision, len(state.undo_stack), dict(state.generation)) == before
+            assert not (tmp_path / "walk.controllers.json").exists()
+            # DNS rebinding: another name for 127.0.0.1 reaches the port, with the Host it was asked for
+            r = attacker.goto(f"http://rebind.test:{port}/api/state")
+            assert r.status == 403 and "Host" in r.text()
+            # no token, no studio
+            fresh = browser.new_context().new_page()
+            r = fresh.goto(server + "/")
+            assert r.status == 403 and "token" in r.text()
+            browser.close()
+    finally:
+        evil_srv.shutdown()
+    assert {(u.rsplit("/api/", 1)[-1], s) for u, s in seen if "/api/" in u} >= {("undo", 403),
+                                                                               ("dofs/RightKnee.z/retrain", 403)}, seen

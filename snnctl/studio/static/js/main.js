@@ -417,7 +417,7 @@ setInterval(async () => {
     if (!health.warm) waitWarm();
     if (location.search.includes('token=')) history.replaceState(null, '', location.pathname);  // keep it out of sight
     await refreshState();
-    if (S.state.started_from) status(`started from ${S.state.started_from}: ${S.state.fitted.length} DOFs reconstructed`);
+    if (S.state.started_from) status(`started from ${S.state.started_from.split(/[\/\\]/).pop()}: ${S.state.fitted.length} DOFs reconstructed`);
     buildTree(motion);
     buildScene(motion);
     resize();
