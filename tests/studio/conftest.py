@@ -37,7 +37,8 @@ def engine():
 
 @pytest.fixture
 def client(walk, engine, tmp_path):
-    app = create_app(walk, engine=engine, controllers_path=tmp_path / "walk.controllers.json")
+    # no start-up warm-up per test (one process compiles once); test_studio_startup.py tests the warm-up
+    app = create_app(walk, engine=engine, controllers_path=tmp_path / "walk.controllers.json", warm_up=False)
     with authed(app) as c:
         yield c
 

@@ -165,6 +165,7 @@ def _check_layout(page):
         assert min(abs(mant - m) for m in (1, 2, 5, 10)) < 1e-6, step
 
 
+@pytest.mark.slow
 def test_opens_a_demo_like_fit_with_every_dof_reconstructed(walk, tmp_path):
     """After `snnctl fit walk` (what `make demo` runs), the studio starts from its controllers: all DOFs shown."""
     from snnctl.cli import main
@@ -196,6 +197,7 @@ def test_opens_a_demo_like_fit_with_every_dof_reconstructed(walk, tmp_path):
         shutil.copyfile(tmp_path / "demo.png", DOCS_SHOT)
 
 
+@pytest.mark.slow
 def test_cmu_skeleton_is_framed_and_its_tree_readable(tmp_path):
     """The 31-joint CMU skeleton: head and feet in view, long joint names (RightFingerBase) not cut off."""
     from snnctl.motion import load_bundled

@@ -93,6 +93,7 @@ def test_fit_all_can_be_cancelled(fake_client, fake, walk):
     assert p["stopped"] == "cancelled" and p["done"] < walk.n_dofs
 
 
+@pytest.mark.slow
 def test_fit_all_with_the_real_search_reconstructs_every_moving_dof(client, walk):
     assert client.post("/api/fit-all", json={}).status_code == 200
     p, _ = _wait_fit_all(client, timeout=300)
