@@ -31,7 +31,6 @@ __all__ = [
     "ControllerFileError",
     "SchedulerError",
     "InputFileNotFoundError",
-    "EngineUnavailableError",
 ]
 
 
@@ -120,6 +119,3 @@ class SchedulerError(SnnctlError, ConnectionError):
 class InputFileNotFoundError(SnnctlError, FileNotFoundError):
     """A file named on the command line or in an API call that does not exist."""
 
-
-class EngineUnavailableError(SearchError):
-    """The studio cannot retrain or simulate because the search layer is missing or failed to import."""

@@ -1,9 +1,14 @@
-"""Benchmark: how fast the studio answers a retrain (issue #7: under a second for one DOF of a 1-2 s clip).
+"""Benchmark: how fast the studio answers (a retrain of one DOF of a 1-2 s clip in under a second).
 
-Measures, through the real FastAPI app (in-process TestClient, the real search layer), the wall time of
-``POST /api/dofs/{dof}/retrain`` for every rotation DOF of the bundled walk (1.27 s) and for a few DOFs of a 2 s
-slice of the 120 fps CMU capture, after one warm-up retrain (the first call pays numba's compile/cache load,
-reported separately). Prints medians and spreads and saves JSON (``--out``, default ``validation/out/``).
+Measures, through the real FastAPI app (in-process TestClient, the real search layer, the start-up warm-up):
+
+- the wall time of ``POST /api/dofs/{dof}/retrain`` for every rotation DOF of the bundled walk (1.27 s) and for
+  a few DOFs of a 2 s slice of the 120 fps CMU capture; the first retrain after start-up is reported apart,
+  with the number of controllers it evaluated against the second's (the warm-up should make them equal);
+- how soon a superseded retrain answers 409 after the edit that supersedes it (it stops at its next poll);
+- how fast ``GET /api/state`` answers while a retrain runs (retrains run off the event loop).
+
+Prints medians and spreads and saves JSON (``--out``, default: a scratch folder).
 """
 
 from __future__ import annotations
@@ -12,36 +17,74 @@ import argparse
 import json
 import platform
 import statistics
+import sys
+import tempfile
+import threading
 import time
 from dataclasses import replace
 from pathlib import Path
 
 
-def _retrain(client, dof):
-    t0 = time.perf_counter()
-    r = client.post(f"/api/dofs/{dof}/retrain", json={})
-    dt = time.perf_counter() - t0
-    if r.status_code != 200:
-        raise SystemExit(f"retrain of {dof} failed: {r.status_code} {r.text}")
-    return dt, client.get(f"/api/dofs/{dof}").json()["stopped"]
-
-
-def _measure(motion, dofs):
+def _client(motion):
     from fastapi.testclient import TestClient
 
     from snnctl.studio.app import create_app
 
-    with TestClient(create_app(motion)) as c:
-        cold, _ = _retrain(c, dofs[0])
+    app = create_app(motion)
+    return TestClient(app, base_url="http://127.0.0.1:8765", headers={"X-Snnctl-Token": app.state.token})
+
+
+def _retrain(client, dof, **body):
+    t0 = time.perf_counter()
+    r = client.post(f"/api/dofs/{dof}/retrain", json=body)
+    dt = time.perf_counter() - t0
+    if r.status_code != 200:
+        raise SystemExit(f"retrain of {dof} failed: {r.status_code} {r.text}")
+    d = r.json()
+    return dt, d["stopped"], d["n_evaluated"]
+
+
+def _measure(motion, dofs):
+    with _client(motion) as c:
+        first = _retrain(c, dofs[0])
+        second = _retrain(c, dofs[0])
         rows = {d: _retrain(c, d) for d in dofs}
-    times = [t for t, _ in rows.values()]
-    return {"cold_first_s": cold, "median_s": statistics.median(times), "max_s": max(times),
-            "min_s": min(times), "n": len(times), "per_dof": {d: {"s": t, "stopped": s} for d, (t, s) in rows.items()}}
+    times = [t for t, _, _ in rows.values()]
+    return {"first_after_start": {"s": first[0], "stopped": first[1], "n_evaluated": first[2]},
+            "second": {"s": second[0], "stopped": second[1], "n_evaluated": second[2]},
+            "median_s": statistics.median(times), "max_s": max(times), "min_s": min(times), "n": len(times),
+            "per_dof": {d: {"s": t, "stopped": s, "n_evaluated": n} for d, (t, s, n) in rows.items()}}
+
+
+def _supersede_and_reads(motion, dof, repeats=5):
+    """Seconds from a superseding edit to the retrain's 409, and GET /api/state latency during a retrain."""
+    stop_s, read_s = [], []
+    with _client(motion) as c:
+        _retrain(c, dof)  # warm
+        for _ in range(repeats):
+            det = c.get(f"/api/dofs/{dof}").json()
+            out = {}
+            th = threading.Thread(target=lambda: out.setdefault(
+                "r", c.post(f"/api/dofs/{dof}/retrain", json={"seconds": 30, "eps": 1e-9})))
+            th.start()
+            time.sleep(0.05)
+            t0 = time.perf_counter()
+            c.get("/api/state")
+            read_s.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            c.put(f"/api/dofs/{dof}/triggers", json={"times": det["trigger_times"]})
+            th.join(60)
+            stop_s.append(time.perf_counter() - t0)
+            if out["r"].status_code != 409:
+                raise SystemExit(f"the retrain was not superseded: {out['r'].status_code}")
+    return {"superseded_answer_s_median": statistics.median(stop_s), "superseded_answer_s_max": max(stop_s),
+            "state_read_during_retrain_s_median": statistics.median(read_s),
+            "state_read_during_retrain_s_max": max(read_s), "repeats": repeats}
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--out", default=None, help="folder for bench_studio.json (default: a scratch folder)")
     args = ap.parse_args(argv)
     from snnctl.motion import load_bundled
     from snnctl.search import character_dofs
@@ -53,15 +96,22 @@ def main(argv=None):
     cmu = replace(cmu, angles=cmu.angles[:n], times=cmu.times[:n], root_positions=cmu.root_positions[:n])
     res = {"machine": {"platform": platform.platform(), "python": platform.python_version()},
            "walk_1.27s": _measure(walk, dofs),
-           "cmu_2s_120fps": _measure(cmu, ["RightLeg.z", "LeftUpLeg.x", "RightArm.z", "RightForeArm.z"])}
-    print(f"{'clip':<16} {'n':>3} {'median s':>9} {'max s':>7} {'cold first s':>13}  target: < 1 s")
+           "cmu_2s_120fps": _measure(cmu, ["RightLeg.z", "LeftUpLeg.x", "RightArm.z", "RightForeArm.z"]),
+           "walk_concurrency": _supersede_and_reads(walk, "RightKnee.z")}
+    print(f"{'clip':<16} {'n':>3} {'median s':>9} {'max s':>7} {'1st s':>6} {'1st/2nd evaluated':>18}  target: < 1 s")
     for k in ("walk_1.27s", "cmu_2s_120fps"):
         r = res[k]
-        print(f"{k:<16} {r['n']:>3} {r['median_s']:9.3f} {r['max_s']:7.3f} {r['cold_first_s']:13.3f}  "
-              f"{'reached' if r['max_s'] < 1 else 'NOT reached'}")
-    out = Path(args.out)
+        f, s = r["first_after_start"], r["second"]
+        print(f"{k:<16} {r['n']:>3} {r['median_s']:9.3f} {r['max_s']:7.3f} {f['s']:6.3f} "
+              f"{f['n_evaluated']:>8}/{s['n_evaluated']:<9}  {'reached' if r['max_s'] < 1 else 'NOT reached'}")
+    cc = res["walk_concurrency"]
+    print(f"superseded retrain answers 409 in {cc['superseded_answer_s_median']:.3f} s (max "
+          f"{cc['superseded_answer_s_max']:.3f}); GET /api/state during a retrain {cc['state_read_during_retrain_s_median']:.3f} s "
+          f"(max {cc['state_read_during_retrain_s_max']:.3f})")
+    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="snnctl-bench-studio-"))
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench_studio.json").write_text(json.dumps(res, indent=1) + "\n")
+    print("wrote", out / "bench_studio.json", file=sys.stderr)
     return 0
 
 
