@@ -27,6 +27,9 @@ N_OPERATIONS = sum(1 for _ in schema.get_all_operations())
 EXAMPLES = 60
 
 
+CALLS = {"stateless": 0, "stateful": 0}
+
+
 def test_schema_covers_the_api():
     assert N_OPERATIONS * EXAMPLES >= 1000, N_OPERATIONS
 
@@ -36,6 +39,7 @@ def test_schema_covers_the_api():
           suppress_health_check=list(HealthCheck))
 def test_no_server_error(case):
     response = case.call(headers=HEADERS)
+    CALLS["stateless"] += 1
     assert response.status_code < 500, (case.method, case.formatted_path, case.body, response.text[:500])
 
 
@@ -44,9 +48,18 @@ class Session(schema.as_state_machine()):
         return {"headers": HEADERS}
 
     def validate_response(self, response, case, **kwargs):
+        CALLS["stateful"] += 1
         assert response.status_code < 500, (case.method, case.formatted_path, case.body, response.text[:500])
 
 
 def test_stateful_no_server_error():
     Session.run(settings=settings(max_examples=60, stateful_step_count=8, deadline=None, derandomize=True,
                                   database=None, suppress_health_check=list(HealthCheck)))
+
+
+def test_over_1000_requests_in_all():
+    """Runs last in this module (pytest keeps the file's order): the two runs above sent over 1,000 requests."""
+    if not all(CALLS.values()):
+        pytest.skip("run with the other tests of this module (not split across workers)")
+    print(CALLS)
+    assert sum(CALLS.values()) >= 1000, CALLS
