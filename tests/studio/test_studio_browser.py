@@ -274,3 +274,24 @@ def test_other_sites_cannot_drive_the_studio(studio_app, server, tmp_path):
         evil_srv.shutdown()
     assert {(u.rsplit("/api/", 1)[-1], s) for u, s in seen if "/api/" in u} >= {("undo", 403),
                                                                                ("dofs/RightKnee.z/retrain", 403)}, seen
+
+
+@pytest.mark.slow
+def test_fit_all_dofs_button_shows_progress_and_reconstructs_every_dof(studio_app, server, walk):
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        page = browser.new_page(viewport={"width": 1400, "height": 850})
+        page.goto(server + "/?token=" + studio_app.state.token)
+        page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
+        page.click("#fit-all")
+        page.wait_for_selector("#fit-all-progress:not([hidden])", timeout=10_000)
+        assert page.inner_text("#fit-all") == "Cancel fit"
+        assert "fitting every DOF:" in page.inner_text("#status")
+        page.wait_for_function("() => window.studio.fitAll && !window.studio.fitAll.running", timeout=300_000)
+        fa = page.evaluate("() => window.studio.fitAll")
+        assert fa["stopped"] == "done" and len(fa["fitted"]) + len(fa["skipped"]) == walk.n_dofs
+        page.wait_for_function(f"() => window.studio.state.fitted.length === {len(fa['fitted'])}", timeout=10_000)
+        assert page.inner_text("#fitted-note").startswith(f"{len(fa['fitted'])}/{walk.n_dofs} DOFs reconstructed")
+        assert page.inner_text("#fit-all") == "Fit all DOFs" and page.is_hidden("#fit-all-progress")
+        assert f"fitted {len(fa['fitted'])} DOFs" in page.inner_text("#status")
+        browser.close()

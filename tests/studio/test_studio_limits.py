@@ -166,3 +166,43 @@ def test_the_session_runs_on_the_controller_files_dt(walk, fake, tmp_path):
         assert s["dt"] == 0.002 and s["fitted"] == [DOF]
         d = c.get(f"/api/dofs/{DOF}").json()
         assert d["plot_t"][1] - d["plot_t"][0] == pytest.approx(5 * 0.002)  # the fake sends every 5th step
+
+
+def test_bad_words_keep_the_keep_alive_connection(walk, fake):
+    """Over a real HTTP/1.1 connection: a 5000-digit pool size is a 422 and the same connection serves on."""
+    import http.client
+    import socket
+    import threading
+    import time
+
+    import uvicorn
+
+    app = create_app(walk, engine=fake, token="tok")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    srv = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
+    th = threading.Thread(target=srv.run, daemon=True)
+    th.start()
+    for _ in range(400):
+        if srv.started:
+            break
+        time.sleep(0.05)
+    try:
+        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+        headers = {"X-Snnctl-Token": "tok", "Content-Type": "application/json"}
+        for text in (WORD.format(p="9" * 5000), WORD.format(p="1" + "0" * 4299), "x" * 19_999):
+            conn.request("PUT", f"/api/dofs/{DOF}/word", body=json.dumps({"text": text}), headers=headers)
+            r = conn.getresponse()
+            body = r.read()
+            assert r.status == 422, body[:300]
+            assert r.getheader("connection", "keep-alive").lower() != "close"
+        sock = conn.sock
+        conn.request("GET", "/api/revision", headers=headers)
+        r = conn.getresponse()
+        assert r.status == 200 and json.loads(r.read()) == {"revision": 0}
+        assert conn.sock is sock  # the same connection throughout
+        conn.close()
+    finally:
+        srv.should_exit = True
+        th.join(10)
