@@ -64,7 +64,7 @@ def _supersede_and_reads(motion, dof, repeats=5):
         for _ in range(repeats):
             det = c.get(f"/api/dofs/{dof}").json()
             out = {}
-            th = threading.Thread(target=lambda: out.setdefault(
+            th = threading.Thread(target=lambda o=out: o.setdefault(
                 "r", c.post(f"/api/dofs/{dof}/retrain", json={"seconds": 30, "eps": 1e-9})))
             th.start()
             time.sleep(0.05)

@@ -117,7 +117,7 @@ def api_router() -> APIRouter:
                         headers={"Content-Disposition": f'attachment; filename="{st.motion.name}.controllers.json"'})
 
     @r.post("/session/load", response_model=SessionResult, responses={**_ERRS, **_BUSY, 413: {"model": ErrorModel}})
-    def load(st: State, doc: dict[str, Any] = Body(..., description="the content of a controller file")):
+    def load(st: State, doc: Annotated[dict[str, Any], Body(description="the content of a controller file")]):
         return st.load(doc)
 
     @r.get("/export.bvh", responses={200: {"content": {"text/plain": {}}}})

@@ -449,8 +449,8 @@ class StudioState:
                     out = self.engine.fit(
                         self.motion, dof, st.trigger_times, st.trigger_values, params=self.params, limit=270,
                         eps=0.08, seed=seed,
-                        should_stop=lambda: (self.closing or self._fit_all_cancel.is_set()
-                                             or self.generation[dof] != gen))
+                        should_stop=lambda d=dof, g=gen: (self.closing or self._fit_all_cancel.is_set()
+                                                          or self.generation[d] != g))
                     self.commit(dof, st.with_outcome(out, seed=seed), generation=gen)
                     fitted.append(dof)
                 except Superseded:

@@ -37,7 +37,7 @@ def test_a_huge_network_is_refused_before_it_is_simulated(client, fake_client):
     for c in (client, fake_client):
         r = c.put(f"/api/dofs/{DOF}/word", json={"text": text})
         assert r.status_code == 422, r.text
-        assert f"900 feed-forward paths" in r.json()["detail"] and f"at most {MAX_FF_PATHS}" in r.json()["detail"]
+        assert "900 feed-forward paths" in r.json()["detail"] and f"at most {MAX_FF_PATHS}" in r.json()["detail"]
     assert client.get(f"/api/dofs/{DOF}").json()["word"] is None
 
 
