@@ -17,7 +17,7 @@ from snnctl.studio import _motion
 from snnctl.studio.models import (DofDetail, ErrorModel, FitAllModel, FitAllRequest, HealthModel, JointModel,
                                   MotionModel, RetrainRequest, RevisionModel, SaveAsRequest, SessionResult,
                                   StateModel, TriggersRequest, UndoResult, WordErrorModel, WordRequest)
-from snnctl.studio.security import TOKEN_COOKIE
+from snnctl.studio.security import token_cookie
 from snnctl.studio.state import StudioState
 
 __all__ = ["api_router", "pages_router", "get_state", "MEDIA"]
@@ -139,7 +139,8 @@ def pages_router(static_dir: Path, static_files: dict, vendor_files: dict) -> AP
         resp = FileResponse(static_dir / "index.html", media_type="text/html")
         expected = request.app.state.token
         if expected is not None and token == expected:  # opened from the printed address: remember the token
-            resp.set_cookie(TOKEN_COOKIE, expected, httponly=True, samesite="strict", path="/")
+            resp.set_cookie(token_cookie(request.headers.get("host", "")), expected, httponly=True, samesite="strict",
+                            path="/")
         return resp
 
     @r.get("/favicon.ico")

@@ -11,8 +11,8 @@ Three checks run on every request, before the app sees it (a pure ASGI middlewar
    ``text/plain`` POST that a browser sends without a CORS preflight.
 3. **A per-launch token.** ``snnctl studio`` makes a random token at start-up and prints the address with
    ``?token=…``. Every ``/api/`` request must carry it, in the ``X-Snnctl-Token`` header, as
-   ``Authorization: token …``, or in the ``snnctl_studio_token`` cookie that the page sets when it is opened
-   from the printed address (``HttpOnly``, ``SameSite=Strict``, so other sites' requests do not carry it).
+   ``Authorization: token …``, or in the ``snnctl_studio_token_PORT`` cookie that the page sets when it is
+   opened from the printed address (one per port: cookies do not tell ports apart, and two studios may run) (``HttpOnly``, ``SameSite=Strict``, so other sites' requests do not carry it).
    Without it: 403 with a message saying to open the printed address.
 
 The studio's own static files and the three.js files are served without the token (they are the package's
@@ -29,10 +29,12 @@ from urllib.parse import parse_qs, urlsplit
 
 from starlette.responses import JSONResponse
 
-__all__ = ["Guard", "BodyLimit", "new_token", "LOOPBACK_HOSTS", "TOKEN_COOKIE", "TOKEN_HEADER", "is_loopback"]
+__all__ = ["Guard", "BodyLimit", "new_token", "LOOPBACK_HOSTS", "TOKEN_COOKIE", "TOKEN_HEADER", "is_loopback",
+           "token_cookie"]
 
 LOOPBACK_HOSTS = frozenset({"127.0.0.1", "localhost", "::1"})
 TOKEN_COOKIE = "snnctl_studio_token"
+"""Prefix of the token cookie's name; :func:`token_cookie` adds the port."""
 TOKEN_HEADER = "x-snnctl-token"
 _SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 _PUBLIC_PREFIXES = ("/static/", "/vendor/")
@@ -46,6 +48,15 @@ def new_token() -> str:
     (32, True)
     """
     return secrets.token_urlsafe(24)
+
+
+def token_cookie(host_header: str) -> str:
+    """The token cookie's name for the studio reached as ``host_header``.
+
+    >>> token_cookie("127.0.0.1:8765"), token_cookie("localhost")
+    ('snnctl_studio_token_8765', 'snnctl_studio_token_80')
+    """
+    return f"{TOKEN_COOKIE}_{_split_host(host_header)[1] or '80'}"
 
 
 def is_loopback(host: str) -> bool:
@@ -91,7 +102,7 @@ class Guard:
         self.token = token
         self.allowed_hosts = None if allowed_hosts is None else frozenset(h.strip("[]").lower() for h in allowed_hosts)
 
-    def _token_ok(self, headers: dict, query: bytes) -> bool:
+    def _token_ok(self, headers: dict, query: bytes, cookie_name: str) -> bool:
         if self.token is None:
             return True
         given = []
@@ -106,8 +117,8 @@ class Guard:
                 c.load(headers["cookie"])
             except Exception:  # a malformed cookie header carries no token
                 c = SimpleCookie()
-            if TOKEN_COOKIE in c:
-                given.append(c[TOKEN_COOKIE].value)
+            if cookie_name in c:
+                given.append(c[cookie_name].value)
         given += parse_qs(query.decode("latin-1")).get("token", [])
         return any(hmac.compare_digest(g.encode("utf-8", "replace"), self.token.encode()) for g in given)
 
@@ -138,7 +149,7 @@ class Guard:
         path = scope.get("path", "")
         if path.startswith(_PUBLIC_PREFIXES) or path in _PUBLIC_PATHS:
             return await self.app(scope, receive, send)
-        if not self._token_ok(headers, scope.get("query_string", b"")):
+        if not self._token_ok(headers, scope.get("query_string", b""), token_cookie(headers.get("host", ""))):
             return await _deny(403, "refused: this studio needs its token; open the address snnctl studio printed "
                                     "(http://…/?token=…), or send the token in the X-Snnctl-Token header")(
                 scope, receive, send)

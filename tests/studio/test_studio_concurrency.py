@@ -128,7 +128,7 @@ def test_time_budget_stops_the_search_and_keeps_the_best():
     m = load_bundled("cmu_01_01")
     n = int(2.0 * m.fps) + 1
     m = replace(m, angles=m.angles[:n], times=m.times[:n], root_positions=m.root_positions[:n])
-    with authed(create_app(m)) as c:
+    with authed(create_app(m, warm_up=False)) as c:
         r = c.post("/api/dofs/RightLeg.z/retrain", json={"seconds": 0.01})
         assert r.status_code == 200, r.text
         det = c.get("/api/dofs/RightLeg.z").json()

@@ -31,7 +31,7 @@ def _undo_depth(app):
 @pytest.mark.parametrize("method,url", CHANGES)
 def test_cross_site_text_plain_post_is_refused(raw, app, tmp_path, method, url):
     """What a form or fetch(..., {mode: 'no-cors'}) on another site sends: text/plain, no preflight."""
-    raw.cookies.set("snnctl_studio_token", "t0ken-abc")  # even with the cookie (SameSite=Strict would drop it)
+    raw.cookies.set("snnctl_studio_token_8765", "t0ken-abc")  # even with the cookie (SameSite=Strict would drop it)
     before = _undo_depth(app)
     for headers in ({"Origin": "https://evil.example", "Sec-Fetch-Site": "cross-site"},
                     {"Origin": "https://evil.example"}, {"Sec-Fetch-Site": "cross-site"},
@@ -68,7 +68,8 @@ def test_local_host_names_pass(raw, host):
 @pytest.mark.parametrize("url", ["/", "/api/state", "/api/motion", "/api/dofs/RightKnee.z", "/api/export.bvh",
                                  "/api/session/controllers.json", "/openapi.json", "/api/health"])
 def test_token_is_required(raw, url):
-    for headers in ({}, {"X-Snnctl-Token": "wrong"}, {"Authorization": "token wrong"}, {"Cookie": "snnctl_studio_token=x"}):
+    for headers in ({}, {"X-Snnctl-Token": "wrong"}, {"Authorization": "token wrong"}, {"Cookie": "snnctl_studio_token_8765=x"},
+                    {"Cookie": "snnctl_studio_token_9999=t0ken-abc"}):
         r = raw.get(url, headers=headers)
         assert r.status_code == 403, (url, headers)
         assert "token" in r.json()["detail"]
@@ -88,7 +89,7 @@ def test_printed_address_sets_the_cookie_the_page_uses(raw):
     r = raw.get("/?token=t0ken-abc")
     assert r.status_code == 200 and "importmap" in r.text
     cookie = r.headers["set-cookie"]
-    assert "snnctl_studio_token=t0ken-abc" in cookie and "HttpOnly" in cookie and "SameSite=strict" in cookie
+    assert "snnctl_studio_token_8765=t0ken-abc" in cookie and "HttpOnly" in cookie and "SameSite=strict" in cookie
     # the page's later requests carry only the cookie
     assert raw.get("/api/state").status_code == 200
     assert raw.post("/api/undo", headers={"Origin": "http://127.0.0.1:8765"}).status_code == 409
