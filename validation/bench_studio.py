@@ -6,7 +6,8 @@ Measures, through the real FastAPI app (in-process TestClient, the real search l
   a few DOFs of a 2 s slice of the 120 fps CMU capture; the first retrain after start-up is reported apart,
   with the number of controllers it evaluated against the second's (the warm-up should make them equal);
 - how soon a superseded retrain answers 409 after the edit that supersedes it (it stops at its next poll);
-- how fast ``GET /api/state`` answers while a retrain runs (retrains run off the event loop).
+- how fast ``GET /api/state`` answers while a retrain runs (retrains run off the event loop);
+- how fast oversized words are refused (900 feed-forward paths per bus, a 5000-digit pool size).
 
 Prints medians and spreads and saves JSON (``--out``, default: a scratch folder).
 """
@@ -82,6 +83,26 @@ def _supersede_and_reads(motion, dof, repeats=5):
             "state_read_during_retrain_s_max": max(read_s), "repeats": repeats}
 
 
+def _refusals(motion):
+    """Seconds to refuse the oversized inputs (a 20 k-character word with 900 ff paths per bus, a 5000-digit
+    pool size) and peak RSS growth of the process meanwhile."""
+    import resource
+
+    ff = " ".join(["ff eN=>syn"] * 900)
+    words = {"900_ff_paths_per_bus": f"net theta_d->theta{{bus +{{{ff} MN[1]}}bus -{{{ff} MN[1]}}}}",
+             "pool_5000_digits": "net theta_d -> theta { bus + { ff eN => syn MN[" + "9" * 5000
+                                 + "] } bus - { ff eN => syn MN[1] } }"}
+    out = {}
+    with _client(motion) as c:
+        for name, text in words.items():
+            rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+            t0 = time.perf_counter()
+            r = c.put("/api/dofs/RightKnee.z/word", json={"text": text})
+            out[name] = {"s": time.perf_counter() - t0, "status": r.status_code, "chars": len(text),
+                         "peak_rss_growth_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0}
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=None, help="folder for bench_studio.json (default: a scratch folder)")
@@ -97,7 +118,8 @@ def main(argv=None):
     res = {"machine": {"platform": platform.platform(), "python": platform.python_version()},
            "walk_1.27s": _measure(walk, dofs),
            "cmu_2s_120fps": _measure(cmu, ["RightLeg.z", "LeftUpLeg.x", "RightArm.z", "RightForeArm.z"]),
-           "walk_concurrency": _supersede_and_reads(walk, "RightKnee.z")}
+           "walk_concurrency": _supersede_and_reads(walk, "RightKnee.z"),
+           "refusals": _refusals(walk)}
     print(f"{'clip':<16} {'n':>3} {'median s':>9} {'max s':>7} {'1st s':>6} {'1st/2nd evaluated':>18}  target: < 1 s")
     for k in ("walk_1.27s", "cmu_2s_120fps"):
         r = res[k]
@@ -108,6 +130,9 @@ def main(argv=None):
     print(f"superseded retrain answers 409 in {cc['superseded_answer_s_median']:.3f} s (max "
           f"{cc['superseded_answer_s_max']:.3f}); GET /api/state during a retrain {cc['state_read_during_retrain_s_median']:.3f} s "
           f"(max {cc['state_read_during_retrain_s_max']:.3f})")
+    for name, r in res["refusals"].items():
+        print(f"refused {name} ({r['chars']} chars) with {r['status']} in {r['s']:.3f} s, "
+              f"peak RSS +{r['peak_rss_growth_kb'] / 1024:.1f} MB")
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="snnctl-bench-studio-"))
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench_studio.json").write_text(json.dumps(res, indent=1) + "\n")

@@ -113,3 +113,28 @@ def test_starts_from_the_demo_controllers_and_says_so(tmp_path):
     finally:
         proc.terminate()
         proc.wait(10)
+
+
+@pytest.mark.parametrize("field,value", [("seed", "zero"), ("word", 7), ("triggers", [1, 2])])
+def test_controller_file_with_a_wrong_type_exits_2(tmp_path, capsys, field, value):
+    import json
+
+    from snnctl.lang import format_word, genome_to_word
+    from snnctl.sim import DEFAULT_PARAMS
+    from snnctl.studio import engine
+    from snnctl.studio._motion import load_default_motion
+
+    walk = load_default_motion()
+    path = tmp_path / "c.json"
+    engine.save_session(path, walk, [dict(dof="RightKnee.z", genome=(0, 0, 0, 0, 0, 10, 10),
+                                          word=format_word(genome_to_word((0, 0, 0, 0, 0, 10, 10))), error=0.1,
+                                          trigger_times=[0.0, walk.duration], trigger_values=[0.0, 0.0], seed=0,
+                                          n_evaluated=1)], params=DEFAULT_PARAMS)
+    doc = json.loads(path.read_text())
+    doc["dofs"]["RightKnee.z"][field] = value
+    path.write_text(json.dumps(doc))
+    before = path.read_bytes()
+    assert main(["studio", "--controllers", str(path), "--port", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("snnctl studio: error:") and "c.json" in err and "Traceback" not in err
+    assert path.read_bytes() == before
