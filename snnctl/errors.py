@@ -32,6 +32,8 @@ __all__ = [
     "SchedulerError",
     "InputFileNotFoundError",
     "EngineUnavailableError",
+    "SnnctlWarning",
+    "MotionWarning",
 ]
 
 
@@ -123,3 +125,17 @@ class InputFileNotFoundError(SnnctlError, FileNotFoundError):
 
 class EngineUnavailableError(SearchError):
     """The studio cannot retrain or simulate because the search layer is missing or failed to import."""
+
+
+class SnnctlWarning(UserWarning):
+    """Base class of the warnings snnctl gives when it accepts imperfect input and says what it did.
+
+    The command line prints each as one line ``snnctl CMD: warning: ...``.
+    """
+
+
+class MotionWarning(SnnctlWarning):
+    """A motion file read leniently: the message says what was unusual and what was done about it.
+
+    Readers given ``strict=True`` raise :class:`MotionFormatError` instead.
+    """

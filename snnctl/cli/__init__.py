@@ -4,7 +4,9 @@ Each sub-command lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to a function
 taking the parsed arguments and returning an exit status. Any
 :class:`~snnctl.errors.SnnctlError` becomes one message on standard error and
-exit status 2; so do argparse's own usage errors.
+exit status 2; so do argparse's own usage errors. Any
+:class:`~snnctl.errors.SnnctlWarning` (imperfect input read leniently) is
+printed as one line ``snnctl CMD: warning: ...``.
 """
 
 from __future__ import annotations
@@ -12,9 +14,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
 from snnctl import __version__
-from snnctl.errors import SnnctlError
+from snnctl.errors import SnnctlError, SnnctlWarning
 
 __all__ = ["main", "build_parser"]
 
@@ -55,7 +58,18 @@ def main(argv=None):
         parser.print_help(sys.stderr)
         return 2
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("always", SnnctlWarning)
+            shown = warnings.showwarning
+
+            def show(message, category, filename, lineno, file=None, line=None):
+                if issubclass(category, SnnctlWarning):
+                    print(f"snnctl {args.command}: warning: {message}", file=sys.stderr)
+                else:
+                    shown(message, category, filename, lineno, file, line)
+
+            warnings.showwarning = show
+            return int(args.func(args) or 0)
     except SnnctlError as exc:
         print(f"snnctl {args.command}: error: {exc}", file=sys.stderr)
         return 2

@@ -39,13 +39,13 @@ def print_json(obj):
     sys.stdout.write("\n")
 
 
-def load_motion_arg(file, units=None):
+def load_motion_arg(file, units=None, strict=False):
     """Load a motion named on the command line: a file, or else the name of a bundled clip."""
     from snnctl.motion.datasets import BUNDLED, list_bundled, load_bundled
     from snnctl.motion.load import load_motion
 
     if Path(file).is_file():
-        return load_motion(file, units=units)
+        return load_motion(file, units=units, strict=strict)
     if file in BUNDLED:
         return load_bundled(file)
     raise InputFileNotFoundError(f"{file}: no such file, and not a bundled clip ({', '.join(list_bundled())})")

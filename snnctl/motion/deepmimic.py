@@ -41,10 +41,17 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from snnctl.errors import MotionError, MotionFormatError
-from snnctl.motion.bvh import _read_text, _sniff
+from snnctl.motion.bvh import MAX_FRAMES, _quirk, _read_text, _sniff
 from snnctl.motion.model import POSITION_CHANNELS, Joint, Motion, Skeleton
 
-__all__ = ["read_deepmimic", "parse_deepmimic", "humanoid3d_skeleton", "HUMANOID3D_OFFSETS", "EULER_ORDER"]
+__all__ = ["read_deepmimic", "parse_deepmimic", "humanoid3d_skeleton", "HUMANOID3D_OFFSETS", "EULER_ORDER",
+           "QUAT_NORM_TOLERANCE", "MIN_QUAT_NORM"]
+
+QUAT_NORM_TOLERANCE = 1e-3
+"""Quaternion norms within this of 1 are normalised silently (rounding in the file); others with a warning."""
+
+MIN_QUAT_NORM = 1e-6
+"""Quaternions shorter than this are refused: they name no rotation."""
 
 EULER_ORDER = "ZYX"
 """Euler order used for every DeepMimic quaternion joint (intrinsic, BVH channel order)."""
@@ -93,7 +100,7 @@ def _err(source, msg):
     return MotionFormatError(f"{source}: {msg}")
 
 
-def parse_deepmimic(text, *, source="<string>", name=None):
+def parse_deepmimic(text, *, source="<string>", name=None, strict=False):
     """Parse the JSON text of a DeepMimic clip; see :func:`read_deepmimic`."""
     try:
         doc = json.loads(text)
@@ -112,6 +119,8 @@ def parse_deepmimic(text, *, source="<string>", name=None):
         raise _err(source, '"Frames" must be a non-empty list of frames; found '
                    + ("an empty list (zero frames)" if frames == [] else type(frames).__name__))
     for k, fr in enumerate(frames):
+        if k >= MAX_FRAMES:
+            raise _err(source, f"more than {MAX_FRAMES} frames; at most {MAX_FRAMES} are read")
         if not isinstance(fr, list) or len(fr) != _FRAME_LEN:
             size = len(fr) if isinstance(fr, list) else type(fr).__name__
             raise _err(source, f"frame {k}: expected a list of {_FRAME_LEN} numbers "
@@ -132,6 +141,7 @@ def parse_deepmimic(text, *, source="<string>", name=None):
 
     skeleton = humanoid3d_skeleton()
     tracks = {}
+    unit = []  # (joint, first column, frames, norms) of quaternions that are not unit
     col = 4
     for joint in _FRAME_ORDER:
         size = 1 if joint.endswith(("Knee", "Elbow")) else 4
@@ -140,16 +150,30 @@ def parse_deepmimic(text, *, source="<string>", name=None):
             tracks[f"{joint}.z"] = vals[:, 0]
         else:
             norms = np.linalg.norm(vals, axis=1)
-            bad = np.abs(norms - 1.0) > 0.05
-            if np.any(bad):
-                k = int(np.argmax(bad))
+            zero = norms < MIN_QUAT_NORM
+            if np.any(zero):
+                k = int(np.argmax(zero))
                 raise _err(source, f"frame {k}, values {col}-{col + 3} ({joint}): expected a unit quaternion "
-                           f"(w, x, y, z), found norm {norms[k]:.3g}")
+                           f"(w, x, y, z), found norm {norms[k]:.3g}, which is no rotation")
+            off = np.abs(norms - 1.0) > QUAT_NORM_TOLERANCE
+            if np.any(off):
+                unit.append((joint, col, np.flatnonzero(off), norms))
             quat_xyzw = vals[:, [1, 2, 3, 0]] / norms[:, None]
             euler = Rotation.from_quat(quat_xyzw).as_euler(EULER_ORDER)
             for a, axis in enumerate(EULER_ORDER.lower()):
                 tracks[f"{joint}.{axis}"] = euler[:, a]
         col += size
+    if unit:
+        frames = sorted({int(k) for _, _, ks, _ in unit for k in ks})
+        lo = min(float(nm[ks].min()) for _, _, ks, nm in unit)
+        hi = max(float(nm[ks].max()) for _, _, ks, nm in unit)
+        joints = ", ".join(j for j, _, _, _ in unit)
+        shown = ", ".join(map(str, frames[:5])) + (f" ... ({len(frames)} frames)" if len(frames) > 5 else "")
+        k0 = int(unit[0][2][0])
+        problem = (f"quaternions with norms {lo:.3g} to {hi:.3g} (not 1) for {joints} in frame"
+                   f"{'s' if len(frames) > 1 else ''} {shown}")
+        _quirk(strict, f"{source}: frame {k0}, values {unit[0][1]}-{unit[0][1] + 3}", problem,
+               "normalised them to unit length (as DeepMimic does)")
     angles = np.stack([tracks[d] for d in skeleton.dof_names], axis=1)
     angles = np.unwrap(angles, axis=0)
     try:
@@ -159,7 +183,7 @@ def parse_deepmimic(text, *, source="<string>", name=None):
         raise _err(source, str(exc)) from None
 
 
-def read_deepmimic(path, *, name=None):
+def read_deepmimic(path, *, name=None, strict=False):
     """Read a DeepMimic clip into a :class:`~snnctl.motion.model.Motion`.
 
     Parameters
@@ -168,6 +192,11 @@ def read_deepmimic(path, *, name=None):
         A ``.txt`` or ``.json`` file holding the clip's JSON.
     name : str, optional
         Motion name (default: the file stem).
+    strict : bool
+        Refuse quaternions whose norm differs from 1 by more than
+        :data:`QUAT_NORM_TOLERANCE` instead of normalising them with a
+        :class:`~snnctl.errors.MotionWarning` (DeepMimic itself normalises).
+        A norm below :data:`MIN_QUAT_NORM` is always refused.
 
     Returns
     -------
@@ -181,4 +210,4 @@ def read_deepmimic(path, *, name=None):
     MotionFormatError
         Naming the file, the frame and the value that is wrong.
     """
-    return parse_deepmimic(_read_text(path, "DeepMimic JSON"), source=str(path), name=name)
+    return parse_deepmimic(_read_text(path, "DeepMimic JSON"), source=str(path), name=name, strict=strict)

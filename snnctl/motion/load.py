@@ -43,7 +43,7 @@ def format_for_path(path):
                             f"{known}, or pass format= (bvh, deepmimic, table)")
 
 
-def load_motion(path, *, format=None, units=None, name=None):
+def load_motion(path, *, format=None, units=None, name=None, strict=False):
     """Read a motion file.
 
     Parameters
@@ -55,6 +55,10 @@ def load_motion(path, *, format=None, units=None, name=None):
         Required for tables, refused for the other formats (their units are fixed).
     name : str, optional
         Motion name (default: the file stem).
+    strict : bool
+        Refuse the quirks the BVH and DeepMimic readers otherwise accept with a
+        :class:`~snnctl.errors.MotionWarning` (frame-count mismatch, joint
+        position channels, CRLF or tab layout, non-unit quaternions).
     """
     if not Path(path).is_file():
         raise InputFileNotFoundError(f"{path}: no such file")
@@ -68,4 +72,6 @@ def load_motion(path, *, format=None, units=None, name=None):
         return read_table(path, units=units, name=name)
     if units is not None:
         raise MotionError(f"{path}: units= only applies to CSV tables; {fmt} files have fixed units")
-    return read_bvh(path, name=name) if fmt == "bvh" else read_deepmimic(path, name=name)
+    if fmt == "bvh":
+        return read_bvh(path, name=name, strict=strict)
+    return read_deepmimic(path, name=name, strict=strict)

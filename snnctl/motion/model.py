@@ -53,7 +53,9 @@ class Joint:
     offset : tuple of 3 float
         Rest position relative to the parent, in the file's length unit.
     channels : tuple of str
-        BVH channel names in file order; position channels only on a root.
+        BVH channel names in file order. Position channels on a joint other
+        than the root (Blender, MotionBuilder and Rokoko write them) are kept
+        in :attr:`Motion.joint_positions`; they are not DOFs.
     end_site : bool
         True for a BVH ``End Site`` (no channels, no children).
     """
@@ -114,19 +116,22 @@ class Skeleton:
         joints = tuple(self.joints)
         if not joints:
             raise MotionError("a skeleton needs at least one joint")
-        seen = set()
-        for j in joints:
+        seen = {}
+        children = {}
+        for j in joints:  # one pass, dictionary look-ups only: linear in the number of joints
             if j.name in seen:
                 raise MotionError(f"joint name {j.name!r} appears twice in the skeleton")
-            if j.parent is not None and j.parent not in seen:
-                raise MotionError(f"joint {j.name!r}: parent {j.parent!r} must come before it (depth-first order)")
-            if j.parent is not None and any(p.name == j.parent and p.end_site for p in joints):
-                raise MotionError(f"joint {j.name!r}: parent {j.parent!r} is an end site")
-            if j.parent is not None and any(c in POSITION_CHANNELS for c in j.channels):
-                raise MotionError(f"joint {j.name!r}: position channels are only supported on a root joint")
-            seen.add(j.name)
+            if j.parent is not None:
+                if j.parent not in seen:
+                    raise MotionError(f"joint {j.name!r}: parent {j.parent!r} must come before it "
+                                      "(depth-first order)")
+                if seen[j.parent].end_site:
+                    raise MotionError(f"joint {j.name!r}: parent {j.parent!r} is an end site")
+                children.setdefault(j.parent, []).append(j.name)
+            seen[j.name] = j
         object.__setattr__(self, "joints", joints)
         object.__setattr__(self, "_index", {j.name: i for i, j in enumerate(joints)})
+        object.__setattr__(self, "_children", {k: tuple(v) for k, v in children.items()})
 
     @property
     def names(self):
@@ -155,7 +160,13 @@ class Skeleton:
     def children(self, name):
         """Names of the direct children of ``name`` (end sites included)."""
         self.joint(name)
-        return tuple(j.name for j in self.joints if j.parent == name)
+        return self._children.get(name, ())
+
+    @property
+    def position_joints(self):
+        """Names of the non-root joints that have position channels (kept, carried to output, never fitted)."""
+        return tuple(j.name for j in self.joints
+                     if j.parent is not None and any(c in POSITION_CHANNELS for c in j.channels))
 
     def rest_pose(self):
         """World positions of every joint at rest (all rotations zero), shape ``(n_joints, 3)``."""
@@ -211,6 +222,10 @@ class Motion:
         Joint name → Euler order (``"ZYX"``); derived from the channels if omitted.
     loop : bool
         True if the clip is meant to wrap around.
+    joint_positions : dict, optional
+        Joint name → ``(n_frames, 3)`` translation (x, y, z) for every non-root
+        joint with position channels (:attr:`Skeleton.position_joints`); zeros
+        where a joint lacks an axis. Kept and written back, never fitted.
     """
 
     name: str
@@ -222,6 +237,7 @@ class Motion:
     root_positions: np.ndarray | None = None
     rotation_orders: dict | None = None
     loop: bool = False
+    joint_positions: dict | None = None
     _index: dict = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -254,6 +270,13 @@ class Motion:
                               f"skeleton's channel orders {derived!r}")
         object.__setattr__(self, "rotation_orders", derived)
         object.__setattr__(self, "loop", bool(self.loop))
+        wanted = self.skeleton.position_joints
+        given = dict(self.joint_positions or {})
+        if set(given) != set(wanted):
+            raise MotionError(f"{what}: joint_positions must have exactly the non-root joints with position "
+                              f"channels {list(wanted)!r}, got {sorted(given)!r}")
+        object.__setattr__(self, "joint_positions",
+                           {k: _as_array(f"joint_positions[{k!r}]", given[k], (n, 3), what) for k in wanted})
         object.__setattr__(self, "_index", {d: i for i, d in enumerate(dofs)})
 
     @property
@@ -293,6 +316,21 @@ class Motion:
     def with_angles(self, angles):
         """A new motion with the same skeleton, times and root path and new ``angles``."""
         return replace(self, angles=angles)
+
+    def take_frames(self, index):
+        """A new motion with only the frames ``index`` (a slice or indices), every per-frame array cut alike.
+
+        Times keep their values (a clip cut at the start begins later); use :func:`numpy.s_` for slices.
+
+        >>> import numpy as np
+        >>> from snnctl.motion import load_bundled
+        >>> load_bundled("walk").take_frames(np.s_[1:]).n_frames
+        38
+        """
+        times = self.times[index]
+        return replace(self, angles=self.angles[index], times=times, root_positions=self.root_positions[index],
+                       joint_positions={k: v[index] for k, v in self.joint_positions.items()},
+                       rotation_orders=None)
 
     def select(self, dofs):
         """A new motion with only the DOFs in ``dofs`` (skeleton channels reduced to match)."""

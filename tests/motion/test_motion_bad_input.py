@@ -38,7 +38,8 @@ GOOD_CSV = "time,Wrist.x,Wrist.z\n0,1,2\n0.1,2,3\n0.2,3,4\n"
 # (file name, content, expected fragment of the message, extra load_motion kwargs)
 CATALOGUE = [
     ("trunc.bvh", GOOD_BVH[:GOOD_BVH.index("MOTION")], "expected 'MOTION'", {}),
-    ("trunc2.bvh", GOOD_BVH.rsplit("\n", 2)[0] + "\n", ":19: expected 2 frames", {}),
+    ("trunc2.bvh", GOOD_BVH.rsplit("\n", 2)[0] + "\n", ":19: expected 2 frames", {"strict": True}),
+    ("noframe.bvh", GOOD_BVH.rsplit("\n", 3)[0] + "\n", "expected 2 frames (line 17), found none", {}),
     ("trunc3.bvh", GOOD_BVH[:60], "file truncated", {}),
     ("chan.bvh", GOOD_BVH.replace("CHANNELS 2", "CHANNELS 3"), "declares 3 channels", {}),
     ("chan2.bvh", GOOD_BVH.replace("CHANNELS 2", "CHANNELS 1"), "more channel names follow", {}),
@@ -48,7 +49,11 @@ CATALOGUE = [
     ("inf.bvh", GOOD_BVH.replace("OFFSET 0 -1 0\n    CHANNELS", "OFFSET 0 inf 0\n    CHANNELS"), ":8: OFFSET of 'Knee' must be finite", {}),
     ("zero.bvh", GOOD_BVH.replace("Frames: 2", "Frames: 0"), ":17: the file declares 0 frames", {}),
     ("ft.bvh", GOOD_BVH.replace("Frame Time: 0.1", "Frame Time: -1"), ":18: expected a positive Frame Time", {}),
-    ("pos.bvh", GOOD_BVH.replace("CHANNELS 2 Xrotation", "CHANNELS 2 Xposition"), "only the root", {}),
+    ("pos.bvh", GOOD_BVH.replace("CHANNELS 2 Xrotation", "CHANNELS 2 Xposition"), "has position channels",
+     {"strict": True}),
+    ("fasttime.bvh", GOOD_BVH.replace("Frame Time: 0.1", "Frame Time: 1e-9"), ":18: Frame Time 1e-9 s is out of range", {}),
+    ("slowtime.bvh", GOOD_BVH.replace("Frame Time: 0.1", "Frame Time: 60"), "allowed: 0.0001 to 10 s", {}),
+    ("manyframes.bvh", GOOD_BVH.replace("Frames: 2", "Frames: 99999999"), ":17: the file declares 99999999 frames; at most", {}),
     ("json.bvh", '{"Frames": []}', "looks like JSON", {}),
     ("empty.bvh", "", "empty file", {}),
     ("binary.bvh", b"\xff\xfe\x00HIER", "not a UTF-8 text file", {}),

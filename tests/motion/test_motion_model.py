@@ -24,7 +24,8 @@ def test_skeleton_helpers():
 @pytest.mark.parametrize("joints, match", [
     ((Joint("A", "B", (0, 0, 0)),), "must come before"),
     ((Joint("A", None, (0, 0, 0)), Joint("A", "A", (0, 0, 0))), "twice"),
-    ((Joint("A", None, (0, 0, 0)), Joint("B", "A", (0, 0, 0), ("Xposition",))), "only supported on a root"),
+    ((Joint("A", None, (0, 0, 0)), Joint("E", "A", (0, 0, 0), end_site=True), Joint("B", "E", (0, 0, 0))),
+     "is an end site"),
 ])
 def test_bad_skeletons(joints, match):
     with pytest.raises(MotionError, match=match):
