@@ -28,6 +28,7 @@ def register(sub):
     f.add_argument("--limit", type=int, default=270, help="genomes evaluated per DOF at most (default 270)")
     f.add_argument("--neighbourhood", default="paper", help="paper (180 offspring, default) or single (17)")
     f.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
+    f.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
     f.set_defaults(func=_fit)
 
@@ -38,6 +39,7 @@ def register(sub):
     r.add_argument("--report", help="folder for the report (JSON, Markdown, plots)")
     r.add_argument("--backend", default="reference", help="simulator: reference (default) or brian2")
     r.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
+    r.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     r.add_argument("--json", action="store_true", help="print the report numbers as JSON")
     r.set_defaults(func=_reconstruct)
 
@@ -52,7 +54,7 @@ def _fit(args):
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
-    motion = load_motion_arg(args.motion, args.units)
+    motion = load_motion_arg(args.motion, args.units, args.strict)
     t0 = time.perf_counter()
     cs = fit_character(motion, dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers,
                        scheduler=args.scheduler, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood,
@@ -72,7 +74,7 @@ def _reconstruct(args):
 
     get_backend(args.backend)
     cs = load_controllers(args.controllers)
-    motion = load_motion_arg(args.motion, args.units)
+    motion = load_motion_arg(args.motion, args.units, args.strict)
     rec, report = reconstruct(cs, motion, backend=args.backend)
     write_bvh(rec, args.output)
     if args.report:

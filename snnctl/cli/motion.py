@@ -28,7 +28,7 @@ def _info(args):
         return 0
     if args.file is None:
         raise InputFileNotFoundError("motion info: give a FILE or a bundled clip name (--list shows them)")
-    m = _load(args.file, args.units)
+    m = _load(args.file, args.units, args.strict)
     dofs = []
     for d in m.dof_names:
         lo, hi = np.rad2deg(m.dof_range(d))
@@ -63,7 +63,7 @@ def _triggers(args):
 
     from snnctl.motion.triggers import find_triggers, find_triggers_robust, target_staircase
 
-    m = _load(args.file, args.units)
+    m = _load(args.file, args.units, args.strict)
     track = m.dof(args.dof)
     finder = find_triggers_robust if args.robust else find_triggers
     tr = finder(m.times, track)
@@ -91,7 +91,7 @@ def _triggers(args):
 def _convert(args):
     from snnctl.motion.bvh import write_bvh
 
-    m = _load(args.input, args.units)
+    m = _load(args.input, args.units, args.strict)
     if Path(args.output).suffix.lower() != ".bvh":
         raise MotionFormatError(f"{args.output}: can only write BVH; give the output a .bvh name")
     write_bvh(m, args.output)
@@ -106,12 +106,14 @@ def register(subparsers):
     sub = p.add_subparsers(dest="motion_command", metavar="ACTION")
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
     units = {"choices": ("deg", "rad"), "default": None, "help": "angle units of a CSV table (required for .csv)"}
+    strict = {"action": "store_true", "help": "refuse files with quirks that are otherwise read with a warning"}
 
     info = sub.add_parser("info", help="joints, DOFs with ranges, frames, fps, duration")
     info.add_argument("file", nargs="?", metavar="FILE", help="motion file or bundled clip name")
     info.add_argument("--json", action="store_true", help="print JSON")
     info.add_argument("--list", action="store_true", help="list the bundled clips")
     info.add_argument("--units", **units)
+    info.add_argument("--strict", **strict)
     info.set_defaults(func=_info)
 
     trig = sub.add_parser("triggers", help="plot a DOF's angle, trigger points and target staircase (Fig. 4)")
@@ -120,10 +122,12 @@ def register(subparsers):
     trig.add_argument("--robust", action="store_true", help="smoothed, minimum-excursion triggers (noisy mocap)")
     trig.add_argument("-o", "--output", required=True, help="output image (.png, .svg, .pdf)")
     trig.add_argument("--units", **units)
+    trig.add_argument("--strict", **strict)
     trig.set_defaults(func=_triggers)
 
     conv = sub.add_parser("convert", help="convert a motion file to BVH (e.g. DeepMimic -> BVH)")
     conv.add_argument("input", metavar="IN")
     conv.add_argument("output", metavar="OUT")
     conv.add_argument("--units", **units)
+    conv.add_argument("--strict", **strict)
     conv.set_defaults(func=_convert)

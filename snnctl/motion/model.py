@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -70,7 +71,7 @@ class Joint:
         if not isinstance(self.name, str) or not self.name or any(c.isspace() for c in self.name):
             raise MotionError(f"joint name {self.name!r}: must be a non-empty string without spaces")
         offset = tuple(float(v) for v in self.offset)
-        if len(offset) != 3 or not all(np.isfinite(offset)):
+        if len(offset) != 3 or not all(math.isfinite(v) for v in offset):
             raise MotionError(f"joint {self.name!r}: offset must be 3 finite numbers, got {self.offset!r}")
         object.__setattr__(self, "offset", offset)
         channels = tuple(self.channels)
@@ -132,6 +133,7 @@ class Skeleton:
         object.__setattr__(self, "joints", joints)
         object.__setattr__(self, "_index", {j.name: i for i, j in enumerate(joints)})
         object.__setattr__(self, "_children", {k: tuple(v) for k, v in children.items()})
+        object.__setattr__(self, "_dof_names", tuple(d for j in joints for d in j.dof_names))
 
     @property
     def names(self):
@@ -146,7 +148,7 @@ class Skeleton:
     @property
     def dof_names(self):
         """All rotation DOFs ``Joint.axis`` in skeleton and channel order."""
-        return tuple(d for j in self.joints for d in j.dof_names)
+        return self._dof_names
 
     def joint(self, name):
         """Return the joint called ``name``; raise :class:`MotionError` listing close names."""

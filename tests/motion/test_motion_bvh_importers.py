@@ -130,3 +130,44 @@ def test_blender_imports_what_we_write(tmp_path):
 def test_blender_script_is_python():
     compile(BLENDER_SCRIPT, "import_all.py", "exec")
     assert sys.version_info >= (3, 11)
+
+
+THREE_SCRIPT = """
+import fs from 'fs';
+import {BVHLoader} from 'three/examples/jsm/loaders/BVHLoader.js';
+const out = {};
+for (const path of process.argv.slice(2)) {
+  const r = new BVHLoader().parse(fs.readFileSync(path, 'utf8'));
+  const q = {};
+  for (const t of r.clip.tracks) if (t.name.endsWith('.quaternion')) q[t.name.slice(0, -11)] = Array.from(t.values);
+  out[path] = {bones: r.skeleton.bones.map(b => b.name), n_frames: r.clip.tracks[0].times.length, quaternions: q};
+}
+console.log(JSON.stringify(out));
+"""
+
+
+def test_threejs_bvhloader_reads_what_we_write(tmp_path):
+    import shutil
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    node = shutil.which("node")
+    if node is None or not (root / "node_modules" / "three").is_dir():
+        pytest.skip("node and three.js (npm ci) are needed")
+    files = _written(tmp_path)
+    script = root / "node_modules" / ".snnctl_bvh_check.mjs"
+    script.write_text(THREE_SCRIPT)
+    try:
+        run = subprocess.run([node, str(script), *files], capture_output=True, text=True, timeout=120, cwd=root)
+    finally:
+        script.unlink()
+    assert run.returncode == 0, run.stderr[-2000:]
+    result = json.loads(run.stdout)
+    for path, m in files.items():
+        r = result[path]
+        assert r["n_frames"] == m.n_frames
+        ours = local_rotations(m)
+        assert set(ours) <= set(r["bones"])
+        for name, rot in ours.items():
+            q = np.array(r["quaternions"][name]).reshape(-1, 4)  # x, y, z, w like scipy
+            assert np.all(np.abs(np.sum(q * rot.as_quat(), axis=1)) > 1 - 1e-6), (path, name)
