@@ -14,6 +14,32 @@ def _dofs_arg(text):
     return None if text is None else [d.strip() for d in text.split(",") if d.strip()]
 
 
+def _trigger_args(p):
+    p.add_argument("--triggers", choices=("exact", "robust", "auto"), default="auto",
+                   help="trigger detector per DOF: exact (Algorithm 1), robust (noisy mocap) or auto (chosen from "
+                   "each track's noise level; default)")
+    p.add_argument("--drop-rest-frames", action="store_true",
+                   help="drop rest (all-zero T-pose) frames at the start of the motion")
+
+
+def _motion(args):
+    """The motion of ``args``; its leading rest frames dropped, or reported with a warning."""
+    import warnings
+
+    from snnctl.errors import MotionWarning
+    from snnctl.motion.clean import drop_rest_frames, rest_frames
+
+    motion = load_motion_arg(args.motion, args.units, args.strict)
+    k = rest_frames(motion)
+    if k and args.drop_rest_frames:
+        print(f"dropped {k} rest frame(s) at the start of {motion.name}")
+        return drop_rest_frames(motion)
+    if k:
+        warnings.warn(MotionWarning(f"{args.motion}: the first {k} frame(s) are a rest (T-pose) frame that the "
+                                    "motion jumps out of; kept (pass --drop-rest-frames to drop them)"))
+    return motion
+
+
 def register(sub):
     f = sub.add_parser("fit", help="fit one controller per DOF of a motion (Algorithm 2)")
     f.add_argument("motion", help="motion file (BVH, DeepMimic, CSV) or bundled clip name")
@@ -29,6 +55,7 @@ def register(sub):
     f.add_argument("--neighbourhood", default="paper", help="paper (180 offspring, default) or single (17)")
     f.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
     f.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
+    _trigger_args(f)
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
     f.set_defaults(func=_fit)
 
@@ -40,6 +67,7 @@ def register(sub):
     r.add_argument("--backend", default="reference", help="simulator: reference (default) or brian2")
     r.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
     r.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
+    _trigger_args(r)
     r.add_argument("--json", action="store_true", help="print the report numbers as JSON")
     r.set_defaults(func=_reconstruct)
 
@@ -54,16 +82,23 @@ def _fit(args):
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
-    motion = load_motion_arg(args.motion, args.units, args.strict)
+    motion = _motion(args)
     t0 = time.perf_counter()
     cs = fit_character(motion, dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers,
                        scheduler=args.scheduler, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood,
-                       seed=args.seed, out=args.output, progress=not args.no_progress)
+                       seed=args.seed, out=args.output, progress=not args.no_progress, trigger_mode=args.triggers)
     errs = [e.error for e in cs.entries.values()]
     print(f"fitted {len(errs)} DOFs of {motion.name} in {time.perf_counter() - t0:.1f} s; mean ERR "
           f"{sum(errs) / max(len(errs), 1):.4f}; wrote {args.output}")
     for dof, why in cs.skipped.items():
         print(f"  skipped {dof}: {why}")
+    if args.triggers == "auto" and cs.entries:
+        from snnctl.motion import choose_trigger_mode
+
+        modes = {d: choose_trigger_mode(motion.times, motion.dof(d)) for d in cs.entries}
+        robust = sorted(d for d, m in modes.items() if m == "robust")
+        print(f"  triggers (auto): exact on {len(modes) - len(robust)} DOFs, robust on {len(robust)}"
+              + (f" ({', '.join(robust)})" if robust else ""))
     return 0
 
 
@@ -74,8 +109,8 @@ def _reconstruct(args):
 
     get_backend(args.backend)
     cs = load_controllers(args.controllers)
-    motion = load_motion_arg(args.motion, args.units, args.strict)
-    rec, report = reconstruct(cs, motion, backend=args.backend)
+    motion = _motion(args)
+    rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers)
     write_bvh(rec, args.output)
     if args.report:
         write_report(report, args.report)

@@ -33,6 +33,9 @@ def _info(args):
     for d in m.dof_names:
         lo, hi = np.rad2deg(m.dof_range(d))
         dofs.append({"name": d, "min_deg": round(float(lo), 6), "max_deg": round(float(hi), 6)})
+    from snnctl.motion.clean import rest_frames, still_dofs
+
+    still = still_dofs(m)
     info = {
         "name": m.name,
         "frames": m.n_frames,
@@ -42,6 +45,8 @@ def _info(args):
         "joints": [j.name for j in m.skeleton.joints if not j.end_site],
         "rotation_orders": m.rotation_orders,
         "dofs": dofs,
+        "still_dofs": list(still),
+        "rest_frames": rest_frames(m),
     }
     if args.json:
         print_json(info)
@@ -51,7 +56,11 @@ def _info(args):
     print(f"{len(info['joints'])} joints: {', '.join(info['joints'])}")
     print(f"{m.n_dofs} DOFs (range in degrees):")
     for d in dofs:
-        print(f"  {d['name']:<22} {d['min_deg']:9.2f} .. {d['max_deg']:9.2f}")
+        print(f"  {d['name']:<22} {d['min_deg']:9.2f} .. {d['max_deg']:9.2f}"
+              + ("  (does not move)" if d["name"] in still else ""))
+    if info["rest_frames"]:
+        print(f"{info['rest_frames']} rest (T-pose) frame(s) at the start; fit/reconstruct --drop-rest-frames "
+              "drops them")
     return 0
 
 
@@ -61,12 +70,14 @@ def _triggers(args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from snnctl.motion.triggers import find_triggers, find_triggers_robust, target_staircase
+    from snnctl.motion.triggers import choose_trigger_mode, detect_triggers, target_staircase
 
     m = _load(args.file, args.units, args.strict)
     track = m.dof(args.dof)
-    finder = find_triggers_robust if args.robust else find_triggers
-    tr = finder(m.times, track)
+    mode = "robust" if args.robust else args.triggers
+    if mode == "auto":
+        mode = choose_trigger_mode(m.times, track)
+    tr = detect_triggers(m.times, track, mode=mode)
     out = Path(args.output)
     fmt = out.suffix.lower().lstrip(".")
     if fmt not in ("png", "svg", "pdf"):
@@ -77,14 +88,14 @@ def _triggers(args):
     ax.plot(tr.times, np.rad2deg(tr.values), "o", color="tab:red", label=f"triggers ({len(tr)})")
     ax.set_xlabel("time (s)")
     ax.set_ylabel(f"{args.dof} (deg)")
-    ax.set_title(f"{m.name}: {args.dof}, {'robust' if args.robust else 'exact'} trigger points (Algorithm 1)")
+    ax.set_title(f"{m.name}: {args.dof}, {mode} trigger points (Algorithm 1)")
     ax.legend(loc="best", fontsize="small")
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt)
     plt.close(fig)
     atomic_write_bytes(out, buf.getvalue())
-    print(f"{out}: {len(tr)} triggers at t = {', '.join(f'{t:.3f}' for t in tr.times)} s")
+    print(f"{out}: {len(tr)} triggers ({mode}) at t = {', '.join(f'{t:.3f}' for t in tr.times)} s")
     return 0
 
 
@@ -119,7 +130,10 @@ def register(subparsers):
     trig = sub.add_parser("triggers", help="plot a DOF's angle, trigger points and target staircase (Fig. 4)")
     trig.add_argument("file", metavar="FILE")
     trig.add_argument("--dof", required=True, help="DOF name, e.g. RightKnee.z")
-    trig.add_argument("--robust", action="store_true", help="smoothed, minimum-excursion triggers (noisy mocap)")
+    trig.add_argument("--triggers", choices=("exact", "robust", "auto"), default="auto",
+                      help="trigger detector: exact (Algorithm 1), robust (smoothed, for noisy mocap) or auto "
+                      "(chosen from the track's noise level; default)")
+    trig.add_argument("--robust", action="store_true", help="same as --triggers robust")
     trig.add_argument("-o", "--output", required=True, help="output image (.png, .svg, .pdf)")
     trig.add_argument("--units", **units)
     trig.add_argument("--strict", **strict)

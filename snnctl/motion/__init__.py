@@ -21,8 +21,12 @@ from snnctl.motion.model import Joint, Motion, Skeleton
 from snnctl.motion.resample import resample, to_frame_times
 from snnctl.motion.table import parse_table, read_table
 from snnctl.motion.triggers import (
+    AUTO_ROBUST_RATIO,
+    TRIGGER_MODES,
     Triggers,
     add_trigger,
+    choose_trigger_mode,
+    detect_triggers,
     find_triggers,
     find_triggers_robust,
     move_trigger,
@@ -38,6 +42,7 @@ __all__ = [
     "list_bundled", "load_bundled", "bundled_path",
     "resample", "to_frame_times",
     "Triggers", "find_triggers", "find_triggers_robust", "target_staircase",
+    "detect_triggers", "choose_trigger_mode", "TRIGGER_MODES", "AUTO_ROBUST_RATIO",
     "add_trigger", "move_trigger", "remove_trigger",
     "err_sum", "err_mean", "SEARCH_ERROR", "SEARCH_THRESHOLD",
     "cubic", "pchip", "linear", "BASELINES",

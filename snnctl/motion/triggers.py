@@ -24,6 +24,23 @@ every exact extremum whose excursion on both sides is at least twice the
 threshold ``h`` is kept within one frame (walk 59/59, run 96/96, walker clips
 52-64 of 52-64); see ``docs/motion.md``.
 
+**Choosing by the signal.** :func:`detect_triggers` takes ``mode`` in
+:data:`TRIGGER_MODES`: ``"exact"``, ``"robust"`` or ``"auto"``, which calls
+:func:`choose_trigger_mode`. That measures the track's noise level as the
+*spurious-trigger ratio* (:func:`trigger_noise_ratio`): the number of exact
+triggers divided by the number of robust ones, i.e. how many times the sign of
+the derivative changes per extremum that survives 10 ms of smoothing and the
+minimum excursion. On a clean track every sign change is a real extremum (a
+plateau counts twice, its start and end), so the ratio stays near 1-2; sensor
+noise adds sign changes every few frames. ``auto`` picks ``"robust"`` when the
+ratio exceeds :data:`AUTO_ROBUST_RATIO` (4). Measured per DOF: the bundled and
+shared DeepMimic clips (30 and 60.0024 fps) have median ratios 1.1-2.0 and at
+most 6 % of DOFs above 4; CMU 01_01 (120 fps) has medians 5.1 (bundled 4 s)
+and 8.8 (full clip), 65-89 % of DOFs above 4; a clean synthetic sine has 1.0,
+a 17° sine with 0.2° of white noise at 120 fps 5.0-6.7 (five seeds). The decision
+depends on the frame *times* only through the smoothing width in seconds, so
+60 and 60.0024 fps decide alike.
+
 The target between trigger ``k`` and ``k + 1`` is the angle at trigger
 ``k + 1``; at and after the last trigger it is the last value (and before the
 first, the first value).
@@ -52,6 +69,11 @@ __all__ = [
     "Triggers",
     "find_triggers",
     "find_triggers_robust",
+    "detect_triggers",
+    "choose_trigger_mode",
+    "trigger_noise_ratio",
+    "TRIGGER_MODES",
+    "AUTO_ROBUST_RATIO",
     "target_staircase",
     "add_trigger",
     "move_trigger",
@@ -229,6 +251,49 @@ def find_triggers_robust(times, values, *, smooth_s=DEFAULT_SMOOTH_S, min_excurs
             idx.append(j)
     idx.append(values.size - 1)
     return _make(times, values, idx)
+
+
+TRIGGER_MODES = ("exact", "robust", "auto")
+"""The trigger detectors :func:`detect_triggers` accepts: Algorithm 1 exactly, the robust variant, or chosen."""
+
+AUTO_ROBUST_RATIO = 4.0
+"""``auto`` uses the robust detector when exact triggers outnumber robust ones by more than this factor."""
+
+
+def trigger_noise_ratio(times, values) -> float:
+    """The track's noise level: exact triggers per robust trigger (1 for a clean track; see the module notes).
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 2.0, 241)
+    >>> trigger_noise_ratio(t, np.sin(2 * np.pi * t))
+    1.0
+    """
+    return len(find_triggers(times, values)) / len(find_triggers_robust(times, values))
+
+
+def choose_trigger_mode(times, values) -> str:
+    """``"robust"`` if :func:`trigger_noise_ratio` exceeds :data:`AUTO_ROBUST_RATIO`, else ``"exact"``.
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 2.0, 241)
+    >>> clean = 0.3 * np.sin(2 * np.pi * t)  # 17° amplitude at 120 fps
+    >>> noisy = clean + np.random.default_rng(0).normal(0.0, np.deg2rad(0.2), t.size)
+    >>> choose_trigger_mode(t, clean), choose_trigger_mode(t, noisy)
+    ('exact', 'robust')
+    """
+    return "robust" if trigger_noise_ratio(times, values) > AUTO_ROBUST_RATIO else "exact"
+
+
+def detect_triggers(times, values, *, mode="auto") -> Triggers:
+    """Trigger points of a track with the detector ``mode`` (one of :data:`TRIGGER_MODES`).
+
+    ``"auto"`` asks :func:`choose_trigger_mode`; use that function to learn which detector was used.
+    """
+    if mode not in TRIGGER_MODES:
+        raise MotionError(f"trigger mode {mode!r} is unknown; allowed: {', '.join(TRIGGER_MODES)}")
+    if mode == "auto":
+        mode = choose_trigger_mode(times, values)
+    return find_triggers(times, values) if mode == "exact" else find_triggers_robust(times, values)
 
 
 def target_staircase(triggers, t):

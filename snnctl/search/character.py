@@ -71,7 +71,7 @@ def _new_set(motion, dt, backend, params, eps, limit, neighbourhood):
 
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   eps=0.08, limit=270, neighbourhood="paper", seed=0, params=DEFAULT_PARAMS, dt=1e-3,
-                  out=None, progress=True, robust=None, scheduler_timeout=10.0):
+                  out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0):
     """Fit one controller per DOF of ``motion``.
 
     Parameters
@@ -88,6 +88,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         same motion, its finished DOFs are kept (resume).
     scheduler_timeout : float
         Seconds to wait for the scheduler before :class:`SchedulerError`.
+    trigger_mode : {"auto", "exact", "robust"}
+        Trigger detector per DOF (see :func:`snnctl.search.task.make_task`).
     progress : bool
         Show a progress bar (DOFs done, best error so far, time left) on standard error.
 
@@ -115,7 +117,7 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         if d in cs.entries or d in cs.skipped:
             continue
         try:
-            tasks.append(make_task(motion, d, dt=dt, robust=robust))
+            tasks.append(make_task(motion, d, dt=dt, trigger_mode=trigger_mode))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
     options = dict(backend=backend, eps=eps, limit=limit, neighbourhood=neighbourhood, seed=seed, params=params)

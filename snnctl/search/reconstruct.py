@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from snnctl.errors import SearchError
+from snnctl.errors import MotionError, SearchError
 from snnctl.lang import parse_word
 from snnctl.motion import Triggers, cubic, linear, pchip, to_frame_times
+from snnctl.motion.clean import still_dofs
+from snnctl.motion.kinematics import position_error, rotation_error_deg
 from snnctl.network import word_to_graph
 from snnctl.search.evaluate import simulate_theta, track_error
 from snnctl.search.task import make_task
@@ -38,15 +40,26 @@ def same_motion(cs, motion):
     return cs.motion == motion.name and abs(cs.duration - motion.duration) < 1e-6
 
 
-def reconstruct(cs, motion, *, backend="reference", dofs=None):
+def reconstruct(cs, motion, *, backend="reference", dofs=None, trigger_mode="auto"):
     """Reconstruct ``motion`` with the controllers of ``cs``.
+
+    Controlled DOFs that do not move in ``motion`` (:func:`snnctl.motion.clean.still_dofs`) are skipped and
+    keep the motion's angles; so do the motion's DOFs without a controller. Both are listed in the report
+    (``"skipped"``: DOF → reason, ``"uncontrolled"``: DOFs), never an error.
+
+    Parameters
+    ----------
+    trigger_mode : {"auto", "exact", "robust"}
+        Detector for the triggers of a motion other than the fitted one (the fitted one uses the stored
+        triggers); each DOF's row says which one it used under ``"triggers"``.
 
     Returns
     -------
     (Motion, dict)
-        The reconstructed motion (DOFs without a controller keep their reference angles) and a report:
-        ``{"dofs": {dof: {"snn": ERR, "cubic": ERR, "pchip": ERR, "linear": ERR, "lag_snn": s, ...}},
-        "summary": {...}}`` plus the tracks for plotting under ``"tracks"``.
+        The reconstructed motion and a report:
+        ``{"dofs": {dof: {"snn": ERR, "cubic": ERR, "pchip": ERR, "linear": ERR, "lag_snn": s, "triggers": mode,
+        ...}}, "joints": {joint: {"rotation_error_deg": mean geodesic error}}, "summary": {...}}`` plus the
+        tracks for plotting under ``"tracks"``.
     """
     names = list(cs.entries) if dofs is None else list(dofs)
     missing = [d for d in names if d not in motion.dof_names]
@@ -60,17 +73,28 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
                           f"{', '.join(cs.entries)}")
     own = same_motion(cs, motion)
     params = cs.model_params()
+    still = still_dofs(motion)
+    skipped = {}
     tasks, graphs = [], []
     for d in names:
         e = cs.entries[d]
+        if d in still:
+            skipped[d] = f"does not move in {motion.name} (range {np.degrees(still[d]):.3g}°)"
+            continue
         tr = None
         if own:
             tr = Triggers(np.array(e.trigger_times) + motion.times[0], np.array(e.trigger_values),
                           np.full(len(e.trigger_times), -1))
-        tasks.append(make_task(motion, d, dt=cs.dt, triggers=tr))
+        try:
+            tasks.append(make_task(motion, d, dt=cs.dt, triggers=tr, trigger_mode=trigger_mode))
+        except MotionError as exc:
+            skipped[d] = str(exc)
+            continue
         graphs.append(word_to_graph(parse_word(e.word), seed=e.seed))
+    uncontrolled = [d for d in motion.dof_names if d not in cs.entries and d not in still]
     if not tasks:
-        raise SearchError("there is nothing to reconstruct: no DOF selected")
+        why = f" (skipped: {'; '.join(f'{d}: {r}' for d, r in skipped.items())})" if skipped else ""
+        raise SearchError(f"there is nothing to reconstruct: no DOF selected{why}")
     target = np.vstack([t.target for t in tasks])
     theta0 = np.array([t.reference[0] for t in tasks])
     theta = simulate_theta(graphs, target, theta0=theta0, params=params, backend=backend)
@@ -87,6 +111,7 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
             row[f"lag_{name}"] = lag_seconds(task.reference, b, task.dt)
         row["range_ratio"] = float(np.ptp(th) / task.range)
         row["n_triggers"] = len(task.triggers)
+        row["triggers"] = "stored" if own else task.trigger_mode
         report[task.dof] = row
         tracks[task.dof] = {"t": task.t, "reference": task.reference, "target": task.target, "snn": th,
                             "triggers": task.triggers, **base}
@@ -99,5 +124,12 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
         summary[f"mean_{name}"] = float(b.mean())
         summary[f"snn_beats_{name}"] = int(np.sum(snn < b))
     summary["own_motion"] = own
-    return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": report, "summary": summary,
-                 "tracks": tracks}
+    rot = rotation_error_deg(motion, rec)
+    driven = {task.dof.rsplit(".", 1)[0] for task in tasks}
+    joints = {j: {"rotation_error_deg": e} for j, e in rot.items() if j in driven}
+    summary["mean_rotation_error_deg"] = float(np.mean([v["rotation_error_deg"] for v in joints.values()]))
+    summary["mean_position_error"] = position_error(motion, rec)
+    summary["n_skipped"] = len(skipped)
+    summary["n_uncontrolled"] = len(uncontrolled)
+    return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": report, "joints": joints,
+                 "skipped": skipped, "uncontrolled": uncontrolled, "summary": summary, "tracks": tracks}

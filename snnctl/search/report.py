@@ -15,10 +15,18 @@ __all__ = ["write_report", "format_table"]
 
 def format_table(report):
     """The per-DOF table as text (degrees-free: ERR is relative to each DOF's range)."""
-    lines = [f"{'DOF':<24} {'SNN':>7} {'cubic':>7} {'pchip':>7} {'linear':>7} {'lag SNN':>8} {'lag cubic':>9}"]
+    joints = report.get("joints", {})
+    lines = [f"{'DOF':<24} {'SNN':>7} {'cubic':>7} {'pchip':>7} {'linear':>7} {'lag SNN':>8} {'lag cubic':>9} "
+             f"{'joint rot':>9} {'triggers':>8}"]
     for dof, r in sorted(report["dofs"].items(), key=lambda kv: kv[1]["snn"]):
+        rot = joints.get(dof.rsplit(".", 1)[0], {}).get("rotation_error_deg")
+        rot = f"{rot:8.2f}°" if rot is not None else f"{'':9}"
         lines.append(f"{dof:<24} {r['snn']:7.4f} {r['cubic']:7.4f} {r['pchip']:7.4f} {r['linear']:7.4f} "
-                     f"{r['lag_snn'] * 1e3:6.0f}ms {r['lag_cubic'] * 1e3:7.0f}ms")
+                     f"{r['lag_snn'] * 1e3:6.0f}ms {r['lag_cubic'] * 1e3:7.0f}ms {rot} {r.get('triggers', ''):>8}")
+    for dof, why in report.get("skipped", {}).items():
+        lines.append(f"{dof:<24} skipped: {why}")
+    if report.get("uncontrolled"):
+        lines.append(f"no controller (kept as in the motion): {', '.join(report['uncontrolled'])}")
     return "\n".join(lines)
 
 
@@ -26,7 +34,11 @@ def summary_line(report):
     s = report["summary"]
     return (f"{report['motion']} with controllers fitted on {report['fitted_on']}: {s['n_dofs']} DOFs, mean ERR "
             f"SNN {s['mean_snn']:.4f} vs cubic {s['mean_cubic']:.4f}, pchip {s['mean_pchip']:.4f}, linear "
-            f"{s['mean_linear']:.4f}; SNN beats cubic on {s['snn_beats_cubic']}/{s['n_dofs']} DOFs")
+            f"{s['mean_linear']:.4f}; SNN beats cubic on {s['snn_beats_cubic']}/{s['n_dofs']} DOFs"
+            + (f"; mean joint rotation error {s['mean_rotation_error_deg']:.2f}°, joint position error "
+               f"{s['mean_position_error']:.4g} (file units)" if "mean_rotation_error_deg" in s else "")
+            + (f"; {s['n_skipped']} DOFs skipped" if s.get("n_skipped") else "")
+            + (f", {s['n_uncontrolled']} without a controller" if s.get("n_uncontrolled") else ""))
 
 
 def _plot(report, dofs, title):

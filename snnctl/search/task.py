@@ -2,8 +2,9 @@
 
 The controller runs on a fixed grid of step ``dt`` from the clip's start. The reference angle is resampled
 onto it (linear interpolation between frames), the trigger points of Algorithm 1 are found on the frames
-(the robust variant by default for motion capture above 60 fps, whose sensor noise would otherwise put a
-trigger every few frames), and the target is the Algorithm 1 staircase on the grid.
+(``trigger_mode``: exact, robust, or by default ``auto``, which picks the robust variant for a track whose
+measured noise would otherwise put a trigger every few frames; see :func:`snnctl.motion.choose_trigger_mode`),
+and the target is the Algorithm 1 staircase on the grid.
 
 Examples
 --------
@@ -20,13 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from snnctl.errors import MotionError, ParameterError
-from snnctl.motion import Triggers, find_triggers, find_triggers_robust, resample, target_staircase
+from snnctl.motion import Triggers, resample, target_staircase
+from snnctl.motion.clean import still_tolerance
 from snnctl.motion.error import FLAT_RANGE
+from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_triggers
 
-__all__ = ["DofTask", "make_task", "task_from_track", "ROBUST_ABOVE_FPS"]
-
-#: Motion sampled faster than this gets the robust trigger detector by default.
-ROBUST_ABOVE_FPS = 60.0
+__all__ = ["DofTask", "make_task", "task_from_track"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,6 +39,7 @@ class DofTask:
     triggers: Triggers
     target: np.ndarray
     dt: float
+    trigger_mode: str = "given"
 
     @property
     def range(self):
@@ -51,23 +52,35 @@ def _check_dt(dt):
     return float(dt)
 
 
-def task_from_track(dof, times, values, *, dt=1e-3, triggers=None, robust=False):
-    """Build a :class:`DofTask` from one angle track (frame ``times`` and ``values`` in radians)."""
+def task_from_track(dof, times, values, *, dt=1e-3, triggers=None, trigger_mode="auto", still=FLAT_RANGE):
+    """Build a :class:`DofTask` from one angle track (frame ``times`` and ``values`` in radians).
+
+    ``still`` (radians): a track whose range is at or below it does not move and raises :class:`MotionError`.
+    """
     dt = _check_dt(dt)
+    if trigger_mode not in TRIGGER_MODES:
+        raise ParameterError(f"trigger mode {trigger_mode!r} is unknown; allowed: {', '.join(TRIGGER_MODES)}")
     times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float)
-    if np.ptp(values) <= FLAT_RANGE:
-        raise MotionError(f"DOF {dof!r} never moves (range {np.ptp(values):.3g} rad); there is nothing to fit")
+    if np.ptp(values) <= max(still, FLAT_RANGE):
+        raise MotionError(f"DOF {dof!r} does not move: it never moves more than "
+                          f"{np.degrees(max(still, FLAT_RANGE)):.3g}° (range {np.degrees(np.ptp(values)):.3g}°); "
+                          "there is nothing to fit")
     if triggers is None:
-        triggers = (find_triggers_robust if robust else find_triggers)(times, values)
+        if trigger_mode == "auto":
+            trigger_mode = choose_trigger_mode(times, values)
+        triggers = detect_triggers(times, values, mode=trigger_mode)
+    else:
+        trigger_mode = "given"
     t_grid, ref = resample(times, values, dt)
     t0 = times[0]
     shifted = Triggers(triggers.times - t0, triggers.values, triggers.indices)
     target = target_staircase(shifted, t_grid - t_grid[0])
-    return DofTask(dof=dof, t=t_grid - t_grid[0], reference=ref, triggers=shifted, target=target, dt=dt)
+    return DofTask(dof=dof, t=t_grid - t_grid[0], reference=ref, triggers=shifted, target=target, dt=dt,
+                   trigger_mode=trigger_mode)
 
 
-def make_task(motion, dof, *, dt=1e-3, triggers=None, robust=None):
+def make_task(motion, dof, *, dt=1e-3, triggers=None, trigger_mode="auto"):
     """Build the :class:`DofTask` of DOF ``dof`` of ``motion``.
 
     Parameters
@@ -79,10 +92,14 @@ def make_task(motion, dof, *, dt=1e-3, triggers=None, robust=None):
         Controller time step (s).
     triggers : snnctl.motion.Triggers, optional
         Trigger points (times on the motion's clock); found with Algorithm 1 when omitted.
-    robust : bool, optional
-        Use the robust trigger detector; default: when the motion's frame rate exceeds 60 fps.
+    trigger_mode : {"auto", "exact", "robust"}
+        Trigger detector when ``triggers`` is omitted (``task.trigger_mode`` tells which one ``auto`` chose).
+
+    Raises
+    ------
+    MotionError
+        If the DOF does not move: its range is at most :func:`snnctl.motion.clean.still_tolerance` of the clip.
     """
     values = motion.dof(dof)
-    if robust is None:
-        robust = motion.fps > ROBUST_ABOVE_FPS
-    return task_from_track(dof, motion.times, values, dt=dt, triggers=triggers, robust=robust)
+    return task_from_track(dof, motion.times, values, dt=dt, triggers=triggers, trigger_mode=trigger_mode,
+                           still=still_tolerance(motion))
