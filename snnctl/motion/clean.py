@@ -13,10 +13,13 @@ for the bundled walk (largest range 74°) the tolerance is 0.074°.
 **Rest frames.** Mocap files often begin with a calibration pose: CMU's
 start with a frame whose rotations are all zero (the T-pose). A leading frame
 is a rest frame when every rotation except the root's is within
-:data:`REST_TOLERANCE` of zero **and** the clip jumps out of it: the largest
-per-DOF change into the next frame is more than :data:`REST_JUMP` times the
-99th percentile of the clip's per-frame changes elsewhere. A smooth clip that
-happens to start at zero (a synthetic sine) is therefore not cut.
+:data:`REST_TOLERANCE` of zero **and** the clip jumps out of it: the pose
+change into the next frame (the Euclidean norm of the change of every DOF) is
+more than :data:`REST_JUMP` times the largest frame-to-frame change anywhere
+else in the clip. A smooth clip that happens to start at zero (a synthetic
+sine) is therefore not cut. Measured with the first frame zeroed: bundled
+DeepMimic clips 1.9-5.3 times, CMU 01_01 11.6 times; a sine starting at 0:
+1.0.
 :func:`drop_rest_frames` removes them; the command line reports them and drops
 them with ``--drop-rest-frames``.
 
@@ -47,8 +50,8 @@ STILL_RELATIVE = 1e-3
 REST_TOLERANCE = float(np.deg2rad(1e-3))
 """Rotations within this of zero (radians; 0.001°, the precision of a 3-decimal BVH) count as zero in a rest pose."""
 
-REST_JUMP = 5.0
-"""A rest frame must be left by a jump this many times the clip's 99th-percentile per-frame change."""
+REST_JUMP = 1.5
+"""A rest frame must be left by a pose change this many times the clip's largest other frame-to-frame change."""
 
 
 def still_tolerance(motion) -> float:
@@ -78,10 +81,8 @@ def rest_frames(motion) -> int:
     k = int(np.argmin(zero)) if not zero.all() else motion.n_frames
     if k == 0 or k >= motion.n_frames - 1:
         return 0
-    steps = np.abs(np.diff(motion.angles, axis=0)).max(axis=1)
-    jump = steps[k - 1]
-    typical = float(np.quantile(steps[k:], 0.99)) if steps[k:].size else 0.0
-    return k if jump > REST_JUMP * typical else 0
+    steps = np.linalg.norm(np.diff(motion.angles, axis=0), axis=1)
+    return k if steps[k - 1] > REST_JUMP * float(steps[k:].max()) else 0
 
 
 def drop_rest_frames(motion):
