@@ -6,13 +6,20 @@ left_hip(4), left_knee(1), left_ankle(4), left_shoulder(4), left_elbow(1)]``
 with quaternions ``(w, x, y, z)`` and single angles in radians. ``duration`` is
 the time to the next frame, so frame ``k`` is at ``sum(duration[:k])``.
 
-**Euler order.** Every quaternion joint becomes three DOFs ``Joint.z``,
-``Joint.y``, ``Joint.x`` through
-``scipy.spatial.transform.Rotation.as_euler("ZYX")`` (intrinsic Z, then Y, then
-X: BVH channels ``Zrotation Yrotation Xrotation``, the CMU order). The
-character is y-up and faces +x, so z is the flexion axis: the largest angle
-comes first and the gimbal singularity (y = ±90°, a twist of the limb about its
-own axis) is far from the data. :func:`~snnctl.motion.bvh.write_bvh` writes the
+**Euler order, per joint and per clip.** Every quaternion joint becomes three
+DOFs ``Joint.z``, ``Joint.y``, ``Joint.x`` through
+``scipy.spatial.transform.Rotation.as_euler(order)``. By default the order is
+``"ZYX"`` (intrinsic Z, then Y, then X: BVH channels ``Zrotation Yrotation
+Xrotation``, the CMU order): the character is y-up and faces +x, so z is the
+flexion axis and comes first. But a spherical joint that moves far (a
+shoulder raised above the head, a root in a spin or a roll) drives the middle
+angle towards ±90°, where the decomposition is singular (gimbal lock) and
+single frames show Euler jumps far larger than the rotation change. So each
+joint keeps ``ZYX`` only while its middle angle stays within
+±:data:`GIMBAL_LIMIT_DEG` (60°) over the clip; otherwise it gets, of the six
+Tait-Bryan orders, the one whose largest middle angle is smallest
+(:func:`choose_euler_order`; ``euler="ZYX"`` forces one order). The order is
+in the BVH channels, so the file plays with the same rotations. :func:`~snnctl.motion.bvh.write_bvh` writes the
 same order, so a clip written as BVH plays with the same poses. Knees and
 elbows are DeepMimic revolute joints about z and stay one DOF
 (``RightKnee.z``).
@@ -45,7 +52,7 @@ from snnctl.motion.bvh import MAX_FRAMES, _quirk, _read_text, _sniff
 from snnctl.motion.model import POSITION_CHANNELS, Joint, Motion, Skeleton
 
 __all__ = ["read_deepmimic", "parse_deepmimic", "humanoid3d_skeleton", "HUMANOID3D_OFFSETS", "EULER_ORDER",
-           "QUAT_NORM_TOLERANCE", "MIN_QUAT_NORM"]
+           "EULER_ORDERS", "GIMBAL_LIMIT_DEG", "choose_euler_order", "QUAT_NORM_TOLERANCE", "MIN_QUAT_NORM"]
 
 QUAT_NORM_TOLERANCE = 1e-3
 """Quaternion norms within this of 1 are normalised silently (rounding in the file); others with a warning."""
@@ -54,7 +61,13 @@ MIN_QUAT_NORM = 1e-6
 """Quaternions shorter than this are refused: they name no rotation."""
 
 EULER_ORDER = "ZYX"
-"""Euler order used for every DeepMimic quaternion joint (intrinsic, BVH channel order)."""
+"""Default Euler order of a DeepMimic quaternion joint (intrinsic, BVH channel order)."""
+
+EULER_ORDERS = ("ZYX", "ZXY", "YZX", "YXZ", "XYZ", "XZY")
+"""The six Tait-Bryan orders :func:`choose_euler_order` picks from (the default first)."""
+
+GIMBAL_LIMIT_DEG = 60.0
+"""A joint keeps :data:`EULER_ORDER` while its middle Euler angle stays within ±this many degrees."""
 
 # name, parent, offset, number of values in a frame (4 = quaternion, 1 = revolute about z, 0 = end site)
 HUMANOID3D_OFFSETS = (
@@ -84,14 +97,39 @@ _FRAME_ORDER = ("Root", "Chest", "Neck", "RightHip", "RightKnee", "RightAnkle", 
 _FRAME_LEN = 44
 
 
-def humanoid3d_skeleton():
-    """The DeepMimic humanoid3d skeleton (metres, y up, facing +x)."""
+def choose_euler_order(rotations, *, default=EULER_ORDER, limit_deg=GIMBAL_LIMIT_DEG) -> str:
+    """The Euler order for one joint's rotations over a clip that keeps clear of gimbal lock.
+
+    ``default`` unless its middle angle exceeds ``limit_deg`` somewhere in the clip; then the order of
+    :data:`EULER_ORDERS` whose largest middle angle is smallest.
+
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> spin = Rotation.from_euler("Y", np.linspace(0, 2 * np.pi, 50))  # a full turn about y
+    >>> choose_euler_order(Rotation.from_euler("Z", np.linspace(0, 1, 50))), choose_euler_order(spin)
+    ('ZYX', 'YZX')
+    """
+    def worst(order):
+        return float(np.degrees(np.abs(rotations.as_euler(order)[:, 1])).max())
+
+    if worst(default) <= limit_deg:
+        return default
+    return min(EULER_ORDERS, key=worst)
+
+
+def humanoid3d_skeleton(orders=None):
+    """The DeepMimic humanoid3d skeleton (metres, y up, facing +x).
+
+    ``orders`` maps quaternion joints to their Euler order (default :data:`EULER_ORDER` for every one).
+    """
+    orders = orders or {}
     joints = []
     for name, parent, offset, size in HUMANOID3D_OFFSETS:
         if size == 0:
             joints.append(Joint(name, parent, offset, (), end_site=True))
             continue
-        rot = tuple(f"{a}rotation" for a in EULER_ORDER) if size == 4 else ("Zrotation",)
+        order = orders.get(name, EULER_ORDER)
+        rot = tuple(f"{a}rotation" for a in order) if size == 4 else ("Zrotation",)
         joints.append(Joint(name, parent, offset, (POSITION_CHANNELS + rot) if parent is None else rot))
     return Skeleton(tuple(joints))
 
@@ -100,8 +138,10 @@ def _err(source, msg):
     return MotionFormatError(f"{source}: {msg}")
 
 
-def parse_deepmimic(text, *, source="<string>", name=None, strict=False):
+def parse_deepmimic(text, *, source="<string>", name=None, strict=False, euler="auto"):
     """Parse the JSON text of a DeepMimic clip; see :func:`read_deepmimic`."""
+    if euler != "auto" and euler not in EULER_ORDERS:
+        raise MotionError(f"euler={euler!r}: allowed: auto, {', '.join(EULER_ORDERS)}")
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -139,8 +179,8 @@ def parse_deepmimic(text, *, source="<string>", name=None, strict=False):
     times = np.concatenate([[0.0], np.cumsum(durations[:-1])])
     fps = 1.0 / float(np.median(durations[:-1] if n > 1 else durations))
 
-    skeleton = humanoid3d_skeleton()
     tracks = {}
+    orders = {}
     unit = []  # (joint, first column, frames, norms) of quaternions that are not unit
     col = 4
     for joint in _FRAME_ORDER:
@@ -159,9 +199,12 @@ def parse_deepmimic(text, *, source="<string>", name=None, strict=False):
             if np.any(off):
                 unit.append((joint, col, np.flatnonzero(off), norms))
             quat_xyzw = vals[:, [1, 2, 3, 0]] / norms[:, None]
-            euler = Rotation.from_quat(quat_xyzw).as_euler(EULER_ORDER)
-            for a, axis in enumerate(EULER_ORDER.lower()):
-                tracks[f"{joint}.{axis}"] = euler[:, a]
+            rot = Rotation.from_quat(quat_xyzw)
+            order = choose_euler_order(rot) if euler == "auto" else euler
+            orders[joint] = order
+            angles = rot.as_euler(order)
+            for a, axis in enumerate(order.lower()):
+                tracks[f"{joint}.{axis}"] = angles[:, a]
         col += size
     if unit:
         frames = sorted({int(k) for _, _, ks, _ in unit for k in ks})
@@ -174,6 +217,7 @@ def parse_deepmimic(text, *, source="<string>", name=None, strict=False):
                    f"{'s' if len(frames) > 1 else ''} {shown}")
         _quirk(strict, f"{source}: frame {k0}, values {unit[0][1]}-{unit[0][1] + 3}", problem,
                "normalised them to unit length (as DeepMimic does)")
+    skeleton = humanoid3d_skeleton(orders)
     angles = np.stack([tracks[d] for d in skeleton.dof_names], axis=1)
     angles = np.unwrap(angles, axis=0)
     try:
@@ -183,7 +227,7 @@ def parse_deepmimic(text, *, source="<string>", name=None, strict=False):
         raise _err(source, str(exc)) from None
 
 
-def read_deepmimic(path, *, name=None, strict=False):
+def read_deepmimic(path, *, name=None, strict=False, euler="auto"):
     """Read a DeepMimic clip into a :class:`~snnctl.motion.model.Motion`.
 
     Parameters
@@ -197,6 +241,9 @@ def read_deepmimic(path, *, name=None, strict=False):
         :data:`QUAT_NORM_TOLERANCE` instead of normalising them with a
         :class:`~snnctl.errors.MotionWarning` (DeepMimic itself normalises).
         A norm below :data:`MIN_QUAT_NORM` is always refused.
+    euler : str
+        ``"auto"`` (default): each quaternion joint's Euler order is chosen for this clip by
+        :func:`choose_euler_order`; or one of :data:`EULER_ORDERS` for every joint.
 
     Returns
     -------
@@ -210,4 +257,5 @@ def read_deepmimic(path, *, name=None, strict=False):
     MotionFormatError
         Naming the file, the frame and the value that is wrong.
     """
-    return parse_deepmimic(_read_text(path, "DeepMimic JSON"), source=str(path), name=name, strict=strict)
+    return parse_deepmimic(_read_text(path, "DeepMimic JSON"), source=str(path), name=name, strict=strict,
+                           euler=euler)

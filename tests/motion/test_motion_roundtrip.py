@@ -68,3 +68,18 @@ def test_deepmimic_euler_matches_quaternions():
     np.testing.assert_allclose(_rotations(m, "Neck"), expected, atol=1e-10)
     np.testing.assert_allclose(m.dof("RightKnee.z"), frames[:, 20], atol=1e-12)
     np.testing.assert_allclose(np.diff(m.times), frames[:-1, 0])
+
+
+def test_written_files_respect_the_umask(tmp_path):
+    import os
+    import stat
+
+    old = os.umask(0o027)
+    try:
+        write_bvh(load_bundled("walk"), tmp_path / "a.bvh")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "a.bvh").stat().st_mode) == 0o640
+    os.chmod(tmp_path / "a.bvh", 0o604)
+    write_bvh(load_bundled("walk"), tmp_path / "a.bvh")  # an existing file keeps its permissions
+    assert stat.S_IMODE((tmp_path / "a.bvh").stat().st_mode) == 0o604
