@@ -59,10 +59,10 @@ def register(sub):
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
     f.set_defaults(func=_fit)
 
-    r = sub.add_parser("reconstruct", help="drive fitted controllers with a motion's triggers; write BVH")
+    r = sub.add_parser("reconstruct", help="drive fitted controllers with a motion's triggers; write BVH or glTF")
     r.add_argument("controllers", help="controller file from 'snnctl fit'")
     r.add_argument("motion", help="motion to reconstruct (the fitted one, or another with the same DOFs)")
-    r.add_argument("-o", "--output", required=True, help="BVH file to write")
+    r.add_argument("-o", "--output", required=True, help="motion file to write: .bvh, .glb or .gltf")
     r.add_argument("--report", help="folder for the report (JSON, Markdown, plots)")
     r.add_argument("--backend", default="reference", help="simulator: reference (default) or brian2")
     r.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
@@ -103,15 +103,17 @@ def _fit(args):
 
 
 def _reconstruct(args):
-    from snnctl.motion import write_bvh
+    from snnctl.motion.load import save_motion
     from snnctl.search import format_table, load_controllers, reconstruct, summary_line, write_report
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
+    if Path(args.output).suffix.lower() not in (".bvh", ".glb", ".gltf"):
+        save_motion(None, args.output)  # refuses the extension before any work
     cs = load_controllers(args.controllers)
     motion = _motion(args)
     rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers)
-    write_bvh(rec, args.output)
+    save_motion(rec, args.output)
     if args.report:
         write_report(report, args.report)
     if args.json:

@@ -100,12 +100,13 @@ def _triggers(args):
 
 
 def _convert(args):
-    from snnctl.motion.bvh import write_bvh
+    from snnctl.motion.load import OUTPUT_FORMATS, save_motion
 
+    if Path(args.output).suffix.lower() not in OUTPUT_FORMATS:
+        raise MotionFormatError(f"{args.output}: can only write {', '.join(OUTPUT_FORMATS)}; give the output one of "
+                                "these extensions")
     m = _load(args.input, args.units, args.strict)
-    if Path(args.output).suffix.lower() != ".bvh":
-        raise MotionFormatError(f"{args.output}: can only write BVH; give the output a .bvh name")
-    write_bvh(m, args.output)
+    save_motion(m, args.output)
     print(f"{args.output}: {m.n_frames} frames, {m.n_dofs} DOFs")
     return 0
 
@@ -139,7 +140,7 @@ def register(subparsers):
     trig.add_argument("--strict", **strict)
     trig.set_defaults(func=_triggers)
 
-    conv = sub.add_parser("convert", help="convert a motion file to BVH (e.g. DeepMimic -> BVH)")
+    conv = sub.add_parser("convert", help="convert a motion file to BVH or glTF (.glb/.gltf), e.g. DeepMimic -> BVH")
     conv.add_argument("input", metavar="IN")
     conv.add_argument("output", metavar="OUT")
     conv.add_argument("--units", **units)

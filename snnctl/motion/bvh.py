@@ -2,7 +2,8 @@
 
 The parser is written by hand rather than taken from a BVH library. Of the PyPI
 candidates, ``bvhio`` 1.5.4 pins ``pyglm==2.8.2`` and ``spatial-transform==1.3.3``
-exactly; ``pybvh`` 0.9.0 assumes six channels on the root and three on every other
+exactly (too tight for a runtime dependency; the tests use it as an independent
+reader of what we write); ``pybvh`` 0.9.0 assumes six channels on the root and three on every other
 joint (not "any channel order and count"), silently snaps ``Frame Time`` to ``1/N``
 (breaking an exact round trip) and reports bad input as ``ValueError`` without
 line numbers; ``bvh`` 0.3 (2017) is unmaintained and has no writer. BVH is a small

@@ -6,7 +6,11 @@ extension          ``format``   reader
 ``.bvh``           ``bvh``      :func:`~snnctl.motion.bvh.read_bvh`
 ``.txt``/``.json`` ``deepmimic`` :func:`~snnctl.motion.deepmimic.read_deepmimic`
 ``.csv``           ``table``    :func:`~snnctl.motion.table.read_table` (``units`` required)
+``.glb``/``.gltf`` ``gltf``     :func:`~snnctl.motion.gltf.read_gltf`
 =================  ===========  ===============================================
+
+FBX is refused with the one-line Blender command that converts it (FBX is
+Autodesk's format, readable only with their SDK): :data:`FBX_HINT`.
 
 Each reader checks that the content is what the extension says (a JSON clip
 named ``.bvh`` is refused with a hint naming the format it looks like).
@@ -27,20 +31,31 @@ from snnctl.motion.bvh import read_bvh
 from snnctl.motion.deepmimic import read_deepmimic
 from snnctl.motion.table import read_table
 
-__all__ = ["load_motion", "FORMATS", "format_for_path"]
+__all__ = ["load_motion", "save_motion", "FORMATS", "OUTPUT_FORMATS", "format_for_path", "FBX_HINT"]
 
-FORMATS = {"bvh": (".bvh",), "deepmimic": (".txt", ".json"), "table": (".csv",)}
+FORMATS = {"bvh": (".bvh",), "deepmimic": (".txt", ".json"), "table": (".csv",), "gltf": (".glb", ".gltf")}
+
+OUTPUT_FORMATS = (".bvh", ".glb", ".gltf")
+"""Extensions :func:`save_motion` writes."""
+
+FBX_HINT = ("blender -b --python-expr \"import bpy; bpy.ops.wm.read_factory_settings(use_empty=True); "
+            "bpy.ops.import_scene.fbx(filepath='IN.fbx'); bpy.ops.export_scene.gltf(filepath='OUT.glb')\"")
+"""The one-line Blender command that converts an FBX file to glTF (which snnctl reads)."""
 
 
 def format_for_path(path):
     """The format name for ``path``'s extension; :class:`MotionFormatError` if unknown."""
     suffix = Path(path).suffix.lower()
+    if suffix == ".fbx":
+        raise MotionFormatError(f"{path}: FBX cannot be read: it is Autodesk's closed format, readable only with "
+                                f"the Autodesk FBX SDK. Convert it to glTF with Blender, then load the .glb: "
+                                f"{FBX_HINT}")
     for fmt, exts in FORMATS.items():
         if suffix in exts:
             return fmt
     known = ", ".join(e for exts in FORMATS.values() for e in exts)
     raise MotionFormatError(f"{path}: unknown motion file extension {suffix or '(none)'!r}; expected one of "
-                            f"{known}, or pass format= (bvh, deepmimic, table)")
+                            f"{known}, or pass format= ({', '.join(FORMATS)})")
 
 
 def load_motion(path, *, format=None, units=None, name=None, strict=False):
@@ -49,7 +64,7 @@ def load_motion(path, *, format=None, units=None, name=None, strict=False):
     Parameters
     ----------
     path : str or Path
-    format : {"bvh", "deepmimic", "table"}, optional
+    format : {"bvh", "deepmimic", "table", "gltf"}, optional
         Default: from the extension.
     units : {"deg", "rad"}, optional
         Required for tables, refused for the other formats (their units are fixed).
@@ -74,4 +89,23 @@ def load_motion(path, *, format=None, units=None, name=None, strict=False):
         raise MotionError(f"{path}: units= only applies to CSV tables; {fmt} files have fixed units")
     if fmt == "bvh":
         return read_bvh(path, name=name, strict=strict)
+    if fmt == "gltf":
+        from snnctl.motion.gltf import read_gltf
+
+        return read_gltf(path, name=name)
     return read_deepmimic(path, name=name, strict=strict)
+
+
+def save_motion(motion, path):
+    """Write ``motion`` as BVH (``.bvh``) or glTF 2.0 (``.glb``, ``.gltf``), chosen by the extension, atomically."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".bvh":
+        from snnctl.motion.bvh import write_bvh
+
+        return write_bvh(motion, path)
+    if suffix in (".glb", ".gltf"):
+        from snnctl.motion.gltf import write_gltf
+
+        return write_gltf(motion, path)
+    raise MotionFormatError(f"{path}: can only write {', '.join(OUTPUT_FORMATS)}; give the output one of these "
+                            "extensions")

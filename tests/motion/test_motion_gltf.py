@@ -1,0 +1,149 @@
+"""glTF 2.0 in and out: round trips, the command line, clean errors, FBX's hint, and three.js's GLTFLoader in
+headless Chromium."""
+
+import functools
+import http.server
+import json
+import shutil
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from snnctl.cli import main
+from snnctl.errors import MotionFormatError
+from snnctl.motion import load_bundled, load_motion
+from snnctl.motion.gltf import read_gltf, write_gltf
+from snnctl.motion.kinematics import forward_kinematics, position_error, rotation_error_deg
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize("name", ["walk", "run", "cmu_01_01"])
+@pytest.mark.parametrize("ext", [".glb", ".gltf"])
+def test_round_trip(tmp_path, name, ext):
+    m = load_bundled(name)
+    path = tmp_path / f"{name}{ext}"
+    write_gltf(m, path)
+    back = load_motion(path)
+    assert back.skeleton.names == m.skeleton.names and back.dof_names == m.dof_names
+    assert back.n_frames == m.n_frames
+    np.testing.assert_allclose(back.times, m.times - m.times[0], atol=1e-5)
+    assert max(rotation_error_deg(m, back).values()) < 1e-3  # float32 quaternions
+    scale = np.ptp(forward_kinematics(m), axis=(0, 1)).max()
+    assert position_error(m, back) < 1e-5 * scale
+    np.testing.assert_allclose(back.root_positions, m.root_positions, atol=1e-5 * scale)
+
+
+def test_cli_convert_and_bvh_to_gltf_to_bvh(tmp_path, capsys):
+    glb = tmp_path / "walk.glb"
+    assert main(["motion", "convert", "walk", str(glb)]) == 0
+    bvh = tmp_path / "walk.bvh"
+    assert main(["motion", "convert", str(glb), str(bvh)]) == 0
+    assert main(["motion", "info", str(glb), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out.split("\n", 2)[-1])
+    assert info["frames"] == 39 and "RightKnee" in info["joints"]
+    assert main(["motion", "convert", "walk", str(tmp_path / "walk.fbx")]) == 2
+    assert "can only write .bvh, .glb, .gltf" in capsys.readouterr().err
+
+
+def test_fbx_names_the_blender_command(tmp_path, capsys):
+    fbx = tmp_path / "clip.fbx"
+    fbx.write_bytes(b"Kaydara FBX Binary  \x00")
+    with pytest.raises(MotionFormatError, match="Autodesk FBX SDK.*bpy.ops.import_scene.fbx"):
+        load_motion(fbx)
+    assert main(["motion", "info", str(fbx)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("snnctl motion: error: ") and "blender -b --python-expr" in err
+
+
+@pytest.mark.parametrize("content, fragment", [
+    (b"not gltf at all", "not a readable glTF 2.0 file"),
+    (json.dumps({"asset": {"version": "2.0"}, "nodes": [{"name": "a"}]}).encode(), "no skin"),
+])
+def test_bad_gltf_is_refused(tmp_path, content, fragment):
+    path = tmp_path / "bad.gltf"
+    path.write_bytes(content)
+    with pytest.raises(MotionFormatError, match=fragment) as exc:
+        read_gltf(path)
+    assert str(path) in str(exc.value)
+
+
+def test_gltf_without_animation_is_refused(tmp_path):
+    m = load_bundled("walk")
+    path = tmp_path / "a.gltf"
+    write_gltf(m, path)
+    doc = json.loads(path.read_text())
+    doc["animations"] = []
+    path.write_text(json.dumps(doc))
+    with pytest.raises(MotionFormatError, match="no animation"):
+        read_gltf(path)
+
+
+PAGE = """<!doctype html><html><body><script type="importmap">
+{"imports": {"three": "/three/build/three.module.js", "three/addons/": "/three/examples/jsm/"}}
+</script><script type="module">
+import * as THREE from "three";
+import { GLTFLoader } from "three/addons/loaders/GLTFLoader.js";
+new GLTFLoader().load("/clip.glb", (gltf) => {
+  const skinned = [];
+  gltf.scene.traverse((o) => { if (o.isSkinnedMesh) skinned.push(o); });
+  const clip = gltf.animations[0];
+  const mixer = new THREE.AnimationMixer(gltf.scene);
+  mixer.clipAction(clip).play();
+  mixer.setTime(0.5);
+  gltf.scene.updateMatrixWorld(true);
+  const bones = skinned.length ? skinned[0].skeleton.bones : [];
+  const world = {};
+  for (const b of bones) { const v = new THREE.Vector3(); b.getWorldPosition(v); world[b.name] = v.toArray(); }
+  window.result = {skinned: skinned.length, bones: bones.map((b) => b.name), tracks: clip.tracks.length,
+                   duration: clip.duration, world};
+}, undefined, (e) => { window.result = {error: String(e)}; });
+</script></body></html>
+"""
+
+
+def test_threejs_gltfloader_opens_our_glb(tmp_path):
+    chromium = Path("/usr/bin/chromium")
+    if not chromium.exists():
+        pytest.skip("!!! BROWSER TEST SKIPPED: /usr/bin/chromium is missing (apt-get install chromium) !!!")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright (python) is not installed")
+    three = ROOT / "node_modules" / "three"
+    if not three.is_dir():
+        pytest.skip("three.js is not installed (npm ci)")
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "index.html").write_text(PAGE)
+    shutil.copytree(three / "build", site / "three" / "build")
+    shutil.copytree(three / "examples" / "jsm", site / "three" / "examples" / "jsm")
+    m = load_bundled("walk")
+    write_gltf(m, site / "clip.glb")
+
+    class Quiet(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, *args):
+            pass
+
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(Quiet, directory=str(site)))
+    th = threading.Thread(target=httpd.serve_forever, daemon=True)
+    th.start()
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=str(chromium), args=["--no-sandbox", "--disable-gpu"])
+            page = browser.new_page()
+            page.goto(f"http://127.0.0.1:{httpd.server_address[1]}/index.html")
+            page.wait_for_function("() => window.result !== undefined", timeout=30000)
+            result = page.evaluate("() => window.result")
+            browser.close()
+    finally:
+        httpd.shutdown()
+    assert "error" not in result, result
+    assert result["skinned"] == 1
+    assert sorted(result["bones"]) == sorted(m.skeleton.names)
+    assert result["duration"] == pytest.approx(m.duration, abs=1e-4)
+    # three.js poses the skeleton at t = 0.5 s as snnctl's forward kinematics does (frame 15 of the 30 fps walk)
+    k = int(np.argmin(np.abs(m.times - m.times[0] - 0.5)))
+    assert abs(m.times[k] - m.times[0] - 0.5) < 1e-3
+    fk = forward_kinematics(m)[k]
+    for i, j in enumerate(m.skeleton.joints):
+        np.testing.assert_allclose(result["world"][j.name], fk[i], atol=1e-4)
