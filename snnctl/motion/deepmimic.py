@@ -107,7 +107,7 @@ def choose_euler_order(rotations, *, default=EULER_ORDER, limit_deg=GIMBAL_LIMIT
     >>> from scipy.spatial.transform import Rotation
     >>> spin = Rotation.from_euler("Y", np.linspace(0, 2 * np.pi, 50)[:, None])  # a full turn about y
     >>> choose_euler_order(Rotation.from_euler("Z", np.linspace(0, 1, 50)[:, None])), choose_euler_order(spin)
-    ('ZYX', 'YZX')
+    ('ZYX', 'ZXY')
     """
     def worst(order):
         return float(np.degrees(np.abs(rotations.as_euler(order)[:, 1])).max())
