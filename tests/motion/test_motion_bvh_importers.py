@@ -171,3 +171,54 @@ def test_threejs_bvhloader_reads_what_we_write(tmp_path):
         for name, rot in ours.items():
             q = np.array(r["quaternions"][name]).reshape(-1, 4)  # x, y, z, w like scipy
             assert np.all(np.abs(np.sum(q * rot.as_quat(), axis=1)) > 1 - 1e-6), (path, name)
+
+
+GLTF_FBX_SCRIPT = r"""
+import json, sys
+import bpy
+glb, fbx_in, fbx_cmd = sys.argv[1:4]
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.import_scene.gltf(filepath=glb)
+arm = next(o for o in bpy.data.objects if o.type == "ARMATURE")
+start, end = (int(round(f)) for f in arm.animation_data.action.frame_range)
+scene = bpy.context.scene
+out = {"bones": [b.name for b in arm.data.bones], "seconds": (end - start) * scene.render.fps_base / scene.render.fps,
+       "frame_s": scene.render.fps_base / scene.render.fps}
+# an FBX for the documented conversion command: Blender's own export of a BVH we wrote
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.import_anim.bvh(filepath=fbx_in)
+bpy.ops.export_scene.fbx(filepath=fbx_in[:-4] + ".fbx", bake_anim=True)
+exec(fbx_cmd)
+print("RESULT" + json.dumps(out))
+"""
+
+
+@pytest.mark.slow
+def test_blender_imports_our_glb_and_the_fbx_command_works(tmp_path):
+    from snnctl.motion import load_motion
+    from snnctl.motion.gltf import write_gltf
+    from snnctl.motion.load import FBX_HINT
+
+    python = os.environ.get("SNNCTL_BPY_PYTHON")
+    if not python:
+        if os.environ.get("CI"):
+            pytest.fail("SNNCTL_BPY_PYTHON is not set (.ci/run sets it)")
+        pytest.skip("SNNCTL_BPY_PYTHON is not set")
+    m = load_bundled("walk")
+    write_gltf(m, tmp_path / "walk.glb")
+    write_bvh(m, tmp_path / "clip.bvh")
+    # the Python of the documented one-line command, with its file names filled in
+    expr = FBX_HINT.split('--python-expr "', 1)[1].rstrip('"')
+    expr = expr.replace("IN.fbx", str(tmp_path / "clip.fbx")).replace("OUT.glb", str(tmp_path / "from_fbx.glb"))
+    script = tmp_path / "check.py"
+    script.write_text(GLTF_FBX_SCRIPT)
+    run = subprocess.run([python, str(script), str(tmp_path / "walk.glb"), str(tmp_path / "clip.bvh"), expr],
+                         capture_output=True, text=True, timeout=900)
+    assert run.returncode == 0, run.stderr[-3000:]
+    result = json.loads(next(l for l in run.stdout.splitlines() if l.startswith("RESULT"))[len("RESULT"):])
+    assert set(result["bones"]) >= {j.name for j in m.skeleton.joints if not j.end_site}
+    # Blender keys glTF animations at its scene rate (24 fps): the clip's duration to within one of its frames
+    assert abs(result["seconds"] - m.duration) <= result["frame_s"]
+    converted = load_motion(tmp_path / "from_fbx.glb")
+    assert {j.name for j in m.skeleton.joints if not j.end_site} <= set(converted.skeleton.names)
+    assert converted.n_frames == m.n_frames
