@@ -1,4 +1,5 @@
-"""Motion data: model, readers and writer, bundled clips, trigger points, ERR and baselines.
+"""Motion data: model, readers and writers (BVH, DeepMimic, CSV, glTF), bundled clips, trigger points,
+rotations and forward kinematics, ERR and baselines.
 
 See ``docs/motion.md`` for the user guide.
 
@@ -16,7 +17,9 @@ from snnctl.motion.bvh import format_bvh, parse_bvh, read_bvh, write_bvh
 from snnctl.motion.datasets import bundled_path, list_bundled, load_bundled
 from snnctl.motion.deepmimic import EULER_ORDER, humanoid3d_skeleton, parse_deepmimic, read_deepmimic
 from snnctl.motion.error import SEARCH_ERROR, SEARCH_THRESHOLD, err_mean, err_sum
-from snnctl.motion.load import load_motion
+from snnctl.motion.gltf import read_gltf, write_gltf
+from snnctl.motion.kinematics import forward_kinematics, local_rotations, position_error, rotation_error_deg
+from snnctl.motion.load import load_motion, save_motion
 from snnctl.motion.model import Joint, Motion, Skeleton
 from snnctl.motion.resample import resample, to_frame_times
 from snnctl.motion.table import parse_table, read_table
@@ -38,7 +41,8 @@ __all__ = [
     "Joint", "Skeleton", "Motion",
     "read_bvh", "parse_bvh", "write_bvh", "format_bvh",
     "read_deepmimic", "parse_deepmimic", "humanoid3d_skeleton", "EULER_ORDER",
-    "read_table", "parse_table", "load_motion",
+    "read_table", "parse_table", "load_motion", "save_motion", "read_gltf", "write_gltf",
+    "local_rotations", "forward_kinematics", "rotation_error_deg", "position_error",
     "list_bundled", "load_bundled", "bundled_path",
     "resample", "to_frame_times",
     "Triggers", "find_triggers", "find_triggers_robust", "target_staircase",

@@ -39,6 +39,7 @@ __all__ = ["Joint", "Skeleton", "Motion", "ROTATION_CHANNELS", "POSITION_CHANNEL
 
 ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
 POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
+_ALL_CHANNELS = frozenset(ROTATION_CHANNELS + POSITION_CHANNELS)
 
 
 @dataclass(frozen=True)
@@ -68,7 +69,7 @@ class Joint:
     end_site: bool = False
 
     def __post_init__(self):
-        if not isinstance(self.name, str) or not self.name or any(c.isspace() for c in self.name):
+        if not isinstance(self.name, str) or self.name.split() != [self.name]:
             raise MotionError(f"joint name {self.name!r}: must be a non-empty string without spaces")
         offset = tuple(float(v) for v in self.offset)
         if len(offset) != 3 or not all(math.isfinite(v) for v in offset):
@@ -76,7 +77,7 @@ class Joint:
         object.__setattr__(self, "offset", offset)
         channels = tuple(self.channels)
         for ch in channels:
-            if ch not in ROTATION_CHANNELS + POSITION_CHANNELS:
+            if ch not in _ALL_CHANNELS:
                 raise MotionError(f"joint {self.name!r}: unknown channel {ch!r}; allowed: "
                                   f"{', '.join(POSITION_CHANNELS + ROTATION_CHANNELS)}")
         if len(set(channels)) != len(channels):
@@ -84,21 +85,24 @@ class Joint:
         if self.end_site and channels:
             raise MotionError(f"end site {self.name!r} cannot have channels")
         object.__setattr__(self, "channels", channels)
+        rot = tuple(c for c in channels if c in ROTATION_CHANNELS)
+        object.__setattr__(self, "_rot", rot)
+        object.__setattr__(self, "_dofs", tuple(f"{self.name}.{c[0].lower()}" for c in rot))
 
     @property
     def rotation_channels(self):
         """The rotation channels, in file (= Euler) order."""
-        return tuple(c for c in self.channels if c in ROTATION_CHANNELS)
+        return self._rot
 
     @property
     def rotation_order(self):
         """Euler order as upper-case axes, e.g. ``"ZYX"`` (empty if none)."""
-        return "".join(c[0] for c in self.rotation_channels)
+        return "".join(c[0] for c in self._rot)
 
     @property
     def dof_names(self):
         """DOF names ``Joint.axis`` of this joint, in channel order."""
-        return tuple(f"{self.name}.{c[0].lower()}" for c in self.rotation_channels)
+        return self._dofs
 
 
 @dataclass(frozen=True)
