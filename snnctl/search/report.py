@@ -57,7 +57,9 @@ def _plot(report, dofs, title):
         trg = tr["triggers"]
         ax.plot(trg.times, np.degrees(trg.values), "o", color="#d62728", ms=4, label="triggers")
         r = report["dofs"][dof]
-        ax.set_title(f"{dof}: ERR SNN {r['snn']:.3f}, cubic {r['cubic']:.3f}", fontsize=9)
+        rot = report.get("joints", {}).get(dof.rsplit(".", 1)[0], {}).get("rotation_error_deg")
+        ax.set_title(f"{dof}: ERR SNN {r['snn']:.3f}, cubic {r['cubic']:.3f}"
+                     + (f"; joint rotation error {rot:.2f}°" if rot is not None else ""), fontsize=9)
         ax.set_ylabel("deg")
     axes[0, 0].legend(fontsize=7, ncol=5, loc="upper right")
     axes[-1, 0].set_xlabel("time (s)")

@@ -147,6 +147,13 @@ def test_reconstruct_cli_triggers_and_rest_frames(fitted, walk, tmp_path, capsys
     assert report["dofs"]["RightKnee.z"]["triggers"] == "robust"
     # the BVH pads the knee with x and y channels at 0: they do not move, so they are not "without a controller"
     assert "RightKnee.x" not in report["uncontrolled"] and "LeftKnee.z" in report["uncontrolled"]
+    glb = tmp_path / "rec.glb"
+    assert main(["reconstruct", str(ctl), "walk", "-o", str(glb), "--report", str(tmp_path / "r")]) == 0
+    from snnctl.motion import load_motion
+
+    assert load_motion(glb).n_frames == walk.n_frames
+    assert main(["reconstruct", str(ctl), "walk", "-o", str(tmp_path / "rec.fbx")]) == 2
+    assert "can only write .bvh, .glb, .gltf" in capsys.readouterr().err
 
 
 def test_motion_triggers_cli_names_the_detector(tmp_path, capsys):
