@@ -19,7 +19,7 @@ from snnctl.cli import main
 from snnctl.motion import format_bvh, load_bundled, read_bvh, write_bvh
 from snnctl.motion.kinematics import forward_kinematics, local_rotations
 
-CLIPS = ["walk", "run", "turn_left0", "cmu_01_01"]
+CLIPS = ["walk", "run", "turn_left0", "turn_right0", "cmu_01_01"]  # turn_right0: a YXZ root
 
 
 def _written(tmp_path):
