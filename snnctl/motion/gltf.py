@@ -56,7 +56,6 @@ def gltf_bytes(motion, *, binary=True) -> bytes:
     if len(sk.roots) != 1:
         raise MotionError(f"motion {motion.name!r}: glTF output needs one root joint, the skeleton has "
                           f"{len(sk.roots)}")
-    n = motion.n_frames
     index = {j.name: i for i, j in enumerate(sk.joints)}
     blob = bytearray()
     views, accessors = [], []
