@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from snnctl.errors import MotionError, MotionFormatError
-from snnctl.motion.bvh import _read_text, _sniff
+from snnctl.motion.bvh import MAX_FRAMES, MAX_VALUES, _read_text, _sniff
 from snnctl.motion.model import Joint, Motion, Skeleton
 
 __all__ = ["read_table", "parse_table", "UNITS"]
@@ -74,6 +74,12 @@ def parse_table(text, *, units, time_column="time", source="<string>", name=None
     body = numbered[1:]
     if not body:
         raise MotionFormatError(f"{source}:{header_line}: the table has a header but zero rows (frames)")
+    if len(body) > MAX_FRAMES:
+        raise MotionFormatError(f"{source}:{body[MAX_FRAMES][0]}: more than {MAX_FRAMES} rows (frames); at most "
+                                f"{MAX_FRAMES} are read")
+    if len(body) * len(header) > MAX_VALUES:
+        raise MotionFormatError(f"{source}: {len(body)} rows of {len(header)} columns; at most {MAX_VALUES} values "
+                                "are read")
     values = np.empty((len(body), len(header)))
     for k, (line, row) in enumerate(body):
         if len(row) != len(header):
