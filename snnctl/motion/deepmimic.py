@@ -222,7 +222,7 @@ def parse_deepmimic(text, *, source="<string>", name=None, strict=False, euler="
     angles = np.unwrap(angles, axis=0)
     try:
         return Motion(name or Path(source).stem, skeleton, skeleton.dof_names, angles, times, fps,
-                      data[:, 1:4], loop=(loop == "wrap"))
+                      data[:, 1:4], loop=(loop == "wrap"), length_unit_m=1.0)
     except MotionError as exc:
         raise _err(source, str(exc)) from None
 

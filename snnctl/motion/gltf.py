@@ -308,6 +308,6 @@ def read_gltf(path, *, name=None):
         angles = np.unwrap(angles, axis=0) if n > 1 else angles
         fps = 1.0 / float(np.median(np.diff(times))) if n > 1 else 30.0
         return Motion(name or p.stem, sk, sk.dof_names, angles, times - times[0], fps, root_pos,
-                      joint_positions=positions)
+                      joint_positions=positions, length_unit_m=1.0)
     except MotionError as exc:
         raise _err(source, str(exc)) from None

@@ -232,6 +232,9 @@ class Motion:
         Joint name → ``(n_frames, 3)`` translation (x, y, z) for every non-root
         joint with position channels (:attr:`Skeleton.position_joints`); zeros
         where a joint lacks an axis. Kept and written back, never fitted.
+    length_unit_m : float, optional
+        Metres per length unit of offsets and positions when the format fixes it
+        (1.0 for DeepMimic and glTF); ``None`` when unknown (BVH, CSV).
     """
 
     name: str
@@ -244,6 +247,7 @@ class Motion:
     rotation_orders: dict | None = None
     loop: bool = False
     joint_positions: dict | None = None
+    length_unit_m: float | None = None
     _index: dict = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -276,6 +280,12 @@ class Motion:
                               f"skeleton's channel orders {derived!r}")
         object.__setattr__(self, "rotation_orders", derived)
         object.__setattr__(self, "loop", bool(self.loop))
+        if self.length_unit_m is not None:
+            unit = float(self.length_unit_m)
+            if not (math.isfinite(unit) and unit > 0):
+                raise MotionError(f"{what}: length_unit_m must be a positive number of metres, got "
+                                  f"{self.length_unit_m!r}")
+            object.__setattr__(self, "length_unit_m", unit)
         wanted = self.skeleton.position_joints
         given = dict(self.joint_positions or {})
         if set(given) != set(wanted):

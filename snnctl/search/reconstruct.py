@@ -129,6 +129,8 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None, trigger_mode="aut
     joints = {j: {"rotation_error_deg": e} for j, e in rot.items() if j in driven}
     summary["mean_rotation_error_deg"] = float(np.mean([v["rotation_error_deg"] for v in joints.values()]))
     summary["mean_position_error"] = position_error(motion, rec)
+    if motion.length_unit_m is not None:
+        summary["mean_position_error_cm"] = summary["mean_position_error"] * motion.length_unit_m * 100.0
     summary["n_skipped"] = len(skipped)
     summary["n_uncontrolled"] = len(uncontrolled)
     return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": report, "joints": joints,

@@ -36,7 +36,8 @@ def summary_line(report):
             f"SNN {s['mean_snn']:.4f} vs cubic {s['mean_cubic']:.4f}, pchip {s['mean_pchip']:.4f}, linear "
             f"{s['mean_linear']:.4f}; SNN beats cubic on {s['snn_beats_cubic']}/{s['n_dofs']} DOFs"
             + (f"; mean joint rotation error {s['mean_rotation_error_deg']:.2f}°, joint position error "
-               f"{s['mean_position_error']:.4g} (file units)" if "mean_rotation_error_deg" in s else "")
+               + (f"{s['mean_position_error_cm']:.2f} cm" if "mean_position_error_cm" in s
+                  else f"{s['mean_position_error']:.4g} (file units)") if "mean_rotation_error_deg" in s else "")
             + (f"; {s['n_skipped']} DOFs skipped" if s.get("n_skipped") else "")
             + (f", {s['n_uncontrolled']} without a controller" if s.get("n_uncontrolled") else ""))
 

@@ -117,7 +117,7 @@ def test_transfer_skips_still_dofs_and_reports_uncontrolled(fitted, walk):
     angles = walk.angles.copy()
     angles[:, walk.dof_index("RightElbow.z")] = 0.4
     target = Motion("still_elbow", walk.skeleton, walk.dof_names, angles, walk.times, walk.fps,
-                    walk.root_positions)
+                    walk.root_positions, length_unit_m=walk.length_unit_m)
     rec, report = reconstruct(cs, target, trigger_mode="exact")
     assert list(report["dofs"]) == ["RightKnee.z"] and report["dofs"]["RightKnee.z"]["triggers"] == "exact"
     assert "does not move" in report["skipped"]["RightElbow.z"]
@@ -126,6 +126,7 @@ def test_transfer_skips_still_dofs_and_reports_uncontrolled(fitted, walk):
     assert np.array_equal(rec.dof("RightElbow.z"), target.dof("RightElbow.z"))
     assert report["joints"]["RightKnee"]["rotation_error_deg"] > 0
     assert report["summary"]["mean_position_error"] > 0
+    assert report["summary"]["mean_position_error_cm"] == pytest.approx(100 * report["summary"]["mean_position_error"])
     table = format_table(report)
     assert "RightElbow.z             skipped: does not move" in table and "no controller" in table
 
