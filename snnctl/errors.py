@@ -31,6 +31,8 @@ __all__ = [
     "ControllerFileError",
     "SchedulerError",
     "InputFileNotFoundError",
+    "SnnctlWarning",
+    "MotionWarning",
 ]
 
 
@@ -119,3 +121,17 @@ class SchedulerError(SnnctlError, ConnectionError):
 class InputFileNotFoundError(SnnctlError, FileNotFoundError):
     """A file named on the command line or in an API call that does not exist."""
 
+
+
+class SnnctlWarning(UserWarning):
+    """Base class of the warnings snnctl gives when it accepts imperfect input and says what it did.
+
+    The command line prints each as one line ``snnctl CMD: warning: ...``.
+    """
+
+
+class MotionWarning(SnnctlWarning):
+    """A motion file read leniently: the message says what was unusual and what was done about it.
+
+    Readers given ``strict=True`` raise :class:`MotionFormatError` instead.
+    """

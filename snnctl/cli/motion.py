@@ -28,11 +28,14 @@ def _info(args):
         return 0
     if args.file is None:
         raise InputFileNotFoundError("motion info: give a FILE or a bundled clip name (--list shows them)")
-    m = _load(args.file, args.units)
+    m = _load(args.file, args.units, args.strict)
     dofs = []
     for d in m.dof_names:
         lo, hi = np.rad2deg(m.dof_range(d))
         dofs.append({"name": d, "min_deg": round(float(lo), 6), "max_deg": round(float(hi), 6)})
+    from snnctl.motion.clean import rest_frames, still_dofs
+
+    still = still_dofs(m)
     info = {
         "name": m.name,
         "frames": m.n_frames,
@@ -42,6 +45,8 @@ def _info(args):
         "joints": [j.name for j in m.skeleton.joints if not j.end_site],
         "rotation_orders": m.rotation_orders,
         "dofs": dofs,
+        "still_dofs": list(still),
+        "rest_frames": rest_frames(m),
     }
     if args.json:
         print_json(info)
@@ -51,7 +56,11 @@ def _info(args):
     print(f"{len(info['joints'])} joints: {', '.join(info['joints'])}")
     print(f"{m.n_dofs} DOFs (range in degrees):")
     for d in dofs:
-        print(f"  {d['name']:<22} {d['min_deg']:9.2f} .. {d['max_deg']:9.2f}")
+        print(f"  {d['name']:<22} {d['min_deg']:9.2f} .. {d['max_deg']:9.2f}"
+              + ("  (does not move)" if d["name"] in still else ""))
+    if info["rest_frames"]:
+        print(f"{info['rest_frames']} rest (T-pose) frame(s) at the start; fit/reconstruct --drop-rest-frames "
+              "drops them")
     return 0
 
 
@@ -61,12 +70,14 @@ def _triggers(args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from snnctl.motion.triggers import find_triggers, find_triggers_robust, target_staircase
+    from snnctl.motion.triggers import choose_trigger_mode, detect_triggers, target_staircase
 
-    m = _load(args.file, args.units)
+    m = _load(args.file, args.units, args.strict)
     track = m.dof(args.dof)
-    finder = find_triggers_robust if args.robust else find_triggers
-    tr = finder(m.times, track)
+    mode = "robust" if args.robust else args.triggers
+    if mode == "auto":
+        mode = choose_trigger_mode(m.times, track)
+    tr = detect_triggers(m.times, track, mode=mode)
     out = Path(args.output)
     fmt = out.suffix.lower().lstrip(".")
     if fmt not in ("png", "svg", "pdf"):
@@ -77,24 +88,25 @@ def _triggers(args):
     ax.plot(tr.times, np.rad2deg(tr.values), "o", color="tab:red", label=f"triggers ({len(tr)})")
     ax.set_xlabel("time (s)")
     ax.set_ylabel(f"{args.dof} (deg)")
-    ax.set_title(f"{m.name}: {args.dof}, {'robust' if args.robust else 'exact'} trigger points (Algorithm 1)")
+    ax.set_title(f"{m.name}: {args.dof}, {mode} trigger points (Algorithm 1)")
     ax.legend(loc="best", fontsize="small")
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt)
     plt.close(fig)
     atomic_write_bytes(out, buf.getvalue())
-    print(f"{out}: {len(tr)} triggers at t = {', '.join(f'{t:.3f}' for t in tr.times)} s")
+    print(f"{out}: {len(tr)} triggers ({mode}) at t = {', '.join(f'{t:.3f}' for t in tr.times)} s")
     return 0
 
 
 def _convert(args):
-    from snnctl.motion.bvh import write_bvh
+    from snnctl.motion.load import OUTPUT_FORMATS, save_motion
 
-    m = _load(args.input, args.units)
-    if Path(args.output).suffix.lower() != ".bvh":
-        raise MotionFormatError(f"{args.output}: can only write BVH; give the output a .bvh name")
-    write_bvh(m, args.output)
+    if Path(args.output).suffix.lower() not in OUTPUT_FORMATS:
+        raise MotionFormatError(f"{args.output}: can only write {', '.join(OUTPUT_FORMATS)}; give the output one of "
+                                "these extensions")
+    m = _load(args.input, args.units, args.strict)
+    save_motion(m, args.output)
     print(f"{args.output}: {m.n_frames} frames, {m.n_dofs} DOFs")
     return 0
 
@@ -112,6 +124,7 @@ def register(subparsers):
     sub = p.add_subparsers(dest="motion_command", metavar="ACTION")
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
     units = {"choices": ("deg", "rad"), "default": None, "help": "angle units of a CSV table (required for .csv)"}
+    strict = {"action": "store_true", "help": "refuse files with quirks that are otherwise read with a warning"}
 
     info = sub.add_parser("info", help="joints, DOFs with ranges, frames, fps, duration", **command_help(
         "Print a motion's joints, its DOFs with their ranges, the number of frames, the frame rate and the\n"
@@ -123,6 +136,7 @@ def register(subparsers):
     info.add_argument("--json", action="store_true", help="print JSON")
     info.add_argument("--list", action="store_true", help="list the bundled clips")
     info.add_argument("--units", **units)
+    info.add_argument("--strict", **strict)
     info.set_defaults(func=_info)
 
     trig = sub.add_parser("triggers", help="plot a DOF's angle, trigger points and target staircase (Fig. 4)",
@@ -133,18 +147,25 @@ def register(subparsers):
         "snnctl motion triggers cmu_01_01 --dof RightForeArm.x --robust -o elbow.svg"))
     trig.add_argument("file", metavar="FILE", help="motion file or bundled clip name")
     trig.add_argument("--dof", required=True, help="DOF name, e.g. RightKnee.z")
-    trig.add_argument("--robust", action="store_true", help="smoothed, minimum-excursion triggers (noisy mocap)")
+    trig.add_argument("--triggers", choices=("exact", "robust", "auto"), default="auto",
+                      help="trigger detector: exact (Algorithm 1), robust (smoothed, for noisy mocap) or auto "
+                      "(chosen from the track's noise level; default)")
+    trig.add_argument("--robust", action="store_true", help="same as --triggers robust")
     trig.add_argument("-o", "--output", required=True, help="output image (.png, .svg, .pdf)")
     trig.add_argument("--units", **units)
+    trig.add_argument("--strict", **strict)
     trig.set_defaults(func=_triggers)
 
-    conv = sub.add_parser("convert", help="convert a motion file to BVH (e.g. DeepMimic -> BVH)", **command_help(
-        "Convert the motion IN (.bvh, DeepMimic .txt/.json, .csv with --units, or a bundled clip name) to the\n"
-        "BVH file OUT (its name must end in .bvh), which Blender and any BVH viewer open.",
+    conv = sub.add_parser("convert", help="convert a motion file to BVH or glTF (.glb/.gltf), e.g. DeepMimic -> BVH",
+                          **command_help(
+        "Convert the motion IN (.bvh, .glb/.gltf, DeepMimic .txt/.json, .csv with --units, or a bundled clip\n"
+        "name) to OUT: a BVH file (.bvh) or glTF 2.0 (.glb/.gltf, a skinned skeleton with its animation), which\n"
+        "Blender, three.js and any BVH viewer open.",
         "snnctl motion convert walk walk.bvh                   # a bundled clip",
-        "snnctl motion convert humanoid3d_run.txt run.bvh     # DeepMimic -> BVH",
+        "snnctl motion convert humanoid3d_run.txt run.glb     # DeepMimic -> glTF",
         "snnctl motion convert angles.csv angles.bvh --units deg"))
     conv.add_argument("input", metavar="IN", help="motion to read: a file or a bundled clip name")
-    conv.add_argument("output", metavar="OUT", help="BVH file to write (.bvh)")
+    conv.add_argument("output", metavar="OUT", help="file to write (.bvh, .glb or .gltf)")
     conv.add_argument("--units", **units)
+    conv.add_argument("--strict", **strict)
     conv.set_defaults(func=_convert)

@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -38,6 +39,7 @@ __all__ = ["Joint", "Skeleton", "Motion", "ROTATION_CHANNELS", "POSITION_CHANNEL
 
 ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
 POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
+_ALL_CHANNELS = frozenset(ROTATION_CHANNELS + POSITION_CHANNELS)
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,9 @@ class Joint:
     offset : tuple of 3 float
         Rest position relative to the parent, in the file's length unit.
     channels : tuple of str
-        BVH channel names in file order; position channels only on a root.
+        BVH channel names in file order. Position channels on a joint other
+        than the root (Blender, MotionBuilder and Rokoko write them) are kept
+        in :attr:`Motion.joint_positions`; they are not DOFs.
     end_site : bool
         True for a BVH ``End Site`` (no channels, no children).
     """
@@ -65,15 +69,15 @@ class Joint:
     end_site: bool = False
 
     def __post_init__(self):
-        if not isinstance(self.name, str) or not self.name or any(c.isspace() for c in self.name):
+        if not isinstance(self.name, str) or self.name.split() != [self.name]:
             raise MotionError(f"joint name {self.name!r}: must be a non-empty string without spaces")
         offset = tuple(float(v) for v in self.offset)
-        if len(offset) != 3 or not all(np.isfinite(offset)):
+        if len(offset) != 3 or not all(math.isfinite(v) for v in offset):
             raise MotionError(f"joint {self.name!r}: offset must be 3 finite numbers, got {self.offset!r}")
         object.__setattr__(self, "offset", offset)
         channels = tuple(self.channels)
         for ch in channels:
-            if ch not in ROTATION_CHANNELS + POSITION_CHANNELS:
+            if ch not in _ALL_CHANNELS:
                 raise MotionError(f"joint {self.name!r}: unknown channel {ch!r}; allowed: "
                                   f"{', '.join(POSITION_CHANNELS + ROTATION_CHANNELS)}")
         if len(set(channels)) != len(channels):
@@ -81,21 +85,24 @@ class Joint:
         if self.end_site and channels:
             raise MotionError(f"end site {self.name!r} cannot have channels")
         object.__setattr__(self, "channels", channels)
+        rot = tuple(c for c in channels if c in ROTATION_CHANNELS)
+        object.__setattr__(self, "_rot", rot)
+        object.__setattr__(self, "_dofs", tuple(f"{self.name}.{c[0].lower()}" for c in rot))
 
     @property
     def rotation_channels(self):
         """The rotation channels, in file (= Euler) order."""
-        return tuple(c for c in self.channels if c in ROTATION_CHANNELS)
+        return self._rot
 
     @property
     def rotation_order(self):
         """Euler order as upper-case axes, e.g. ``"ZYX"`` (empty if none)."""
-        return "".join(c[0] for c in self.rotation_channels)
+        return "".join(c[0] for c in self._rot)
 
     @property
     def dof_names(self):
         """DOF names ``Joint.axis`` of this joint, in channel order."""
-        return tuple(f"{self.name}.{c[0].lower()}" for c in self.rotation_channels)
+        return self._dofs
 
 
 @dataclass(frozen=True)
@@ -114,19 +121,23 @@ class Skeleton:
         joints = tuple(self.joints)
         if not joints:
             raise MotionError("a skeleton needs at least one joint")
-        seen = set()
-        for j in joints:
+        seen = {}
+        children = {}
+        for j in joints:  # one pass, dictionary look-ups only: linear in the number of joints
             if j.name in seen:
                 raise MotionError(f"joint name {j.name!r} appears twice in the skeleton")
-            if j.parent is not None and j.parent not in seen:
-                raise MotionError(f"joint {j.name!r}: parent {j.parent!r} must come before it (depth-first order)")
-            if j.parent is not None and any(p.name == j.parent and p.end_site for p in joints):
-                raise MotionError(f"joint {j.name!r}: parent {j.parent!r} is an end site")
-            if j.parent is not None and any(c in POSITION_CHANNELS for c in j.channels):
-                raise MotionError(f"joint {j.name!r}: position channels are only supported on a root joint")
-            seen.add(j.name)
+            if j.parent is not None:
+                if j.parent not in seen:
+                    raise MotionError(f"joint {j.name!r}: parent {j.parent!r} must come before it "
+                                      "(depth-first order)")
+                if seen[j.parent].end_site:
+                    raise MotionError(f"joint {j.name!r}: parent {j.parent!r} is an end site")
+                children.setdefault(j.parent, []).append(j.name)
+            seen[j.name] = j
         object.__setattr__(self, "joints", joints)
         object.__setattr__(self, "_index", {j.name: i for i, j in enumerate(joints)})
+        object.__setattr__(self, "_children", {k: tuple(v) for k, v in children.items()})
+        object.__setattr__(self, "_dof_names", tuple(d for j in joints for d in j.dof_names))
 
     @property
     def names(self):
@@ -141,7 +152,7 @@ class Skeleton:
     @property
     def dof_names(self):
         """All rotation DOFs ``Joint.axis`` in skeleton and channel order."""
-        return tuple(d for j in self.joints for d in j.dof_names)
+        return self._dof_names
 
     def joint(self, name):
         """Return the joint called ``name``; raise :class:`MotionError` listing close names."""
@@ -155,7 +166,13 @@ class Skeleton:
     def children(self, name):
         """Names of the direct children of ``name`` (end sites included)."""
         self.joint(name)
-        return tuple(j.name for j in self.joints if j.parent == name)
+        return self._children.get(name, ())
+
+    @property
+    def position_joints(self):
+        """Names of the non-root joints that have position channels (kept, carried to output, never fitted)."""
+        return tuple(j.name for j in self.joints
+                     if j.parent is not None and any(c in POSITION_CHANNELS for c in j.channels))
 
     def rest_pose(self):
         """World positions of every joint at rest (all rotations zero), shape ``(n_joints, 3)``."""
@@ -211,6 +228,13 @@ class Motion:
         Joint name → Euler order (``"ZYX"``); derived from the channels if omitted.
     loop : bool
         True if the clip is meant to wrap around.
+    joint_positions : dict, optional
+        Joint name → ``(n_frames, 3)`` translation (x, y, z) for every non-root
+        joint with position channels (:attr:`Skeleton.position_joints`); zeros
+        where a joint lacks an axis. Kept and written back, never fitted.
+    length_unit_m : float, optional
+        Metres per length unit of offsets and positions when the format fixes it
+        (1.0 for DeepMimic and glTF); ``None`` when unknown (BVH, CSV).
     """
 
     name: str
@@ -222,6 +246,8 @@ class Motion:
     root_positions: np.ndarray | None = None
     rotation_orders: dict | None = None
     loop: bool = False
+    joint_positions: dict | None = None
+    length_unit_m: float | None = None
     _index: dict = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -254,6 +280,19 @@ class Motion:
                               f"skeleton's channel orders {derived!r}")
         object.__setattr__(self, "rotation_orders", derived)
         object.__setattr__(self, "loop", bool(self.loop))
+        if self.length_unit_m is not None:
+            unit = float(self.length_unit_m)
+            if not (math.isfinite(unit) and unit > 0):
+                raise MotionError(f"{what}: length_unit_m must be a positive number of metres, got "
+                                  f"{self.length_unit_m!r}")
+            object.__setattr__(self, "length_unit_m", unit)
+        wanted = self.skeleton.position_joints
+        given = dict(self.joint_positions or {})
+        if set(given) != set(wanted):
+            raise MotionError(f"{what}: joint_positions must have exactly the non-root joints with position "
+                              f"channels {list(wanted)!r}, got {sorted(given)!r}")
+        object.__setattr__(self, "joint_positions",
+                           {k: _as_array(f"joint_positions[{k!r}]", given[k], (n, 3), what) for k in wanted})
         object.__setattr__(self, "_index", {d: i for i, d in enumerate(dofs)})
 
     @property
@@ -293,6 +332,21 @@ class Motion:
     def with_angles(self, angles):
         """A new motion with the same skeleton, times and root path and new ``angles``."""
         return replace(self, angles=angles)
+
+    def take_frames(self, index):
+        """A new motion with only the frames ``index`` (a slice or indices), every per-frame array cut alike.
+
+        Times keep their values (a clip cut at the start begins later); use :func:`numpy.s_` for slices.
+
+        >>> import numpy as np
+        >>> from snnctl.motion import load_bundled
+        >>> load_bundled("walk").take_frames(np.s_[1:]).n_frames
+        38
+        """
+        times = self.times[index]
+        return replace(self, angles=self.angles[index], times=times, root_positions=self.root_positions[index],
+                       joint_positions={k: v[index] for k, v in self.joint_positions.items()},
+                       rotation_orders=None)
 
     def select(self, dofs):
         """A new motion with only the DOFs in ``dofs`` (skeleton channels reduced to match)."""

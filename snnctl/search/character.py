@@ -70,7 +70,7 @@ def _new_set(motion, backend, params, settings):
 
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   search="refine", eps=None, limit=None, neighbourhood=None, tune=None, seed=0, params=None,
-                  out=None, progress=True, robust=None, scheduler_timeout=10.0):
+                  out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0):
     """Fit one controller per DOF of ``motion``.
 
     Parameters
@@ -87,6 +87,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         same motion, its finished DOFs are kept (resume).
     scheduler_timeout : float
         Seconds to wait for the scheduler before :class:`SchedulerError`.
+    trigger_mode : {"auto", "exact", "robust"}
+        Trigger detector per DOF (see :func:`snnctl.search.task.make_task`).
     progress : bool
         Show a progress bar (DOFs done, best error so far, time left) on standard error.
 
@@ -116,7 +118,7 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         if d in cs.entries or d in cs.skipped:
             continue
         try:
-            tasks.append(make_task(motion, d, params=params, robust=robust))
+            tasks.append(make_task(motion, d, params=params, trigger_mode=trigger_mode))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
     options = dict(search=search, backend=backend, eps=settings["eps"], limit=settings["limit"],

@@ -1,10 +1,11 @@
 """One DOF's fitting problem as plain data: the time grid, the reference, the triggers, the target, the scale.
 
-The controller runs on a fixed grid of the model's time step (``params.dt``, one ``dt`` for the model, the
+The controller runs on a fixed grid of the model's time step (``params.dt``: one ``dt`` for the model, the
 search, the studio and resampling) from the clip's start. The reference angle is resampled onto it (linear
-interpolation between frames), the trigger points of Algorithm 1 are found on the frames (the robust variant
-by default for motion capture above 60 fps, whose sensor noise would otherwise put a trigger every few
-frames), and the target is the Algorithm 1 staircase on the grid.
+interpolation between frames), the trigger points of Algorithm 1 are found on the frames (``trigger_mode``:
+exact, robust, or by default ``auto``, which picks the robust variant for a track whose measured noise would
+otherwise put a trigger every few frames; see :func:`snnctl.motion.choose_trigger_mode`), and the target is
+the Algorithm 1 staircase on the grid.
 
 ``scale`` is the DOF's range (max - min of the reference, radians): a controller fitted on this task works
 in units of it (see ``docs/model.md``, "Range-normalised units"), and keeps it when it drives another motion.
@@ -15,8 +16,8 @@ Examples
 >>> task = make_task(load_bundled("walk"), "RightKnee.z")
 >>> float(task.t[1] - task.t[0]), task.t.shape == task.reference.shape == task.target.shape
 (0.001, True)
->>> round(task.scale, 3) == round(task.range, 3)
-True
+>>> round(task.scale, 3) == round(task.range, 3), task.trigger_mode
+(True, 'exact')
 """
 
 from __future__ import annotations
@@ -26,15 +27,14 @@ from typing import Any
 
 import numpy as np
 
-from snnctl.errors import MotionError
-from snnctl.motion import Motion, Triggers, find_triggers, find_triggers_robust, resample, target_staircase
+from snnctl.errors import MotionError, ParameterError
+from snnctl.motion import Motion, Triggers, resample, target_staircase
+from snnctl.motion.clean import still_tolerance
 from snnctl.motion.error import FLAT_RANGE
+from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_triggers
 from snnctl.sim import DEFAULT_PARAMS, Params
 
-__all__ = ["DofTask", "make_task", "task_from_track", "ROBUST_ABOVE_FPS"]
-
-#: Motion sampled faster than this gets the robust trigger detector by default.
-ROBUST_ABOVE_FPS = 60.0
+__all__ = ["DofTask", "make_task", "task_from_track"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +48,7 @@ class DofTask:
     target: np.ndarray
     dt: float
     scale: float
+    trigger_mode: str = "given"
 
     @property
     def range(self) -> float:
@@ -56,18 +57,28 @@ class DofTask:
 
 
 def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAULT_PARAMS,
-                    triggers: Triggers | None = None, robust: bool = False, scale: float | None = None) -> DofTask:
+                    triggers: Triggers | None = None, trigger_mode: str = "auto", still: float = FLAT_RANGE,
+                    scale: float | None = None) -> DofTask:
     """Build a :class:`DofTask` from one angle track (frame ``times`` and ``values`` in radians).
 
+    ``still`` (radians): a track whose range is at or below it does not move and raises :class:`MotionError`.
     ``scale`` defaults to the track's range; pass a controller's own scale to drive it on another track.
     """
     dt = params.dt
+    if trigger_mode not in TRIGGER_MODES:
+        raise ParameterError(f"trigger mode {trigger_mode!r} is unknown; allowed: {', '.join(TRIGGER_MODES)}")
     times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float)
-    if np.ptp(values) <= FLAT_RANGE:
-        raise MotionError(f"DOF {dof!r} never moves (range {np.ptp(values):.3g} rad); there is nothing to fit")
+    if np.ptp(values) <= max(still, FLAT_RANGE):
+        raise MotionError(f"DOF {dof!r} does not move: it never moves more than "
+                          f"{np.degrees(max(still, FLAT_RANGE)):.3g}° (range {np.degrees(np.ptp(values)):.3g}°); "
+                          "there is nothing to fit")
     if triggers is None:
-        triggers = (find_triggers_robust if robust else find_triggers)(times, values)
+        if trigger_mode == "auto":
+            trigger_mode = choose_trigger_mode(times, values)
+        triggers = detect_triggers(times, values, mode=trigger_mode)
+    else:
+        trigger_mode = "given"
     t_grid, ref = resample(times, values, dt)
     t0 = times[0]
     shifted = Triggers(triggers.times - t0, triggers.values, triggers.indices)
@@ -76,11 +87,11 @@ def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAU
     if not (np.isfinite(scale) and scale > 0):
         raise MotionError(f"DOF {dof!r}: scale {scale!r} is not a positive number of radians")
     return DofTask(dof=dof, t=t_grid - t_grid[0], reference=ref, triggers=shifted, target=target, dt=dt,
-                   scale=scale)
+                   scale=scale, trigger_mode=trigger_mode)
 
 
 def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, triggers: Triggers | None = None,
-              robust: bool | None = None, scale: float | None = None) -> DofTask:
+              trigger_mode: str = "auto", scale: float | None = None) -> DofTask:
     """Build the :class:`DofTask` of DOF ``dof`` of ``motion``.
 
     Parameters
@@ -92,13 +103,16 @@ def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, trig
         The model parameters; their ``dt`` is the grid step.
     triggers : snnctl.motion.Triggers, optional
         Trigger points (times on the motion's clock); found with Algorithm 1 when omitted.
-    robust : bool, optional
-        Use the robust trigger detector; default: when the motion's frame rate exceeds 60 fps.
+    trigger_mode : {"auto", "exact", "robust"}
+        Trigger detector when ``triggers`` is omitted (``task.trigger_mode`` tells which one ``auto`` chose).
     scale : float, optional
         The controller's unit in radians (default: the DOF's range on this motion).
+
+    Raises
+    ------
+    MotionError
+        If the DOF does not move: its range is at most :func:`snnctl.motion.clean.still_tolerance` of the clip.
     """
     values = motion.dof(dof)
-    if robust is None:
-        robust = motion.fps > ROBUST_ABOVE_FPS
-    return task_from_track(dof, motion.times, values, params=params, triggers=triggers, robust=robust,
-                           scale=scale)
+    return task_from_track(dof, motion.times, values, params=params, triggers=triggers, trigger_mode=trigger_mode,
+                           still=still_tolerance(motion), scale=scale)
