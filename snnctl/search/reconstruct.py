@@ -4,7 +4,10 @@ The motion may be the one the controllers were fitted on (its stored, possibly e
 used) or any other with the same DOF names — the paper's transfer (§4.3, §4.4) — whose triggers are found
 anew, as the paper does ("our approach does require the trigger points to be re-computed for new motion
 sequences"). All DOFs run in one batch. The report compares, per DOF, the SNN reconstruction with cubic,
-PCHIP and linear interpolation through the same trigger points, by per-sample ERR and by lag.
+PCHIP and linear interpolation through the same trigger points (:data:`snnctl.motion.baselines.BASELINES`), by
+per-sample ERR, by lag and by the realism measures of :mod:`snnctl.motion.realism` (velocity error,
+peak-velocity timing error, SPARC distance from the reference); the summary gives each measure's mean and
+median per method and on how many DOFs the SNN is better than each baseline.
 """
 
 from __future__ import annotations
@@ -13,14 +16,19 @@ import numpy as np
 
 from snnctl.errors import SearchError
 from snnctl.lang import parse_word
-from snnctl.motion import Triggers, cubic, linear, pchip, to_frame_times
+from snnctl.motion import Triggers, to_frame_times
+from snnctl.motion.baselines import BASELINES
+from snnctl.motion.realism import MEASURES, dof_measures, smoothing_for_fps
 from snnctl.network import word_to_graph
 from snnctl.search.evaluate import simulate_theta, track_error
 from snnctl.search.task import make_task
 
-__all__ = ["reconstruct", "lag_seconds", "BASELINES", "same_motion"]
+__all__ = ["reconstruct", "lag_seconds", "same_motion", "summarize", "METHODS", "REPORT_MEASURES"]
 
-BASELINES = {"cubic": cubic, "pchip": pchip, "linear": linear}
+METHODS = ("snn", *BASELINES)
+"""The methods a report compares: the SNN and every baseline."""
+REPORT_MEASURES = ("err", *MEASURES)
+"""The per-DOF measures a report summarises (lower is better): ERR, then the realism measures."""
 
 
 def lag_seconds(reference, other, dt, *, max_lag=0.3):
@@ -45,8 +53,10 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
     -------
     (Motion, dict)
         The reconstructed motion (DOFs without a controller keep their reference angles) and a report:
-        ``{"dofs": {dof: {"snn": ERR, "cubic": ERR, "pchip": ERR, "linear": ERR, "lag_snn": s, ...}},
-        "summary": {...}}`` plus the tracks for plotting under ``"tracks"``.
+        ``{"dofs": {dof: {"snn": ERR, "cubic": ERR, "pchip": ERR, "linear": ERR, "lag_snn": s, ...,
+        "velocity_error_snn": ..., "peak_timing_error_snn": ..., "sparc_error_snn": ..., "sparc_snn": ...,
+        "sparc_reference": ..., ...}}, "summary": {...}, "smoothing_s": σ}`` plus the tracks for plotting under
+        ``"tracks"``; see :func:`summarize` for the summary.
     """
     names = list(cs.entries) if dofs is None else list(dofs)
     missing = [d for d in names if d not in motion.dof_names]
@@ -74,6 +84,7 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
     target = np.vstack([t.target for t in tasks])
     theta0 = np.array([t.reference[0] for t in tasks])
     theta = simulate_theta(graphs, target, theta0=theta0, params=params, backend=backend)
+    smoothing = smoothing_for_fps(motion.fps)
     angles = motion.angles.copy()
     report = {}
     tracks = {}
@@ -87,17 +98,54 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
             row[f"lag_{name}"] = lag_seconds(task.reference, b, task.dt)
         row["range_ratio"] = float(np.ptp(th) / task.range)
         row["n_triggers"] = len(task.triggers)
+        real = dof_measures(task.reference, {"snn": th, **base}, task.triggers.times, task.dt, smoothing=smoothing)
+        for name in METHODS:
+            for key, value in real[name].items():
+                row[f"{key}_{name}"] = value
+        for key, value in real["reference"].items():
+            row[f"{key}_reference"] = value
         report[task.dof] = row
         tracks[task.dof] = {"t": task.t, "reference": task.reference, "target": task.target, "snn": th,
                             "triggers": task.triggers, **base}
         angles[:, motion.dof_index(task.dof)] = to_frame_times(task.t + motion.times[0], th, motion.times)
     rec = motion.with_angles(angles)
-    snn = np.array([r["snn"] for r in report.values()])
-    summary = {"n_dofs": len(report), "mean_snn": float(snn.mean())}
-    for name in BASELINES:
-        b = np.array([r[name] for r in report.values()])
-        summary[f"mean_{name}"] = float(b.mean())
-        summary[f"snn_beats_{name}"] = int(np.sum(snn < b))
-    summary["own_motion"] = own
+    summary = dict(summarize(report), own_motion=own)
     return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": report, "summary": summary,
-                 "tracks": tracks}
+                 "smoothing_s": smoothing, "tracks": tracks}
+
+
+def _key(measure, method):
+    return method if measure == "err" else f"{measure}_{method}"
+
+
+def summarize(dofs):
+    """Means, medians and SNN win counts of every measure over the DOFs of a report's ``"dofs"``.
+
+    Returns ``{"n_dofs", "mean_snn", "mean_cubic", ..., "snn_beats_cubic", ... (ERR, as before),
+    "measures": {measure: {"mean": {method: x}, "median": {method: x}, "snn_beats": {baseline: count},
+    "n": count}}}``; a DOF whose measure is undefined (NaN, e.g. no trigger segment) is left out of that
+    measure.
+
+    >>> rows = {"a": {"snn": 0.1, "cubic": 0.3, "pchip": 0.2, "linear": 0.05}}
+    >>> s = summarize({d: dict(r, **{f"{m}_{k}": v for m in MEASURES for k, v in r.items()}) for d, r in rows.items()})
+    >>> s["snn_beats_cubic"], s["measures"]["velocity_error"]["snn_beats"]["linear"], s["median_pchip"]
+    (1, 0, 0.2)
+    """
+    summary = {"n_dofs": len(dofs), "measures": {}}
+    for measure in REPORT_MEASURES:
+        vals = {m: np.array([r.get(_key(measure, m), np.nan) for r in dofs.values()], dtype=float) for m in METHODS}
+        ok = np.all([np.isfinite(v) for v in vals.values()], axis=0) if dofs else np.zeros(0, bool)
+        entry = {"n": int(ok.sum()), "mean": {}, "median": {}, "snn_beats": {}}
+        for m, v in vals.items():
+            entry["mean"][m] = float(np.mean(v[ok])) if ok.any() else None
+            entry["median"][m] = float(np.median(v[ok])) if ok.any() else None
+        for b in BASELINES:
+            entry["snn_beats"][b] = int(np.sum(vals["snn"][ok] < vals[b][ok]))
+        summary["measures"][measure] = entry
+    err = summary["measures"]["err"]
+    for m in METHODS:
+        summary[f"mean_{m}"] = err["mean"][m]
+        summary[f"median_{m}"] = err["median"][m]
+    for b in BASELINES:
+        summary[f"snn_beats_{b}"] = err["snn_beats"][b]
+    return summary

@@ -1,4 +1,10 @@
-"""Writing a reconstruction report: JSON numbers, a Markdown table, plots of the best and worst DOFs."""
+"""Writing a reconstruction report: JSON numbers, a Markdown table, plots of the best and worst DOFs.
+
+The summary compares the SNN with every baseline (:data:`snnctl.motion.baselines.BASELINES`) on every measure
+of :data:`snnctl.search.reconstruct.REPORT_MEASURES`: ERR (position) and the realism measures of
+:mod:`snnctl.motion.realism` (velocity error, peak-velocity timing error, SPARC distance from the reference) —
+each with its mean, its median (one cubic blow-up can dominate a mean) and on how many DOFs the SNN is better.
+"""
 
 from __future__ import annotations
 
@@ -9,24 +15,62 @@ from pathlib import Path
 import numpy as np
 
 from snnctl._io import atomic_write_bytes, atomic_write_text
+from snnctl.motion.baselines import BASELINES
+from snnctl.motion.realism import velocity
+from snnctl.search.reconstruct import METHODS, REPORT_MEASURES
 
-__all__ = ["write_report", "format_table"]
+__all__ = ["write_report", "format_table", "summary_line", "summary_table", "MEASURE_LABELS"]
+
+MEASURE_LABELS = {"err": "ERR (position)", "velocity_error": "velocity error",
+                  "peak_timing_error": "peak-speed timing", "sparc_error": "SPARC distance"}
+"""How each summarised measure is named in the report."""
+
+_NAMES = {"snn": "SNN", "cubic": "cubic", "pchip": "PCHIP", "linear": "linear"}
+_COLORS = {"reference": "#1f77b4", "target": "#e5ae38", "snn": "#2ca02c", "cubic": "0.45", "pchip": "#9467bd",
+           "linear": "#ff7f0e", "triggers": "#d62728"}
+_STYLES = {"cubic": "--", "pchip": "-.", "linear": ":"}
 
 
-def format_table(report):
-    """The per-DOF table as text (degrees-free: ERR is relative to each DOF's range)."""
-    lines = [f"{'DOF':<24} {'SNN':>7} {'cubic':>7} {'pchip':>7} {'linear':>7} {'lag SNN':>8} {'lag cubic':>9}"]
+def format_table(report) -> str:
+    """The per-DOF table as text: ERR (relative to each DOF's range) and velocity error per method, lags."""
+    head = f"{'DOF':<24}" + "".join(f"{_NAMES[m]:>7}" for m in METHODS) + " |" + \
+        "".join(f"{'v ' + _NAMES[m]:>9}" for m in METHODS) + f" {'lag SNN':>8} {'lag cubic':>9}"
+    lines = [f"{'':<24}{'ERR':^{7 * len(METHODS)}} |{'velocity error':^{9 * len(METHODS)}}", head]
     for dof, r in sorted(report["dofs"].items(), key=lambda kv: kv[1]["snn"]):
-        lines.append(f"{dof:<24} {r['snn']:7.4f} {r['cubic']:7.4f} {r['pchip']:7.4f} {r['linear']:7.4f} "
-                     f"{r['lag_snn'] * 1e3:6.0f}ms {r['lag_cubic'] * 1e3:7.0f}ms")
+        lines.append(f"{dof:<24}" + "".join(f"{r[m]:7.4f}" for m in METHODS) + " |"
+                     + "".join(f"{r.get(f'velocity_error_{m}', np.nan):9.3f}" for m in METHODS)
+                     + f" {r['lag_snn'] * 1e3:6.0f}ms {r['lag_cubic'] * 1e3:7.0f}ms")
     return "\n".join(lines)
 
 
-def summary_line(report):
+def _num(x):
+    return "  n/a" if x is None else f"{x:.3f}"
+
+
+def summary_table(report) -> str:
+    """Per measure: mean / median of each method and the SNN's win counts against each baseline."""
     s = report["summary"]
-    return (f"{report['motion']} with controllers fitted on {report['fitted_on']}: {s['n_dofs']} DOFs, mean ERR "
-            f"SNN {s['mean_snn']:.4f} vs cubic {s['mean_cubic']:.4f}, pchip {s['mean_pchip']:.4f}, linear "
-            f"{s['mean_linear']:.4f}; SNN beats cubic on {s['snn_beats_cubic']}/{s['n_dofs']} DOFs")
+    lines = [f"  {'measure':<18}" + "".join(f"{_NAMES[m] + ' mean/median':>20}" for m in METHODS)
+             + "   SNN better than " + " / ".join(_NAMES[b] for b in BASELINES)]
+    for measure in REPORT_MEASURES:
+        e = s["measures"][measure]
+        wins = " / ".join(f"{e['snn_beats'][b]}" for b in BASELINES)
+        lines.append(f"  {MEASURE_LABELS[measure]:<18}"
+                     + "".join(f"{_num(e['mean'][m]) + '/' + _num(e['median'][m]):>20}" for m in METHODS)
+                     + f"   {wins} of {e['n']} DOFs")
+    return "\n".join(lines)
+
+
+def summary_line(report) -> str:
+    """The summary printed by ``snnctl reconstruct`` and ``snnctl demo``: a headline, then one line per measure."""
+    s = report["summary"]
+    n = s["n_dofs"]
+    wins = ", ".join(f"{_NAMES[b]} on {s[f'snn_beats_{b}']}/{n}" for b in BASELINES if b != "cubic")
+    head = (f"{report['motion']} with controllers fitted on {report['fitted_on']}: {n} DOFs, mean ERR SNN "
+            f"{s['mean_snn']:.4f} (median {s['median_snn']:.4f}) vs "
+            + ", ".join(f"{_NAMES[b]} {s[f'mean_{b}']:.4f} ({s[f'median_{b}']:.4f})" for b in BASELINES)
+            + f"; SNN beats cubic on {s['snn_beats_cubic']}/{n} DOFs, {wins}")
+    return head + "\n" + summary_table(report)
 
 
 def _plot(report, dofs, title):
@@ -34,23 +78,37 @@ def _plot(report, dofs, title):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(dofs), 1, figsize=(8, 2.2 * len(dofs)), squeeze=False)
-    for ax, dof in zip(axes[:, 0], dofs):
+    fig, axes = plt.subplots(len(dofs), 2, figsize=(12, 2.3 * len(dofs) + 0.8), squeeze=False,
+                             gridspec_kw={"width_ratios": (3, 2)})
+    smoothing = report.get("smoothing_s", 0.01)
+    for (ax, axv), dof in zip(axes, dofs):
         tr = report["tracks"][dof]
         t = tr["t"]
-        ax.plot(t, np.degrees(tr["reference"]), color="#1f77b4", lw=2, label="reference")
-        ax.step(t, np.degrees(tr["target"]), where="post", color="#e5ae38", lw=1, label="target")
-        ax.plot(t, np.degrees(tr["cubic"]), color="0.5", lw=1, ls="--", label="cubic")
-        ax.plot(t, np.degrees(tr["snn"]), color="#2ca02c", lw=1.5, label="SNN")
+        dt = float(t[1] - t[0])
+        ax.plot(t, np.degrees(tr["reference"]), color=_COLORS["reference"], lw=2.2, label="reference")
+        ax.step(t, np.degrees(tr["target"]), where="post", color=_COLORS["target"], lw=1, label="target")
+        for b in BASELINES:
+            ax.plot(t, np.degrees(tr[b]), color=_COLORS[b], lw=1, ls=_STYLES.get(b, "--"), label=_NAMES[b])
+        ax.plot(t, np.degrees(tr["snn"]), color=_COLORS["snn"], lw=1.5, label="SNN")
         trg = tr["triggers"]
-        ax.plot(trg.times, np.degrees(trg.values), "o", color="#d62728", ms=4, label="triggers")
+        ax.plot(trg.times, np.degrees(trg.values), "o", color=_COLORS["triggers"], ms=4, label="triggers")
         r = report["dofs"][dof]
-        ax.set_title(f"{dof}: ERR SNN {r['snn']:.3f}, cubic {r['cubic']:.3f}", fontsize=9)
+        ax.set_title(f"{dof}: ERR " + ", ".join(f"{_NAMES[m]} {r[m]:.3f}" for m in METHODS), fontsize=9)
         ax.set_ylabel("deg")
-    axes[0, 0].legend(fontsize=7, ncol=5, loc="upper right")
+        for m in ("reference", *BASELINES, "snn"):
+            axv.plot(t, np.degrees(velocity(tr[m], dt, smoothing=smoothing)), color=_COLORS[m],
+                     lw=2.2 if m == "reference" else 1.5 if m == "snn" else 1, ls=_STYLES.get(m, "-"))
+        axv.set_title("velocity error " + ", ".join(f"{_NAMES[m]} {r.get(f'velocity_error_{m}', np.nan):.2f}"
+                                                  for m in METHODS), fontsize=9)
+        axv.set_ylabel("deg/s")
     axes[-1, 0].set_xlabel("time (s)")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    axes[-1, 1].set_xlabel(f"time (s); velocity smoothed with a Gaussian of σ = {1e3 * smoothing:.1f} ms")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    # the legend sits in its own strip above the plots, so it never covers a track
+    fig.legend(handles, labels, loc="upper center", ncol=len(labels), fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 1.0 - 0.35 / fig.get_figheight()))
+    fig.suptitle(title, fontsize=10, y=1.0 - 0.05 / fig.get_figheight())
+    fig.tight_layout(rect=(0, 0, 1, 1.0 - 0.7 / fig.get_figheight()))
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
@@ -63,8 +121,16 @@ def write_report(report, directory, *, n_plot=3):
     d.mkdir(parents=True, exist_ok=True)
     numbers = {k: v for k, v in report.items() if k != "tracks"}
     atomic_write_text(d / "report.json", json.dumps(numbers, indent=1) + "\n")
-    atomic_write_text(d / "report.md", f"# Reconstruction of {report['motion']}\n\n{summary_line(report)}\n\n"
-                      "```\n" + format_table(report) + "\n```\n")
+    sigma = report.get("smoothing_s")
+    note = ("Lower is better for every measure. ERR is the per-sample mean of Eq. 5 (relative to each DOF's "
+            "range); velocity error is mean|v − v_ref| / mean|v_ref|; peak-speed timing is the mean distance, as a "
+            "fraction of each trigger segment, between where the speed peaks in the reference and in the "
+            "reconstruction; SPARC distance is the mean |SPARC − SPARC_ref| of the segments' speed profiles "
+            "(spectral arc length, Balasubramanian et al. 2015)"
+            + (f"; velocities are smoothed with a Gaussian of σ = {1e3 * sigma:.1f} ms" if sigma else "")
+            + ". See docs/motion.md.")
+    atomic_write_text(d / "report.md", f"# Reconstruction of {report['motion']}\n\n```\n{summary_line(report)}\n```\n\n"
+                      f"{note}\n\n```\n" + format_table(report) + "\n```\n")
     order = sorted(report["dofs"], key=lambda k: report["dofs"][k]["snn"])
     n = min(n_plot, len(order))
     atomic_write_bytes(d / "best.png", _plot(report, order[:n], f"{report['motion']}: best DOFs"))
