@@ -27,6 +27,8 @@ def register(sub):
     f.add_argument("--eps", type=float, default=0.08, help="stop a DOF's search at this ERR (default 0.08)")
     f.add_argument("--limit", type=int, default=270, help="genomes evaluated per DOF at most (default 270)")
     f.add_argument("--neighbourhood", default="paper", help="paper (180 offspring, default) or single (17)")
+    f.add_argument("--velocity-weight", type=float, default=0.0, metavar="W",
+                   help="fit on ERR + W x velocity error (see docs/motion.md, Realism); default 0: ERR only")
     f.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
     f.set_defaults(func=_fit)
@@ -48,15 +50,20 @@ def register(sub):
 
 
 def _fit(args):
+    from snnctl.motion.realism import PositionVelocityError, smoothing_for_fps
     from snnctl.search import fit_character
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
+    objective = PositionVelocityError(args.velocity_weight)  # checks W before the motion is read
     motion = load_motion_arg(args.motion, args.units)
+    if objective.velocity_weight > 0:
+        objective = PositionVelocityError(args.velocity_weight, smoothing=smoothing_for_fps(motion.fps))
     t0 = time.perf_counter()
     cs = fit_character(motion, dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers,
                        scheduler=args.scheduler, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood,
-                       seed=args.seed, out=args.output, progress=not args.no_progress)
+                       seed=args.seed, out=args.output, progress=not args.no_progress,
+                       error=objective if objective.velocity_weight > 0 else None)
     errs = [e.error for e in cs.entries.values()]
     print(f"fitted {len(errs)} DOFs of {motion.name} in {time.perf_counter() - t0:.1f} s; mean ERR "
           f"{sum(errs) / max(len(errs), 1):.4f}; wrote {args.output}")

@@ -59,7 +59,7 @@ from typing import Mapping
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
-from snnctl.errors import MotionError
+from snnctl.errors import MotionError, ParameterError
 from snnctl.motion.error import SEARCH_ERROR
 
 __all__ = ["SMOOTHING_FLOOR_S", "SPARC_CUTOFF_HZ", "SPARC_THRESHOLD", "SPARC_PADLEVEL", "smoothing_for_fps",
@@ -83,7 +83,7 @@ def smoothing_for_fps(fps: float) -> float:
     [0.0167, 0.01, 0.01]
     """
     if not (isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0):
-        raise MotionError(f"fps = {fps!r}; allowed: a positive number of frames per second")
+        raise ParameterError(f"fps = {fps!r}; allowed: a positive number of frames per second")
     return max(0.5 / float(fps), SMOOTHING_FLOOR_S)
 
 
@@ -98,9 +98,9 @@ def _track(x, what):
 
 def _check(dt, smoothing):
     if not (isinstance(dt, (int, float)) and np.isfinite(dt) and dt > 0):
-        raise MotionError(f"dt = {dt!r} s; allowed: a positive time step")
+        raise ParameterError(f"dt = {dt!r} s; allowed: a positive time step")
     if not (isinstance(smoothing, (int, float)) and np.isfinite(smoothing) and smoothing >= 0):
-        raise MotionError(f"smoothing = {smoothing!r} s; allowed: 0 (none) or a positive σ in seconds")
+        raise ParameterError(f"smoothing = {smoothing!r} s; allowed: 0 (none) or a positive σ in seconds")
 
 
 def velocity(theta, dt: float, *, smoothing: float) -> np.ndarray:
@@ -206,7 +206,7 @@ def segment_smoothness(vel, dt: float, bounds, *, measure: str = "sparc") -> np.
     """SPARC or LDLJ of every segment's speed (..., n_seg)."""
     fn = {"sparc": lambda v: sparc(np.abs(v), dt), "ldlj": lambda v: ldlj(v, dt)}.get(measure)
     if fn is None:
-        raise MotionError(f"smoothness measure {measure!r} is unknown; allowed: sparc, ldlj")
+        raise ParameterError(f"smoothness measure {measure!r} is unknown; allowed: sparc, ldlj")
     vel = np.asarray(vel, dtype=float)
     out = np.empty(vel.shape[:-1] + (len(bounds),))
     for k, (a, b) in enumerate(bounds):
@@ -297,7 +297,7 @@ class PositionVelocityError:
     def __post_init__(self):
         w = self.velocity_weight
         if isinstance(w, bool) or not isinstance(w, (int, float)) or not (np.isfinite(w) and 0 <= w <= 100):
-            raise MotionError(f"velocity weight = {w!r}; allowed: a number from 0 to 100 (0 = position ERR only)")
+            raise ParameterError(f"velocity weight = {w!r}; allowed: a number from 0 to 100 (0 = position ERR only)")
         _check(1.0, self.smoothing)
 
     def __call__(self, task, theta):

@@ -94,7 +94,7 @@ def check_search_options(eps, limit, neighbourhood="paper"):
 
 
 def fit_dof(task, *, backend="reference", eps=0.08, limit=270, neighbourhood="paper", seed=0,
-            params=DEFAULT_PARAMS, start=START, should_stop=None, batched=True):
+            params=DEFAULT_PARAMS, start=START, should_stop=None, batched=True, error=None):
     """Search the genome that best reproduces one DOF (Algorithm 2).
 
     Parameters
@@ -114,6 +114,9 @@ def fit_dof(task, *, backend="reference", eps=0.08, limit=270, neighbourhood="pa
         Polled before each generation; when it returns true the search ends with ``stopped="cancelled"``.
     batched : bool
         Evaluate each generation as one batch (default) or one simulation per genome (the paper's way).
+    error : callable, optional
+        The objective ``error(task, theta)`` -> (B,) that ranks genomes and is compared with ``eps`` (default:
+        the per-sample ERR), e.g. :class:`snnctl.motion.realism.PositionVelocityError`.
 
     Returns
     -------
@@ -128,7 +131,8 @@ def fit_dof(task, *, backend="reference", eps=0.08, limit=270, neighbourhood="pa
     parents = set()
 
     def run(generation):
-        errs, th = evaluate_genomes(generation, task, seed=seed, params=params, backend=backend, batched=batched)
+        errs, th = evaluate_genomes(generation, task, seed=seed, params=params, backend=backend, batched=batched,
+                                     error=error)
         for g, e, row in zip(generation, errs, th):
             e = float(e)
             errors[g] = e

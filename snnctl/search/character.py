@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import os
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from snnctl.errors import MotionError, SchedulerError, SearchError
 from snnctl.search.astar import check_search_options, fit_dof
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
+from snnctl.search.evaluate import track_error
 from snnctl.search.task import make_task
 from snnctl.sim import DEFAULT_PARAMS
 
@@ -32,7 +33,9 @@ def character_dofs(motion, dofs=None):
 
 def _fit_one(task, options):
     r = fit_dof(task, **options)
-    return ControllerEntry(dof=task.dof, word=r.word, genome=r.genome, error=r.error,
+    # the file's error is always the per-sample ERR, whatever objective ranked the genomes
+    err = r.error if options.get("error") is None else float(track_error(task.reference, r.theta))
+    return ControllerEntry(dof=task.dof, word=r.word, genome=r.genome, error=err,
                            trigger_times=tuple(map(float, task.triggers.times)),
                            trigger_values=tuple(map(float, task.triggers.values)),
                            seed=r.seed, n_evaluated=r.n_evaluated)
@@ -71,7 +74,7 @@ def _new_set(motion, dt, backend, params, eps, limit, neighbourhood):
 
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   eps=0.08, limit=270, neighbourhood="paper", seed=0, params=DEFAULT_PARAMS, dt=1e-3,
-                  out=None, progress=True, robust=None, scheduler_timeout=10.0):
+                  out=None, progress=True, robust=None, scheduler_timeout=10.0, error=None):
     """Fit one controller per DOF of ``motion``.
 
     Parameters
@@ -90,6 +93,9 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         Seconds to wait for the scheduler before :class:`SchedulerError`.
     progress : bool
         Show a progress bar (DOFs done, best error so far, time left) on standard error.
+    error : callable, optional
+        The search's objective (see :func:`fit_dof`; picklable, e.g.
+        :class:`snnctl.motion.realism.PositionVelocityError`); its repr is stored in the file's search settings.
 
     Returns
     -------
@@ -99,6 +105,7 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise SearchError(f"workers = {workers!r}; allowed: a whole number >= 1")
     names = character_dofs(motion, dofs)
+    objective = {} if error is None else {"error": repr(error)}
     cs = None
     if out is not None and Path(out).exists():
         cs = load_controllers(out)
@@ -106,10 +113,12 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             raise SearchError(f"{out} holds controllers of motion {cs.motion!r} ({cs.duration:g} s), not of "
                               f"{motion.name!r} ({motion.duration:g} s); choose another output file")
         _check_resumable(out, cs, dict(dt=dt, backend=backend, params=asdict(params),
-                                       search={"eps": eps, "limit": limit, "neighbourhood": neighbourhood},
+                                       search={"eps": eps, "limit": limit, "neighbourhood": neighbourhood,
+                                               **objective},
                                        seed=seed))
     if cs is None:
         cs = _new_set(motion, dt, backend, params, eps, limit, neighbourhood)
+        cs = replace(cs, search={**cs.search, **objective})
     tasks = []
     for d in names:
         if d in cs.entries or d in cs.skipped:
@@ -118,7 +127,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             tasks.append(make_task(motion, d, dt=dt, robust=robust))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
-    options = dict(backend=backend, eps=eps, limit=limit, neighbourhood=neighbourhood, seed=seed, params=params)
+    options = dict(backend=backend, eps=eps, limit=limit, neighbourhood=neighbourhood, seed=seed, params=params,
+                   error=error)
     if out is not None:
         save_controllers(out, cs)
     if not tasks:

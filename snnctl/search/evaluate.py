@@ -29,10 +29,13 @@ def track_error(reference, theta):
     return SEARCH_ERROR(reference, theta)
 
 
-def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="reference", batched=True):
+def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="reference", batched=True,
+                     error=None):
     """Simulate ``genomes`` on ``task``'s target; return (errors (B,), theta (B, n_steps)).
 
     ``batched=False`` runs one simulation per genome in sequence (the paper's way; a baseline for timings).
+    ``error``: the objective, called as ``error(task, theta)`` -> (B,) (e.g.
+    :class:`snnctl.motion.realism.PositionVelocityError`); default :func:`track_error` of the reference.
     """
     graphs = [genome_graph(tuple(g), seed) for g in genomes]
     theta0 = float(task.reference[0])
@@ -41,7 +44,7 @@ def evaluate_genomes(genomes, task, *, seed=0, params=DEFAULT_PARAMS, backend="r
     else:
         theta = np.vstack([simulate([G], task.target, params=params, backend=backend, theta0=theta0).theta
                            for G in graphs])
-    return track_error(task.reference, theta), theta
+    return (track_error(task.reference, theta) if error is None else np.asarray(error(task, theta))), theta
 
 
 def simulate_theta(graphs, target, *, theta0, params=DEFAULT_PARAMS, backend="reference"):
