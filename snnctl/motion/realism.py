@@ -7,8 +7,8 @@ last axis, so a batch ``(..., T)`` of candidate tracks is measured against one r
 Tracks are on a uniform grid of step ``dt`` (the controller grid), starting at time 0.
 
 Smoothing
-    Velocity is the derivative of a Gaussian-smoothed track (:func:`scipy.ndimage.gaussian_filter1d` with
-    ``order=1``, edges held), standard deviation ``smoothing`` seconds, the same for the reference and every
+    Velocity is the central difference of the track smoothed by a Gaussian
+    (:func:`scipy.ndimage.gaussian_filter1d`, edges held) of standard deviation ``smoothing`` seconds, the same for the reference and every
     reconstruction. :func:`smoothing_for_fps` gives ``max(0.5 / fps, 0.010)`` s: 16.7 ms at 30 fps, 10 ms at 60
     and 120 fps. Half a frame period is what it takes to remove the corners that resampling the frames onto
     the 1-ms grid puts into the reference's velocity (its velocity then differs from that of a cubic spline
@@ -104,7 +104,8 @@ def _check(dt, smoothing):
 
 
 def velocity(theta, dt: float, *, smoothing: float) -> np.ndarray:
-    """Velocity (units per s) of ``theta`` (..., T): derivative of a Gaussian of σ = ``smoothing`` s.
+    """Velocity (units per s) of ``theta`` (..., T): central differences of the track smoothed by a Gaussian
+    of σ = ``smoothing`` s.
 
     ``smoothing=0`` takes plain central differences (:func:`numpy.gradient`).
     """
@@ -112,7 +113,10 @@ def velocity(theta, dt: float, *, smoothing: float) -> np.ndarray:
     _check(dt, smoothing)
     if smoothing == 0:
         return np.gradient(theta, dt, axis=-1, edge_order=2)
-    return gaussian_filter1d(theta, smoothing / dt, axis=-1, order=1, mode="nearest") / dt
+    # smooth, then differentiate: the smoothing kernel sums to 1, so a ramp keeps its exact slope (scipy's
+    # truncated derivative-of-Gaussian kernel, order=1, would give it 0.1 % less)
+    smooth = gaussian_filter1d(theta, smoothing / dt, axis=-1, mode="nearest")
+    return np.gradient(smooth, dt, axis=-1, edge_order=2)
 
 
 def velocity_error(reference, theta, dt: float, *, smoothing: float):

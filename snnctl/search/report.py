@@ -73,13 +73,12 @@ def summary_line(report) -> str:
     return head + "\n" + summary_table(report)
 
 
-def _plot(report, dofs, title):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def _figure(report, dofs, title):
+    """The best/worst figure: per DOF, angles (left) and velocities (right) of the reference and every method."""
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(len(dofs), 2, figsize=(12, 2.3 * len(dofs) + 0.8), squeeze=False,
-                             gridspec_kw={"width_ratios": (3, 2)})
+    fig = Figure(figsize=(12, 2.3 * len(dofs) + 0.8))
+    axes = fig.subplots(len(dofs), 2, squeeze=False, gridspec_kw={"width_ratios": (3, 2)})
     smoothing = report.get("smoothing_s", 0.01)
     for (ax, axv), dof in zip(axes, dofs):
         tr = report["tracks"][dof]
@@ -109,9 +108,12 @@ def _plot(report, dofs, title):
                bbox_to_anchor=(0.5, 1.0 - 0.35 / fig.get_figheight()))
     fig.suptitle(title, fontsize=10, y=1.0 - 0.05 / fig.get_figheight())
     fig.tight_layout(rect=(0, 0, 1, 1.0 - 0.7 / fig.get_figheight()))
+    return fig
+
+
+def _plot(report, dofs, title):
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
+    _figure(report, dofs, title).savefig(buf, format="png", dpi=100)
     return buf.getvalue()
 
 
