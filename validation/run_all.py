@@ -29,6 +29,7 @@ SCRIPTS = (
     ("fig8_transfer_similar", [], [], True),
     ("fig9_transfer_different", [], [], True),
     ("fig12_mocap_hand", [], [], True),
+    ("realism", [], [], True),
     ("parity", [], ["--words", "3"], False),
     ("timings", [], [], True),
 )
@@ -159,6 +160,31 @@ def rows_fig12(d):
              f"{d['reached_eps']:.0%} <= ε; by group {g}", _yes(d["holds"]))]
 
 
+def rows_realism(d):
+    def part(g, measure):
+        p = d["pooled"][g][measure]
+        return (f"mean SNN {p['mean']['snn']:.2f} / cubic {p['mean']['cubic']:.2f} / PCHIP {p['mean']['pchip']:.2f} / "
+                f"linear {p['mean']['linear']:.2f}, SNN better on " + " / ".join(
+                    f"{p['snn_beats'][b]:.0%}" for b in ("cubic", "pchip", "linear")))
+    groups = [(g, f"{g.replace('_', ' ')} ({d['pooled'][g]['n_dofs']} DOFs)") for g in ("calibration", "held_out")]
+    rows = [("Realism: velocity profile", "(ours) visually realistic motion: velocity error mean|v − v_ref| / mean|v_ref|",
+             "; ".join(f"{name}: {part(g, 'velocity_error')}" for g, name in groups)
+             + f" (criterion: {d['criterion']})", _yes(d["holds"]["velocity_vs_pchip_held_out"])),
+            ("Realism: smoothness", "(ours) distance of each segment's SPARC from the reference's",
+             "; ".join(f"{name}: {part(g, 'sparc_error')}" for g, name in groups),
+             _yes(d["holds"]["smoothness_vs_pchip_held_out"])),
+            ("Realism: peak-speed timing", "(ours) where in a trigger segment the speed peaks",
+             "; ".join(f"{name}: {part(g, 'peak_timing_error')}" for g, name in groups), "—")]
+    w = []
+    for clip, runs in d["velocity_weight"].items():
+        w.append(f"{clip}: " + ", ".join(
+            f"{k} ERR {e['own']['err']['mean']['snn']:.3f} / v {e['own']['velocity_error']['mean']['snn']:.2f}"
+            for k, e in runs.items()))
+    rows.append(("Search objective ERR + w·velocity error", "(ours) `snnctl fit --velocity-weight W`, own fit",
+                 "; ".join(w), "—"))
+    return rows
+
+
 def rows_parity(d):
     parts, ok = [], True
     for target, v in d["targets"].items():
@@ -202,6 +228,7 @@ def rows_timings(d):
 
 ROWS = {"fig3_step_responses": rows_fig3, "fig6_interpolation": rows_fig6, "fig7_reconstruction": rows_fig7,
         "fig8_transfer_similar": rows_fig8, "fig9_transfer_different": rows_fig9, "fig12_mocap_hand": rows_fig12,
+        "realism": rows_realism,
         "parity": rows_parity, "timings": rows_timings}
 
 

@@ -8,13 +8,16 @@ Tracks are on a uniform grid of step ``dt`` (the controller grid), starting at t
 
 Smoothing
     Velocity is the central difference of the track smoothed by a Gaussian
-    (:func:`scipy.ndimage.gaussian_filter1d`, edges held) of standard deviation ``smoothing`` seconds, the same for the reference and every
-    reconstruction. :func:`smoothing_for_fps` gives ``max(0.5 / fps, 0.010)`` s: 16.7 ms at 30 fps, 10 ms at 60
-    and 120 fps. Half a frame period is what it takes to remove the corners that resampling the frames onto
-    the 1-ms grid puts into the reference's velocity (its velocity then differs from that of a cubic spline
-    through the same frames by 2 % at 30 fps, 0.3 % at 120 fps, against 9 % and 1 % with σ = 2.5 ms); the
-    10-ms floor is the smoothing of the robust trigger detector, which keeps motion-capture sensor noise out
-    and passes 19 Hz at half amplitude, above the bandwidth of human joint motion.
+    (:func:`scipy.ndimage.gaussian_filter1d`, edges held) of standard deviation ``smoothing`` seconds, the same
+    for the reference and every reconstruction. :func:`smoothing_for_fps` gives ``max(0.5 / fps, 0.010)`` s:
+    16.7 ms at 30 fps, 10 ms at 60 and 120 fps. Half a frame period damps below 1 % the corners that
+    resampling the frames linearly onto the 1-ms grid puts into the reference's velocity (at multiples of the
+    frame rate); the 10-ms floor is the smoothing of the robust trigger detector, which keeps motion-capture
+    sensor noise out and still passes 19 Hz at half amplitude, above the bandwidth of human joint motion.
+    What remains is a floor below which velocity errors mean nothing: the linearly resampled reference
+    against a cubic spline through the same frames, median over the DOFs, 5.4 % on walk (30 fps) and 2.7 % on
+    cmu_01_01 (120 fps), against 15 % and 10 % at σ = 2.5 ms. σ = 1/fps would halve the 30-fps floor but blur
+    segments of 150 ms.
 
 Velocity error
     ``mean|v − v_ref| / mean|v_ref|`` (:func:`velocity_error`): 0 for the reference itself, 1 for a track that
