@@ -66,4 +66,4 @@ def linear(triggers, t):
 
 
 BASELINES = {"cubic": cubic, "pchip": pchip, "linear": linear}
-"""The baselines by name."""
+"""The baselines by name, in report order: the one definition that reports, validation and the studio import."""

@@ -173,6 +173,8 @@ def sparc(speed, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, threshold: float
           padlevel: int = SPARC_PADLEVEL):
     """SPARC, the spectral arc length of a speed profile (..., n) sampled every ``dt`` s (Balasubramanian 2015).
 
+    NaN for a profile that is zero throughout.
+
     >>> t = np.arange(0, 1.001, 1e-3)
     >>> round(float(sparc(30 * t**2 * (1 - t)**2, 1e-3)), 2)   # minimum jerk
     -1.4
@@ -194,6 +196,7 @@ def sparc(speed, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, threshold: float
     width = np.maximum(f[last] - f[first], f[1] - f[0])
     seg = np.sqrt((np.diff(f) / width[..., None]) ** 2 + np.diff(mag, axis=-1) ** 2)
     out = -np.sum(np.where(inside, seg, 0.0), axis=-1)
+    out = np.where(peak[..., 0] > 0, out, np.nan)  # a profile that does not move has no smoothness
     return float(out) if np.ndim(out) == 0 else out
 
 
@@ -204,8 +207,9 @@ def ldlj(vel, dt: float):
     jerk = np.gradient(np.gradient(vel, dt, axis=-1, edge_order=2), dt, axis=-1, edge_order=2)
     vpeak = np.max(np.abs(vel), axis=-1)
     integral = np.trapezoid(jerk ** 2, dx=dt, axis=-1)
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):
         out = -np.log(duration ** 3 / vpeak ** 2 * integral)
+    out = np.where(vpeak > 0, out, np.nan)  # NaN: no movement; +inf: constant speed (no jerk)
     return float(out) if np.ndim(out) == 0 else out
 
 
@@ -268,9 +272,12 @@ def dof_measures(reference, tracks: Mapping[str, np.ndarray], trigger_times, dt:
         lj = segment_smoothness(vel, dt, bounds, measure="ldlj")
         lj = np.where(np.isfinite(lj), lj, np.nan)
         peak_err = np.mean(np.abs(frac - frac[0]), axis=-1)
-        sp_err = np.mean(np.abs(sp - sp[0]), axis=-1)
-        mean = lambda a: np.nanmean(a, axis=-1) if np.any(np.isfinite(a)) else np.full(a.shape[0], np.nan)  # noqa: E731
-        sp_m, lj_m, fr_m = sp.mean(axis=-1), mean(lj), frac.mean(axis=-1)
+
+        def mean(a):  # over the segments where the measure is defined (NaN if none)
+            ok = np.isfinite(a)
+            return np.where(ok.any(axis=-1), np.sum(np.where(ok, a, 0.0), axis=-1) / np.maximum(ok.sum(-1), 1), np.nan)
+
+        sp_err, sp_m, lj_m, fr_m = mean(np.abs(sp - sp[0])), mean(sp), mean(lj), frac.mean(axis=-1)
     else:
         nan = np.full(len(batch), np.nan)
         peak_err = sp_err = sp_m = lj_m = fr_m = nan

@@ -69,6 +69,15 @@ def test_a_constant_speed_ramp_is_less_smooth_than_minimum_jerk():
     assert sparc(box, DT) < sparc(v, DT) - 0.5
 
 
+def test_a_profile_that_does_not_move_has_no_smoothness():
+    zero = np.zeros(200)
+    assert np.isnan(sparc(zero, DT)) and np.isnan(ldlj(zero, DT))
+    t = np.arange(0.0, 1.0, DT)
+    m = dof_measures(np.sin(np.pi * t), {"still": np.zeros_like(t)}, [0.0, 0.5, 0.999], DT, smoothing=0.0)
+    assert np.isnan(m["still"]["sparc"]) and np.isnan(m["still"]["sparc_error"])
+    assert m["still"]["velocity_error"] == pytest.approx(1.0)
+
+
 def test_sparc_is_batched_along_the_last_axis():
     _, _, v = min_jerk()
     batch = np.vstack([v, np.ones_like(v), v**2])
