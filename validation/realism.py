@@ -69,6 +69,12 @@ def pool(rows):
     return out
 
 
+def dof_rows(rep):
+    """The per-DOF numbers kept in the JSON: each measure of each method (4 digits)."""
+    keys = [_key for m in METHODS for _key in (m, *(f"{ms}_{m}" for ms in MEASURES[1:]))] + ["sparc_reference"]
+    return {d: {k: round(r[k], 4) if np.isfinite(r[k]) else None for k in keys} for d, r in rep["dofs"].items()}
+
+
 def typical_segment(rep):
     """The DOF of median SNN velocity error and its trigger segment of median length: (dof, (i0, i1))."""
     dofs = sorted(rep["dofs"], key=lambda d: rep["dofs"][d]["velocity_error_snn"])
@@ -115,7 +121,7 @@ def main(argv=None):
         rows = list(rep["dofs"].values())
         groups["calibration" if clip in CALIBRATION else "held_out"] += rows
         per_clip[clip] = {"fps": motion.fps, "smoothing_s": rep["smoothing_s"], "summary": pool(rows),
-                          "dofs": rep["dofs"], "fit": info}
+                          "dofs": dof_rows(rep), "fit": info}
         if clip in FIGURE_CLIPS:
             dof, seg = typical_segment(rep)
             shown[clip] = (dof, seg, rep["tracks"][dof], rep["smoothing_s"], rep["dofs"][dof])
