@@ -122,7 +122,7 @@ def velocity(theta, dt: float, *, smoothing: float) -> np.ndarray:
     return np.gradient(smooth, dt, axis=-1, edge_order=2)
 
 
-def velocity_error(reference, theta, dt: float, *, smoothing: float):
+def velocity_error(reference, theta, dt: float, *, smoothing: float) -> float | np.ndarray:
     """``mean|v − v_ref| / mean|v_ref|`` along the last axis (float for one track, array for a batch)."""
     reference = _track(reference, "velocity_error")
     theta = _track(theta, "velocity_error")
@@ -161,7 +161,7 @@ def peak_fractions(speed, bounds) -> np.ndarray:
     return out
 
 
-def peak_timing_error(reference, theta, dt: float, bounds, *, smoothing: float):
+def peak_timing_error(reference, theta, dt: float, bounds, *, smoothing: float) -> float | np.ndarray:
     """Mean over segments of ``|peak fraction − the reference's|`` (see :func:`peak_fractions`)."""
     f_ref = peak_fractions(velocity(reference, dt, smoothing=smoothing), bounds)
     f = peak_fractions(velocity(theta, dt, smoothing=smoothing), bounds)
@@ -170,7 +170,7 @@ def peak_timing_error(reference, theta, dt: float, bounds, *, smoothing: float):
 
 
 def sparc(speed, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, threshold: float = SPARC_THRESHOLD,
-          padlevel: int = SPARC_PADLEVEL):
+          padlevel: int = SPARC_PADLEVEL) -> float | np.ndarray:
     """SPARC, the spectral arc length of a speed profile (..., n) sampled every ``dt`` s (Balasubramanian 2015).
 
     NaN for a profile that is zero throughout.
@@ -200,7 +200,7 @@ def sparc(speed, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, threshold: float
     return float(out) if np.ndim(out) == 0 else out
 
 
-def ldlj(vel, dt: float):
+def ldlj(vel, dt: float) -> float | np.ndarray:
     """Log dimensionless jerk of a velocity profile (..., n): ``−ln(T³ / v_peak² · ∫ (d²v/dt²)² dt)``."""
     vel = _track(vel, "ldlj")
     duration = (vel.shape[-1] - 1) * dt
@@ -314,7 +314,7 @@ class PositionVelocityError:
             raise ParameterError(f"velocity weight = {w!r}; allowed: a number from 0 to 100 (0 = position ERR only)")
         _check(1.0, self.smoothing)
 
-    def __call__(self, task, theta):
+    def __call__(self, task, theta) -> np.ndarray:
         err = SEARCH_ERROR(task.reference, theta)
         if self.velocity_weight == 0:
             return err

@@ -23,7 +23,7 @@ from snnctl.network import word_to_graph
 from snnctl.search.evaluate import simulate_theta, track_error
 from snnctl.search.task import make_task
 
-__all__ = ["reconstruct", "lag_seconds", "same_motion", "summarize", "METHODS", "REPORT_MEASURES"]
+__all__ = ["reconstruct", "dof_row", "lag_seconds", "same_motion", "summarize", "METHODS", "REPORT_MEASURES"]
 
 METHODS = ("snn", *BASELINES)
 """The methods a report compares: the SNN and every baseline."""
@@ -89,21 +89,7 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
     report = {}
     tracks = {}
     for task, th in zip(tasks, theta):
-        row = {"snn": float(track_error(task.reference, th)), "lag_snn": lag_seconds(task.reference, th, task.dt)}
-        base = {}
-        for name, fn in BASELINES.items():
-            b = fn(task.triggers, task.t)
-            base[name] = b
-            row[name] = float(track_error(task.reference, b))
-            row[f"lag_{name}"] = lag_seconds(task.reference, b, task.dt)
-        row["range_ratio"] = float(np.ptp(th) / task.range)
-        row["n_triggers"] = len(task.triggers)
-        real = dof_measures(task.reference, {"snn": th, **base}, task.triggers.times, task.dt, smoothing=smoothing)
-        for name in METHODS:
-            for key, value in real[name].items():
-                row[f"{key}_{name}"] = value
-        for key, value in real["reference"].items():
-            row[f"{key}_reference"] = value
+        row, base = dof_row(task, th, smoothing=smoothing)
         report[task.dof] = row
         tracks[task.dof] = {"t": task.t, "reference": task.reference, "target": task.target, "snn": th,
                             "triggers": task.triggers, **base}
@@ -114,11 +100,50 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None):
                  "smoothing_s": smoothing, "tracks": tracks}
 
 
+def dof_row(task, theta, *, smoothing: float) -> tuple[dict, dict]:
+    """One DOF's report row: ERR, lag and realism measures of the SNN track ``theta`` and of every baseline.
+
+    What :func:`reconstruct` reports per DOF, and what a DOF panel can show next to its plot. ``smoothing``: the
+    velocity smoothing σ, :func:`snnctl.motion.realism.smoothing_for_fps` of the motion's frame rate.
+
+    Returns
+    -------
+    (dict, dict)
+        The row (keys as in :func:`reconstruct`) and the baseline tracks by name, on ``task.t``.
+
+    Examples
+    --------
+    >>> from snnctl.motion import load_bundled
+    >>> from snnctl.search import make_task
+    >>> task = make_task(load_bundled("walk"), "RightKnee.z")
+    >>> row, tracks = dof_row(task, task.reference, smoothing=1 / 60)
+    >>> row["snn"], row["velocity_error_snn"], sorted(tracks)
+    (0.0, 0.0, ['cubic', 'linear', 'pchip'])
+    """
+    theta = np.asarray(theta, dtype=float)
+    row = {"snn": float(track_error(task.reference, theta)), "lag_snn": lag_seconds(task.reference, theta, task.dt)}
+    base = {}
+    for name, fn in BASELINES.items():
+        b = fn(task.triggers, task.t)
+        base[name] = b
+        row[name] = float(track_error(task.reference, b))
+        row[f"lag_{name}"] = lag_seconds(task.reference, b, task.dt)
+    row["range_ratio"] = float(np.ptp(theta) / task.range)
+    row["n_triggers"] = len(task.triggers)
+    real = dof_measures(task.reference, {"snn": theta, **base}, task.triggers.times, task.dt, smoothing=smoothing)
+    for name in METHODS:
+        for key, value in real[name].items():
+            row[f"{key}_{name}"] = value
+    for key, value in real["reference"].items():
+        row[f"{key}_reference"] = value
+    return row, base
+
+
 def _key(measure, method):
     return method if measure == "err" else f"{measure}_{method}"
 
 
-def summarize(dofs):
+def summarize(dofs: dict) -> dict:
     """Means, medians and SNN win counts of every measure over the DOFs of a report's ``"dofs"``.
 
     Returns ``{"n_dofs", "mean_snn", "mean_cubic", ..., "snn_beats_cubic", ... (ERR, as before),
