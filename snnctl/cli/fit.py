@@ -71,6 +71,8 @@ def register(sub):
                         "time) or refine (paper first, single after; the refine search's default)")
     f.add_argument("--no-tune", dest="tune", action="store_false", default=None,
                    help="keep the continuous genes neutral (gain 1, speed 1)")
+    f.add_argument("--velocity-weight", type=float, default=0.0, metavar="W",
+                   help="fit on ERR + W x velocity error (see docs/motion.md, Realism); default 0: ERR only")
     f.add_argument("--units", help="angle units of a CSV joint-angle table: deg or rad (required for .csv)")
     f.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     _trigger_args(f)
@@ -110,15 +112,21 @@ def register(sub):
 
 
 def _fit(args):
+    from snnctl.motion.realism import PositionVelocityError, smoothing_for_fps
     from snnctl.search import fit_character
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
+    objective = PositionVelocityError(args.velocity_weight)  # checks W before the motion is read
     motion = _motion(args)
+    if objective.velocity_weight > 0:
+        objective = PositionVelocityError(args.velocity_weight, smoothing=smoothing_for_fps(motion.fps))
     t0 = time.perf_counter()
     cs = fit_character(motion, dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers,
                        scheduler=args.scheduler, search=args.search, eps=args.eps, limit=args.limit,
-                       neighbourhood=args.neighbourhood, tune=args.tune, seed=args.seed, out=args.output, progress=not args.no_progress, trigger_mode=args.triggers)
+                       neighbourhood=args.neighbourhood, tune=args.tune, seed=args.seed, out=args.output,
+                       progress=not args.no_progress, trigger_mode=args.triggers,
+                       error=objective if objective.velocity_weight > 0 else None)
     errs = [e.error for e in cs.entries.values()]
     print(f"fitted {len(errs)} DOFs of {motion.name} in {time.perf_counter() - t0:.1f} s; mean ERR "
           f"{sum(errs) / max(len(errs), 1):.4f}; wrote {args.output}")

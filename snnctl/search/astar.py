@@ -216,7 +216,7 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
     batched : bool
         Evaluate each generation as one batch (default) or one simulation per genome (the paper's way).
     error : callable, optional
-        ``error(reference, theta)`` to minimise (default: the per-sample ERR).
+        ``error(task, theta) -> (B,)`` to minimise (default: the per-sample ERR).
 
     Returns
     -------

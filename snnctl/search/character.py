@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import os
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from snnctl.errors import MotionError, SchedulerError, SearchError
 from snnctl.search.astar import fit_dof, search_settings
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
+from snnctl.motion.error import SEARCH_ERROR as track_error
 from snnctl.search.task import make_task
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS
 
@@ -32,7 +33,9 @@ def character_dofs(motion, dofs=None):
 
 def _fit_one(task, options):
     r = fit_dof(task, **options)
-    return ControllerEntry(dof=task.dof, word=r.word, genome=r.genome, error=r.error,
+    # the file's error is always the per-sample ERR, whatever objective ranked the genomes
+    err = r.error if options.get("error") is None else float(track_error(task.reference, r.theta))
+    return ControllerEntry(dof=task.dof, word=r.word, genome=r.genome, error=err,
                            trigger_times=tuple(map(float, task.triggers.times)),
                            trigger_values=tuple(map(float, task.triggers.values)),
                            seed=r.seed, n_evaluated=r.n_evaluated, gain=r.gain, speed=r.speed, scale=r.scale)
@@ -70,7 +73,7 @@ def _new_set(motion, backend, params, settings):
 
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   search="refine", eps=None, limit=None, neighbourhood=None, tune=None, seed=0, params=None,
-                  out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0):
+                  out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0, error=None):
     """Fit one controller per DOF of ``motion``.
 
     Parameters
@@ -91,6 +94,9 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         Trigger detector per DOF (see :func:`snnctl.search.task.make_task`).
     progress : bool
         Show a progress bar (DOFs done, best error so far, time left) on standard error.
+    error : callable, optional
+        The search's objective (see :func:`fit_dof`; picklable, e.g.
+        :class:`snnctl.motion.realism.PositionVelocityError`); its repr is stored in the file's search settings.
 
     Returns
     -------
@@ -98,11 +104,14 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
     """
     settings = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune)
     settings["search"] = search
+    if error is not None:
+        settings["error"] = repr(error)
     if params is None:
         params = ABSOLUTE_PARAMS if settings["units"] == "absolute" else DEFAULT_PARAMS
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise SearchError(f"workers = {workers!r}; allowed: a whole number >= 1")
     names = character_dofs(motion, dofs)
+    objective = {} if error is None else {"error": repr(error)}
     cs = None
     if out is not None and Path(out).exists():
         cs = load_controllers(out)
@@ -122,7 +131,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
     options = dict(search=search, backend=backend, eps=settings["eps"], limit=settings["limit"],
-                   neighbourhood=settings["neighbourhood"], tune=settings["tune"], seed=seed, params=params)
+                   neighbourhood=settings["neighbourhood"], tune=settings["tune"], seed=seed, params=params,
+                   error=error)
     if out is not None:
         save_controllers(out, cs)
     if not tasks:

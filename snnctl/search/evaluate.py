@@ -47,10 +47,11 @@ def _run(templates: Sequence[Template], target: np.ndarray, theta0: Any, params:
 
 def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, params: Params = DEFAULT_PARAMS,
              backend: str = "reference", batched: bool = True,
-             error: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+             error: Callable[[Any, np.ndarray], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Simulate ``candidates`` on ``task``'s target; return (errors (B,), theta (B, n_steps)).
 
-    ``error(reference, theta)`` scores the tracks (default: the per-sample ERR, :data:`SEARCH_ERROR`).
+    ``error(task, theta) -> (B,)`` scores the tracks (e.g. :class:`snnctl.motion.realism.PositionVelocityError`;
+    default: the per-sample ERR of the reference, :data:`SEARCH_ERROR`).
     ``batched=False`` runs one simulation per candidate in sequence (the paper's way; a baseline for timings).
     """
     cands = [(tuple(int(x) for x in g), float(a), float(s)) for g, a, s in candidates]
@@ -60,7 +61,8 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
         theta = _run(tpls, task.target, theta0, params, backend)
     else:
         theta = np.vstack([_run([t], task.target, theta0, params, backend) for t in tpls])
-    return (error or SEARCH_ERROR)(task.reference, theta), theta
+    errs = SEARCH_ERROR(task.reference, theta) if error is None else np.asarray(error(task, theta), dtype=float)
+    return errs, theta
 
 
 def evaluate_genomes(genomes: Iterable[Sequence[int]], task: Any, *, seed: int = 0, params: Params = DEFAULT_PARAMS,
