@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import snnctl
-from snnctl.search import track_error
+from snnctl.motion.error import err_mean
 from snnctl.sim import simulate
 
 from _out import out_dir
@@ -27,7 +27,7 @@ ref = simulate(graphs, step, backend="reference", theta0=0.0)
 b2 = simulate(graphs, step, backend="brian2", theta0=0.0)
 for name, a, b in zip(snnctl.PAPER_GENOMES, ref.theta, b2.theta):
     print(f"{name}: theta(1 s) = {a[-1]:.4f} rad (reference), {b[-1]:.4f} rad (Brian2), "
-          f"ERR vs step {float(track_error(step, a)):.3f}")
+          f"ERR vs step {float(err_mean(step, a)):.3f}")
 print("max |reference - Brian2| =", float(np.max(np.abs(ref.theta - b2.theta))))
 
 # %%
@@ -38,7 +38,7 @@ fig, ax = plt.subplots(figsize=(9, 4))
 ax.plot(t, step, color="black", ls=":", lw=1.2, label="θd: 0.5 rad step")
 colours = {"B1": "tab:blue", "B2": "tab:orange", "B3": "tab:green"}
 for (name, genome), a, b in zip(snnctl.PAPER_GENOMES.items(), ref.theta, b2.theta):
-    err = float(track_error(step, a))
+    err = float(err_mean(step, a))
     ax.plot(t, a, color=colours[name], lw=2, label=f"{name} {list(genome)}: ERR {err:.3f}")
     ax.plot(t, b, color="white", lw=0.8, ls=(0, (3, 3)))
 ax.plot([], [], color="0.4", lw=2, label="reference (solid)")

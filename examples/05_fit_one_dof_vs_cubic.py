@@ -13,13 +13,14 @@ import matplotlib.pyplot as plt
 
 from snnctl.motion import cubic, linear, pchip
 from snnctl.motion import load_bundled
-from snnctl.search import fit_dof, make_task, track_error
+from snnctl.motion.error import err_mean
+from snnctl.search import fit_dof, make_task
 
 task = make_task(load_bundled("walk"), "RightKnee.z")
 result = fit_dof(task)  # eps 0.08, at most 270 genomes
 print(f"best genome {result.genome}: ERR {result.error:.3f} after {result.n_evaluated} genomes ({result.stopped})")
 for name, fn in (("cubic", cubic), ("pchip", pchip), ("linear", linear)):
-    print(f"{name:6s} ERR {float(track_error(task.reference, fn(task.triggers, task.t))):.3f}")
+    print(f"{name:6s} ERR {float(err_mean(task.reference, fn(task.triggers, task.t))):.3f}")
 print(result.word)
 
 # %%
@@ -28,7 +29,7 @@ spline = cubic(task.triggers, task.t)
 fig, ax = plt.subplots(figsize=(8, 3.5))
 ax.plot(task.t, task.reference, "k", lw=2, label="reference")
 ax.plot(task.t, task.target, color="goldenrod", lw=1, label="target staircase")
-ax.plot(task.t, spline, "b--", label=f"cubic, ERR {float(track_error(task.reference, spline)):.3f}")
+ax.plot(task.t, spline, "b--", label=f"cubic, ERR {float(err_mean(task.reference, spline)):.3f}")
 ax.plot(task.t, result.theta, color="tab:red", label=f"SNN {list(result.genome)}, ERR {result.error:.3f}")
 ax.plot(task.triggers.times, task.triggers.values, "o", color="red", ms=4, label="trigger points")
 ax.set_xlabel("time (s)")

@@ -66,10 +66,11 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
 
 
 def evaluate_genomes(genomes: Iterable[Sequence[int]], task: Any, *, seed: int = 0, params: Params = DEFAULT_PARAMS,
-                     backend: str = "reference", batched: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                     backend: str = "reference", batched: bool = True,
+                     error: Callable[[Any, np.ndarray], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """:func:`evaluate` with the neutral continuous genes (gain 1, speed 1)."""
     return evaluate([(tuple(g), 1.0, 1.0) for g in genomes], task, seed=seed, params=params, backend=backend,
-                    batched=batched)
+                    batched=batched, error=error)
 
 
 def simulate_controller(word: Any, target: Any, *, theta0: float, seed: int = 0, gain: float = 1.0,

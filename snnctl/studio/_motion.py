@@ -9,10 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from snnctl.search.task import ROBUST_ABOVE_FPS
 
 __all__ = ["load_motion", "load_default_motion", "DEFAULT_MOTION", "clip_time", "reference_at", "find_triggers",
-           "as_triggers", "target_staircase", "format_bvh", "ROBUST_ABOVE_FPS"]
+           "as_triggers", "target_staircase", "format_bvh"]
 
 DEFAULT_MOTION = "walk"
 """The bundled clip the studio opens when no motion file is named."""
@@ -46,17 +45,15 @@ def reference_at(motion, dof, times):
     return np.interp(np.asarray(times, dtype=float), clip_time(motion), motion.dof(dof))
 
 
-def find_triggers(motion, dof):
+def find_triggers(motion, dof, mode="auto"):
     """Algorithm 1: ``(times, values)`` of the trigger points of ``dof``, times on the clip clock.
 
-    The robust variant (``snnctl.motion.find_triggers_robust``) for motion
-    capture above :data:`ROBUST_ABOVE_FPS`, as the search layer does.
+    ``mode``: ``snnctl.motion.detect_triggers``'s (``auto`` chooses exact or robust from the track's measured
+    noise, as the search layer does).
     """
-    from snnctl.motion import find_triggers as exact
-    from snnctl.motion import find_triggers_robust as robust
+    from snnctl.motion.triggers import detect_triggers
 
-    fn = robust if motion.fps > ROBUST_ABOVE_FPS else exact
-    tr = fn(motion.times, motion.dof(dof))
+    tr = detect_triggers(motion.times, motion.dof(dof), mode=mode)
     return np.asarray(tr.times, dtype=float) - float(motion.times[0]), np.asarray(tr.values, dtype=float)
 
 

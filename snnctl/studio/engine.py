@@ -55,6 +55,9 @@ class Outcome:
     n_evaluated: int
     seconds: float
     stopped: str = ""         # why a fit ended: "eps", "limit", "exhausted", "cancelled" ("" for a simulation)
+    gain: float = 1.0         # the continuous genes and the controller's unit (radians), as in controller files
+    speed: float = 1.0
+    scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -72,15 +75,17 @@ class LoadedSession:
     motion: str
     duration: float
     same_motion: bool
+    search: str = "refine"
 
 
 def _task(motion, dof, times, values, params):
     # the search layer takes triggers on the motion's own clock and shifts them to the clip clock itself
     tr = _motion.as_triggers(times, values, t0=float(motion.times[0]))
-    return search.make_task(motion, dof, dt=float(params.dt), triggers=tr)
+    return search.make_task(motion, dof, params=params, triggers=tr)
 
 
-def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started, stopped=""):
+def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started, stopped="", gain=1.0,
+             speed=1.0, scale=1.0):
     t = np.asarray(task.t, dtype=float)
     theta_grid = np.asarray(theta_grid, dtype=float)
     frame_t = _motion.clip_time(motion)
@@ -90,37 +95,49 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
     return Outcome(word=word, genome=None if genome is None else tuple(int(g) for g in genome),
                    error=None if error is None else float(error), theta=theta, plot_t=t[idx],
                    plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started,
-                   stopped=stopped)
+                   stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale))
 
 
-def fit(motion, dof: str, trigger_times, trigger_values, *, params: Params, limit: int, eps: float, seed: int,
-        should_stop: Callable[[], bool]) -> Outcome:
-    """Algorithm 2 for one DOF with the given triggers; ``should_stop()`` is polled between generations."""
+def fit(motion, dof: str, trigger_times, trigger_values, *, params: Params, limit: int, eps: float | None,
+        seed: int, should_stop: Callable[[], bool], search_name: str = "refine") -> Outcome:
+    """The search for one DOF with the given triggers; ``should_stop()`` is polled between generations."""
     started = time.perf_counter()
     task = _task(motion, dof, trigger_times, trigger_values, params)
-    res = search.fit_dof(task, eps=eps, limit=limit, seed=seed, params=params, should_stop=should_stop)
+    res = search.fit_dof(task, search=search_name, eps=eps, limit=limit, seed=seed, params=params,
+                         should_stop=should_stop)
     return _outcome(motion, task, res.theta, word=res.word, genome=res.genome, error=res.error,
-                    n_evaluated=res.n_evaluated, started=started, stopped=res.stopped)
+                    n_evaluated=res.n_evaluated, started=started, stopped=res.stopped, gain=res.gain,
+                    speed=res.speed, scale=res.scale)
 
 
-def simulate(motion, dof: str, word, trigger_times, trigger_values, *, params: Params, seed: int) -> Outcome:
-    """Run the controller ``word`` (a :class:`snnctl.lang.Word`) on the target of the given triggers."""
+def simulate(motion, dof: str, word, trigger_times, trigger_values, *, params: Params, seed: int,
+             gain: float = 1.0, speed: float = 1.0, scale: float | None = None,
+             search_name: str = "refine") -> Outcome:
+    """Run the controller ``word`` (a :class:`snnctl.lang.Word`) on the target of the given triggers.
+
+    ``scale`` (radians per controller unit) defaults to the DOF's range for the range-normalised search and to
+    1 for the paper's (absolute) one.
+    """
     from snnctl.errors import NotRepresentableError
     from snnctl.lang import format_word, word_to_genome
+    from snnctl.motion.error import SEARCH_ERROR
 
     started = time.perf_counter()
     task = _task(motion, dof, trigger_times, trigger_values, params)
-    theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed, params=params)
+    if scale is None:
+        scale = task.scale if search.SEARCH_PRESETS[search_name]["units"] == "range" else 1.0
+    theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed, params=params,
+                                       gain=gain, speed=speed, scale=scale)
     try:
         genome = word_to_genome(word)
     except NotRepresentableError:
         genome = None
-    error = float(search.track_error(task.reference, np.asarray(theta)))
+    error = float(SEARCH_ERROR(task.reference, np.asarray(theta)))
     return _outcome(motion, task, theta, word=format_word(word), genome=genome, error=error, n_evaluated=1,
-                    started=started)
+                    started=started, gain=gain, speed=speed, scale=scale)
 
 
-def save_session(path, motion, entries, *, params: Params) -> None:
+def save_session(path, motion, entries, *, params: Params, search_name: str = "refine") -> None:
     """Write the studio's controllers as a controller file of the search layer's format (atomically)."""
     from dataclasses import asdict
 
@@ -129,9 +146,10 @@ def save_session(path, motion, entries, *, params: Params) -> None:
             dof=e["dof"], word=e["word"], genome=None if e["genome"] is None else tuple(e["genome"]),
             error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
             trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
-            n_evaluated=int(e["n_evaluated"])) for e in entries},
+            n_evaluated=int(e["n_evaluated"]), gain=float(e.get("gain", 1.0)), speed=float(e.get("speed", 1.0)),
+            scale=float(e.get("scale", 1.0))) for e in entries},
         motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
-        search={"tool": "snnctl studio"})
+        search={"tool": "snnctl studio", "search": search_name})
     search.save_controllers(path, cs)
 
 
@@ -148,10 +166,14 @@ def load_session(path, motion) -> LoadedSession:
     own = cs.motion == motion.name and abs(float(cs.duration) - motion.duration) < 1e-6
     entries = [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
                     trigger_times=list(e.trigger_times) if own else None,
-                    trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated)
+                    trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated,
+                    gain=e.gain, speed=e.speed, scale=e.scale)
                for e in cs.entries.values()]
+    name = cs.search.get("search")
+    if name not in search.SEARCH_PRESETS:  # files from before the refine search: absolute controllers
+        name = "refine" if any(e.scale != 1.0 for e in cs.entries.values()) else "paper"
     return LoadedSession(entries=entries, params=cs.model_params(), motion=cs.motion, duration=float(cs.duration),
-                         same_motion=own)
+                         same_motion=own, search=name)
 
 
 def warm_up(motion, params: Params) -> int:
@@ -168,6 +190,6 @@ def warm_up(motion, params: Params) -> int:
     else:
         return 0
     n = max(2, min(motion.n_frames, int(round(2.0 * motion.fps)) + 1))
-    task = search.task_from_track(dof, np.asarray(motion.times[:n], dtype=float), values[:n], dt=float(params.dt))
+    task = search.task_from_track(dof, np.asarray(motion.times[:n], dtype=float), values[:n], params=params)
     res = search.fit_dof(task, limit=270, eps=1e-6, seed=0, params=params)
     return int(res.n_evaluated)

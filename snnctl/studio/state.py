@@ -74,12 +74,16 @@ class DofState:
     stale: bool = False                   # triggers edited since the reconstruction was made
     seconds: float | None = None
     stopped: str = ""
+    gain: float = 1.0                     # the continuous genes and the controller's unit (radians)
+    speed: float = 1.0
+    scale: float | None = None
 
     def with_outcome(self, out: Any, *, seed: int) -> "DofState":
         return replace(self, word=out.word, genome=out.genome, error=out.error, theta=np.asarray(out.theta),
                        plot_t=np.asarray(out.plot_t), plot_theta=np.asarray(out.plot_theta),
                        n_evaluated=out.n_evaluated, seed=seed, stale=False, seconds=out.seconds,
-                       stopped=out.stopped)
+                       stopped=out.stopped, gain=float(getattr(out, "gain", 1.0)),
+                       speed=float(getattr(out, "speed", 1.0)), scale=getattr(out, "scale", None))
 
 
 class TimeBudget:
@@ -180,6 +184,7 @@ class StudioState:
         self.motion = motion
         self.engine = engine
         self.params: Params = DEFAULT_PARAMS
+        self.search = "refine"  # the search of the session's controllers (its units and parameters)
         self.lock = threading.RLock()
         self.dofs: dict[str, DofState] = {}
         for d in motion.dof_names:
@@ -206,6 +211,7 @@ class StudioState:
         if controllers is not None:
             loaded = self.engine.load_session(Path(controllers), motion)
             self.params = loaded.params
+            self.search = getattr(loaded, "search", "refine")
             self.apply_entries(loaded.entries, undoable=False)
             self.started_from = Path(controllers)
 
@@ -359,7 +365,8 @@ class StudioState:
             with self.lock:
                 st = self.dofs[dof]
             out = self.engine.simulate(self.motion, dof, word, st.trigger_times, st.trigger_values,
-                                       params=self.params, seed=st.seed)
+                                       params=self.params, seed=st.seed, gain=st.gain, speed=st.speed,
+                                       scale=st.scale, search_name=self.search)
         finally:
             self.sim_slots.release()
         try:
@@ -387,7 +394,8 @@ class StudioState:
                 self.warm.wait()  # the budget counts the search, not the one-off warm-up
                 budget_box.append(TimeBudget(seconds))
                 return self.engine.fit(self.motion, dof, st.trigger_times, st.trigger_values, params=self.params,
-                                       limit=req.limit, eps=req.eps, seed=req.seed, should_stop=should_stop)
+                                       limit=req.limit, eps=req.eps, seed=req.seed, should_stop=should_stop,
+                                       search_name=self.search)
 
             out = await asyncio.get_running_loop().run_in_executor(self.pool(), job)
         finally:
@@ -448,7 +456,7 @@ class StudioState:
                 try:
                     out = self.engine.fit(
                         self.motion, dof, st.trigger_times, st.trigger_values, params=self.params, limit=270,
-                        eps=0.08, seed=seed,
+                        eps=None, seed=seed, search_name=self.search,
                         should_stop=lambda d=dof, g=gen: (self.closing or self._fit_all_cancel.is_set()
                                                           or self.generation[d] != g))
                     self.commit(dof, st.with_outcome(out, seed=seed), generation=gen)
@@ -482,7 +490,8 @@ class StudioState:
     def entries(self) -> list[dict]:
         with self.lock:
             return [dict(dof=d, genome=s.genome, word=s.word, error=s.error, trigger_times=list(s.trigger_times),
-                         trigger_values=list(s.trigger_values), seed=s.seed, n_evaluated=s.n_evaluated)
+                         trigger_values=list(s.trigger_values), seed=s.seed, n_evaluated=s.n_evaluated,
+                         gain=s.gain, speed=s.speed, scale=1.0 if s.scale is None else s.scale)
                     for d, s in self.dofs.items() if s.word is not None]
 
     def _refuse_other_motion(self, path: Path) -> None:
@@ -502,7 +511,7 @@ class StudioState:
 
     def _write(self, path: Path) -> SessionResult:
         entries = self.entries()
-        self.engine.save_session(path, self.motion, entries, params=self.params)
+        self.engine.save_session(path, self.motion, entries, params=self.params, search_name=self.search)
         return SessionResult(path=str(path), n_controllers=len(entries), revision=self.revision)
 
     def save(self) -> SessionResult:
@@ -530,7 +539,7 @@ class StudioState:
     def download(self) -> bytes:
         with tempfile.TemporaryDirectory(prefix="snnctl-studio-") as tmp:
             p = Path(tmp) / "controllers.json"
-            self.engine.save_session(p, self.motion, self.entries(), params=self.params)
+            self.engine.save_session(p, self.motion, self.entries(), params=self.params, search_name=self.search)
             return p.read_bytes()
 
     def load(self, doc: dict) -> SessionResult:
@@ -552,6 +561,7 @@ class StudioState:
                         f"{loaded.params.dt:g} s, this session: {self.params.dt:g} s); start a studio with that "
                         "file (--controllers) to use them")
                 self.params = loaded.params
+                self.search = getattr(loaded, "search", "refine")
             n = self.apply_entries(loaded.entries, undoable=True)
         finally:
             self.sim_slots.release()
@@ -584,10 +594,17 @@ class StudioState:
                 word = self._parse(e["word"], f"<controller {dof}>")
             except (WordSyntaxError, ParameterError) as exc:
                 raise ControllerFileError(f"controller for {dof}: {exc}") from None
-            prepared.append((dof, times, values, word, seed))
+            genes = {}
+            for key in ("gain", "speed", "scale"):
+                v = e.get(key, 1.0)
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
+                    raise ControllerFileError(f"controller for {dof}: {key!r} must be a positive number, got {v!r}")
+                genes[key] = float(v)
+            prepared.append((dof, times, values, word, seed, genes))
         results = []
-        for dof, times, values, word, seed in prepared:
-            out = self.engine.simulate(self.motion, dof, word, times, values, params=self.params, seed=seed)
+        for dof, times, values, word, seed, genes in prepared:
+            out = self.engine.simulate(self.motion, dof, word, times, values, params=self.params, seed=seed,
+                                       search_name=self.search, **genes)
             results.append((dof, DofState(times, values).with_outcome(out, seed=seed)))
         for dof, st in results:
             self.commit(dof, st, undoable=undoable)

@@ -9,7 +9,8 @@ from snnctl.cli import main
 from snnctl.errors import SearchError
 from snnctl.motion import load_bundled
 from snnctl.motion.realism import PositionVelocityError, velocity_error
-from snnctl.search import START, evaluate_genomes, fit_character, fit_dof, make_task, mutate, track_error
+from snnctl.motion.error import err_mean as track_error
+from snnctl.search import START, evaluate_genomes, fit_character, fit_dof, make_task, mutate
 
 DOF = "RightKnee.z"
 
@@ -38,12 +39,12 @@ def test_evaluate_genomes_ranks_by_the_given_objective(task):
 
 def test_fit_dof_minimises_the_objective_and_defaults_to_err(task):
     objective = PositionVelocityError(0.5, smoothing=0.0167)
-    r = fit_dof(task, limit=60, error=objective)
+    r = fit_dof(task, limit=60, error=objective, tune=False)
     assert r.error == pytest.approx(float(objective(task, r.theta[None, :])[0]))
     assert r.error == min(e for _, e in r.trace) and r.stopped == "limit"  # ERR + w·v never reaches ε = 0.08
-    plain = fit_dof(task, limit=60)
+    plain = fit_dof(task, limit=60, tune=False)
     assert plain.error == pytest.approx(float(track_error(task.reference, plain.theta)))
-    assert fit_dof(task, limit=60, error=PositionVelocityError(0.0)).genome == plain.genome
+    assert fit_dof(task, limit=60, error=PositionVelocityError(0.0), tune=False).genome == plain.genome
 
 
 def test_fit_character_keeps_err_in_the_file_and_the_objective_in_its_settings(walk, tmp_path):

@@ -65,7 +65,7 @@ def _outcome(motion, t, theta, genome, err, n, t0):
                    stopped="")
 
 
-def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop):
+def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop, search_name="refine"):
     t0 = time.perf_counter()
     running.set()
     started.set()
@@ -99,7 +99,8 @@ def _fit(motion, dof, trigger_times, trigger_values, *, params, limit, should_st
     return Outcome(**{**out.__dict__, "stopped": stopped})
 
 
-def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed):
+def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed, gain=1.0, speed=1.0, scale=None,
+             search_name="refine"):
     t0 = time.perf_counter()
     try:
         genome = word_to_genome(word)
@@ -112,7 +113,7 @@ def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed):
     return Outcome(**{**out.__dict__, "word": format_word(word)})
 
 
-def save_session(path, motion, entries, *, params):
+def save_session(path, motion, entries, *, params, search_name="refine"):
     from snnctl._io import atomic_write_text
 
     atomic_write_text(path, json.dumps({"format": "fake-controllers", "motion": motion.name,
