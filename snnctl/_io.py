@@ -1,7 +1,20 @@
 """Atomic file writes: a temporary file in the same folder, then a rename.
 
-A reader never sees a half-written file, and an interrupted write leaves the old
-file as it was.
+A reader never sees a half-written file, and an interrupted or failed write (a full disk, a read-only
+filesystem, a folder one may not write to) leaves the old file as it was and raises
+:class:`~snnctl.errors.OutputFileError` naming the path and the reason.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> d = pathlib.Path(tempfile.mkdtemp())
+>>> atomic_write_text(d / "a.txt", "hello")
+>>> (d / "a.txt").read_text()
+'hello'
+>>> check_output(d / "a.txt", inputs=[d / "a.txt"])
+Traceback (most recent call last):
+...
+snnctl.errors.OutputFileError: ...a.txt: the output is also an input; it would be overwritten: choose another output file
 """
 
 from __future__ import annotations
@@ -10,27 +23,67 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_text"]
+from snnctl.errors import OutputFileError
+
+__all__ = ["atomic_write_bytes", "atomic_write_text", "check_output", "same_file"]
 
 
-def atomic_write_bytes(path, data):
+def _fail(path, exc):
+    reason = exc.strerror or str(exc)
+    return OutputFileError(f"{path}: cannot write ({reason}); choose a place you can write to")
+
+
+def atomic_write_bytes(path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise _fail(path, exc) from None
+    try:
+        try:  # keep an existing file's permissions; a new file gets the usual ones (mkstemp's are 0600)
+            mode = path.stat().st_mode & 0o7777
+        except OSError:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
+        os.chmod(tmp, mode)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError) and not isinstance(exc, OutputFileError):
+            raise _fail(path, exc) from None
         raise
 
 
-def atomic_write_text(path, text):
+def atomic_write_text(path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def same_file(a, b) -> bool:
+    """Whether paths ``a`` and ``b`` name the same file (following links; a missing file by its full path)."""
+    a, b = Path(a), Path(b)
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return a.resolve() == b.resolve()
+
+
+def check_output(path, *, inputs=()) -> None:
+    """Refuse an output ``path`` that is one of the ``inputs`` or an existing folder, before any work starts."""
+    p = Path(path)
+    for src in inputs:
+        if src is not None and same_file(p, src):
+            raise OutputFileError(f"{path}: the output is also an input; it would be overwritten: "
+                                  "choose another output file")
+    if p.is_dir():
+        raise OutputFileError(f"{path}: is a folder; give a file name to write")

@@ -32,6 +32,8 @@ __all__ = [
     "SchedulerError",
     "InputFileNotFoundError",
     "EngineUnavailableError",
+    "ResourceLimitError",
+    "OutputFileError",
 ]
 
 
@@ -123,3 +125,11 @@ class InputFileNotFoundError(SnnctlError, FileNotFoundError):
 
 class EngineUnavailableError(SearchError):
     """The studio cannot retrain or simulate because the search layer is missing or failed to import."""
+
+
+class ResourceLimitError(SnnctlError, ValueError):
+    """A job larger than snnctl's documented limits (``docs/limits.md``); refused before any work starts."""
+
+
+class OutputFileError(SnnctlError, OSError):
+    """An output that cannot be written (unwritable place, full disk, same path as an input, locked)."""

@@ -1,16 +1,82 @@
-"""Helpers shared by the sub-command modules."""
+"""Helpers shared by the sub-command modules: reading inputs, checking outputs, typed option values."""
 
 from __future__ import annotations
 
+import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
-from snnctl._io import atomic_write_bytes, atomic_write_text
+from snnctl._io import atomic_write_bytes, atomic_write_text, check_output
 from snnctl.errors import InputFileNotFoundError
 
 __all__ = ["read_text_arg", "print_json", "atomic_write_bytes", "atomic_write_text", "existing_path",
-           "load_motion_arg"]
+           "load_motion_arg", "check_output", "seed_arg", "int_arg", "positive_int_arg", "positive_float_arg",
+           "finite_float_arg", "MAX_SEED"]
+
+#: Seeds are whole numbers 0 .. 2**63 - 1 (what NumPy's generators accept, and what JSON keeps exactly).
+MAX_SEED = 2**63 - 1
+
+
+def _short(text, n=24):
+    return text if len(text) <= n else f"{text[:n]}... ({len(text):,} characters)"
+
+
+def _whole(text, what):
+    t = text.strip()
+    # bounded before int(): Python refuses to convert more than 4,300 digits, and no option needs 20
+    if not t.lstrip("+-").isdigit() or len(t) > 20:
+        raise argparse.ArgumentTypeError(f"{_short(text)!r} is not {what}")
+    return int(t)
+
+
+def seed_arg(text: str) -> int:
+    """argparse type: a seed, 0 .. 2**63 - 1.
+
+    >>> seed_arg("7")
+    7
+    """
+    n = _whole(text, "a seed (a whole number 0 .. 2**63-1)")
+    if not 0 <= n <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"{n} is out of range: a seed is a whole number 0 .. 2**63-1")
+    return n
+
+
+def int_arg(text: str) -> int:
+    """argparse type: a whole number of at most 20 digits (its range is checked where it is used).
+
+    >>> int_arg("-3")
+    -3
+    """
+    return _whole(text, "a whole number")
+
+
+def positive_int_arg(text: str) -> int:
+    """argparse type: a whole number >= 1 (of at most 20 digits)."""
+    n = _whole(text, "a whole number >= 1")
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{n} is out of range: allowed a whole number >= 1")
+    return n
+
+
+def finite_float_arg(text: str) -> float:
+    """argparse type: a finite number."""
+    try:
+        x = float(text) if len(text) <= 64 else math.nan
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{_short(text)!r} is not a number") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"{_short(text)!r} is not a finite number")
+    return x
+
+
+def positive_float_arg(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    x = finite_float_arg(text)
+    if x <= 0:
+        raise argparse.ArgumentTypeError(f"{text} is out of range: allowed a number > 0")
+    return x
 
 
 def read_text_arg(path):

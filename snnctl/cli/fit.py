@@ -1,11 +1,19 @@
-"""``snnctl fit``, ``snnctl reconstruct`` and ``snnctl demo``: whole characters."""
+"""``snnctl fit``, ``snnctl reconstruct`` and ``snnctl demo``: whole characters.
+
+``snnctl fit`` takes one motion (a file or a bundled clip) and writes one controller file, or a folder or glob
+of motion files and writes one controller file per clip into the ``-o`` folder (``NAME.json`` for
+``NAME.bvh``), with one progress bar over all DOFs; a second run resumes every clip where it stopped.
+"""
 
 from __future__ import annotations
 
+import glob
 import time
 from pathlib import Path
 
-from snnctl.cli._common import load_motion_arg, print_json
+from snnctl.cli._common import (check_output, finite_float_arg, int_arg, load_motion_arg, positive_int_arg,
+                                print_json, seed_arg)
+from snnctl.errors import InputFileNotFoundError, OutputFileError
 
 __all__ = ["register"]
 
@@ -16,16 +24,19 @@ def _dofs_arg(text):
 
 def register(sub):
     f = sub.add_parser("fit", help="fit one controller per DOF of a motion (Algorithm 2)")
-    f.add_argument("motion", help="motion file (BVH, DeepMimic, CSV) or bundled clip name")
-    f.add_argument("-o", "--output", required=True, help="controller file to write (resumes if it exists)")
+    f.add_argument("motion", help="motion file (BVH, DeepMimic, CSV) or bundled clip name; or a folder or glob "
+                                  "of motion files, fitted into the -o folder")
+    f.add_argument("-o", "--output", required=True,
+                   help="controller file to write (resumes if it exists); a folder for a folder or glob")
     f.add_argument("--dofs", help="comma-separated DOFs to fit (default: every rotation DOF)")
     f.add_argument("--backend", default="reference", help="simulator: reference (default) or brian2")
     g = f.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=int, help="worker processes on this machine (default: CPU count)")
+    g.add_argument("--workers", type=positive_int_arg,
+                   help="worker processes on this machine, at most the CPU count (default: CPU count)")
     g.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://127.0.0.1:8786")
-    f.add_argument("--seed", type=int, default=0, help="seed of the motor weights (default 0)")
-    f.add_argument("--eps", type=float, default=0.08, help="stop a DOF's search at this ERR (default 0.08)")
-    f.add_argument("--limit", type=int, default=270, help="genomes evaluated per DOF at most (default 270)")
+    f.add_argument("--seed", type=seed_arg, default=0, help="seed of the motor weights (default 0)")
+    f.add_argument("--eps", type=finite_float_arg, default=0.08, help="stop a DOF's search at this ERR (default 0.08)")
+    f.add_argument("--limit", type=int_arg, default=270, help="genomes evaluated per DOF at most (default 270)")
     f.add_argument("--neighbourhood", default="paper", help="paper (180 offspring, default) or single (17)")
     f.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -43,8 +54,32 @@ def register(sub):
 
     d = sub.add_parser("demo", help="the main job: fit the bundled walk, reconstruct it and a variant")
     d.add_argument("--out", default="out", help="output folder (default out/)")
-    d.add_argument("--workers", type=int, help="worker processes (default: CPU count)")
+    d.add_argument("--workers", type=positive_int_arg, help="worker processes (default: CPU count)")
     d.set_defaults(func=_demo)
+
+
+_MOTION_SUFFIXES = (".bvh", ".txt", ".json", ".csv")
+
+
+def _batch_files(pattern):
+    """The motion files of a folder or glob, sorted; ``None`` if ``pattern`` names one motion."""
+    p = Path(pattern)
+    if p.is_file():
+        return None
+    if p.is_dir():
+        files = [f for f in p.iterdir() if f.is_file() and f.suffix.lower() in _MOTION_SUFFIXES]
+    elif any(c in pattern for c in "*?["):
+        files = [Path(f) for f in glob.glob(pattern) if Path(f).is_file()]
+    else:
+        return None
+    if not files:
+        raise InputFileNotFoundError(f"{pattern}: no motion files ({', '.join(_MOTION_SUFFIXES)}) there")
+    return sorted(files)
+
+
+def _fit_options(args):
+    return dict(dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers, scheduler=args.scheduler,
+                eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood, seed=args.seed)
 
 
 def _fit(args):
@@ -52,17 +87,66 @@ def _fit(args):
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
+    files = _batch_files(args.motion)
+    if files is not None:
+        return _fit_batch(args, files)
+    motion_file = args.motion if Path(args.motion).is_file() else None
+    check_output(args.output, inputs=[motion_file])
     motion = load_motion_arg(args.motion, args.units)
     t0 = time.perf_counter()
-    cs = fit_character(motion, dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers,
-                       scheduler=args.scheduler, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood,
-                       seed=args.seed, out=args.output, progress=not args.no_progress)
+    cs = fit_character(motion, **_fit_options(args), out=args.output, progress=not args.no_progress,
+                       announce=True)
     errs = [e.error for e in cs.entries.values()]
     print(f"fitted {len(errs)} DOFs of {motion.name} in {time.perf_counter() - t0:.1f} s; mean ERR "
           f"{sum(errs) / max(len(errs), 1):.4f}; wrote {args.output}")
-    for dof, why in cs.skipped.items():
+    for dof, why in sorted(cs.skipped.items()):
         print(f"  skipped {dof}: {why}")
     return 0
+
+
+def _fit_batch(args, files):
+    from snnctl.motion.load import load_motion
+    from snnctl.search import character_dofs, fit_character
+
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise OutputFileError(f"{out}: not a folder; fitting many clips writes one controller file per clip "
+                              "into the -o folder")
+    names = {}
+    for f in files:
+        if f.stem in names:
+            raise OutputFileError(f"{f} and {names[f.stem]} would both write {out / (f.stem + '.json')}; "
+                                  "rename one of them")
+        names[f.stem] = f
+    targets = [(f, out / f"{f.stem}.json") for f in files]
+    for f, ctl in targets:
+        check_output(ctl, inputs=files)
+    motions = [load_motion(f, units=args.units) for f in files]  # every file is checked before any work
+    total = sum(len(character_dofs(m, _dofs_arg(args.dofs))) for m in motions)
+    out.mkdir(parents=True, exist_ok=True)
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, unit="DOF", desc=f"fit {len(files)} clips", dynamic_ncols=True)
+    t0 = time.perf_counter()
+    try:
+        sets = [fit_character(m, **_fit_options(args), out=ctl, progress=bar if bar is not None else False,
+                              announce=True)
+                for m, (_, ctl) in zip(motions, targets)]
+    finally:
+        if bar is not None:
+            bar.close()
+    n = sum(len(cs.entries) for cs in sets)
+    print(f"fitted {n} DOFs of {len(files)} clips in {time.perf_counter() - t0:.1f} s; wrote {out}/")
+    for (f, ctl), cs in zip(targets, sets):
+        errs = [e.error for e in cs.entries.values()]
+        print(f"  {ctl.name}: {len(errs)} DOFs, mean ERR {sum(errs) / max(len(errs), 1):.4f}"
+              + (f", {len(cs.skipped)} skipped" if cs.skipped else ""))
+    return 0
+
+
+_REPORT_FILES = ("report.json", "report.md", "best.png", "worst.png")
 
 
 def _reconstruct(args):
@@ -71,6 +155,13 @@ def _reconstruct(args):
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
+    inputs = [args.controllers] + ([args.motion] if Path(args.motion).is_file() else [])
+    check_output(args.output, inputs=inputs)
+    if args.report:
+        if Path(args.report).is_file():
+            raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")
+        for name in _REPORT_FILES:
+            check_output(Path(args.report) / name, inputs=inputs)
     cs = load_controllers(args.controllers)
     motion = load_motion_arg(args.motion, args.units)
     rec, report = reconstruct(cs, motion, backend=args.backend)
@@ -91,7 +182,12 @@ def _demo(args):
     from snnctl.search import fit_character, reconstruct, summary_line, write_report
 
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise OutputFileError(f"{out}: is a file; --out names a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputFileError(f"{out}: cannot create the folder ({exc.strerror or exc})") from None
     walk = load_bundled("walk")
     ctl = out / "walk_controllers.json"
     # the demo owns this file: fit afresh, so a file left by another snnctl version or settings never blocks it

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from snnctl.cli._common import print_json, read_text_arg
+from snnctl.cli._common import check_output, print_json, read_text_arg, seed_arg
 from snnctl.lang import format_genome, format_word, genome_reason, genome_to_word, parse_genome, parse_word
 from snnctl.network import count_by_kind, save_drawing, word_to_graph
 
@@ -23,7 +23,7 @@ def register(sub):
     d = sub.add_parser("draw", help="draw a word's network (the paper's Fig. 2B style)")
     d.add_argument("file", help="word file, or - for standard input")
     d.add_argument("-o", "--output", required=True, help="PNG to write")
-    d.add_argument("--seed", type=int, default=0, help="seed of the motor weights (default 0)")
+    d.add_argument("--seed", type=seed_arg, default=0, help="seed of the motor weights (default 0)")
     d.set_defaults(func=_draw)
 
 
@@ -59,6 +59,7 @@ def _genome(args):
 
 
 def _draw(args):
+    check_output(args.output, inputs=[] if args.file == "-" else [args.file])
     word = _word_from(args.file)
     save_drawing(word_to_graph(word, seed=args.seed), args.output)
     print(f"wrote {args.output}")

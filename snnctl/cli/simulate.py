@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import io
+from pathlib import Path
 
 import numpy as np
 
-from snnctl.cli._common import atomic_write_bytes, print_json, read_text_arg
-from snnctl.errors import ParameterError
+from snnctl.cli._common import (atomic_write_bytes, check_output, finite_float_arg, positive_float_arg, print_json,
+                                read_text_arg, seed_arg)
 
 __all__ = ["register"]
 
@@ -18,11 +19,11 @@ def register(sub):
     p.add_argument("--input", default="step:0.5",
                    help="step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE] or a CSV of time,angle "
                         "(radians, seconds; default step:0.5)")
-    p.add_argument("--duration", type=float, default=None,
+    p.add_argument("--duration", type=positive_float_arg, default=None,
                    help="seconds to simulate (default 1.0, or the CSV's length)")
     p.add_argument("--backend", default="reference", help="reference (default), brian2 or brian2-cython")
-    p.add_argument("--seed", type=int, default=0, help="seed of the motor weights W (default 0)")
-    p.add_argument("--theta0", type=float, default=None, help="initial joint angle (default: the first θd)")
+    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the motor weights W (default 0)")
+    p.add_argument("--theta0", type=finite_float_arg, default=None, help="initial joint angle (default: the first θd)")
     p.add_argument("-o", "--output", default=None, help="PNG of θ(t), θd(t) and the spike raster")
     p.add_argument("--json", action="store_true", help="print the numbers as JSON")
     p.set_defaults(func=_run)
@@ -34,18 +35,19 @@ def _run(args):
     from snnctl.sim import DEFAULT_PARAMS, simulate
     from snnctl.sim.inputs import input_from_spec, read_angle_csv
 
+    spec = args.input
+    is_csv = Path(spec).is_file()
+    if args.output:
+        check_output(args.output, inputs=([] if args.file == "-" else [args.file]) + ([spec] if is_csv else []))
     text, source = read_text_arg(args.file)
     word = parse_word(text, source=source)
     graph = word_to_graph(word, seed=args.seed)
     dt = DEFAULT_PARAMS.dt
-    spec = args.input
-    from pathlib import Path
-
-    if not Path(spec).is_file():
+    if args.duration is not None:  # refuse an over-long run before its input is allocated
+        _check_size(graph, int(round(args.duration / dt)))
+    if not is_csv:
         theta_d = input_from_spec(spec, duration=1.0 if args.duration is None else args.duration, dt=dt)
     else:
-        if args.duration is not None and args.duration <= 0:
-            raise ParameterError(f"--duration {args.duration} s is out of range: allowed a positive time")
         theta_d = read_angle_csv(spec, duration=args.duration, dt=dt)
     res = simulate(graph, theta_d, backend=args.backend, theta0=args.theta0)
     theta = res.theta[0]
@@ -69,6 +71,16 @@ def _run(args):
         print(f"{args.backend}: {len(theta)} steps, ERR {summary['err']:.4f}, final θ {theta[-1]:.4f} rad "
               f"(θd {theta_d[-1]:.4f})" + (f"; wrote {args.output}" if args.output else ""))
     return 0
+
+
+def _check_size(graph, n_steps):
+    from snnctl.limits import MAX_RECORD_BYTES, MAX_STEPS, check_limit, record_bytes
+
+    hint = "simulate a shorter --duration (docs/limits.md)"
+    check_limit("time steps of the simulation", n_steps, MAX_STEPS, hint)
+    n = graph.number_of_nodes() - 2
+    check_limit(f"bytes recorded ({n_steps:,} steps x {n:,} neurons)", record_bytes(1, n_steps, n),
+                MAX_RECORD_BYTES, hint)
 
 
 def _plot(res, theta_d, summary):

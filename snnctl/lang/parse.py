@@ -20,8 +20,9 @@ from pathlib import Path
 
 import lark
 
-from snnctl.errors import InputFileNotFoundError, WordSyntaxError
+from snnctl.errors import InputFileNotFoundError, ResourceLimitError, WordSyntaxError
 from snnctl.lang.word import Bus, FbPath, FfPath, Syn, Word
+from snnctl.limits import MAX_WORD_CHARS
 
 __all__ = ["grammar_path", "grammar_text", "parser", "parse_tree", "parse_word", "read_word", "MAX_POOL"]
 
@@ -174,11 +175,12 @@ class _ToWord(lark.Transformer):
     @lark.v_args(meta=True)
     def mn_pool(self, meta, children):
         tok = children[0]
-        size = int(tok)
+        # a pool of thousands of digits is too large without converting it (int() refuses over 4,300 digits)
+        size = int(tok) if len(tok.lstrip("0")) <= 6 else MAX_POOL + 1
         if size > MAX_POOL:
             lines = self._text.splitlines()
             ctx = lines[tok.line - 1] + "\n" + " " * (tok.column - 1) + "^" if tok.line <= len(lines) else ""
-            label = f"pool size {size} is too large (allowed: 1 to {MAX_POOL} motor neurons)"
+            label = f"pool size {tok if len(tok) <= 12 else tok[:12] + '...'} is too large (allowed: 1 to {MAX_POOL} motor neurons)"
             raise WordSyntaxError(f"{self._source}:{tok.line}:{tok.column}: {label}\n{ctx}", line=tok.line,
                                   column=tok.column, context=ctx, expected=[f"1..{MAX_POOL}"], label=label,
                                   source=self._source)
@@ -214,6 +216,9 @@ def parse_word(text, *, source="<string>"):
     """
     if not isinstance(text, str):
         raise TypeError(f"a word is text (str), not {type(text).__name__}")
+    if len(text) > MAX_WORD_CHARS:
+        raise ResourceLimitError(f"{source}: the word has {len(text):,} characters, over the limit of "
+                                 f"{MAX_WORD_CHARS:,}; see docs/limits.md")
     tree = parse_tree(text, source=source)
     try:
         return _ToWord(text, source).transform(tree)

@@ -24,9 +24,10 @@ import networkx as nx
 from snnctl._rng import make_rng
 from snnctl.lang.genome import genome_reason, word_to_genome
 from snnctl.lang.word import format_word
+from snnctl.limits import MAX_NEURONS, MAX_SYNAPSES, check_limit
 
 __all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "word_to_graph", "count_by_kind",
-           "neurons"]
+           "neurons", "word_size", "check_word_size"]
 
 SCHEMA = 1
 INPUT = "theta_d"
@@ -48,6 +49,7 @@ def word_to_graph(word, *, seed=0):
     -------
     networkx.DiGraph
     """
+    check_word_size(word)
     rng = make_rng(seed)
     reason = genome_reason(word)
     G = nx.DiGraph(schema=SCHEMA, word=format_word(word, layout="line"),
@@ -89,6 +91,31 @@ def word_to_graph(word, *, seed=0):
                 G.add_edge(dn, en, kind="speed", weight=-1.0)
     G.graph["feedback"] = feedback
     return G
+
+
+def word_size(word):
+    """``(neurons, synapses)`` of the network :func:`word_to_graph` would build, counted from the word alone.
+
+    >>> from snnctl.lang import genome_to_word
+    >>> word_size(genome_to_word([1, 0, 1, 1, 0, 15, 15]))
+    (35, 97)
+    """
+    n_neurons = n_synapses = 0
+    for bus in word.buses:
+        n_ff = len(bus.ff)
+        n_psi = sum(1 for p in bus.ff if p.syn.adapt)
+        n_dn = 0 if bus.fb is None else 1
+        n_neurons += n_ff + n_psi + n_dn + bus.pool
+        n_synapses += n_ff * bus.pool + 2 * n_psi + n_dn * n_ff + bus.pool
+    return n_neurons, n_synapses
+
+
+def check_word_size(word):
+    """Refuse a word whose network is over :data:`~snnctl.limits.MAX_NEURONS` or ``MAX_SYNAPSES``."""
+    n_neurons, n_synapses = word_size(word)
+    hint = "use fewer ff paths or a smaller MN pool (see docs/limits.md)"
+    check_limit("neurons of the word's network", n_neurons, MAX_NEURONS, hint)
+    check_limit("synapses of the word's network", n_synapses, MAX_SYNAPSES, hint)
 
 
 def _list(pos):

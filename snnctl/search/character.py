@@ -1,26 +1,41 @@
 """Fitting a whole character: one controller per DOF, DOFs in parallel.
 
-The DOFs go to a :class:`concurrent.futures.Executor`: worker processes on this machine by default, or a
-Dask cluster — a ``dask.distributed`` scheduler address or Client — through the Client's
+The DOFs go to a :class:`concurrent.futures.Executor`: a pool of worker processes on this machine by default,
+or a Dask cluster — a ``dask.distributed`` scheduler address or Client — through the Client's
 ``concurrent.futures`` executor. Both run the same code path: submit one :func:`_fit_one` per DOF, collect
-results as they finish, and write the controller file after each (atomically), so an interrupted fit
-(Ctrl-C, a killed worker) loses no finished DOF and resumes from the file.
+results as they finish, and write the controller file after each (atomically, under a lock, merged with what
+another fit of the same file wrote meanwhile), so an interrupted fit (Ctrl-C, SIGTERM, a killed worker or
+main process) loses no finished DOF and resumes from the file. The file lists DOFs in sorted order, so the
+same seed gives the same bytes whatever the number of workers or the scheduler.
+
+The local pool is persistent: started once per process (each worker loads the compiled simulator from numba's
+on-disk cache when it starts), reused by every later fit — the next clip of a batch, the next call — and shut
+down at exit. Workers watch their parent and exit within a fraction of a second when it dies, even by
+``kill -9``, so no process is left behind holding the caller's output pipes.
 """
 
 from __future__ import annotations
 
+import atexit
 import concurrent.futures as cf
 import os
+import re
+import socket
+import sys
+import threading
 from dataclasses import asdict
 from pathlib import Path
 
-from snnctl.errors import MotionError, SchedulerError, SearchError
+from snnctl.errors import MotionError, ResourceLimitError, SchedulerError, SearchError
+from snnctl.limits import cpu_count
 from snnctl.search.astar import check_search_options, fit_dof
-from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
+from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, merge_controllers
 from snnctl.search.task import make_task
 from snnctl.sim import DEFAULT_PARAMS
 
-__all__ = ["fit_character", "connect", "character_dofs"]
+__all__ = ["fit_character", "connect", "character_dofs", "warm_simulator", "start_pool", "shutdown_pool"]
+
+_PARENT_POLL_S = 0.2
 
 
 def character_dofs(motion, dofs=None):
@@ -38,8 +53,27 @@ def _fit_one(task, options):
                            seed=r.seed, n_evaluated=r.n_evaluated)
 
 
+_ADDRESS = re.compile(r"(?:(?P<proto>tcp|tls|ws|wss|inproc|ucx)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+)"
+                      r":(?P<port>\d{1,5})/?")
+
+
+def _check_address(scheduler, timeout):
+    """Refuse at once an address that is not ``[PROTOCOL://]HOST:PORT``, or a TCP port nobody listens on."""
+    m = _ADDRESS.fullmatch(scheduler.strip()) if isinstance(scheduler, str) else None
+    if m is None or not 0 < int(m["port"]) < 65536:
+        raise SchedulerError(f"{scheduler!r} is not a Dask scheduler address; allowed: [tcp://]HOST:PORT, "
+                             "e.g. tcp://127.0.0.1:8786")
+    if (m["proto"] or "tcp") == "tcp":
+        try:
+            socket.create_connection((m["host"].strip("[]"), int(m["port"])), timeout=min(timeout, 5.0)).close()
+        except OSError as exc:
+            raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} "
+                                 f"({exc.strerror or exc}); check the address and that the scheduler runs") from None
+
+
 def connect(scheduler, *, timeout=10.0):
     """A ``dask.distributed.Client`` for ``scheduler`` (an address), or :class:`SchedulerError` in time."""
+    _check_address(scheduler, timeout)
     from distributed import Client
 
     try:
@@ -47,6 +81,95 @@ def connect(scheduler, *, timeout=10.0):
     except (OSError, TimeoutError, ValueError) as exc:
         raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout:g} s ({exc}); "
                              "check the address (e.g. tcp://127.0.0.1:8786) and that the scheduler runs") from None
+
+
+def _simulator_compiled():
+    """Whether the compiled simulator is loaded here or waits in numba's cache (``None`` if unknown)."""
+    try:
+        from snnctl.sim import kernel
+
+        disp = kernel._compiled
+        return bool(disp.signatures) or bool(disp._cache._cache_file._load_index())
+    except Exception:  # numba internals differ across versions: then say nothing rather than guess
+        return None
+
+
+def warm_simulator(*, announce=False):
+    """Load (or compile, once per machine) the reference simulator's compiled loop in this process.
+
+    With ``announce``, a line on standard error says so when it must compile (about 15 s, once).
+    """
+    from snnctl.lang import genome_to_word
+    from snnctl.network import word_to_graph
+    from snnctl.sim import simulate
+
+    if announce and _simulator_compiled() is False:
+        print("compiling the simulator (once per machine; about 15 s)...", file=sys.stderr, flush=True)
+    G = word_to_graph(genome_to_word([1, 0, 1, 1, 0, 15, 15]))
+    simulate([G, G], [[0.0, 0.1, 0.2]] * 2, spikes=False)
+
+
+def _watch_parent(parent):
+    while True:
+        if os.getppid() != parent:
+            os._exit(1)
+        threading.Event().wait(_PARENT_POLL_S)
+
+
+def _worker_init(parent):
+    """Start of a pool worker: exit with the parent, load the compiled simulator."""
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="snnctl-parent-watch").start()
+    warm_simulator()
+
+
+_POOL = {"executor": None, "workers": 0}
+_POOL_LOCK = threading.Lock()
+
+
+def _local_pool(n):
+    """The persistent pool of ``n`` worker processes (started, or restarted with a new size, on demand)."""
+    import multiprocessing
+
+    with _POOL_LOCK:
+        ex = _POOL["executor"]
+        if ex is not None and _POOL["workers"] == n and not getattr(ex, "_broken", False):
+            return ex
+        if ex is not None:
+            ex.shutdown(wait=False, cancel_futures=True)
+        ex = cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
+                                    initializer=_worker_init, initargs=(os.getpid(),))
+        _POOL.update(executor=ex, workers=n)
+        return ex
+
+
+def _pid():
+    return os.getpid()
+
+
+def start_pool(workers=None):
+    """Start (or reuse) the persistent local pool and wait until its workers are ready; return their count."""
+    n = workers or cpu_count()
+    ex = _local_pool(n)
+    pids = set(ex.map(_pid, range(4 * n)))
+    return len(pids)
+
+
+def shutdown_pool(*, kill=False):
+    """Stop the persistent local pool (``kill``: at once, dropping work in progress)."""
+    with _POOL_LOCK:
+        ex, _POOL["executor"], _POOL["workers"] = _POOL["executor"], None, 0
+    if ex is None:
+        return
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    if kill:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.join(2.0)
+
+
+atexit.register(shutdown_pool)
 
 
 def _check_resumable(out, cs, wanted):
@@ -71,7 +194,7 @@ def _new_set(motion, dt, backend, params, eps, limit, neighbourhood):
 
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   eps=0.08, limit=270, neighbourhood="paper", seed=0, params=DEFAULT_PARAMS, dt=1e-3,
-                  out=None, progress=True, robust=None, scheduler_timeout=10.0):
+                  out=None, progress=True, robust=None, scheduler_timeout=10.0, announce=None):
     """Fit one controller per DOF of ``motion``.
 
     Parameters
@@ -80,24 +203,37 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
     dofs : list of str, optional
         DOFs to fit (default: every rotation DOF).
     workers : int, optional
-        Worker processes on this machine (default: the number of CPUs; 1 fits in this process).
+        Worker processes on this machine: 1 to the CPU count (default: the CPU count; 1 fits in this process).
     scheduler : str, optional
         Address of a Dask scheduler; ``client``: a ``distributed.Client``. Either one sends the DOFs to Dask.
+    seed : int
+        Seed of the motor weights, 0 .. 2**63 - 1.
     out : path, optional
-        Controller file, written after each finished DOF; if it exists and holds controllers fitted on the
-        same motion, its finished DOFs are kept (resume).
+        Controller file, written after each finished DOF under a lock (merged with DOFs another fit wrote
+        meanwhile); if it exists and holds controllers fitted on the same motion with the same settings, its
+        finished DOFs are kept (resume).
     scheduler_timeout : float
         Seconds to wait for the scheduler before :class:`SchedulerError`.
-    progress : bool
-        Show a progress bar (DOFs done, best error so far, time left) on standard error.
+    progress : bool or tqdm-like
+        Show a progress bar (DOFs done, best error so far, time left) on standard error, and a line when the
+        simulator must be compiled; or an existing bar (with ``update``) to advance, e.g. one bar for many clips.
+    announce : bool, optional
+        Say on standard error when the simulator must be compiled first (default: with a progress bar).
 
     Returns
     -------
     ControllerSet
     """
     check_search_options(eps, limit, neighbourhood)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise SearchError(f"workers = {workers!r}; allowed: a whole number >= 1")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise SearchError(f"seed = {seed!r}; allowed: a whole number 0 .. 2**63-1")
+    if workers is not None:
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise SearchError(f"workers = {workers!r}; allowed: a whole number >= 1")
+        if workers > cpu_count():
+            raise ResourceLimitError(f"workers = {workers}: this machine has {cpu_count()} CPUs; allowed 1 to "
+                                     f"{cpu_count()} (more processes than CPUs only slow the fit down; use a Dask "
+                                     "scheduler to go wider)")
     names = character_dofs(motion, dofs)
     cs = None
     if out is not None and Path(out).exists():
@@ -120,29 +256,32 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             cs = cs.with_skipped(d, str(exc))
     options = dict(backend=backend, eps=eps, limit=limit, neighbourhood=neighbourhood, seed=seed, params=params)
     if out is not None:
-        save_controllers(out, cs)
+        cs = merge_controllers(out, cs)
+    bar, own_bar = None, False
+    if hasattr(progress, "update"):
+        bar = progress
+        bar.update(len(names) - len(tasks))
     if not tasks:
         return cs
 
     own_client = None
     if scheduler is not None and client is None:
         client = own_client = connect(scheduler, timeout=scheduler_timeout)
+    n_local = min(workers or cpu_count(), len(tasks))
+    if client is None and backend == "reference":
+        warm_simulator(announce=bool(progress) if announce is None else announce)  # compile here once; the workers then load it from the cache
     if client is not None:
         executor = client.get_executor()
-    elif (workers or os.cpu_count() or 1) > 1 and len(tasks) > 1:
-        import multiprocessing
-
-        executor = cf.ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(tasks)),
-                                          mp_context=multiprocessing.get_context("spawn"))
+    elif n_local > 1:
+        executor = _local_pool(workers or cpu_count())
     else:
         executor = None
 
-    bar = None
-    if progress:
+    if progress and bar is None:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(names), initial=len(names) - len(tasks), unit="DOF", desc=f"fit {motion.name}",
-                   dynamic_ncols=True)
+        bar, own_bar = tqdm(total=len(names), initial=len(names) - len(tasks), unit="DOF",
+                            desc=f"fit {motion.name}", dynamic_ncols=True), True
     best = min((e.error for e in cs.entries.values() if e.error is not None), default=None)
 
     def done(entry):
@@ -150,11 +289,12 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         cs = cs.with_entry(entry)
         best = entry.error if best is None else min(best, entry.error)
         if out is not None:
-            save_controllers(out, cs)
+            cs = merge_controllers(out, cs)
         if bar is not None:
             bar.set_postfix_str(f"best ERR {best:.3f}, last {entry.dof} {entry.error:.3f}")
             bar.update(1)
 
+    finished = False
     try:
         if executor is None:
             for task in tasks:
@@ -171,11 +311,12 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             finally:
                 for f in futures:
                     f.cancel()
+        finished = True
     finally:
-        if executor is not None and client is None:
-            executor.shutdown(wait=False, cancel_futures=True)
+        if client is None and executor is not None and not finished:
+            shutdown_pool(kill=True)  # interrupted or failed: stop the work in progress now
         if own_client is not None:
             own_client.close()
-        if bar is not None:
+        if own_bar:
             bar.close()
     return cs

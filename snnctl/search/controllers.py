@@ -25,7 +25,8 @@ Schema 1 (``"format": "snnctl-controllers"``)::
       "skipped": {"Hips.Xposition": "never moves"}
     }
 
-Files are written atomically (temporary file + rename). :func:`load_controllers` refuses a file of a newer
+Files are written atomically (temporary file + rename), DOFs in sorted order so the same controllers give the
+same bytes; :func:`merge_controllers` writes under a lock and keeps DOFs another process wrote meanwhile. :func:`load_controllers` refuses a file of a newer
 schema or a corrupt one with :class:`~snnctl.errors.ControllerFileError` naming the file and the field.
 """
 
@@ -33,17 +34,18 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from snnctl._io import atomic_write_text
 from snnctl._version import __version__
-from snnctl.errors import ControllerFileError, InputFileNotFoundError, SnnctlError
+from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, SnnctlError
 from snnctl.lang import parse_word, validate_genome, word_to_genome
 from snnctl.sim import DEFAULT_PARAMS, Params
 
 __all__ = ["FORMAT", "SCHEMA", "ControllerEntry", "ControllerSet", "save_controllers", "load_controllers",
-           "controllers_to_data", "controllers_from_data"]
+           "controllers_to_data", "controllers_from_data", "merge_controllers"]
 
 FORMAT = "snnctl-controllers"
 SCHEMA = 1
@@ -89,7 +91,7 @@ class ControllerSet:
 
 
 def controllers_to_data(cs):
-    """The JSON-ready dict of a :class:`ControllerSet`."""
+    """The JSON-ready dict of a :class:`ControllerSet`; DOFs in sorted order, so equal sets give equal bytes."""
     return {
         "format": FORMAT, "schema": SCHEMA, "snnctl_version": cs.snnctl_version, "motion": cs.motion,
         "duration": cs.duration, "dt": cs.dt, "backend": cs.backend, "search": dict(cs.search),
@@ -98,38 +100,126 @@ def controllers_to_data(cs):
                          "error": e.error,
                          "triggers": {"times": list(e.trigger_times), "values": list(e.trigger_values)},
                          "seed": e.seed, "n_evaluated": e.n_evaluated}
-                 for e in cs.entries.values()},
-        "skipped": dict(cs.skipped),
+                 for e in (cs.entries[d] for d in sorted(cs.entries))},
+        "skipped": {d: cs.skipped[d] for d in sorted(cs.skipped)},
     }
 
 
+def _text(cs):
+    return json.dumps(controllers_to_data(cs), indent=1) + "\n"
+
+
 def save_controllers(path, cs):
-    """Write ``cs`` to ``path`` atomically."""
-    atomic_write_text(path, json.dumps(controllers_to_data(cs), indent=1) + "\n")
+    """Write ``cs`` to ``path`` atomically (see :func:`merge_controllers` when other processes may write it)."""
+    atomic_write_text(path, _text(cs))
 
 
-def _need(d, key, kind, where, source):
-    if not isinstance(d, dict) or key not in d:
+def _lock(path, timeout):
+    from filelock import FileLock, Timeout
+
+    p = Path(path)
+    lock_path = p.with_name(f".{p.name}.lock")
+    try:  # filelock retries a lock file it may not create until the timeout: find out at once instead
+        p.parent.mkdir(parents=True, exist_ok=True)
+        os.close(os.open(lock_path, os.O_WRONLY | os.O_CREAT, 0o644))
+    except OSError as exc:
+        raise OutputFileError(f"{path}: cannot write ({exc.strerror or exc}); choose a place you can "
+                              "write to") from None
+    lock = FileLock(str(lock_path), timeout=timeout)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise ControllerFileError(f"{path}: another snnctl process holds its lock for over {timeout:g} s; "
+                                  "wait for it to finish, or write to another file") from None
+    except OSError as exc:
+        raise OutputFileError(f"{path}: cannot lock it ({exc.strerror or exc}); choose a place you can "
+                              "write to") from None
+    return lock
+
+
+def _settings(cs):
+    return dict(motion=cs.motion, duration=cs.duration, dt=cs.dt, backend=cs.backend, params=cs.params,
+                search=cs.search)
+
+
+def merge_controllers(path, cs, *, timeout=30.0):
+    """Write ``cs`` to ``path`` under a lock, merged with what another process wrote there meanwhile.
+
+    The file is read and written while holding ``.NAME.lock`` (:mod:`filelock`), so two fits of the same file
+    never lose each other's DOFs: DOFs of the file that ``cs`` lacks are kept. A file fitted with other
+    settings (another motion, model, backend or search) is refused with :class:`ControllerFileError`.
+
+    Returns
+    -------
+    ControllerSet
+        What the file now holds.
+    """
+    lock = _lock(path, timeout)
+    try:
+        if Path(path).exists():
+            have = load_controllers(path)
+            a, b = _settings(have), _settings(cs)
+            diff = [k for k in a if a[k] != b[k]]
+            if diff:
+                raise ControllerFileError(f"{path} was written meanwhile with other settings ({', '.join(diff)}) "
+                                          "by another process; refusing to overwrite it: choose another output")
+            cs = replace(cs, entries={**have.entries, **cs.entries}, skipped={**have.skipped, **cs.skipped})
+        atomic_write_text(path, _text(cs))
+    finally:
+        lock.release()
+    return cs
+
+
+def _kind_ok(v, kind):
+    if kind is float:
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if kind is int:
+        return isinstance(v, int) and not isinstance(v, bool)
+    return isinstance(v, kind)
+
+
+_KIND_WORDS = {float: "a finite number", int: "a whole number", str: "a string", dict: "an object {...}",
+               list: "a list [...]"}
+
+
+_MISSING = object()
+
+
+def _need(d, key, kind, where, source, *, default=_MISSING, minimum=None):
+    if not isinstance(d, dict):
+        raise ControllerFileError(f"{source}: {where} is {_show(d)}; expected an object {{...}}")
+    if key not in d:
+        if default is not _MISSING:
+            return default
         raise ControllerFileError(f"{source}: {where}: missing field {key!r}")
     v = d[key]
-    if kind is float:
-        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    elif kind is int:
-        ok = isinstance(v, int) and not isinstance(v, bool)
-    else:
-        ok = isinstance(v, kind)
-    if not ok:
-        raise ControllerFileError(f"{source}: {where}.{key} is {v!r}; expected {getattr(kind, '__name__', kind)}")
+    if not _kind_ok(v, kind) or (minimum is not None and v < minimum):
+        allowed = _KIND_WORDS.get(kind, getattr(kind, "__name__", str(kind)))
+        if minimum is not None:
+            allowed += f" >= {minimum}"
+        raise ControllerFileError(f"{source}: {where}.{key} is {_show(v)}; expected {allowed}")
     return v
 
 
+def _show(v):
+    r = repr(v)
+    return r if len(r) <= 40 else r[:37] + "..."
+
+
+def _check_search(search, source):
+    kinds = {"eps": float, "limit": int, "neighbourhood": str}
+    for key, value in search.items():
+        if key in kinds:
+            _need(search, key, kinds[key], "search", source)
+
+
 def controllers_from_data(data, *, source="<data>"):
-    """Check and convert a decoded controller file."""
+    """Check and convert a decoded controller file; every field is checked for its type and range."""
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ControllerFileError(f"{source}: not a snnctl controller file (no \"format\": \"{FORMAT}\")")
     schema = data.get("schema")
     if not isinstance(schema, int) or isinstance(schema, bool):
-        raise ControllerFileError(f"{source}: field 'schema' is {schema!r}; expected a whole number")
+        raise ControllerFileError(f"{source}: field 'schema' is {_show(schema)}; expected a whole number")
     if schema > SCHEMA:
         raise ControllerFileError(f"{source}: schema {schema} is newer than this snnctl "
                                   f"({__version__}) reads (schema {SCHEMA}); upgrade snnctl")
@@ -138,12 +228,19 @@ def controllers_from_data(data, *, source="<data>"):
     motion = _need(data, "motion", str, "file", source)
     duration = _need(data, "duration", float, "file", source)
     dt = _need(data, "dt", float, "file", source)
+    if duration <= 0 or dt <= 0:
+        raise ControllerFileError(f"{source}: duration {duration!r} and dt {dt!r} must be positive times (s)")
+    backend = _need(data, "backend", str, "file", source, default="reference")
+    version = _need(data, "snnctl_version", str, "file", source, default="?")
+    search = _need(data, "search", dict, "file", source, default={})
+    _check_search(search, source)
+    skipped = _need(data, "skipped", dict, "file", source, default={})
+    for dof in skipped:
+        _need(skipped, dof, str, "skipped", source)
     params = _need(data, "params", dict, "file", source)
     try:
         Params(**params)
-    except TypeError as exc:
-        raise ControllerFileError(f"{source}: params: {exc}") from None
-    except SnnctlError as exc:
+    except (TypeError, ValueError, SnnctlError) as exc:
         raise ControllerFileError(f"{source}: params: {exc}") from None
     dofs = _need(data, "dofs", dict, "file", source)
     entries = {}
@@ -154,11 +251,11 @@ def controllers_from_data(data, *, source="<data>"):
             w = parse_word(word, source=f"{source}: {where}.word")
         except SnnctlError as exc:
             raise ControllerFileError(str(exc)) from None
-        genome = d.get("genome")
+        genome = _need(d, "genome", list, where, source, default=None) if d.get("genome") is not None else None
         if genome is not None:
             try:
                 genome = validate_genome(genome)
-            except SnnctlError as exc:
+            except (SnnctlError, TypeError, ValueError) as exc:
                 raise ControllerFileError(f"{source}: {where}.genome: {exc}") from None
             try:
                 same = word_to_genome(w) == genome
@@ -168,24 +265,23 @@ def controllers_from_data(data, *, source="<data>"):
                 raise ControllerFileError(f"{source}: {where}: genome {list(genome)} does not match its word")
         error = d.get("error")
         if error is not None:
-            error = _need(d, "error", float, where, source)
+            error = _need(d, "error", float, where, source, minimum=0)
         tr = _need(d, "triggers", dict, where, source)
         times = _need(tr, "times", list, f"{where}.triggers", source)
         values = _need(tr, "values", list, f"{where}.triggers", source)
-        if len(times) != len(values) or len(times) < 2 or not all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in times + values):
+        if len(times) != len(values) or len(times) < 2 or not all(_kind_ok(x, float) for x in times + values):
             raise ControllerFileError(f"{source}: {where}.triggers: times and values must be lists of the same "
                                       "length (at least 2) of finite numbers")
         if any(b <= a for a, b in zip(times, times[1:])):
             raise ControllerFileError(f"{source}: {where}.triggers.times must be strictly increasing")
+        seed = _need(d, "seed", int, where, source, default=0, minimum=0)
+        n_evaluated = _need(d, "n_evaluated", int, where, source, default=0, minimum=0)
         entries[dof] = ControllerEntry(dof=dof, word=word, genome=genome, error=error,
                                        trigger_times=tuple(float(x) for x in times),
                                        trigger_values=tuple(float(x) for x in values),
-                                       seed=int(d.get("seed", 0)), n_evaluated=int(d.get("n_evaluated", 0)))
+                                       seed=seed, n_evaluated=n_evaluated)
     return ControllerSet(entries=entries, motion=motion, duration=float(duration), dt=float(dt), params=params,
-                         backend=str(data.get("backend", "reference")), search=dict(data.get("search", {})),
-                         skipped=dict(data.get("skipped", {})),
-                         snnctl_version=str(data.get("snnctl_version", "?")))
+                         backend=backend, search=dict(search), skipped=dict(skipped), snnctl_version=version)
 
 
 def load_controllers(path):

@@ -95,6 +95,7 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
     graphs = list(graphs)
     if not graphs:
         raise ParameterError("graphs is empty: allowed one or more network graphs")
+    _check_size(graphs, theta_d, spikes, len(record))
     if dt is not None:
         params = params.replace(dt=dt)
     run = get_backend(backend)
@@ -124,3 +125,15 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
     return SimResult(t=np.arange(n) * params.dt, theta=out["theta"], theta_d=td, spikes=trains,
                      nodes=layout.node_ids, states=states, backend=backend,
                      params=params)
+
+
+def _check_size(graphs, theta_d, spikes, n_variables):
+    """Refuse a run over the limits of :mod:`snnctl.limits` before anything is allocated."""
+    from snnctl.limits import MAX_RECORD_BYTES, MAX_STEPS, check_limit, record_bytes
+
+    n_steps = int(np.shape(theta_d)[-1]) if np.ndim(theta_d) else 1
+    check_limit("time steps of the simulation", n_steps, MAX_STEPS, "simulate a shorter time (docs/limits.md)")
+    n_neurons = sum(max(G.number_of_nodes() - 2, 0) for G in graphs)
+    need = record_bytes(len(graphs), n_steps, n_neurons, spikes=spikes, n_variables=n_variables)
+    check_limit(f"bytes recorded ({n_steps:,} steps x {n_neurons:,} neurons)", need, MAX_RECORD_BYTES,
+                "simulate a shorter time, a smaller word, or without spikes (docs/limits.md)")

@@ -10,9 +10,17 @@ run all three. It is used by the reference backend when numba is installed (``en
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 __all__ = ["available", "simulate_compiled"]
+
+# One compiled loop per machine: numba's cache goes to the user's cache folder (unless NUMBA_CACHE_DIR says
+# otherwise), so every worker process and every installation of this version loads it instead of compiling.
+os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(os.environ.get("XDG_CACHE_HOME") or
+                                                      os.path.join(os.path.expanduser("~"), ".cache"),
+                                                      "snnctl", "numba"))
 
 try:  # numba is a declared dependency; the NumPy loop remains the fallback and the specification
     import numba

@@ -39,7 +39,7 @@ def test_reconstruct_json(controllers, tmp_path, capsys):
     (["fit", "walk", "--limit", "0", "-o", "{tmp}/x.json"], "limit = 0 is out of range"),
     (["fit", "walk", "--backend", "gpu", "-o", "{tmp}/x.json"], "gpu"),
     (["fit", "nowhere.bvh", "-o", "{tmp}/x.json"], "no such file"),
-    (["reconstruct", "{ctl}", "cmu_01_01", "-o", "{tmp}/x.bvh"], "has no DOF 'RightKnee.z'"),
+    (["reconstruct", "{ctl}", "cmu_01_01", "-o", "{tmp}/x.bvh"], "has no DOF 'LeftHip.z', 'RightKnee.z'"),
     (["reconstruct", "{tmp}/none.json", "walk", "-o", "{tmp}/x.bvh"], "no such controller file"),
 ])
 def test_bad_input_exits_2(argv, message, controllers, tmp_path, capsys):
