@@ -98,7 +98,7 @@ def word_size(word):
 
     >>> from snnctl.lang import genome_to_word
     >>> word_size(genome_to_word([1, 0, 1, 1, 0, 15, 15]))
-    (35, 97)
+    (35, 64)
     """
     n_neurons = n_synapses = 0
     for bus in word.buses:

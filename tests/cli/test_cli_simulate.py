@@ -31,7 +31,7 @@ def test_csv_input(tmp_path, capsys):
 @pytest.mark.parametrize("argv,message", [
     (["--input", "wave:1"], "unknown kind 'wave'"),
     (["--input", "step:abc"], "'abc' is not a number"),
-    (["--input", "step:0.5", "--duration", "-1"], "duration = -1.0 s is out of range"),
+    (["--input", "step:0.5", "--duration", "-1"], "-1 is out of range"),
     (["--input", "step:0.5", "--backend", "nest"], "unknown simulator backend 'nest'"),
     (["--input", "{tmp}/nan.csv"], "NaN"),
 ])

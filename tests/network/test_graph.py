@@ -88,3 +88,15 @@ def test_drawing_is_written(tmp_path):
     out = tmp_path / "net.png"
     save_drawing(word_to_graph(genome_to_word(PAPER_GENOMES["B3"])), out)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and not list(tmp_path.glob(".*tmp"))
+
+
+def test_word_size_counts_what_word_to_graph_builds():
+    from snnctl.lang import genome_to_word, parse_word
+    from snnctl.network import count_by_kind, word_size, word_to_graph
+
+    words = [genome_to_word(g) for g in ([1, 0, 1, 1, 0, 15, 15], [1, 1, 1, 1, 1, 50, 50], [0, 0, 0, 0, 0, 1, 1])]
+    words.append(parse_word("net theta_d -> theta { bus + { ff eN => syn adapt ff eN => syn fac fb dN => syn MN[7] }"
+                            " bus - { ff eN => syn MN[3] } }"))
+    for w in words:
+        c = count_by_kind(word_to_graph(w))
+        assert word_size(w) == (sum(c["neurons"].values()), sum(c["synapses"].values()))
