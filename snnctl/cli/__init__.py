@@ -67,7 +67,10 @@ def _terminate(signum, frame):  # SIGTERM unwinds like Ctrl-C: finally blocks st
 def main(argv=None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # usage errors (status 2, message printed), --help and --version (status 0)
+        return exc.code if isinstance(exc.code, int) else 2
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return 2

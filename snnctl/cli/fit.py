@@ -38,7 +38,7 @@ def register(sub):
     f.add_argument("--eps", type=finite_float_arg, default=0.08, help="stop a DOF's search at this ERR (default 0.08)")
     f.add_argument("--limit", type=int_arg, default=270, help="genomes evaluated per DOF at most (default 270)")
     f.add_argument("--neighbourhood", default="paper", help="paper (180 offspring, default) or single (17)")
-    f.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
+    f.add_argument("--units", choices=("deg", "rad"), help="deg or rad, for CSV joint-angle tables")
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
     f.set_defaults(func=_fit)
 
@@ -48,7 +48,7 @@ def register(sub):
     r.add_argument("-o", "--output", required=True, help="BVH file to write")
     r.add_argument("--report", help="folder for the report (JSON, Markdown, plots)")
     r.add_argument("--backend", default="reference", help="simulator: reference (default) or brian2")
-    r.add_argument("--units", help="deg or rad, for CSV joint-angle tables")
+    r.add_argument("--units", choices=("deg", "rad"), help="deg or rad, for CSV joint-angle tables")
     r.add_argument("--json", action="store_true", help="print the report numbers as JSON")
     r.set_defaults(func=_reconstruct)
 

@@ -234,6 +234,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             raise ResourceLimitError(f"workers = {workers}: this machine has {cpu_count()} CPUs; allowed 1 to "
                                      f"{cpu_count()} (more processes than CPUs only slow the fit down; use a Dask "
                                      "scheduler to go wider)")
+    if scheduler is not None and client is None:
+        _check_address(scheduler, scheduler_timeout)  # before anything is written
     names = character_dofs(motion, dofs)
     cs = None
     if out is not None and Path(out).exists():

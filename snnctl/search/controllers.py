@@ -295,4 +295,8 @@ def load_controllers(path):
         raise ControllerFileError(f"{path}: not a text file; a controller file is JSON") from None
     except json.JSONDecodeError as exc:
         raise ControllerFileError(f"{path}:{exc.lineno}:{exc.colno}: corrupt JSON ({exc.msg})") from None
+    except ValueError as exc:  # a number of more digits than int() converts
+        raise ControllerFileError(f"{path}: corrupt JSON ({exc})"[:300]) from None
+    except RecursionError:
+        raise ControllerFileError(f"{path}: corrupt JSON (nested too deeply)") from None
     return controllers_from_data(data, source=str(path))

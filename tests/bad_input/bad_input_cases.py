@@ -64,10 +64,10 @@ def check(c: Case, tmp_path: Path, capsys, **names) -> str:
     except SystemExit as exc:  # argparse usage errors
         code = exc.code
     err = capsys.readouterr().err
-    assert code == c.code, err
+    assert code == c.code, err[-3000:]
     assert "Traceback" not in err
     lines = [ln for ln in err.splitlines() if re.match(r"snnctl( [a-z]+)*: error: ", ln)]
-    assert len(lines) == 1, err
+    assert len(lines) == 1, err[-3000:]
     for word in c.words:
         assert word.lower() in err.lower(), f"{word!r} not in {err!r}"
     assert snapshot(tmp_path) == before, "files changed"
