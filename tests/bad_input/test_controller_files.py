@@ -88,6 +88,7 @@ RAW = [
     ("json-number", "3", ["not a snnctl controller file"]),
     ("json-huge-int", '{"format": "snnctl-controllers", "schema": ' + "9" * 5000 + "}", ["JSON"]),
     ("truncated", None, ["corrupt JSON"]),
+    ("deep-nesting", "[" * 100_000, ["JSON"]),
 ]
 
 
