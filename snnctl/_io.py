@@ -25,7 +25,7 @@ from pathlib import Path
 
 from snnctl.errors import OutputFileError
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "check_output", "same_file"]
+__all__ = ["atomic_write_bytes", "atomic_write_text", "check_output", "check_writable_folder", "same_file"]
 
 
 def _fail(path, exc):
@@ -87,3 +87,19 @@ def check_output(path, *, inputs=()) -> None:
                                   "choose another output file")
     if p.is_dir():
         raise OutputFileError(f"{path}: is a folder; give a file name to write")
+    check_writable_folder(p.parent, path)
+
+
+def check_writable_folder(folder, what=None) -> None:
+    """Refuse, before any work, a folder that cannot be created or written in (probed with a temporary file)."""
+    what = folder if what is None else what
+    f = Path(folder)
+    while not f.exists() and f != f.parent:
+        f = f.parent
+    if not f.is_dir():
+        raise OutputFileError(f"{what}: cannot write ({f} is not a folder); choose a place you can write to")
+    try:
+        with tempfile.TemporaryFile(dir=f):
+            pass
+    except OSError as exc:
+        raise _fail(what, exc) from None

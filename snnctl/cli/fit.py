@@ -11,6 +11,7 @@ import glob
 import time
 from pathlib import Path
 
+from snnctl._io import check_writable_folder
 from snnctl.cli._common import (check_output, finite_float_arg, int_arg, load_motion_arg, positive_int_arg,
                                 print_json, seed_arg)
 from snnctl.errors import InputFileNotFoundError, OutputFileError
@@ -112,6 +113,7 @@ def _fit_batch(args, files):
     if out.exists() and not out.is_dir():
         raise OutputFileError(f"{out}: not a folder; fitting many clips writes one controller file per clip "
                               "into the -o folder")
+    check_writable_folder(out)
     names = {}
     for f in files:
         if f.stem in names:
@@ -160,6 +162,7 @@ def _reconstruct(args):
     if args.report:
         if Path(args.report).is_file():
             raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")
+        check_writable_folder(args.report)
         for name in _REPORT_FILES:
             check_output(Path(args.report) / name, inputs=inputs)
     cs = load_controllers(args.controllers)
@@ -184,6 +187,7 @@ def _demo(args):
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise OutputFileError(f"{out}: is a file; --out names a folder")
+    check_writable_folder(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -29,7 +29,7 @@ CASES = [
     case("reconstruct-folder", ["reconstruct", "{tmp}/c.json", "walk", "-o", "{tmp}/d"], "is a folder",
          files={"d/keep": "x"}),
     case("reconstruct-report-proc", ["reconstruct", "{tmp}/c.json", "walk", "-o", "{tmp}/r.bvh", "--report",
-                                     "/proc/rep"], "/proc/rep"),
+                                     "/proc/rep"], "/proc/rep", "cannot write"),
     case("reconstruct-report-is-file", ["reconstruct", "{tmp}/c.json", "walk", "-o", "{tmp}/r.bvh", "--report",
                                         "{tmp}/rep"], "is a file", files={"rep": "x"}),
     case("simulate-proc", ["simulate", "{tmp}/w.snn", "-o", "/proc/x.png"], "cannot write"),
