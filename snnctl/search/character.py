@@ -142,7 +142,7 @@ def _local_pool(n):
         return ex
 
 
-def _pid():
+def _pid(_=None):
     return os.getpid()
 
 

@@ -69,7 +69,7 @@ def test_dofs_sorted_in_the_file(reference):
 
 
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+@pytest.mark.parametrize("sig", [signal.SIGKILL, pytest.param(signal.SIGTERM, marks=pytest.mark.slow)])
 def test_killed_fit_leaves_nothing_and_resumes_to_the_same_bytes(sig, reference, tmp_path):
     out = tmp_path / "c.json"
     p = _cli(*FIT, "--workers", "2", "-o", str(out))
