@@ -3,7 +3,8 @@
 Measured side by side in one run. Setup — compiling or loading the simulator, starting the pool or the cluster —
 is timed separately from the fit itself ("after setup"): the local pool is started and warmed once
 (:func:`snnctl.search.character.start_pool`), then reused for every repeat, as a batch of clips reuses it.
-Each fit starts from an empty controller file; every run must give the same bytes as the 1-worker fit.
+Medians are over the warm repeats (the first repeat of each engine, which fills its processes' graph caches, is
+left out). Each fit starts from an empty controller file; every run must give the same bytes as the 1-worker fit.
 
 Targets: 2 workers >= 1.6x faster than 1 after setup, and under 2 s wall.
 
@@ -12,6 +13,7 @@ Run: ``python validation/bench_workers.py [--out DIR] [--quick] [--repeats N]``
 
 from __future__ import annotations
 
+import os
 import statistics
 import tempfile
 import time
@@ -23,6 +25,14 @@ from snnctl.search import fit_character
 from snnctl.search.character import shutdown_pool, start_pool, warm_simulator
 
 NAME = "bench_workers"
+
+
+def _kernel_cache(_=None):
+    """In a worker: how the compiled simulator got there (numba's cache hits and misses) and the process id."""
+    from snnctl.sim import kernel
+
+    st = kernel._compiled.stats
+    return os.getpid(), sum(st.cache_hits.values()), sum(st.cache_misses.values())
 TARGET_RATIO = 1.6
 TARGET_WALL_S = 2.0
 
@@ -37,7 +47,7 @@ def _fit(walk, folder, tag, **kw):
 
 def main(argv=None):
     args = P.parse_args(__doc__.splitlines()[0], argv,
-                        extra=lambda p: p.add_argument("--repeats", type=int, default=3))
+                        extra=lambda p: p.add_argument("--repeats", type=int, default=4))
     walk = load_bundled("walk")
     reps = 1 if args.quick else args.repeats
     setup, fits, same = {}, {}, {}
@@ -53,6 +63,10 @@ def main(argv=None):
         t0 = time.perf_counter()
         start_pool(2)
         setup["local pool of 2"] = time.perf_counter() - t0
+        from snnctl.search.character import _local_pool
+
+        cache = {pid: {"hits": h, "misses": m} for pid, h, m in _local_pool(2).map(_kernel_cache, range(8))}
+        print(f"numba cache in the pool's workers: {cache}")
         runs = [_fit(walk, tmp, "w2", workers=2) for _ in range(reps)]
         fits["local pool of 2"] = [r[0] for r in runs]
         same["local pool of 2"] = all(r[1] == ref for r in runs)
@@ -75,17 +89,19 @@ def main(argv=None):
         except ImportError:  # pragma: no cover - distributed is a declared dependency
             pass
 
-    median = {k: statistics.median(v) for k, v in fits.items()}
+    load = os.getloadavg()[0]
+    median = {k: statistics.median(v[1:] if len(v) > 1 else v) for k, v in fits.items()}  # warm repeats
     ratio = median["1 worker"] / median["local pool of 2"]
     rows = [f"| {k} | {setup.get(k, setup['simulator']):.2f} | {median[k]:.2f} | "
             f"{median['1 worker'] / median[k]:.2f}x | {same[k]} |" for k in fits]
     table = "\n".join(["| engine | setup (s) | fit after setup (s, median) | speed-up | same bytes |",
                        "|---|---|---|---|---|", *rows])
     print(table)
+    print(f"load average {load:.1f} on {os.cpu_count()} CPUs")
     print(f"2 workers vs 1: {ratio:.2f}x (target >= {TARGET_RATIO}x); 2 workers {median['local pool of 2']:.2f} s "
           f"(target < {TARGET_WALL_S} s)")
     P.save_results(args.out, NAME, None, {
-        "setup_s": setup, "fit_s": fits, "median_s": median, "same_bytes": same, "ratio_2_vs_1": ratio,
+        "setup_s": setup, "fit_s": fits, "worker_numba_cache": cache, "load_1min": load, "median_s": median, "same_bytes": same, "ratio_2_vs_1": ratio,
         "targets": {"ratio": TARGET_RATIO, "wall_s": TARGET_WALL_S},
         "met": {"ratio": ratio >= TARGET_RATIO, "wall": median["local pool of 2"] < TARGET_WALL_S},
         "table": table}, args)
