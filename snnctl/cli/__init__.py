@@ -69,7 +69,9 @@ def main(argv=None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-    except SystemExit as exc:  # usage errors (status 2, message printed), --help and --version (status 0)
+    except SystemExit as exc:  # a usage error (argparse printed it) is a status; --help and --version exit
+        if exc.code in (0, None):
+            raise
         return exc.code if isinstance(exc.code, int) else 2
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)

@@ -3,6 +3,7 @@
 import pytest
 
 from bad_input_cases import case, check
+from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
 
 BIG = "9" * 5000  # over Python's 4,300-digit limit of int()
 O = ["-o", "{tmp}/out.json"]

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
 from snnctl.cli import main
 
 DOFS = "RightKnee.z,LeftHip.z,RightHip.z,LeftKnee.z"

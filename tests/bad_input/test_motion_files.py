@@ -6,6 +6,7 @@ import json
 import pytest
 
 from bad_input_cases import case, check
+from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
 
 BVH = """HIERARCHY
 ROOT Hips

@@ -5,6 +5,7 @@ import pytest
 from snnctl.lang.catalogue import CATALOGUE
 
 from bad_input_cases import WORD, case, check
+from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
 
 
 def _net(body):
