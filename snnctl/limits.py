@@ -30,8 +30,9 @@ MAX_NEURONS = 10_000
 MAX_SYNAPSES = 200_000
 #: Time steps of one simulation (10,000 s at the default 1 ms step).
 MAX_STEPS = 10_000_000
-#: Bytes one simulation may record: θ and θd per controller and step, plus one byte per neuron and step for
-#: spikes and eight per neuron, step and recorded state variable.
+#: Bytes one simulation may take for what it records, counted per step: 16 per controller (θ and θd), 8 per
+#: neuron for spikes (a boolean raster, then the index arrays of the spike trains made from it) and 16 per neuron
+#: and recorded state variable. ``validation/bench_limits.py`` measures the peak of a run at this limit.
 MAX_RECORD_BYTES = 512 * 2**20
 
 
@@ -54,7 +55,7 @@ def record_bytes(n_controllers: int, n_steps: int, n_neurons: int, *, spikes: bo
     """Bytes a simulation records (see :data:`MAX_RECORD_BYTES`).
 
     >>> record_bytes(1, 1000, 35)
-    51000
+    296000
     """
-    per_step = 16 * n_controllers + n_neurons * ((1 if spikes else 0) + 8 * n_variables)
+    per_step = 16 * n_controllers + n_neurons * ((8 if spikes else 0) + 16 * n_variables)
     return int(n_steps) * per_step

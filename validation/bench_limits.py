@@ -70,7 +70,7 @@ def main(argv=None):
             "fit --workers 1000": ["fit", "walk", "--workers", "1000", "-o", str(t / "c.json")],
             "fit --limit of 5000 digits": ["fit", "walk", "--limit", "9" * 5000, "-o", str(t / "c.json")],
         }
-        if not args.quick:
+        if not args.quick:  # the largest run the limits accept, with spikes (the CLI's plot and summary too)
             cases[f"accepted: simulate {accepted_s:.0f} s of 2 x MN[1000] (at the recording limit)"] = [
                 "simulate", str(t / "big.snn"), "--duration", f"{accepted_s:g}", "--input", "sine:0.5:1"]
         results = {}
