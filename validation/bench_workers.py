@@ -37,12 +37,22 @@ TARGET_RATIO = 1.6
 TARGET_WALL_S = 2.0
 
 
-def _fit(walk, folder, tag, **kw):
+def _cpu(_=None):
+    return os.getpid(), time.process_time()
+
+
+def _fit(walk, folder, tag, pool=None, **kw):
+    """Wall time, bytes written and CPU time of the busiest process (this one, or the busiest pool worker)."""
     out = Path(folder) / f"{tag}.json"
     out.unlink(missing_ok=True)
-    t0 = time.perf_counter()
+    c0 = dict(pool.map(_cpu, range(32))) if pool is not None else None
+    t0, p0 = time.perf_counter(), time.process_time()
     fit_character(walk, out=out, progress=False, eps=P.EPS, limit=P.LIMIT, seed=P.SEED, **kw)
-    return time.perf_counter() - t0, out.read_bytes()
+    wall, cpu = time.perf_counter() - t0, time.process_time() - p0
+    if pool is not None:
+        c1 = dict(pool.map(_cpu, range(32)))
+        cpu = max(c1[k] - c0.get(k, 0.0) for k in c1)
+    return wall, out.read_bytes(), cpu
 
 
 def main(argv=None):
@@ -58,6 +68,7 @@ def main(argv=None):
         _fit(walk, tmp, "warm", workers=1)  # graph templates, caches of this process
         runs = [_fit(walk, tmp, "w1", workers=1) for _ in range(reps)]
         fits["1 worker"], ref = [r[0] for r in runs], runs[0][1]
+        cpus = {"1 worker": [r[2] for r in runs]}
         same["1 worker"] = all(r[1] == ref for r in runs)
 
         t0 = time.perf_counter()
@@ -67,8 +78,9 @@ def main(argv=None):
 
         cache = {pid: {"hits": h, "misses": m} for pid, h, m in _local_pool(2).map(_kernel_cache, range(8))}
         print(f"numba cache in the pool's workers: {cache}")
-        runs = [_fit(walk, tmp, "w2", workers=2) for _ in range(reps)]
+        runs = [_fit(walk, tmp, "w2", pool=_local_pool(2), workers=2) for _ in range(reps)]
         fits["local pool of 2"] = [r[0] for r in runs]
+        cpus["local pool of 2"] = [r[2] for r in runs]
         same["local pool of 2"] = all(r[1] == ref for r in runs)
         shutdown_pool()
 
@@ -92,16 +104,21 @@ def main(argv=None):
     load = os.getloadavg()[0]
     median = {k: statistics.median(v[1:] if len(v) > 1 else v) for k, v in fits.items()}  # warm repeats
     ratio = median["1 worker"] / median["local pool of 2"]
+    cpu = {k: statistics.median(v[1:] if len(v) > 1 else v) for k, v in cpus.items()}
+    ratio_cpu = cpu["1 worker"] / cpu["local pool of 2"]
     rows = [f"| {k} | {setup.get(k, setup['simulator']):.2f} | {median[k]:.2f} | "
             f"{median['1 worker'] / median[k]:.2f}x | {same[k]} |" for k in fits]
     table = "\n".join(["| engine | setup (s) | fit after setup (s, median) | speed-up | same bytes |",
                        "|---|---|---|---|---|", *rows])
     print(table)
     print(f"load average {load:.1f} on {os.cpu_count()} CPUs")
+    print(f"CPU time of the busiest process: 1 worker {cpu['1 worker']:.2f} s, pool of 2 "
+          f"{cpu['local pool of 2']:.2f} s ({ratio_cpu:.2f}x): the wall time on an idle machine")
     print(f"2 workers vs 1: {ratio:.2f}x (target >= {TARGET_RATIO}x); 2 workers {median['local pool of 2']:.2f} s "
           f"(target < {TARGET_WALL_S} s)")
     P.save_results(args.out, NAME, None, {
         "setup_s": setup, "fit_s": fits, "worker_numba_cache": cache, "load_1min": load, "median_s": median, "same_bytes": same, "ratio_2_vs_1": ratio,
+        "busiest_process_cpu_s": cpu, "ratio_2_vs_1_cpu": ratio_cpu,
         "targets": {"ratio": TARGET_RATIO, "wall_s": TARGET_WALL_S},
         "met": {"ratio": ratio >= TARGET_RATIO, "wall": median["local pool of 2"] < TARGET_WALL_S},
         "table": table}, args)

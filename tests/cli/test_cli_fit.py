@@ -1,6 +1,7 @@
 """``snnctl fit`` and ``snnctl reconstruct`` end to end, and their bad-input exits."""
 
 import json
+import os
 
 import pytest
 
@@ -48,3 +49,27 @@ def test_bad_input_exits_2(argv, message, controllers, tmp_path, capsys):
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
     assert not (tmp_path / "x.bvh").exists()
+
+
+def test_fit_says_when_it_must_compile_the_simulator(tmp_path, capsys, monkeypatch):
+    import snnctl.search.character as character
+
+    monkeypatch.setattr(character, "_simulator_compiled", lambda: False)
+    assert main(["fit", "walk", "--dofs", "RightKnee.z", "--limit", "5", "--workers", "1", "--no-progress",
+                 "-o", str(tmp_path / "c.json")]) == 0
+    assert "compiling the simulator (once" in capsys.readouterr().err
+    monkeypatch.setattr(character, "_simulator_compiled", lambda: True)
+    assert main(["fit", "walk", "--dofs", "LeftHip.z", "--limit", "5", "--workers", "1", "--no-progress",
+                 "-o", str(tmp_path / "d.json")]) == 0
+    assert "compiling" not in capsys.readouterr().err
+
+
+def test_numba_cache_is_per_machine():
+    from pathlib import Path
+
+    from snnctl.search.character import _simulator_compiled, warm_simulator
+    from snnctl.sim import kernel
+
+    warm_simulator()
+    assert _simulator_compiled() is True
+    assert Path(kernel._compiled.stats.cache_path).is_relative_to(Path(os.environ["NUMBA_CACHE_DIR"]))
