@@ -15,6 +15,7 @@ from snnctl._io import check_writable_folder
 from snnctl.cli._common import (check_output, finite_float_arg, int_arg, load_motion_arg, positive_int_arg,
                                 print_json, seed_arg)
 from snnctl.errors import InputFileNotFoundError, OutputFileError
+from snnctl.limits import cpu_count
 
 __all__ = ["register"]
 
@@ -126,6 +127,11 @@ def _fit_batch(args, files):
     motions = [load_motion(f, units=args.units) for f in files]  # every file is checked before any work
     total = sum(len(character_dofs(m, _dofs_arg(args.dofs))) for m in motions)
     out.mkdir(parents=True, exist_ok=True)
+    if args.scheduler is None and (args.workers or cpu_count()) > 1:
+        from snnctl.search.character import start_pool, warm_simulator
+
+        warm_simulator(announce=True)
+        start_pool(args.workers)  # before the progress bar's thread, and once for every clip
     bar = None
     if not args.no_progress:
         from tqdm import tqdm

@@ -8,8 +8,8 @@ another fit of the same file wrote meanwhile), so an interrupted fit (Ctrl-C, SI
 main process) loses no finished DOF and resumes from the file. The file lists DOFs in sorted order, so the
 same seed gives the same bytes whatever the number of workers or the scheduler.
 
-The local pool is persistent: started once per process (each worker loads the compiled simulator from numba's
-on-disk cache when it starts), reused by every later fit — the next clip of a batch, the next call — and shut
+The local pool is persistent: started once per process (forked where that is safe, else spawned; a spawned
+worker loads the compiled simulator from numba's on-disk cache when it starts), reused by every later fit — the next clip of a batch, the next call — and shut
 down at exit. Workers watch their parent and exit within a fraction of a second when it dies, even by
 ``kill -9``, so no process is left behind holding the caller's output pipes.
 """
@@ -20,6 +20,7 @@ import atexit
 import concurrent.futures as cf
 import os
 import re
+import signal
 import socket
 import sys
 import threading
@@ -117,13 +118,29 @@ def _watch_parent(parent):
 
 
 def _worker_init(parent):
-    """Start of a pool worker: exit with the parent, load the compiled simulator."""
+    """Start of a pool worker: exit with the parent, leave Ctrl-C and SIGTERM to it, load the compiled simulator."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops the workers when it is interrupted
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="snnctl-parent-watch").start()
     warm_simulator()
 
 
 _POOL = {"executor": None, "workers": 0}
 _POOL_LOCK = threading.Lock()
+
+
+def _start_method():
+    """``fork`` where it is safe — POSIX, and no other thread in this process — else ``spawn``.
+
+    A forked worker starts in milliseconds with the simulator already loaded and this process's caches warm; a
+    spawned one imports snnctl afresh (about a second of CPU each). Forking a process that runs other threads
+    can copy a lock some thread holds, so then the workers are spawned.
+    """
+    import multiprocessing
+
+    if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
+        return "fork"
+    return "spawn"
 
 
 def _local_pool(n):
@@ -136,10 +153,13 @@ def _local_pool(n):
             return ex
         if ex is not None:
             ex.shutdown(wait=False, cancel_futures=True)
-        ex = cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
+        method = _start_method()
+        ex = cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context(method),
                                     initializer=_worker_init, initargs=(os.getpid(),))
         _POOL.update(executor=ex, workers=n)
-        return ex
+    if method == "fork":  # start every worker now, while this process still runs one thread
+        list(ex.map(_pid, range(n)))
+    return ex
 
 
 def _pid(_=None):

@@ -178,9 +178,9 @@ def test_a_killed_worker_loses_no_finished_dof(tmp_path):
             break
         time.sleep(0.05)
     children = subprocess.run(["ps", "-o", "pid=", "--ppid", str(p.pid)], capture_output=True, text=True).stdout
-    # the pool's workers run multiprocessing's spawn_main (the resource tracker does not)
+    # the pool's workers (forked or spawned), not multiprocessing's resource tracker
     workers = [int(x) for x in children.split()
-               if "spawn_main" in open(f"/proc/{int(x)}/cmdline", "rb").read().decode(errors="replace")]
+               if "resource_tracker" not in open(f"/proc/{int(x)}/cmdline", "rb").read().decode(errors="replace")]
     if p.poll() is not None or not workers:
         p.kill()
         pytest.fail("the fit ended before a worker could be killed")
