@@ -33,6 +33,8 @@ __all__ = [
     "InputFileNotFoundError",
     "SnnctlWarning",
     "MotionWarning",
+    "ResourceLimitError",
+    "OutputFileError",
 ]
 
 
@@ -135,3 +137,9 @@ class MotionWarning(SnnctlWarning):
 
     Readers given ``strict=True`` raise :class:`MotionFormatError` instead.
     """
+class ResourceLimitError(SnnctlError, ValueError):
+    """A job larger than snnctl's documented limits (``docs/limits.md``); refused before any work starts."""
+
+
+class OutputFileError(SnnctlError, OSError):
+    """An output that cannot be written (unwritable place, full disk, same path as an input, locked)."""

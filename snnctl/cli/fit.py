@@ -1,11 +1,21 @@
-"""``snnctl fit``, ``snnctl reconstruct`` and ``snnctl demo``: whole characters."""
+"""``snnctl fit``, ``snnctl reconstruct`` and ``snnctl demo``: whole characters.
+
+``snnctl fit`` takes one motion (a file or a bundled clip) and writes one controller file, or a folder or glob
+of motion files and writes one controller file per clip into the ``-o`` folder (``NAME.json`` for
+``NAME.bvh``), with one progress bar over all DOFs; a second run resumes every clip where it stopped.
+"""
 
 from __future__ import annotations
 
+import glob
 import time
 from pathlib import Path
 
-from snnctl.cli._common import BACKENDS_HELP, command_help, load_motion_arg, print_json
+from snnctl._io import check_writable_folder
+from snnctl.cli._common import (BACKENDS_HELP, check_output, command_help, finite_float_arg, int_arg,
+                                load_motion_arg, positive_int_arg, print_json, seed_arg)
+from snnctl.errors import InputFileNotFoundError, OutputFileError
+from snnctl.limits import cpu_count
 
 __all__ = ["register"]
 
@@ -50,30 +60,34 @@ def register(sub):
         "snnctl fit clip.bvh -o clip.json --scheduler tcp://127.0.0.1:8786   # on a Dask cluster",
         "snnctl fit angles.csv --units deg -o angles.json",
         "snnctl fit walk -o walk_paper.json --search paper   # the paper's Algorithm 2, as printed"))
-    f.add_argument("motion", help="motion file (.bvh, DeepMimic .txt/.json, .csv table) or a bundled clip name "
-                                    "(snnctl motion info --list)")
-    f.add_argument("-o", "--output", required=True, help="controller file to write (resumes if it exists)")
+    f.add_argument("motion", help="motion file (.bvh, .glb/.gltf, DeepMimic .txt/.json, .csv table) or a bundled "
+                                  "clip name (snnctl motion info --list); or a folder or glob of motion files, "
+                                  "fitted into the -o folder")
+    f.add_argument("-o", "--output", required=True,
+                   help="controller file to write (resumes if it exists); a folder for a folder or glob")
     f.add_argument("--dofs", help="comma-separated DOFs to fit (default: every rotation DOF)")
     f.add_argument("--backend", default="reference", help=BACKENDS_HELP)
     g = f.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=int, help="worker processes on this machine (default: CPU count)")
+    g.add_argument("--workers", type=positive_int_arg,
+                   help="worker processes on this machine, at most the CPU count (default: CPU count)")
     g.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://127.0.0.1:8786")
-    f.add_argument("--seed", type=int, default=0, help="seed of the motor weights (default 0)")
+    f.add_argument("--seed", type=seed_arg, default=0, help="seed of the motor weights (default 0)")
     f.add_argument("--search", default="refine", choices=("refine", "paper"),
                    help="refine (default): range-normalised units, a search that refines by single-value changes, "
                         "then the continuous genes (gain, speed); paper: Algorithm 2 as printed (eps 0.08, 270 "
                         "genomes, 180 offspring, radians)")
-    f.add_argument("--eps", type=float, default=None,
+    f.add_argument("--eps", type=finite_float_arg, default=None,
                    help="stop a DOF's search at this ERR (default: the search's, refine 0, paper 0.08)")
-    f.add_argument("--limit", type=int, default=None, help="genomes evaluated per DOF at most (default 270)")
+    f.add_argument("--limit", type=int_arg, default=None, help="genomes evaluated per DOF at most (default 270)")
     f.add_argument("--neighbourhood", default=None,
                    help="offspring of a genome: paper (180, the paper's count), single (17, one gene changed at a "
                         "time) or refine (paper first, single after; the refine search's default)")
     f.add_argument("--no-tune", dest="tune", action="store_false", default=None,
                    help="keep the continuous genes neutral (gain 1, speed 1)")
-    f.add_argument("--velocity-weight", type=float, default=0.0, metavar="W",
+    f.add_argument("--velocity-weight", type=finite_float_arg, default=0.0, metavar="W",
                    help="fit on ERR + W x velocity error (see docs/motion.md, Realism); default 0: ERR only")
-    f.add_argument("--units", help="angle units of a CSV joint-angle table: deg or rad (required for .csv)")
+    f.add_argument("--units", choices=("deg", "rad"),
+                   help="angle units of a CSV joint-angle table: deg or rad (required for .csv)")
     f.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     _trigger_args(f)
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -93,7 +107,8 @@ def register(sub):
     r.add_argument("-o", "--output", required=True, help="motion file to write: .bvh, .glb or .gltf")
     r.add_argument("--report", help="folder for the report (JSON, Markdown, plots)")
     r.add_argument("--backend", default="reference", help=BACKENDS_HELP)
-    r.add_argument("--units", help="angle units of a CSV joint-angle table: deg or rad (required for .csv)")
+    r.add_argument("--units", choices=("deg", "rad"),
+                   help="angle units of a CSV joint-angle table: deg or rad (required for .csv)")
     r.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     _trigger_args(r)
     r.add_argument("--json", action="store_true", help="print the report numbers as JSON")
@@ -107,8 +122,34 @@ def register(sub):
         "snnctl demo",
         "snnctl demo --out results --workers 2"))
     d.add_argument("--out", default="out", help="output folder (default out/)")
-    d.add_argument("--workers", type=int, help="worker processes (default: CPU count)")
+    d.add_argument("--workers", type=positive_int_arg, help="worker processes (default: CPU count)")
     d.set_defaults(func=_demo)
+
+
+_MOTION_SUFFIXES = (".bvh", ".glb", ".gltf", ".txt", ".json", ".csv")
+
+
+def _batch_files(pattern):
+    """The motion files of a folder or glob, sorted; ``None`` if ``pattern`` names one motion."""
+    p = Path(pattern)
+    if p.is_file():
+        return None
+    if p.is_dir():
+        files = [f for f in p.iterdir() if f.is_file() and f.suffix.lower() in _MOTION_SUFFIXES]
+    elif any(c in pattern for c in "*?["):
+        files = [Path(f) for f in glob.glob(pattern) if Path(f).is_file()]
+    else:
+        return None
+    if not files:
+        raise InputFileNotFoundError(f"{pattern}: no motion files ({', '.join(_MOTION_SUFFIXES)}) there")
+    return sorted(files)
+
+
+def _fit_options(args, objective=None):
+    return dict(dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers, scheduler=args.scheduler,
+                search=args.search, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood, tune=args.tune,
+                seed=args.seed, trigger_mode=args.triggers,
+                error=objective if objective is not None and objective.velocity_weight > 0 else None)
 
 
 def _fit(args):
@@ -118,19 +159,21 @@ def _fit(args):
 
     get_backend(args.backend)
     objective = PositionVelocityError(args.velocity_weight)  # checks W before the motion is read
+    files = _batch_files(args.motion)
+    if files is not None:
+        return _fit_batch(args, files)
+    motion_file = args.motion if Path(args.motion).is_file() else None
+    check_output(args.output, inputs=[motion_file])
     motion = _motion(args)
     if objective.velocity_weight > 0:
         objective = PositionVelocityError(args.velocity_weight, smoothing=smoothing_for_fps(motion.fps))
     t0 = time.perf_counter()
-    cs = fit_character(motion, dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers,
-                       scheduler=args.scheduler, search=args.search, eps=args.eps, limit=args.limit,
-                       neighbourhood=args.neighbourhood, tune=args.tune, seed=args.seed, out=args.output,
-                       progress=not args.no_progress, trigger_mode=args.triggers,
-                       error=objective if objective.velocity_weight > 0 else None)
+    cs = fit_character(motion, **_fit_options(args, objective), out=args.output, progress=not args.no_progress,
+                       announce=True)
     errs = [e.error for e in cs.entries.values()]
     print(f"fitted {len(errs)} DOFs of {motion.name} in {time.perf_counter() - t0:.1f} s; mean ERR "
           f"{sum(errs) / max(len(errs), 1):.4f}; wrote {args.output}")
-    for dof, why in cs.skipped.items():
+    for dof, why in sorted(cs.skipped.items()):
         print(f"  skipped {dof}: {why}")
     if args.triggers == "auto" and cs.entries:
         from snnctl.motion import choose_trigger_mode
@@ -142,6 +185,57 @@ def _fit(args):
     return 0
 
 
+def _fit_batch(args, files):
+    from snnctl.motion.load import load_motion
+    from snnctl.search import character_dofs, fit_character
+
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise OutputFileError(f"{out}: not a folder; fitting many clips writes one controller file per clip "
+                              "into the -o folder")
+    check_writable_folder(out)
+    names = {}
+    for f in files:
+        if f.stem in names:
+            raise OutputFileError(f"{f} and {names[f.stem]} would both write {out / (f.stem + '.json')}; "
+                                  "rename one of them")
+        names[f.stem] = f
+    targets = [(f, out / f"{f.stem}.json") for f in files]
+    for f, ctl in targets:
+        check_output(ctl, inputs=files)
+    motions = [load_motion(f, units=args.units, strict=args.strict) for f in files]  # all checked first
+    total = sum(len(character_dofs(m, _dofs_arg(args.dofs))) for m in motions)
+    out.mkdir(parents=True, exist_ok=True)
+    if args.scheduler is None and (args.workers or cpu_count()) > 1:
+        from snnctl.search.character import start_pool, warm_simulator
+
+        warm_simulator(announce=True)
+        start_pool(args.workers)  # before the progress bar's thread, and once for every clip
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, unit="DOF", desc=f"fit {len(files)} clips", dynamic_ncols=True)
+    t0 = time.perf_counter()
+    try:
+        sets = [fit_character(m, **_fit_options(args), out=ctl, progress=bar if bar is not None else False,
+                              announce=True)
+                for m, (_, ctl) in zip(motions, targets)]
+    finally:
+        if bar is not None:
+            bar.close()
+    n = sum(len(cs.entries) for cs in sets)
+    print(f"fitted {n} DOFs of {len(files)} clips in {time.perf_counter() - t0:.1f} s; wrote {out}/")
+    for (f, ctl), cs in zip(targets, sets):
+        errs = [e.error for e in cs.entries.values()]
+        print(f"  {ctl.name}: {len(errs)} DOFs, mean ERR {sum(errs) / max(len(errs), 1):.4f}"
+              + (f", {len(cs.skipped)} skipped" if cs.skipped else ""))
+    return 0
+
+
+_REPORT_FILES = ("report.json", "report.md", "best.png", "worst.png")
+
+
 def _reconstruct(args):
     from snnctl.motion.load import save_motion
     from snnctl.search import format_table, load_controllers, reconstruct, summary_line, write_report
@@ -150,6 +244,14 @@ def _reconstruct(args):
     get_backend(args.backend)
     if Path(args.output).suffix.lower() not in (".bvh", ".glb", ".gltf"):
         save_motion(None, args.output)  # refuses the extension before any work
+    inputs = [args.controllers] + ([args.motion] if Path(args.motion).is_file() else [])
+    check_output(args.output, inputs=inputs)
+    if args.report:
+        if Path(args.report).is_file():
+            raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")
+        check_writable_folder(args.report)
+        for name in _REPORT_FILES:
+            check_output(Path(args.report) / name, inputs=inputs)
     cs = load_controllers(args.controllers)
     motion = _motion(args)
     rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers)
@@ -170,7 +272,13 @@ def _demo(args):
     from snnctl.search import fit_character, reconstruct, summary_line, write_report
 
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise OutputFileError(f"{out}: is a file; --out names a folder")
+    check_writable_folder(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputFileError(f"{out}: cannot create the folder ({exc.strerror or exc})") from None
     walk = load_bundled("walk")
     ctl = out / "walk_controllers.json"
     # the demo owns this file: fit afresh, so a file left by another snnctl version or settings never blocks it

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from snnctl.cli._common import command_help, print_json, read_text_arg
+from snnctl.cli._common import check_output, command_help, print_json, read_text_arg, seed_arg
 from snnctl.lang import POOL_SIZES, format_genome, format_word, genome_reason, genome_to_word, parse_genome, parse_word
 from snnctl.network import count_by_kind, save_drawing, word_to_graph
 
@@ -47,7 +47,7 @@ def register(sub):
         "snnctl genome 1,0,1,1,0,15,15 | snnctl draw - -o b2.png"))
     d.add_argument("file", help="word file, or - for standard input")
     d.add_argument("-o", "--output", required=True, help="image to write (.png, .svg or .pdf)")
-    d.add_argument("--seed", type=int, default=0, help="seed of the motor weights (default 0)")
+    d.add_argument("--seed", type=seed_arg, default=0, help="seed of the motor weights (default 0)")
     d.set_defaults(func=_draw)
 
 
@@ -83,6 +83,7 @@ def _genome(args):
 
 
 def _draw(args):
+    check_output(args.output, inputs=[] if args.file == "-" else [args.file])
     word = _word_from(args.file)
     save_drawing(word_to_graph(word, seed=args.seed), args.output)
     print(f"wrote {args.output}")

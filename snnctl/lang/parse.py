@@ -20,8 +20,9 @@ from pathlib import Path
 
 import lark
 
-from snnctl.errors import InputFileNotFoundError, WordSyntaxError
+from snnctl.errors import InputFileNotFoundError, ResourceLimitError, WordSyntaxError
 from snnctl.lang.word import Bus, FbPath, FfPath, Syn, Word
+from snnctl.limits import MAX_WORD_CHARS
 
 __all__ = ["grammar_path", "grammar_text", "parser", "parse_tree", "parse_word", "read_word", "MAX_POOL"]
 
@@ -215,6 +216,9 @@ def parse_word(text, *, source="<string>"):
     """
     if not isinstance(text, str):
         raise TypeError(f"a word is text (str), not {type(text).__name__}")
+    if len(text) > MAX_WORD_CHARS:
+        raise ResourceLimitError(f"{source}: the word has {len(text):,} characters, over the limit of "
+                                 f"{MAX_WORD_CHARS:,}; see docs/limits.md")
     tree = parse_tree(text, source=source)
     try:
         return _ToWord(text, source).transform(tree)

@@ -24,9 +24,10 @@ import networkx as nx
 from snnctl._rng import make_rng
 from snnctl.lang.genome import genome_reason, word_to_genome
 from snnctl.lang.word import format_word
+from snnctl.limits import MAX_NEURONS, MAX_SYNAPSES, check_limit
 
-__all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "word_to_graph", "genome_graph", "count_by_kind",
-           "neurons"]
+__all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "word_to_graph", "genome_graph",
+           "count_by_kind", "neurons", "word_size", "check_word_size"]
 
 SCHEMA = 1
 INPUT = "theta_d"
@@ -66,6 +67,7 @@ def word_to_graph(word, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
     -------
     networkx.DiGraph
     """
+    check_word_size(word)
     gain, speed, scale = _positive("gain", gain), _positive("speed", speed), _positive("scale", scale)
     rng = make_rng(seed)
     reason = genome_reason(word)
@@ -119,6 +121,29 @@ def genome_graph(genome, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
     from snnctl.lang import genome_to_word
 
     return word_to_graph(genome_to_word(list(genome)), seed=seed, gain=gain, speed=speed, scale=scale)
+def word_size(word):
+    """``(neurons, synapses)`` of the network :func:`word_to_graph` would build, counted from the word alone.
+
+    >>> from snnctl.lang import genome_to_word
+    >>> word_size(genome_to_word([1, 0, 1, 1, 0, 15, 15]))
+    (35, 64)
+    """
+    n_neurons = n_synapses = 0
+    for bus in word.buses:
+        n_ff = len(bus.ff)
+        n_psi = sum(1 for p in bus.ff if p.syn.adapt)
+        n_dn = 0 if bus.fb is None else 1
+        n_neurons += n_ff + n_psi + n_dn + bus.pool
+        n_synapses += n_ff * bus.pool + 2 * n_psi + n_dn * n_ff + bus.pool
+    return n_neurons, n_synapses
+
+
+def check_word_size(word):
+    """Refuse a word whose network is over :data:`~snnctl.limits.MAX_NEURONS` or ``MAX_SYNAPSES``."""
+    n_neurons, n_synapses = word_size(word)
+    hint = "use fewer ff paths or a smaller MN pool (see docs/limits.md)"
+    check_limit("neurons of the word's network", n_neurons, MAX_NEURONS, hint)
+    check_limit("synapses of the word's network", n_synapses, MAX_SYNAPSES, hint)
 
 
 def _list(pos):

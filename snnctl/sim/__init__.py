@@ -99,8 +99,10 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
         graphs = list(graphs)
         if not graphs:
             raise ParameterError("graphs is empty: allowed one or more network graphs")
+        _check_steps(theta_d)
         net = compile_batch(graphs, params)
     n_ctrl = net.n_ctrl
+    _check_size(net, theta_d, spikes, len(tuple(record)))
     record = tuple(record)
     for name in record:
         if name not in RECORDABLE:
@@ -127,3 +129,34 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
     return SimResult(t=np.arange(n) * params.dt, theta=out["theta"], theta_d=td, spikes=trains,
                      nodes=layout.node_ids, states=states, backend=backend,
                      params=params)
+
+
+def _check_size(graphs, theta_d, spikes, n_variables):
+    """Refuse a run over the limits of :mod:`snnctl.limits` before anything is allocated."""
+    from snnctl.limits import MAX_RECORD_BYTES, MAX_STEPS, check_limit, record_bytes
+
+    n_steps = int(np.shape(theta_d)[-1]) if np.ndim(theta_d) else 1
+    check_limit("time steps of the simulation", n_steps, MAX_STEPS, "simulate a shorter time (docs/limits.md)")
+    n_neurons = sum(max(G.number_of_nodes() - 2, 0) for G in graphs)
+    need = record_bytes(len(graphs), n_steps, n_neurons, spikes=spikes, n_variables=n_variables)
+    check_limit(f"bytes recorded ({n_steps:,} steps x {n_neurons:,} neurons)", need, MAX_RECORD_BYTES,
+                "simulate a shorter time, a smaller word, or without spikes (docs/limits.md)")
+
+
+def _check_steps(theta_d):
+    from snnctl.limits import MAX_STEPS, check_limit
+
+    n_steps = int(np.shape(theta_d)[-1]) if np.ndim(theta_d) else 1
+    check_limit("time steps of the simulation", n_steps, MAX_STEPS, "simulate a shorter time (docs/limits.md)")
+    return n_steps
+
+
+def _check_size(net, theta_d, spikes, n_variables):
+    """Refuse a run over the limits of :mod:`snnctl.limits` before anything is allocated."""
+    from snnctl.limits import MAX_RECORD_BYTES, check_limit, record_bytes
+
+    n_steps = _check_steps(theta_d)
+    n_neurons = len(net.ctrl)
+    need = record_bytes(net.n_ctrl, n_steps, n_neurons, spikes=spikes, n_variables=n_variables)
+    check_limit(f"bytes recorded ({n_steps:,} steps x {n_neurons:,} neurons)", need, MAX_RECORD_BYTES,
+                "simulate a shorter time, a smaller word, or without spikes (docs/limits.md)")

@@ -14,10 +14,17 @@ compiles it once; :func:`ensure_compiled` compiles (or loads) it explicitly, e.g
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
-import numba
-import numpy as np
+# One compiled loop per machine: numba's cache goes to the user's cache folder (unless NUMBA_CACHE_DIR says
+# otherwise), so every worker process and every installation of this version loads it instead of compiling.
+os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(os.environ.get("XDG_CACHE_HOME") or
+                                                      os.path.join(os.path.expanduser("~"), ".cache"),
+                                                      "snnctl", "numba"))
+
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
 
 __all__ = ["simulate_compiled", "ensure_compiled", "is_compiled"]
 
