@@ -242,10 +242,10 @@ def _reconstruct(args):
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
-    if Path(args.output).suffix.lower() not in (".bvh", ".glb", ".gltf"):
-        save_motion(None, args.output)  # refuses the extension before any work
     inputs = [args.controllers] + ([args.motion] if Path(args.motion).is_file() else [])
     check_output(args.output, inputs=inputs)
+    if Path(args.output).suffix.lower() not in (".bvh", ".glb", ".gltf"):
+        save_motion(None, args.output)  # refuses the extension before any work
     if args.report:
         if Path(args.report).is_file():
             raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")

@@ -42,6 +42,7 @@ Examples
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -138,6 +139,13 @@ def _err(source, msg):
     return MotionFormatError(f"{source}: {msg}")
 
 
+def _finite(v):
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:  # an integer too large for a float (JSON allows any number of digits)
+        return False
+
+
 def parse_deepmimic(text, *, source="<string>", name=None, strict=False, euler="auto"):
     """Parse the JSON text of a DeepMimic clip; see :func:`read_deepmimic`."""
     if euler != "auto" and euler not in EULER_ORDERS:
@@ -166,7 +174,7 @@ def parse_deepmimic(text, *, source="<string>", name=None, strict=False, euler="
             raise _err(source, f"frame {k}: expected a list of {_FRAME_LEN} numbers "
                        "(duration, root position, 13 joint rotations), found " + str(size))
         for c, v in enumerate(fr):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v):
                 raise _err(source, f"frame {k}, value {c}: expected a finite number, found {v!r}")
     data = np.array(frames, dtype=float)
     durations = data[:, 0]

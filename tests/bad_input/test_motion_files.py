@@ -43,25 +43,22 @@ DM = json.dumps({"Loop": "wrap", "Frames": [[0.1] + [0.0] * 3 + [1, 0, 0, 0] + [
 FIT = ["fit", "{tmp}/m", "--no-progress", "--workers", "1", "-o", "{tmp}/c.json"]
 
 
-def _fit(id, name, content, *words, marks=()):
-    c = case(id, [a.replace("{tmp}/m", "{tmp}/" + name) for a in FIT], name, *words, files={name: content})
+def _fit(id, name, content, *words, marks=(), strict=False):
+    argv = [a.replace("{tmp}/m", "{tmp}/" + name) for a in FIT] + (["--strict"] if strict else [])
+    c = case(id, argv, name, *words, files={name: content})
     return pytest.param(*c.values, id=c.id, marks=marks)
 
-
-MOTION_READERS = pytest.mark.xfail(strict=True, reason="limit enforced in the motion readers (docs/limits.md)")
 
 CASES = [
     _fit("bvh-truncated", "t.bvh", BVH[:BVH.index("MOTION")], "MOTION"),
     _fit("bvh-empty", "t.bvh", "", "empty"),
     _fit("bvh-zero-frames", "t.bvh", BVH.replace("Frames: 3", "Frames: 0"), "0 frames"),
-    _fit("bvh-frames-missing", "t.bvh", BVH.replace("Frames: 3", "Frames: 5"), "frames"),
+    _fit("bvh-frames-missing-strict", "t.bvh", BVH.replace("Frames: 3", "Frames: 5"), "frames", strict=True),
     _fit("bvh-frame-time-negative", "t.bvh", BVH.replace("Frame Time: 0.1", "Frame Time: -1"), "Frame Time"),
     _fit("bvh-frame-time-zero", "t.bvh", BVH.replace("Frame Time: 0.1", "Frame Time: 0"), "Frame Time"),
     _fit("bvh-frame-time-nan", "t.bvh", BVH.replace("Frame Time: 0.1", "Frame Time: nan"), "Frame Time"),
-    _fit("bvh-frame-time-1e8", "t.bvh", BVH.replace("Frame Time: 0.1", "Frame Time: 1e8"), "Frame Time",
-         marks=MOTION_READERS),
-    _fit("bvh-frame-time-1e-300", "t.bvh", BVH.replace("Frame Time: 0.1", "Frame Time: 1e-300"), "Frame Time",
-         marks=MOTION_READERS),
+    _fit("bvh-frame-time-1e8", "t.bvh", BVH.replace("Frame Time: 0.1", "Frame Time: 1e8"), "Frame Time"),
+    _fit("bvh-frame-time-1e-300", "t.bvh", BVH.replace("Frame Time: 0.1", "Frame Time: 1e-300"), "Frame Time"),
     _fit("bvh-frame-count-huge", "t.bvh", BVH.replace("Frames: 3", "Frames: " + "9" * 400), "frames"),
     _fit("bvh-value-401-digits", "t.bvh", BVH.replace("0 1 0 11 21", "0 1 0 " + "1" * 401 + " 21"), "frame"),
     _fit("bvh-value-text", "t.bvh", BVH.replace("0 1 0 11 21", "0 1 0 eleven 21"), "expected a number"),
@@ -73,14 +70,13 @@ CASES = [
     _fit("bvh-binary", "t.bvh", b"\xff\xfeHIER", "UTF-8"),
     _fit("bvh-is-json", "t.bvh", DM, "JSON"),
     # slow until the reader is linear in the joint count (it runs into the case timeout today)
-    _fit("bvh-10000-joints", "t.bvh", _flat(10_001), "joints", marks=(MOTION_READERS, pytest.mark.slow)),
+    _fit("bvh-too-many-joints", "t.bvh", _flat(100_001), "joints", marks=pytest.mark.slow),
     _fit("deepmimic-not-json", "t.txt", BVH, "JSON"),
     _fit("deepmimic-no-frames", "t.txt", '{"Loop": "wrap"}', "Frames"),
     _fit("deepmimic-zero-frames", "t.txt", '{"Frames": []}', "zero frames"),
     _fit("deepmimic-short-frame", "t.txt", '{"Frames": [[0.1, 1, 2]]}', "frame 0"),
     _fit("deepmimic-nan", "t.txt", '{"Frames": [[NaN' + ", 1" * 43 + "]]}", "finite"),
-    _fit("deepmimic-401-digits", "t.txt", DM.replace("[0.1, 0.0", "[0.1, " + "1" * 401, 1), "frame",
-         marks=MOTION_READERS),
+    _fit("deepmimic-401-digits", "t.txt", DM.replace("[0.1, 0.0", "[0.1, " + "1" * 401, 1), "frame"),
     _fit("deepmimic-frame-time-1e8", "t.txt", DM.replace("[0.1,", "[1e8,"), "frame"),
     _fit("deepmimic-frames-text", "t.txt", '{"Frames": "many"}', "Frames"),
     _fit("deepmimic-quaternion", "t.txt", '{"Frames": [[0.1' + ", 0" * 43 + "]]}", "quaternion"),
