@@ -32,20 +32,21 @@ def _trigger_args(p):
                    help="drop rest (all-zero T-pose) frames at the start of the motion")
 
 
-def _motion(args):
-    """The motion of ``args``; its leading rest frames dropped, or reported with a warning."""
+def _motion(args, name=None):
+    """The motion ``name`` (default ``args.motion``); its leading rest frames dropped, or reported with a warning."""
     import warnings
 
     from snnctl.errors import MotionWarning
     from snnctl.motion.clean import drop_rest_frames, rest_frames
 
-    motion = load_motion_arg(args.motion, args.units, args.strict)
+    name = args.motion if name is None else name
+    motion = load_motion_arg(name, args.units, args.strict)
     k = rest_frames(motion)
     if k and args.drop_rest_frames:
         print(f"dropped {k} rest frame(s) at the start of {motion.name}")
         return drop_rest_frames(motion)
     if k:
-        warnings.warn(MotionWarning(f"{args.motion}: the first {k} frame(s) are a rest (T-pose) frame that the "
+        warnings.warn(MotionWarning(f"{name}: the first {k} frame(s) are a rest (T-pose) frame that the "
                                     "motion jumps out of; kept (pass --drop-rest-frames to drop them)"))
     return motion
 
@@ -59,10 +60,13 @@ def register(sub):
         "snnctl fit walk -o knees.json --dofs RightKnee.z,LeftKnee.z --workers 2",
         "snnctl fit clip.bvh -o clip.json --scheduler tcp://127.0.0.1:8786   # on a Dask cluster",
         "snnctl fit angles.csv --units deg -o angles.json",
-        "snnctl fit walk -o walk_paper.json --search paper   # the paper's Algorithm 2, as printed"))
-    f.add_argument("motion", help="motion file (.bvh, .glb/.gltf, DeepMimic .txt/.json, .csv table) or a bundled "
-                                  "clip name (snnctl motion info --list); or a folder or glob of motion files, "
-                                  "fitted into the -o folder")
+        "snnctl fit walk -o walk_paper.json --search paper   # the paper's Algorithm 2, as printed",
+        "snnctl fit walk turn_left0 turn_right0 -o walk_family.json   # one controller set for a family",
+        "snnctl fit 'clips/*.bvh' -o controllers/          # every clip into a folder, resumable"))
+    f.add_argument("motion", nargs="+",
+                   help="motion file (.bvh, .glb/.gltf, DeepMimic .txt/.json, .csv table) or a bundled clip name "
+                        "(snnctl motion info --list); several motions fit one controller per DOF that serves all "
+                        "of them (a family); a folder or glob of motion files fits each into the -o folder")
     f.add_argument("-o", "--output", required=True,
                    help="controller file to write (resumes if it exists); a folder for a folder or glob")
     f.add_argument("--dofs", help="comma-separated DOFs to fit (default: every rotation DOF)")
@@ -159,19 +163,22 @@ def _fit(args):
 
     get_backend(args.backend)
     objective = PositionVelocityError(args.velocity_weight)  # checks W before the motion is read
-    files = _batch_files(args.motion)
+    names = list(args.motion)
+    files = _batch_files(names[0]) if len(names) == 1 else None
     if files is not None:
+        args.motion = names[0]
         return _fit_batch(args, files)
-    motion_file = args.motion if Path(args.motion).is_file() else None
-    check_output(args.output, inputs=[motion_file])
-    motion = _motion(args)
+    check_output(args.output, inputs=[n for n in names if Path(n).is_file()])
+    motions = [_motion(args, n) for n in names]
+    motion = motions[0] if len(motions) == 1 else motions
     if objective.velocity_weight > 0:
-        objective = PositionVelocityError(args.velocity_weight, smoothing=smoothing_for_fps(motion.fps))
+        objective = PositionVelocityError(args.velocity_weight, smoothing=smoothing_for_fps(motions[0].fps))
     t0 = time.perf_counter()
     cs = fit_character(motion, **_fit_options(args, objective), out=args.output, progress=not args.no_progress,
                        announce=True)
+    motion = motions[0]
     errs = [e.error for e in cs.entries.values()]
-    print(f"fitted {len(errs)} DOFs of {motion.name} in {time.perf_counter() - t0:.1f} s; mean ERR "
+    print(f"fitted {len(errs)} DOFs of {cs.motion} in {time.perf_counter() - t0:.1f} s; mean ERR "
           f"{sum(errs) / max(len(errs), 1):.4f}; wrote {args.output}")
     for dof, why in sorted(cs.skipped.items()):
         print(f"  skipped {dof}: {why}")

@@ -9,6 +9,9 @@ name                      clip
 ``turn_right0/1``         DeepMimic walker: walking while turning right
 ``cmu_01_01``             CMU mocap 01_01, 4 s at 120 fps, all 31 joints incl.
                           fingers and thumbs (frames 360-839 of the original)
+``jump``, ``kick``,       DeepMimic humanoid3d jump (1.77 s, 60 fps), kick (1.53 s)
+``punch``                 and punch (2.13 s); used, with walk and run, to calibrate
+                          the model (docs/model.md)
 ========================  =====================================================
 
 Sources and licences: ``snnctl/motion/data/ATTRIBUTION.md``.
@@ -16,7 +19,7 @@ Sources and licences: ``snnctl/motion/data/ATTRIBUTION.md``.
 Examples
 --------
 >>> list_bundled()[:3]
-['0walk_forward', 'cmu_01_01', 'run']
+['0walk_forward', 'cmu_01_01', 'jump']
 >>> load_bundled("run").n_frames
 25
 """
@@ -39,6 +42,9 @@ BUNDLED = {
     "turn_right0": "walker_turn_right0.txt",
     "turn_right1": "walker_turn_right1.txt",
     "cmu_01_01": "cmu_01_01.bvh",
+    "jump": "humanoid3d_jump.txt",
+    "kick": "humanoid3d_kick.txt",
+    "punch": "humanoid3d_punch.txt",
 }
 
 

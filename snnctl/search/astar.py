@@ -230,7 +230,10 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
     if scale != task.scale:
         from dataclasses import replace
 
-        task = replace(task, scale=scale)
+        if hasattr(task, "members"):
+            task = replace(task, scale=scale, members=tuple(replace(m, scale=scale) for m in task.members))
+        else:
+            task = replace(task, scale=scale)
     start = validate_genome(start)
     errors: dict[tuple, float] = {}
     thetas: dict[tuple, np.ndarray] = {}

@@ -32,7 +32,7 @@ from snnctl.limits import cpu_count
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.search.astar import fit_dof, search_settings
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, merge_controllers
-from snnctl.search.task import make_task
+from snnctl.search.task import make_family_task, make_task
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS
 
 __all__ = ["fit_character", "connect", "character_dofs", "warm_simulator", "start_pool", "shutdown_pool"]
@@ -209,6 +209,13 @@ def _check_resumable(out, cs, wanted):
                           "both: choose another output file, or delete it to start again")
 
 
+def _family_motion(motions):
+    """A stand-in with the family's name (``walk+turn_left0``) and the first member's DOFs and duration."""
+    from dataclasses import replace
+
+    return replace(motions[0], name="+".join(m.name for m in motions))
+
+
 def _new_set(motion, backend, params, settings):
     return ControllerSet(entries={}, motion=motion.name, duration=float(motion.duration), dt=params.dt,
                          params=asdict(params), backend=backend, search=dict(settings))
@@ -217,11 +224,14 @@ def _new_set(motion, backend, params, settings):
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   search="refine", eps=None, limit=None, neighbourhood=None, tune=None, seed=0, params=None,
                   out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0, announce=None, error=None):
-    """Fit one controller per DOF of ``motion``.
+    """Fit one controller per DOF of ``motion`` — or of a family of motions at once.
 
     Parameters
     ----------
-    motion : snnctl.motion.Motion
+    motion : snnctl.motion.Motion, or a list of them
+        A list fits one controller per DOF that serves every motion of the family (the mean of their per-sample
+        ERRs; see :class:`snnctl.search.FamilyTask`); the controller file is named after the family
+        (``walk+turn_left0+turn_right0``).
     dofs : list of str, optional
         DOFs to fit (default: every rotation DOF).
     workers : int, optional
@@ -272,6 +282,18 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
                                      "scheduler to go wider)")
     if scheduler is not None and client is None:
         _check_address(scheduler, scheduler_timeout)  # before anything is written
+    family = None
+    if isinstance(motion, (list, tuple)):  # one controller per DOF that serves every motion of the family
+        family = list(motion)
+        if not family:
+            raise SearchError("no motion to fit: give one motion or a list of motions (a family)")
+        for m in family[1:]:
+            if set(m.dof_names) != set(family[0].dof_names):
+                raise SearchError(f"the motions of a family must have the same DOFs: {m.name!r} differs from "
+                                  f"{family[0].name!r}")
+        motion = family[0] if len(family) == 1 else _family_motion(family)
+        if len(family) == 1:
+            family = None
     names = character_dofs(motion, dofs)
     cs = None
     if out is not None and Path(out).exists():
@@ -288,7 +310,10 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         if d in cs.entries or d in cs.skipped:
             continue
         try:
-            tasks.append(make_task(motion, d, params=params, trigger_mode=trigger_mode))
+            if family is None:
+                tasks.append(make_task(motion, d, params=params, trigger_mode=trigger_mode))
+            else:
+                tasks.append(make_family_task(family, d, params=params, trigger_mode=trigger_mode))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
     options = dict(search=search, backend=backend, eps=settings["eps"], limit=settings["limit"],

@@ -55,6 +55,10 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
     ``batched=False`` runs one simulation per candidate in sequence (the paper's way; a baseline for timings).
     """
     cands = [(tuple(int(x) for x in g), float(a), float(s)) for g, a, s in candidates]
+    if hasattr(task, "members"):  # a family: the mean error over its members, the first member's θ
+        runs = [evaluate(cands, m, seed=seed, params=params, backend=backend, batched=batched, error=error)
+                for m in task.members]
+        return np.mean([e for e, _ in runs], axis=0), runs[0][1]
     tpls = [candidate_template(g, int(seed), a, s, float(task.scale), params) for g, a, s in cands]
     theta0 = float(task.reference[0])
     if batched:

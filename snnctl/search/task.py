@@ -22,7 +22,7 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -34,7 +34,7 @@ from snnctl.motion.error import FLAT_RANGE
 from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_triggers
 from snnctl.sim import DEFAULT_PARAMS, Params
 
-__all__ = ["DofTask", "make_task", "task_from_track"]
+__all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,3 +116,52 @@ def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, trig
     values = motion.dof(dof)
     return task_from_track(dof, motion.times, values, params=params, triggers=triggers, trigger_mode=trigger_mode,
                            still=still_tolerance(motion), scale=scale)
+
+
+@dataclass(frozen=True, eq=False)
+class FamilyTask:
+    """One DOF over several motions at once: a controller that serves every member.
+
+    Its error is the mean of the members' errors (each member's ERR is relative to its own range, so every
+    member counts alike); ``scale`` is the median of the members' ranges. The attributes of a single task
+    (``t``, ``reference``, ``triggers``, ``target``) are those of the first member, so a :class:`FitResult`'s
+    ``theta`` is the first member's reconstruction.
+    """
+
+    dof: str
+    members: tuple
+    scale: float
+
+    def __getattr__(self, name: str) -> Any:
+        if name in ("t", "reference", "triggers", "target", "dt", "trigger_mode"):
+            return getattr(self.members[0], name)
+        raise AttributeError(name)
+
+    @property
+    def range(self) -> float:
+        """The first member's range (radians)."""
+        return self.members[0].range
+
+
+def make_family_task(motions: Any, dof: str, *, params: Params = DEFAULT_PARAMS,
+                     trigger_mode: str = "auto") -> FamilyTask:
+    """The :class:`FamilyTask` of DOF ``dof`` over ``motions`` (members where the DOF does not move are left out).
+
+    Raises :class:`MotionError` if it moves in none of them.
+
+    >>> from snnctl.motion import load_bundled
+    >>> ft = make_family_task([load_bundled("turn_left0"), load_bundled("turn_right0")], "RightKnee.z")
+    >>> len(ft.members), ft.scale > 0
+    (2, True)
+    """
+    members, reasons = [], []
+    for m in motions:
+        try:
+            members.append(make_task(m, dof, params=params, trigger_mode=trigger_mode))
+        except MotionError as exc:
+            reasons.append(f"{m.name}: {exc}")
+    if not members:
+        raise MotionError(f"DOF {dof!r} does not move in any motion of the family ({'; '.join(reasons)})")
+    scale = float(np.median([t.range for t in members]))
+    members = tuple(replace(t, scale=scale) for t in members)
+    return FamilyTask(dof=dof, members=members, scale=scale)

@@ -78,6 +78,6 @@ def test_bundled_tracks_are_unwrapped(name):
 def test_bundled_clip_sizes():
     assert load_bundled("walk").n_frames == 39
     assert load_bundled("cmu_01_01").n_dofs == 93
-    assert len(list_bundled()) == 8
+    assert len(list_bundled()) == 11 and {"jump", "kick", "punch"} <= set(list_bundled())
     with pytest.raises(MotionError, match="did you mean walk"):
         load_bundled("wlk")
