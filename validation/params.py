@@ -192,7 +192,9 @@ def controllers(motion, out, *, dofs=None, workers=WORKERS, log=print):
         return cs, info
     path.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    cs = fit_character(motion, dofs=dofs, workers=workers, eps=EPS, limit=LIMIT, seed=SEED, out=path,
+    # the figures reproduce the paper's claims with the paper's own search (Algorithm 2 as printed);
+    # generalisation.py measures the default search
+    cs = fit_character(motion, dofs=dofs, workers=workers, search="paper", eps=EPS, limit=LIMIT, seed=SEED, out=path,
                        progress=False)
     info = {"cached": False, "fit_seconds": time.perf_counter() - t0, "workers": workers,
             "n_fitted": len(cs.entries), "n_skipped": len(cs.skipped), "file": str(path.name)}

@@ -32,6 +32,7 @@ SCRIPTS = (
     ("realism", [], [], True),
     ("parity", [], ["--words", "3"], False),
     ("timings", [], [], True),
+    ("generalisation", [], [], True),
 )
 TIMEOUT_S = 1200
 
@@ -185,6 +186,32 @@ def rows_realism(d):
     return rows
 
 
+def rows_generalisation(d):
+    h, c = d["pooled"]["held_out"], d["pooled"]["calibration"]
+    t = d["targets"]["snn_beats"]
+
+    def wins(p):
+        return (f"SNN beats cubic on {p['snn_beats_cubic']:.0%}, PCHIP {p['snn_beats_pchip']:.0%}, linear "
+                f"{p['snn_beats_linear']:.0%} (mean ERR SNN {p['mean_snn']:.3f} / cubic {p['mean_cubic']:.3f} / PCHIP "
+                f"{p['mean_pchip']:.3f} / linear {p['mean_linear']:.3f}; medians {p['median_snn']:.3f} / "
+                f"{p['median_cubic']:.3f} / {p['median_pchip']:.3f} / {p['median_linear']:.3f})")
+    rows = [("Default search on held-out clips", "(ours) beats the best in-betweener through the same triggers "
+             f"on motion never used for calibration (targets: PCHIP ≥ {t['pchip']:.0%}, linear ≥ {t['linear']:.0%}, "
+             f"cubic ≥ {t['cubic']:.0%})",
+             f"{h['n_dofs']} DOFs of {', '.join(d['held_out_clips'])}: {wins(h)}; calibration clips "
+             f"({c['n_dofs']} DOFs): {wins(c)}",
+             " / ".join(f"{b} {_yes(d['holds'][f'beats_{b}'])}" for b in ("pchip", "linear", "cubic"))),
+            ("Default search: lag", "(ours) lag within ±5 ms of PCHIP's",
+             f"held out: SNN {1e3 * h['mean_lag_snn_s']:+.1f} ms, PCHIP {1e3 * h['mean_lag_pchip_s']:+.1f} ms",
+             _yes(d["holds"]["lag"]))]
+    tr = d["transfer"]
+    rows.append(("Transfer to similar unseen motion", "(ours) held-out member of a family fit (walker clips, "
+                 "leave one out) and a second CMU excerpt: ≤ 1.25× own fit and beats PCHIP on ≥ 50 %",
+                 "; ".join(f"{k}: ×{v['ratio']:.2f}, beats PCHIP {v['transfer_beats_pchip']:.0%}" for k, v in tr.items()),
+                 _yes(d["holds"]["transfer_ratio"] and d["holds"]["transfer_beats_pchip"])))
+    return rows
+
+
 def rows_parity(d):
     parts, ok = [], True
     for target, v in d["targets"].items():
@@ -228,7 +255,7 @@ def rows_timings(d):
 
 ROWS = {"fig3_step_responses": rows_fig3, "fig6_interpolation": rows_fig6, "fig7_reconstruction": rows_fig7,
         "fig8_transfer_similar": rows_fig8, "fig9_transfer_different": rows_fig9, "fig12_mocap_hand": rows_fig12,
-        "realism": rows_realism,
+        "realism": rows_realism, "generalisation": rows_generalisation,
         "parity": rows_parity, "timings": rows_timings}
 
 

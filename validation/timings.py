@@ -76,7 +76,8 @@ def main(argv=None):
     clip = P.crop(walk, 1.0)
     dofs = P.moving_dofs(clip, P.clip_dofs("walk", q))
     tasks = {d: make_task(clip, d) for d in dofs}
-    opts = dict(eps=P.EPS, limit=P.LIMIT, seed=P.SEED)
+    # the paper's search (Algorithm 2 as printed), and the default search (refinement and continuous genes)
+    opts = dict(search="paper", eps=P.EPS, limit=P.LIMIT, seed=P.SEED)
     print(f"{NAME}: {len(dofs)} DOFs of the first {clip.duration:.2f} s of walk")
 
     # -- training: batched reference, every DOF ---------------------------------------------------------
@@ -88,6 +89,13 @@ def main(argv=None):
                       "genome": list(r.genome)}
     train_ref = stats([v["seconds"] for v in ref_fit.values()])
     per_cand_ref = stats([v["seconds"] / v["n_evaluated"] for v in ref_fit.values()])
+    fit_dof(tasks[dofs[0]], seed=P.SEED)  # warm-up of the default search's candidates
+    default_fit = {}
+    for d in dofs:
+        s, r = timed(fit_dof, tasks[d], seed=P.SEED)
+        default_fit[d] = {"seconds": s, "n_evaluated": r.n_evaluated, "error": r.error,
+                          "paper_search_error": ref_fit[d]["error"]}
+    train_default = stats([v["seconds"] for v in default_fit.values()])
 
     # -- training: batched Brian2, a few DOFs -------------------------------------------------------------
     b2_dofs = dofs[: 1 if q else 3]
@@ -147,6 +155,8 @@ def main(argv=None):
     targets = {
         "search_median_below_0.1s": {"value_s": train_ref["median"], "target_s": TARGET_SEARCH_S,
                                      "reached": train_ref["median"] < TARGET_SEARCH_S},
+        "default_search_median_below_0.25s": {"value_s": train_default["median"], "target_s": 0.25,
+                                              "reached": train_default["median"] <= 0.25},
         "inference_all_dofs_below_50ms": {"value_s": inf_ref["median"], "target_s": TARGET_INFER_S,
                                           "reached": inf_ref["median"] < TARGET_INFER_S},
         "training_100x_sequential_brian2": {"value": speedup_train, "target": TARGET_SPEEDUP,
@@ -212,7 +222,8 @@ def main(argv=None):
 
     data = {"claim": "§4.7: 40.12 s ± 32.24 s training per joint, 273.26 ms ± 16.62 ms inference per 1 s",
             "clip": {"name": clip.name, "duration_s": clip.duration, "n_dofs": len(dofs)},
-            "training": {"reference_batched": train_ref, "brian2_batched": train_b2,
+            "training": {"reference_batched": train_ref, "default_search": train_default,
+                         "per_dof_default_search": default_fit, "brian2_batched": train_b2,
                          "brian2_sequential_extrapolated": train_seq, "reference_per_candidate": per_cand_ref,
                          "brian2_sequential_per_candidate_s": per_cand_seq, "per_dof_reference": ref_fit,
                          "per_dof_brian2_batched": b2_fit, "sequential_measured": seq},

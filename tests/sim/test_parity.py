@@ -12,8 +12,8 @@ N_STEPS = 300
 PAPER_GENOMES = list(_PAPER.values())
 
 
-def genome_graph(genome, seed=0):
-    return word_to_graph(genome_to_word(genome), seed=seed)
+def genome_graph(genome, seed=0, **genes):
+    return word_to_graph(genome_to_word(genome), seed=seed, **genes)
 
 
 def _words(n, seed):
@@ -86,3 +86,30 @@ def test_theta_only_runs_give_the_same_theta(backend):
     full = simulate(graphs, td, backend=backend)
     lean = simulate(graphs, td, backend=backend, spikes=False)
     assert lean.spikes is None and np.array_equal(lean.theta, full.theta)
+
+
+def test_a_parameter_change_reaches_every_engine():
+    # a constant of Eq. 3 lives in one place (its Params field): changing it changes the specification, the
+    # compiled loop and Brian2 alike, and they stay bit-identical
+    from snnctl.sim import DEFAULT_PARAMS
+    from snnctl.sim import reference
+
+    graphs = [genome_graph((0, 1, 1, 0, 0, 20, 20)), genome_graph((1, 1, 0, 1, 1, 35, 15), seed=2)]
+    td = np.array(make_inputs(N_STEPS, seed=8)[:2])
+    faster = DEFAULT_PARAMS.replace(d_fac=0.97, U_fac=0.045)
+    a = simulate(graphs, td, params=DEFAULT_PARAMS)
+    b = simulate(graphs, td, params=faster)
+    assert not np.array_equal(a.theta, b.theta)
+    net = reference.compile_batch(graphs, faster)
+    spec = reference.simulate(net, td, engine="numpy")
+    assert np.array_equal(spec["theta"], b.theta)
+    r = compare(graphs, td, backend="brian2", params=faster)
+    assert r["identical"] == r["cases"] and r["max_theta_diff"] == 0.0
+
+
+def test_continuous_genes_and_scale_stay_bit_identical_across_backends():
+    graphs = [genome_graph((1, 0, 1, 1, 0, 15, 15), gain=1.7, speed=0.6, scale=0.4),
+              genome_graph((0, 1, 1, 0, 1, 50, 5), gain=0.5, speed=2.5, scale=1.9)]
+    td = np.array(make_inputs(N_STEPS, seed=9)[:2])
+    r = compare(graphs, td, backend="brian2")
+    assert r["identical"] == r["cases"] and r["max_theta_diff"] == 0.0 and r["n_spikes"] > 0

@@ -1,0 +1,182 @@
+"""Generalisation: the default search on motion it was never calibrated on, against every in-betweener.
+
+The model's parameters and the search's settings were chosen on the calibration clips only (the bundled walk,
+run, jump, kick and punch; ``docs/model.md``, "Calibration protocol"). This script fits every DOF of
+
+* the calibration clips (for reference), and
+* the held-out clips of ``validation/data/`` (six DeepMimic clips and 8 s of CMU 01_01 disjoint from the
+  bundled excerpt), never used to choose anything,
+
+with the default search, reconstructs each clip with its own controllers and compares the SNN with natural
+cubic, PCHIP and linear interpolation through the same trigger points (per-sample ERR, win rates, means and
+medians, lag). Then transfer to similar unseen motion:
+
+* leave-one-out in the walker family: fit one controller set on four of the five bundled walker clips at once
+  (``fit_character([...])``), drive the fifth, and compare with the fifth's own fit;
+* CMU: controllers fitted on the bundled 4-s excerpt of 01_01 drive the held-out 8-s excerpt (the same subject
+  and trial — no second trial is available here).
+
+Run: ``python validation/generalisation.py [--out DIR] [--quick]``
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import params as P
+from _figures import plt
+from snnctl.motion import load_bundled, load_motion
+from snnctl.search import fit_character, reconstruct
+
+NAME = "generalisation"
+DATA = Path(__file__).resolve().parent / "data"
+CALIBRATION = ("walk", "run", "jump", "kick", "punch")
+HELD_OUT = ("dance_a", "dance_b", "crawl", "getup_facedown", "spinkick", "cartwheel", "cmu_01_01_test")
+WALKERS = ("0walk_forward", "turn_left0", "turn_left1", "turn_right0", "turn_right1")
+METHODS = ("snn", "cubic", "pchip", "linear")
+QUICK_DOFS = ("RightKnee.z", "RightHip.z", "LeftShoulder.z", "RightElbow.z", "Chest.z")
+QUICK_CMU = ("RightFingerBase.z", "RightHand.x", "RightForeArm.z", "LeftUpLeg.z", "Spine.z")
+#: What the default search is asked to reach on held-out clips (the criteria are ours, see the README).
+TARGETS = {"pchip": 0.60, "linear": 0.50, "cubic": 0.85}
+LAG_TOLERANCE_S = 0.005
+TRANSFER_RATIO = 1.25
+TRANSFER_BEATS_PCHIP = 0.50
+
+
+def load(name: str):
+    if name in CALIBRATION or name in WALKERS or name == "cmu_01_01":
+        return load_bundled(name)
+    path = DATA / (f"{name}.bvh" if name.startswith("cmu") else f"humanoid3d_{name}.txt")
+    return load_motion(path, name=name)
+
+
+def dofs_of(motion, quick):
+    if not quick:
+        return None
+    pool = QUICK_CMU if motion.name.startswith("cmu") else QUICK_DOFS
+    return [d for d in pool if d in motion.dof_names][:3]
+
+
+def pooled(rows):
+    out = {"n_dofs": len(rows)}
+    snn = np.array([r["snn"] for r in rows])
+    for m in METHODS:
+        e = np.array([r[m] for r in rows])
+        out[f"mean_{m}"], out[f"median_{m}"] = float(e.mean()), float(np.median(e))
+        out[f"mean_lag_{m}_s"] = float(np.mean([r[f"lag_{m}"] for r in rows]))
+        if m != "snn":
+            out[f"snn_beats_{m}"] = float(np.mean(snn < e))
+    return out
+
+
+def own_fit(name, motion, args, dofs=None):
+    cs = fit_character(motion, dofs=dofs if dofs is not None else dofs_of(motion, args.quick),
+                       workers=args.workers, progress=False, seed=P.SEED)
+    _, rep = reconstruct(cs, motion)
+    return cs, rep
+
+
+def main(argv=None):
+    args = P.parse_args(__doc__.splitlines()[0], argv)
+    sets = {"calibration": CALIBRATION, "held_out": HELD_OUT}
+    if args.quick:
+        sets = {"calibration": ("walk",), "held_out": ("dance_a", "cmu_01_01_test")}
+    per_clip, pooled_rows = {}, {}
+    for label, clips in sets.items():
+        rows = []
+        for clip in clips:
+            motion = load(clip)
+            _, rep = own_fit(clip, motion, args)
+            r = [dict(v, clip=clip, dof=d) for d, v in rep["dofs"].items()]
+            per_clip[clip] = {"set": label, **pooled(r), "triggers": {d: v.get("triggers") for d, v in
+                                                                      rep["dofs"].items()}}
+            rows += r
+            print(f"  {label:11s} {clip:16s} {len(r):3d} DOFs: SNN beats cubic {per_clip[clip]['snn_beats_cubic']:.0%}, "
+                  f"PCHIP {per_clip[clip]['snn_beats_pchip']:.0%}, linear {per_clip[clip]['snn_beats_linear']:.0%}",
+                  flush=True)
+        pooled_rows[label] = pooled(rows)
+
+    # transfer: leave one walker out of a family fit
+    transfer = {}
+    walkers = WALKERS[:2] if args.quick else WALKERS
+    for held in walkers:
+        family = [load(w) for w in WALKERS if w != held]
+        target = load(held)
+        dofs = dofs_of(target, args.quick)
+        fam = fit_character(family, dofs=dofs, workers=args.workers, progress=False, seed=P.SEED)
+        own, _ = own_fit(held, target, args, dofs)
+        _, rt = reconstruct(fam, target)
+        _, ro = reconstruct(own, target)
+        common = sorted(set(rt["dofs"]) & set(ro["dofs"]))
+        t = np.array([rt["dofs"][d]["snn"] for d in common])
+        o = np.array([ro["dofs"][d]["snn"] for d in common])
+        p = np.array([rt["dofs"][d]["pchip"] for d in common])
+        transfer[held] = {"fitted_on": fam.motion, "n_dofs": len(common), "mean_transfer": float(t.mean()),
+                          "mean_own": float(o.mean()), "ratio": float(t.mean() / o.mean()),
+                          "transfer_beats_pchip": float(np.mean(t < p)), "own_beats_pchip": float(np.mean(o < p))}
+        print(f"  transfer -> {held}: ERR {t.mean():.4f} vs own {o.mean():.4f} (x{t.mean() / o.mean():.2f}); "
+              f"beats PCHIP on {np.mean(t < p):.0%}", flush=True)
+    src, dst = load("cmu_01_01"), load("cmu_01_01_test")
+    dofs = dofs_of(dst, args.quick)
+    cs_src, _ = own_fit("cmu_01_01", src, args, dofs)
+    cs_dst, ro = own_fit("cmu_01_01_test", dst, args, dofs)
+    _, rt = reconstruct(cs_src, dst)
+    common = sorted(set(rt["dofs"]) & set(ro["dofs"]))
+    t = np.array([rt["dofs"][d]["snn"] for d in common])
+    o = np.array([ro["dofs"][d]["snn"] for d in common])
+    p = np.array([rt["dofs"][d]["pchip"] for d in common])
+    transfer["cmu_01_01_test"] = {"fitted_on": "cmu_01_01", "n_dofs": len(common), "mean_transfer": float(t.mean()),
+                                  "mean_own": float(o.mean()), "ratio": float(t.mean() / o.mean()),
+                                  "transfer_beats_pchip": float(np.mean(t < p)),
+                                  "own_beats_pchip": float(np.mean(o < p))}
+    print(f"  transfer cmu_01_01 -> cmu_01_01_test: ERR {t.mean():.4f} vs own {o.mean():.4f}; beats PCHIP on "
+          f"{np.mean(t < p):.0%}", flush=True)
+
+    held = pooled_rows["held_out"]
+    holds = {f"beats_{b}": held[f"snn_beats_{b}"] >= v for b, v in TARGETS.items()}
+    holds["lag"] = abs(held["mean_lag_snn_s"] - held["mean_lag_pchip_s"]) <= LAG_TOLERANCE_S
+    holds["transfer_ratio"] = all(v["ratio"] <= TRANSFER_RATIO for v in transfer.values())
+    holds["transfer_beats_pchip"] = all(v["transfer_beats_pchip"] >= TRANSFER_BEATS_PCHIP for v in transfer.values())
+
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5))
+    ax = axes[0]
+    labels = list(pooled_rows)
+    for i, b in enumerate(("cubic", "pchip", "linear")):
+        ax.bar(np.arange(len(labels)) + (i - 1) * 0.25, [100 * pooled_rows[k][f"snn_beats_{b}"] for k in labels],
+               0.25, label=f"SNN beats {b}")
+    for b, v in TARGETS.items():
+        ax.axhline(100 * v, color="0.5", lw=0.6, ls=":")
+    ax.set_xticks(np.arange(len(labels)), [f"{k}\n({pooled_rows[k]['n_dofs']} DOFs)" for k in labels])
+    ax.set_ylabel("% of DOFs")
+    ax.set_ylim(0, 100)
+    ax.set_title("default search, own fit, pooled over clips (dotted: targets)", fontsize=9)
+    ax.legend(fontsize=8, loc="lower right")
+    ax = axes[1]
+    names = list(transfer)
+    ax.bar(np.arange(len(names)) - 0.2, [transfer[n]["mean_own"] for n in names], 0.4, label="own fit")
+    ax.bar(np.arange(len(names)) + 0.2, [transfer[n]["mean_transfer"] for n in names], 0.4, label="transfer")
+    ax.set_xticks(np.arange(len(names)), names, rotation=20, fontsize=8)
+    ax.set_ylabel("mean per-sample ERR")
+    ax.set_title("transfer to similar unseen motion (held-out member of a family fit)", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+
+    data = {"claim": "the default search beats every in-betweener on motion it was never calibrated on, and its "
+                     "controllers transfer to similar unseen motion",
+            "calibration_clips": list(CALIBRATION), "held_out_clips": list(HELD_OUT),
+            "targets": {"snn_beats": TARGETS, "lag_within_s_of_pchip": LAG_TOLERANCE_S,
+                        "transfer_ratio_at_most": TRANSFER_RATIO, "transfer_beats_pchip_at_least":
+                        TRANSFER_BEATS_PCHIP},
+            "pooled": pooled_rows, "per_clip": per_clip, "transfer": transfer, "holds": holds}
+    P.save_results(args.out, NAME, fig, data, args)
+    print(f"{NAME}: held-out {held['n_dofs']} DOFs: SNN beats cubic {held['snn_beats_cubic']:.0%}, PCHIP "
+          f"{held['snn_beats_pchip']:.0%}, linear {held['snn_beats_linear']:.0%}; lag SNN "
+          f"{1e3 * held['mean_lag_snn_s']:+.1f} ms vs PCHIP {1e3 * held['mean_lag_pchip_s']:+.1f} ms; transfer ratio "
+          + ", ".join(f"{k} x{v['ratio']:.2f}" for k, v in transfer.items()) + f"; holds {holds}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
