@@ -31,7 +31,7 @@ from pathlib import Path
 
 from snnctl.errors import OutputFileError
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "check_output", "check_writable_folder", "same_file"]
+__all__ = ["figure_bytes", "save_figure", "atomic_write_bytes", "atomic_write_text", "check_output", "check_writable_folder", "same_file"]
 
 _umask_lock = threading.Lock()
 
@@ -125,3 +125,24 @@ def check_writable_folder(folder, what=None) -> None:
             pass
     except OSError as exc:
         raise _fail(what, exc) from None
+
+
+def figure_bytes(fig, *, format: str = "png", dpi: int = 100, tight: bool = False) -> bytes:
+    """The encoded image of a matplotlib figure; a pyplot figure is closed afterwards (no figure piles up)."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format=format, dpi=dpi, **({"bbox_inches": "tight"} if tight else {}))
+    try:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    except Exception:  # noqa: BLE001 - a Figure made without pyplot has nothing to close
+        pass
+    return buf.getvalue()
+
+
+def save_figure(fig, path, *, format: str | None = None, dpi: int = 100, tight: bool = False) -> None:
+    """Write a matplotlib figure to ``path`` atomically (the format from the file's extension by default)."""
+    fmt = format or Path(path).suffix.lower().lstrip(".") or "png"
+    atomic_write_bytes(path, figure_bytes(fig, format=fmt, dpi=dpi, tight=tight))

@@ -35,7 +35,7 @@ sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
 
 import snnctl  # noqa: E402
 from snnctl.sim import DEFAULT_PARAMS  # noqa: E402
-from snnctl._io import atomic_write_bytes, atomic_write_text  # noqa: E402
+from snnctl._io import atomic_write_bytes, atomic_write_text, save_figure  # noqa: E402
 
 DEFAULT_OUT = HERE / "out"
 
@@ -139,12 +139,7 @@ def save_results(out, name, fig, data, args=None):
     out = Path(out)
     paths = {}
     if fig is not None:
-        import matplotlib.pyplot as plt
-
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
-        atomic_write_bytes(out / f"{name}.png", buf.getvalue())
+        save_figure(fig, out / f"{name}.png", dpi=110, tight=True)
         paths["png"] = f"{name}.png"
     data = dict(data)
     data.setdefault("name", name)

@@ -6,11 +6,11 @@ see ``snnctl motion info --list``) is accepted if no such file exists.
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
 
+from snnctl._io import save_figure
 from snnctl.cli._common import atomic_write_bytes, command_help, load_motion_arg, print_json
 from snnctl.errors import InputFileNotFoundError, MotionFormatError
 
@@ -91,10 +91,7 @@ def _triggers(args):
     ax.set_title(f"{m.name}: {args.dof}, {mode} trigger points (Algorithm 1)")
     ax.legend(loc="best", fontsize="small")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt)
-    plt.close(fig)
-    atomic_write_bytes(out, buf.getvalue())
+    save_figure(fig, out, format=fmt)
     print(f"{out}: {len(tr)} triggers ({mode}) at t = {', '.join(f'{t:.3f}' for t in tr.times)} s")
     return 0
 

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
 
+from snnctl._io import figure_bytes
 from snnctl.cli._common import (BACKENDS_HELP, atomic_write_bytes, check_output, command_help, finite_float_arg,
                                 positive_float_arg, print_json, read_text_arg, seed_arg)
 
@@ -138,7 +138,4 @@ def _plot(res, theta_d, summary):
     _raster(ax2, res.t, res.spikes[0])
     ax2.set_xlabel("time (s)")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
-    return buf.getvalue()
+    return figure_bytes(fig, dpi=100)

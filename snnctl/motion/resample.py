@@ -22,16 +22,26 @@ import numpy as np
 
 from snnctl.errors import MotionError
 
-__all__ = ["resample", "to_frame_times"]
+__all__ = ["resample", "to_frame_times", "check_track"]
 
 
-def _check_track(times, values, what):
+def check_track(times, values, what, *, one_d=False, min_samples=1):
+    """Check a track: strictly increasing finite ``times``, finite ``values`` with one row per time.
+
+    ``one_d``: ``values`` must have the shape of ``times``; ``min_samples``: the fewest samples allowed. Raises
+    :class:`~snnctl.errors.MotionError` starting with ``what``.
+    """
     times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float)
     if times.ndim != 1 or times.size == 0:
         raise MotionError(f"{what}: times must be a non-empty 1-D array, got shape {times.shape}")
     if values.shape[:1] != times.shape:
         raise MotionError(f"{what}: values must have {times.size} rows (one per time), got shape {values.shape}")
+    if one_d and values.shape != times.shape:
+        raise MotionError(f"{what}: times and values must be 1-D of the same length, got shapes "
+                          f"{times.shape} and {values.shape}")
+    if times.size < min_samples:
+        raise MotionError(f"{what}: a track needs at least {min_samples} samples, got {times.size}")
     if not (np.all(np.isfinite(times)) and np.all(np.isfinite(values))):
         raise MotionError(f"{what}: times and values must be finite")
     if np.any(np.diff(times) <= 0):
@@ -64,7 +74,7 @@ def resample(times, values, dt):
         ``times[0] + dt * arange(m)``, covering ``[times[0], times[-1]]``.
     values_grid : ndarray, shape (m,) or (m, k)
     """
-    times, values = _check_track(times, values, "resample")
+    times, values = check_track(times, values, "resample")
     dt = float(dt)
     if not (np.isfinite(dt) and dt > 0):
         raise MotionError(f"resample: dt must be a positive number of seconds, got {dt!r}")
@@ -76,7 +86,7 @@ def resample(times, values, dt):
 
 def to_frame_times(t_grid, values, times):
     """Interpolate grid ``values`` (shape ``(m,)`` or ``(m, k)``) back onto frame ``times``."""
-    t_grid, values = _check_track(t_grid, values, "to_frame_times")
+    t_grid, values = check_track(t_grid, values, "to_frame_times")
     times = np.asarray(times, dtype=float)
     if times.ndim != 1 or not np.all(np.isfinite(times)):
         raise MotionError("to_frame_times: times must be a finite 1-D array")

@@ -64,6 +64,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
 from snnctl.errors import MotionError
+from snnctl.motion.resample import check_track
 
 __all__ = [
     "Triggers",
@@ -130,18 +131,7 @@ class Triggers:
 
 
 def _check_track(times, values):
-    times = np.asarray(times, dtype=float)
-    values = np.asarray(values, dtype=float)
-    if times.ndim != 1 or values.shape != times.shape:
-        raise MotionError(f"triggers: times and values must be 1-D of the same length, got shapes "
-                          f"{times.shape} and {values.shape}")
-    if times.size < 2:
-        raise MotionError(f"triggers: a track needs at least 2 samples, got {times.size}")
-    if not (np.all(np.isfinite(times)) and np.all(np.isfinite(values))):
-        raise MotionError("triggers: times and values must be finite")
-    if np.any(np.diff(times) <= 0):
-        raise MotionError("triggers: times must be strictly increasing")
-    return times, values
+    return check_track(times, values, "triggers", one_d=True, min_samples=2)
 
 
 def _make(times, values, idx):

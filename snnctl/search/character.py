@@ -298,7 +298,7 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
     cs = None
     if out is not None and Path(out).exists():
         cs = load_controllers(out)
-        if cs.motion != motion.name or abs(cs.duration - motion.duration) > 1e-6:
+        if not cs.fitted_on(motion):
             raise SearchError(f"{out} holds controllers of motion {cs.motion!r} ({cs.duration:g} s), not of "
                               f"{motion.name!r} ({motion.duration:g} s); choose another output file")
         _check_resumable(out, cs, dict(dt=params.dt, backend=backend, params=asdict(params), search=settings,

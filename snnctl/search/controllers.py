@@ -94,6 +94,10 @@ class ControllerSet:
     def with_skipped(self, dof, reason):
         return replace(self, skipped={**self.skipped, dof: reason})
 
+    def fitted_on(self, motion) -> bool:
+        """Whether these controllers were fitted on ``motion`` (same name and duration): the one test of it."""
+        return self.motion == motion.name and abs(float(self.duration) - float(motion.duration)) < 1e-6
+
     def model_params(self):
         """The :class:`~snnctl.sim.Params` these controllers were fitted with."""
         return Params(**self.params)

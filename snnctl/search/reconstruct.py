@@ -26,7 +26,7 @@ from snnctl.motion.error import SEARCH_ERROR as track_error
 from snnctl.sim import simulate
 from snnctl.search.task import make_task
 
-__all__ = ["reconstruct", "dof_row", "lag_seconds", "same_motion", "summarize", "METHODS", "REPORT_MEASURES"]
+__all__ = ["reconstruct", "dof_row", "lag_seconds", "summarize", "METHODS", "REPORT_MEASURES"]
 
 METHODS = ("snn", *BASELINES)
 """The methods a report compares: the SNN and every baseline."""
@@ -43,10 +43,6 @@ def lag_seconds(reference, other, dt, *, max_lag=0.3):
     lags = np.arange(-k, k + 1)
     cc = [np.dot(a[max(0, -l): n - max(0, l)], b[max(0, l): n - max(0, -l)]) / (n - abs(l)) for l in lags]
     return float(lags[int(np.argmax(cc))] * dt)
-
-
-def same_motion(cs, motion):
-    return cs.motion == motion.name and abs(cs.duration - motion.duration) < 1e-6
 
 
 def reconstruct(cs, motion, *, backend="reference", dofs=None, trigger_mode="auto"):
@@ -82,7 +78,7 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None, trigger_mode="aut
     if unknown:
         raise SearchError(f"no controller for DOF {', '.join(map(repr, unknown))}; the controller file has: "
                           f"{', '.join(cs.entries)}")
-    own = same_motion(cs, motion)
+    own = cs.fitted_on(motion)
     params = cs.model_params()
     still = still_dofs(motion)
     skipped = {}

@@ -8,13 +8,12 @@ each with its mean, its median (one cubic blow-up can dominate a mean) and on ho
 
 from __future__ import annotations
 
-import io
 import json
 from pathlib import Path
 
 import numpy as np
 
-from snnctl._io import atomic_write_bytes, atomic_write_text
+from snnctl._io import figure_bytes, atomic_write_bytes, atomic_write_text
 from snnctl.motion.baselines import BASELINES
 from snnctl.motion.realism import velocity
 from snnctl.search.reconstruct import METHODS, REPORT_MEASURES
@@ -126,9 +125,7 @@ def _figure(report, dofs, title):
 
 
 def _plot(report, dofs, title):
-    buf = io.BytesIO()
-    _figure(report, dofs, title).savefig(buf, format="png", dpi=100)
-    return buf.getvalue()
+    return figure_bytes(_figure(report, dofs, title), dpi=100)
 
 
 def write_report(report, directory, *, n_plot=3):

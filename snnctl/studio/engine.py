@@ -163,7 +163,7 @@ def load_session(path, motion) -> LoadedSession:
         # a field of the wrong type that the reader does not name itself: still the file's fault
         raise ControllerFileError(f"{Path(path).name}: corrupt controller file ({type(exc).__name__}: {exc})") \
             from None
-    own = cs.motion == motion.name and abs(float(cs.duration) - motion.duration) < 1e-6
+    own = cs.fitted_on(motion)
     entries = [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
                     trigger_times=list(e.trigger_times) if own else None,
                     trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated,
