@@ -20,58 +20,58 @@ from pathlib import Path
 import numpy as np
 
 T0, N, AMP = 100, 1000, 0.5
-CLIPS = {"walk": "/work/shared/data/deepmimic/humanoid3d_walk.txt", "run": "/work/shared/data/deepmimic/humanoid3d_run.txt"}
+CLIPS = ("walk", "run")
 
 
-def _run(genomes, amp):
+def _params():
+    # Fig. 3 and the calibration properties (a)-(e) are those of the absolute calibration, the model of the
+    # paper's search (docs/model.md); the range-normalised set's step responses are reported next to them
+    from snnctl.sim import ABSOLUTE_PARAMS
+
+    return ABSOLUTE_PARAMS
+
+
+def _run(genomes, amp, params=None):
+    from snnctl.network import genome_graph
     from snnctl.sim import simulate
-    from snnctl.sim._fixtures import genome_graph
 
     td = np.zeros(N)
     td[T0:] = amp
-    return simulate([genome_graph(g) for g in genomes], td, theta0=0.0)
+    return simulate([genome_graph(g) for g in genomes], td, theta0=0.0, params=params or _params())
 
 
-def knee_case(path, column=20):
-    """Truth (1 ms), Algorithm-1 staircase, cubic spline through the trigger points."""
-    from scipy.interpolate import CubicSpline
+def knee_case(name):
+    """The right knee of a bundled clip: the package's Algorithm 1 task and the cubic spline through its triggers."""
+    from dataclasses import replace
 
-    frames = np.array(json.loads(Path(path).read_text())["Frames"])
-    t = np.concatenate([[0.0], np.cumsum(frames[:-1, 0])])
-    y = frames[:, column]
-    s = np.sign(np.diff(y))
-    trig = [0] + [i for i in range(1, len(y) - 1) if s[i] != s[i - 1] and s[i] != 0] + [len(y) - 1]
-    tt = np.arange(0, t[-1], 1e-3)
-    truth = CubicSpline(t, y)(tt)
-    cubic = CubicSpline(t[trig], y[trig])(tt)
-    stair = np.full_like(tt, y[trig[-1]])
-    for a, b in zip(trig[:-1], trig[1:]):
-        stair[(tt >= t[a]) & (tt < t[b])] = y[b]
-    return {"t": tt, "truth": truth, "cubic": cubic, "stair": stair, "y0": y[0], "trig_t": t[trig], "trig_y": y[trig]}
+    from snnctl.motion import cubic, load_bundled
+    from snnctl.search import make_task
+
+    task = make_task(load_bundled(name), "RightKnee.z", params=_params())
+    task = replace(task, scale=1.0)  # absolute units, as the paper's search
+    return {"task": task, "t": task.t, "truth": task.reference, "cubic": cubic(task.triggers, task.t),
+            "stair": task.target, "trig_t": task.triggers.times, "trig_y": task.triggers.values}
 
 
 def knee_search(case):
     from snnctl.lang import all_genomes
-    from snnctl.sim import reference
-    from snnctl.sim._fixtures import genome_graph
-    from snnctl.sim.metrics import tracking_error
+    from snnctl.motion.error import err_mean
+    from snnctl.search import evaluate_genomes
 
-    genomes = [list(g) for g in all_genomes()]
-    net = reference.compile_batch([genome_graph(g) for g in genomes])
-    td = np.broadcast_to(case["stair"], (len(genomes), len(case["stair"])))
-    th = reference.simulate(net, td, theta0=case["y0"], spikes=False)["theta"]
-    err = tracking_error(th, case["truth"])
+    genomes = [tuple(g) for g in all_genomes()]
+    err, th = evaluate_genomes(genomes, case["task"], params=_params())
+    cubic_err = float(err_mean(case["truth"], case["cubic"]))
     i = int(np.argmin(err))
-    return {"best_genome": genomes[i], "best_err": float(err[i]), "cubic_err": float(tracking_error(case["cubic"],
-            case["truth"])), "n_better_than_cubic": int(np.sum(err < tracking_error(case["cubic"], case["truth"]))),
-            "theta": th[i]}
+    return {"best_genome": list(genomes[i]), "best_err": float(err[i]), "cubic_err": cubic_err,
+            "n_better_than_cubic": int(np.sum(err < cubic_err)), "theta": th[i]}
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="validation/out")
-    ap.add_argument("--no-knee", action="store_true", help="skip the 1,568-genome knee search")
-    args = ap.parse_args(argv)
+    import params as P
+
+    args = P.parse_args(__doc__.splitlines()[0], argv,
+                        extra=lambda ap: ap.add_argument("--no-knee", action="store_true",
+                                                         help="skip the 1,568-genome knee search"))
     import matplotlib
 
     matplotlib.use("Agg")
@@ -93,6 +93,10 @@ def main(argv=None):
         res["a_fig3"].append({"genome": g, **m})
         ax[0].plot(t, th, label=f"{lab} {g} ERR {m['err']:.3f}")
     ax[0].set_title("(a) Fig. 3: step responses of the Fig. 2 words")
+    from snnctl.sim import DEFAULT_PARAMS
+
+    rr = _run(paper, AMP, DEFAULT_PARAMS)
+    res["a_fig3_range_units"] = [{"genome": g, **step_metrics(th, amp=AMP, t0=T0)} for g, th in zip(paper, rr.theta)]
 
     res["b_facilitation"] = []
     for n, style in ((20, "-"), (50, "--")):
@@ -143,8 +147,8 @@ def main(argv=None):
 
     if not args.no_knee:
         res["knee"] = {}
-        for k, (name, path) in enumerate(CLIPS.items()):
-            case = knee_case(path)
+        for k, name in enumerate(CLIPS):
+            case = knee_case(name)
             ks = knee_search(case)
             th = ks.pop("theta")
             res["knee"][name] = ks
@@ -176,12 +180,13 @@ def main(argv=None):
                                title=f"(f) {name} knee", title_fontsize=8, alignment="left")
             ax[8].add_artist(leg)
     fig.tight_layout()
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out / "fig3_step_responses.png", dpi=80)
-    (out / "fig3_step_responses.json").write_text(json.dumps(res, indent=2, default=float))
-    print(json.dumps({k: v for k, v in res.items() if k != "knee"}, default=float)[:1500])
-    print(f"wrote {out / 'fig3_step_responses.png'} and .json")
+    from snnctl.sim import ABSOLUTE_PARAMS
+    from dataclasses import asdict
+
+    res["model_params"] = asdict(ABSOLUTE_PARAMS)
+    P.save_results(args.out, "fig3_step_responses", fig, res, args)
+    print(json.dumps({k: v for k, v in res.items() if k not in ("knee", "model_params")}, default=float)[:1500])
+    print(f"wrote {Path(args.out) / 'fig3_step_responses.png'} and .json")
     return 0
 
 
