@@ -181,3 +181,22 @@ def test_batching_equals_individual():
         for k in one.spikes[0]:
             assert np.array_equal(one.spikes[0][k], batch.spikes[b][k])
         assert np.array_equal(one.states["u"][0], batch.states["u"][b])
+
+
+def test_a_graph_edited_in_place_is_compiled_afresh():
+    # the compiled-graph cache keys on the graph's content, not on the object: an edit is never served stale
+    g = graph_from_genome([0, 0, 0, 0, 0, 20, 20])
+    td = np.full(300, 0.4)
+    before = simulate(g, td, theta0=0.0).theta[0]
+    assert before[-1] > 0.1
+    for u, v, d in g.edges(data=True):
+        if d.get("kind") == "motor":
+            d["W"] = d["weight"] = 0.0
+    after = simulate(g, td, theta0=0.0).theta[0]
+    assert np.all(after == 0.0)
+    g.nodes["theta"]["scale"] = 2.0  # and a change of a node attribute too
+    for u, v, d in g.edges(data=True):
+        if d.get("kind") == "motor":
+            d["W"] = d["weight"] = 1.0
+    doubled = simulate(g, td, theta0=0.0).theta[0]
+    assert not np.array_equal(doubled, after) and not np.array_equal(doubled, before)
