@@ -58,6 +58,7 @@ class Outcome:
     gain: float = 1.0         # the continuous genes and the controller's unit (radians), as in controller files
     speed: float = 1.0
     scale: float = 1.0
+    measures: dict | None = None  # per method (snn, cubic, pchip, linear): ERR and the realism measures
 
 
 @dataclass(frozen=True)
@@ -92,10 +93,34 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
     theta = np.interp(frame_t, t, theta_grid)
     step = max(1, int(np.ceil(t.size / PLOT_POINTS)))
     idx = np.unique(np.r_[np.arange(0, t.size, step), t.size - 1])
+    measures = dof_panel_measures(motion, task, theta_grid)
     return Outcome(word=word, genome=None if genome is None else tuple(int(g) for g in genome),
                    error=None if error is None else float(error), theta=theta, plot_t=t[idx],
                    plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started,
-                   stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale))
+                   stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale), measures=measures)
+
+
+def dof_panel_measures(motion, task, theta_grid) -> dict:
+    """ERR and the realism measures of the SNN and of every baseline through the same triggers, for the DOF panel.
+
+    ``{"snn": {"err": ..., "velocity_error": ..., "peak_timing_error": ..., "sparc_error": ...}, "cubic": ...}``;
+    NaN values (a segment that does not move) become ``None``.
+    """
+    from snnctl.motion.baselines import BASELINES
+    from snnctl.motion.error import SEARCH_ERROR
+    from snnctl.motion.realism import dof_measures, smoothing_for_fps
+
+    tracks = {"snn": np.asarray(theta_grid, dtype=float)}
+    tracks.update({name: fn(task.triggers, task.t) for name, fn in BASELINES.items()})
+    m = dof_measures(task.reference, tracks, task.triggers.times, task.dt, smoothing=smoothing_for_fps(motion.fps))
+
+    def clean(x):
+        x = float(x)
+        return x if np.isfinite(x) else None
+
+    return {name: {"err": clean(SEARCH_ERROR(task.reference, tr)),
+                   **{k: clean(m[name][k]) for k in ("velocity_error", "peak_timing_error", "sparc_error")}}
+            for name, tr in tracks.items()}
 
 
 def fit(motion, dof: str, trigger_times, trigger_values, *, params: Params, limit: int, eps: float | None,

@@ -132,6 +132,12 @@ class DofDetail(BaseModel):
     seconds: float | None = None
     stopped: str = Field(default="", description="why the last fit ended: eps, limit, exhausted, time (budget), cancelled")
     can_undo: bool
+    gain: float = Field(default=1.0, description="the controller's drive gain (a continuous gene)")
+    speed: float = Field(default=1.0, description="the controller's pool speed (a continuous gene)")
+    scale: float | None = Field(default=None, description="radians per controller unit")
+    measures: dict[str, dict[str, float | None]] | None = Field(
+        default=None, description="per method (snn, cubic, pchip, linear): per-sample ERR, velocity error, "
+                                  "peak-speed timing error and SPARC distance (docs/motion.md, Realism)")
 
 
 class TriggersRequest(_Strict):

@@ -77,13 +77,15 @@ class DofState:
     gain: float = 1.0                     # the continuous genes and the controller's unit (radians)
     speed: float = 1.0
     scale: float | None = None
+    measures: dict | None = None          # ERR and realism of the SNN and the baselines (the DOF panel)
 
     def with_outcome(self, out: Any, *, seed: int) -> "DofState":
         return replace(self, word=out.word, genome=out.genome, error=out.error, theta=np.asarray(out.theta),
                        plot_t=np.asarray(out.plot_t), plot_theta=np.asarray(out.plot_theta),
                        n_evaluated=out.n_evaluated, seed=seed, stale=False, seconds=out.seconds,
                        stopped=out.stopped, gain=float(getattr(out, "gain", 1.0)),
-                       speed=float(getattr(out, "speed", 1.0)), scale=getattr(out, "scale", None))
+                       speed=float(getattr(out, "speed", 1.0)), scale=getattr(out, "scale", None),
+                       measures=getattr(out, "measures", None))
 
 
 class TimeBudget:
@@ -288,7 +290,8 @@ class StudioState:
             theta=None if s.theta is None else _floats(s.theta),
             plot_t=None if s.plot_t is None else _floats(s.plot_t),
             plot_theta=None if s.plot_theta is None else _floats(s.plot_theta), seconds=s.seconds,
-            stopped=s.stopped, can_undo=can_undo)
+            stopped=s.stopped, can_undo=can_undo, gain=s.gain, speed=s.speed, scale=s.scale,
+            measures=None if s.stale else s.measures)
 
     def reconstruction(self) -> tuple[np.ndarray, list[str]]:
         """The reconstructed clip: fitted DOFs from their controllers, the others from the reference."""

@@ -228,3 +228,16 @@ def test_flat_dof_retrain_is_a_clear_4xx(client, walk):
         pytest.skip("the walking clip has no DOF that never moves")
     r = client.post(f"/api/dofs/{flat[0]}/retrain", json={})
     assert r.status_code == 422 and "never moves" in r.json()["detail"]
+
+
+def test_dof_panel_shows_err_and_realism_of_the_snn_and_every_baseline(client):
+    d = client.post("/api/dofs/RightKnee.z/retrain", json={"seconds": 30}).json()
+    m = d["measures"]
+    assert set(m) == {"snn", "cubic", "pchip", "linear"}
+    assert m["snn"]["err"] == pytest.approx(d["error"])
+    for name, row in m.items():
+        assert set(row) == {"err", "velocity_error", "peak_timing_error", "sparc_error"}
+        assert row["err"] > 0 and row["velocity_error"] > 0
+    # editing the triggers makes the numbers stale: the panel hides them until the next retrain
+    put = client.put("/api/dofs/RightKnee.z/triggers", json={"times": d["trigger_times"][:1] + d["trigger_times"][-1:]})
+    assert put.status_code == 200 and put.json()["measures"] is None

@@ -260,8 +260,22 @@ function showDetail(d, { keepWord = false } = {}) {
   $('dof-info').textContent = `${d.trigger_times.length} triggers · ERR ${err}` +
     (d.genome ? ` · genome [${d.genome.join(',')}]` : '') + (d.stale ? ' · triggers edited: retrain' : '') +
     (d.seconds != null ? ` · ${(d.seconds * 1000).toFixed(0)} ms` : '');
+  showMeasures(d.measures);
   if (!keepWord) { $('word').value = d.word || ''; setWordError(null); }
   $('undo').disabled = !d.can_undo;
+}
+
+// ERR and realism of the SNN next to every interpolation through the same triggers (lower is better)
+function showMeasures(m) {
+  const box = $('dof-measures');
+  if (!box) return;
+  if (!m) { box.textContent = ''; return; }
+  const rows = [['err', 'ERR'], ['velocity_error', 'velocity error'], ['peak_timing_error', 'peak-speed timing'],
+                ['sparc_error', 'SPARC distance']];
+  const methods = ['snn', 'pchip', 'linear', 'cubic'];
+  const fmt = (x) => (x === null || x === undefined ? '—' : x.toFixed(3));
+  box.textContent = rows.map(([k, label]) => `${label}: ` +
+    methods.map((n) => `${n === 'snn' ? 'SNN' : n} ${fmt(m[n] && m[n][k])}`).join(' · ')).join('\n');
 }
 
 async function refreshState() {
