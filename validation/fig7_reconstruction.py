@@ -42,9 +42,14 @@ def position_error(ref, rec):
 
 def exhaustive_best(motion, dof, chunk=256):
     """Best per-sample ERR over all 1,568 genome words (is ε out of the grammar's reach, or of the search's?)."""
-    task = make_task(motion, dof)
+    from dataclasses import replace
+
+    from snnctl.sim import ABSOLUTE_PARAMS
+
+    # the same model as the paper's search the figure's controllers come from: absolute units, its parameters
+    task = replace(make_task(motion, dof, params=ABSOLUTE_PARAMS), scale=1.0)
     genomes = list(all_genomes())
-    errs = np.concatenate([evaluate_genomes(genomes[i:i + chunk], task, seed=P.SEED)[0]
+    errs = np.concatenate([evaluate_genomes(genomes[i:i + chunk], task, seed=P.SEED, params=ABSOLUTE_PARAMS)[0]
                            for i in range(0, len(genomes), chunk)])
     k = int(np.argmin(errs))
     return {"best_err": float(errs[k]), "best_genome": list(genomes[k]), "n_genomes": len(genomes),
