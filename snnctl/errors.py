@@ -21,6 +21,7 @@ __all__ = [
     "GenomeError",
     "NotRepresentableError",
     "GraphError",
+    "ExportError",
     "ParameterError",
     "BackendError",
     "SimulationInputError",
@@ -79,6 +80,10 @@ class NotRepresentableError(GenomeError):
 
 class GraphError(SnnctlError, ValueError):
     """A network graph that is malformed (e.g. a hand-edited JSON file)."""
+
+
+class ExportError(SnnctlError, ValueError):
+    """A controller that an export format cannot express (e.g. dynamic synapses in plain NIR)."""
 
 
 class ParameterError(SnnctlError, ValueError):
