@@ -22,10 +22,12 @@ from snnctl.errors import SnnctlError
 from snnctl.lang import (PAPER_GENOMES, POOL_SIZES, Word, all_genomes, format_word, genome_to_word, parse_word,
                          read_word, sample_words, word_to_genome)
 from snnctl.network import count_by_kind, draw_graph, graph_from_json, graph_to_json, word_to_graph
+from snnctl.controller import Controller
 
 __all__ = [
     "__version__", "SnnctlError",
     "Word", "parse_word", "read_word", "format_word", "genome_to_word", "word_to_genome", "all_genomes",
     "sample_words", "POOL_SIZES", "PAPER_GENOMES",
     "word_to_graph", "count_by_kind", "graph_to_json", "graph_from_json", "draw_graph",
+    "Controller",
 ]

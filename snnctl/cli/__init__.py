@@ -39,6 +39,8 @@ COMMAND_MODULES = [
     "snnctl.cli.simulate",
     "snnctl.cli.motion",
     "snnctl.cli.fit",
+    "snnctl.cli.export",
+    "snnctl.cli.synthesize",
     "snnctl.cli.studio",
 ]
 

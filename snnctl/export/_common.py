@@ -13,8 +13,8 @@ def entry_graph(entry: Any) -> Any:
     """The network graph of a :class:`~snnctl.search.ControllerEntry` (word, seed and continuous genes).
 
     >>> from snnctl.search import ControllerEntry
-    >>> e = ControllerEntry("Knee.z", "net theta_d -> theta { bus + { ff: eN -> MN[1] } bus - { ff: eN -> MN[1] } }",
-    ...                     None, None, (0.0, 1.0), (0.0, 0.5))
+    >>> e = ControllerEntry("Knee.z", "net theta_d -> theta { bus + { ff eN => syn MN[1] } "
+    ...                     "bus - { ff eN => syn MN[1] } }", None, None, (0.0, 1.0), (0.0, 0.5))
     >>> entry_graph(e).graph["genome"]
     [0, 0, 0, 0, 0, 1, 1]
     """
@@ -35,7 +35,7 @@ def entry_target(entry: Any, dt: float, duration: float | None = None) -> tuple[
     >>> e = ControllerEntry("Knee.z", "w", None, None, (0.0, 0.002, 0.004), (0.1, 0.2, 0.3))
     >>> target, theta0 = entry_target(e, 0.001)
     >>> target.tolist(), theta0
-    ([0.1, 0.2, 0.2, 0.3, 0.3], 0.1)
+    ([0.2, 0.2, 0.3, 0.3, 0.3], 0.1)
     """
     from snnctl.motion import Triggers, target_staircase
 

@@ -18,7 +18,7 @@ Examples
 >>> text = brian2_script(genome_graph([0, 0, 0, 0, 0, 1, 1]), trigger_times=[0.0, 0.1], trigger_values=[0.0, 0.5])
 >>> compile(text, "script.py", "exec") is not None
 True
->>> sorted({line.split()[1].split(".")[0] for line in text.splitlines() if line.startswith(("import ", "from "))})
+>>> sorted({line.split()[1].split(".")[0] for line in text.splitlines() if line.lstrip().startswith(("import ", "from "))})
 ['__future__', 'argparse', 'brian2', 'numpy', 'os', 'pathlib', 'sys', 'tempfile', 'types']
 """
 

@@ -54,11 +54,11 @@ Examples
 --------
 >>> import numpy as np
 >>> from snnctl.network import genome_graph
->>> g = controller_to_nir(genome_graph([0, 0, 0, 0, 0, 5, 5]))
+>>> g = controller_to_nir(genome_graph([0, 0, 0, 0, 0, 20, 20]))
 >>> sorted(g.nodes)[:4], type(g.nodes["MN"]).__name__
-(['MN', 'actuation', 'eN', 'err_d'], 'CubaLIF')
->>> out = simulate_nir(g, np.full(300, 0.5), theta0=0.0)
->>> bool(0.4 < out["theta"][-1] < 0.6)
+(['MN', 'actuation', 'drive_eN', 'eN'], 'CubaLIF')
+>>> out = simulate_nir(g, np.full(400, 0.5), theta0=0.0)
+>>> bool(0.45 < out["theta"][-1] < 0.55)
 True
 """
 

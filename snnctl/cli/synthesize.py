@@ -1,0 +1,74 @@
+"""``snnctl synthesize``: new motion from a keyframe table, the fitted controllers producing the in-betweens."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from snnctl._io import check_writable_folder
+from snnctl.cli._common import (BACKENDS_HELP, check_output, command_help, load_motion_arg, positive_float_arg,
+                                print_json)
+from snnctl.errors import OutputFileError
+
+__all__ = ["register"]
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser("synthesize", help="motion from keyframes: the controllers make the in-betweens",
+                       **command_help(
+        "Make a new motion from a handful of keyframes: each keyed DOF's fitted controller follows\n"
+        "Algorithm 1's staircase through its keyframes (its trigger points); DOFs without keyframes keep\n"
+        "the rest pose. KEYFRAMES is a CSV with the columns time,dof,value (s, DOF name, angle) or a JSON\n"
+        "list of {\"time\", \"dof\", \"value\"}; values in degrees unless --units rad. The skeleton is the\n"
+        "controller file's motion (a bundled clip name or a path) unless --skeleton. Writes BVH or glTF;\n"
+        "with --report, report.json and a plot of every keyed DOF.",
+        "snnctl synthesize walk.json keys.csv -o keys.bvh",
+        "snnctl synthesize walk.json keys.json -o keys.glb --units rad --fps 60 --report keys_report/",
+        "snnctl synthesize walk.json keys.csv -o keys.bvh --skeleton walk.bvh --duration 2"))
+    p.add_argument("controllers", help="controller file from 'snnctl fit'")
+    p.add_argument("keyframes", help="keyframe table: CSV (time,dof,value) or JSON")
+    p.add_argument("-o", "--output", required=True, help="motion file to write: .bvh, .glb or .gltf")
+    p.add_argument("--units", choices=("deg", "rad"), default="deg",
+                   help="angle units of the keyframe values: deg or rad (default deg)")
+    p.add_argument("--skeleton", help="motion whose skeleton to use (default: the controller file's motion)")
+    p.add_argument("--duration", type=positive_float_arg, help="length (s; default the last keyframe's time)")
+    p.add_argument("--fps", type=positive_float_arg, help="frame rate (default the skeleton motion's)")
+    p.add_argument("--backend", default="reference", help=BACKENDS_HELP)
+    p.add_argument("--report", help="folder for report.json and synthesis.png")
+    p.add_argument("--json", action="store_true", help="print the report numbers as JSON")
+    p.set_defaults(func=_run)
+
+
+def _run(args: Any) -> int:
+    from snnctl.motion.load import save_motion
+    from snnctl.search import load_controllers
+    from snnctl.search.synthesize import read_keyframes, synthesize, write_synthesis_report
+    from snnctl.sim import get_backend
+
+    get_backend(args.backend)
+    inputs = [args.controllers, args.keyframes] + ([args.skeleton] if args.skeleton else [])
+    check_output(args.output, inputs=inputs)
+    if Path(args.output).suffix.lower() not in (".bvh", ".glb", ".gltf"):
+        save_motion(None, args.output)  # refuses the extension before any work
+    if args.report:
+        if Path(args.report).is_file():
+            raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")
+        check_writable_folder(args.report)
+    cs = load_controllers(args.controllers)
+    keys = read_keyframes(args.keyframes, units=args.units)
+    skeleton = load_motion_arg(args.skeleton or cs.motion)
+    motion, report = synthesize(cs, keys, skeleton, duration=args.duration, fps=args.fps, backend=args.backend,
+                                name=Path(args.output).stem)
+    save_motion(motion, args.output)
+    if args.report:
+        write_synthesis_report(report, args.report)
+    if args.json:
+        print_json({k: v for k, v in report.items() if k != "tracks"})
+        return 0
+    for dof, row in report["dofs"].items():
+        print(f"{dof:24s} {row['n_keyframes']:3d} keyframes  mean |θ - key| {row['keyframe_error_deg']:6.2f}°  "
+              f"max {row['max_keyframe_error_deg']:6.2f}°")
+    print(f"{len(report['dofs'])} keyed DOFs, {len(report['rest'])} at rest, {report['duration']:g} s at "
+          f"{report['fps']:g} fps")
+    print(f"wrote {args.output}" + (f" and the report in {args.report}/" if args.report else ""))
+    return 0

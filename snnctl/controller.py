@@ -1,0 +1,170 @@
+"""One joint controller as an object: fit it on a DOF, call it on targets, export it.
+
+A thin layer over :func:`snnctl.search.make_task`, :func:`snnctl.search.fit_dof`,
+:func:`snnctl.search.simulate_controller` and :mod:`snnctl.export`, for scipy-style use.
+
+Examples
+--------
+>>> import numpy as np
+>>> import snnctl
+>>> ctl = snnctl.Controller("net theta_d -> theta { bus + { ff eN => syn MN[20] } bus - { ff eN => syn MN[20] } }")
+>>> ctl.genome
+(0, 0, 0, 0, 0, 20, 20)
+>>> theta = ctl(np.full(400, 0.5), theta0=0.0)
+>>> bool(0.45 < theta[-1] < 0.55)
+True
+>>> sorted(ctl.to_nir().nodes)[:2]
+['MN', 'actuation']
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from snnctl.sim.params import DEFAULT_PARAMS, Params
+
+__all__ = ["Controller"]
+
+
+class Controller:
+    """A spiking joint controller: a word of the grammar, its motor-weight seed and continuous genes.
+
+    Parameters
+    ----------
+    word : str or Word
+        The controller's word (text of the grammar, or a parsed :class:`~snnctl.lang.word.Word`).
+    seed : int
+        Seed of the motor weights W.
+    gain, speed, scale : float
+        eN drive gain, MN pool strength, radians per controller unit (see :func:`snnctl.network.word_to_graph`).
+    params : Params
+        The model parameters.
+    dof : str, optional
+        The DOF it controls (for exports and messages).
+    triggers : (times, values), optional
+        Its trigger points (s, radians), e.g. from a fit: the default drive of :meth:`to_brian2_script`.
+    error : float, optional
+        Its per-sample ERR on the motion it was fitted on.
+    """
+
+    def __init__(self, word: Any, *, seed: int = 0, gain: float = 1.0, speed: float = 1.0, scale: float = 1.0,
+                 params: Params = DEFAULT_PARAMS, dof: str | None = None, triggers: Any = None,
+                 error: float | None = None) -> None:
+        from snnctl.lang import format_word, parse_word
+
+        w = parse_word(word, source=f"controller {dof!r}" if dof else "<word>") if isinstance(word, str) else word
+        self._word_obj = w
+        self.word: str = format_word(w, layout="line")
+        self.seed, self.gain, self.speed, self.scale = int(seed), float(gain), float(speed), float(scale)
+        self.params, self.dof, self.error = params, dof, error
+        self.triggers = None if triggers is None else (tuple(map(float, triggers[0])), tuple(map(float, triggers[1])))
+        self.graph = self.to_graph()  # checks the genes
+
+    def __repr__(self) -> str:
+        g = self.genome
+        what = f"genome={list(g)}" if g is not None else f"word={self.word!r}"
+        return (f"Controller({what}, gain={self.gain:.4g}, speed={self.speed:.4g}, scale={self.scale:.4g}"
+                + (f", dof={self.dof!r}" if self.dof else "") + ")")
+
+    @property
+    def genome(self) -> tuple | None:
+        """The 7-number genome of the word, or ``None`` for a word the genome cannot express."""
+        from snnctl.lang.genome import genome_reason, word_to_genome
+
+        return None if genome_reason(self._word_obj) else tuple(word_to_genome(self._word_obj))
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def fit(cls, motion: Any, dof: str, **search_options: Any) -> "Controller":
+        """Fit a controller to DOF ``dof`` of ``motion`` (Algorithm 2, :func:`snnctl.search.fit_dof`).
+
+        ``search_options`` go to :func:`~snnctl.search.fit_dof` (``search``, ``eps``, ``limit``, ``seed``,
+        ``params``, ...) except ``trigger_mode``, which goes to :func:`~snnctl.search.make_task`.
+
+        >>> from snnctl.motion import load_bundled
+        >>> ctl = Controller.fit(load_bundled("walk"), "RightKnee.z", limit=3, tune=False)
+        >>> ctl.dof, len(ctl.genome), ctl.error < 1
+        ('RightKnee.z', 7, True)
+        """
+        from snnctl.search import fit_dof, make_task
+        from snnctl.search.astar import search_settings
+        from snnctl.sim import ABSOLUTE_PARAMS
+
+        trigger_mode = search_options.pop("trigger_mode", "auto")
+        params = search_options.get("params")
+        if params is None:
+            units = search_settings(search_options.get("search", "refine"))["units"]
+            params = ABSOLUTE_PARAMS if units == "absolute" else DEFAULT_PARAMS
+            search_options["params"] = params
+        task = make_task(motion, dof, params=params, trigger_mode=trigger_mode)
+        r = fit_dof(task, **search_options)
+        return cls(r.word, seed=r.seed, gain=r.gain, speed=r.speed, scale=r.scale, params=params, dof=dof,
+                   triggers=(task.triggers.times, task.triggers.values), error=r.error)
+
+    @classmethod
+    def from_file(cls, path: Any, dof: str) -> "Controller":
+        """The controller of DOF ``dof`` in a controller file (:func:`snnctl.search.load_controllers`)."""
+        from snnctl.errors import SearchError
+        from snnctl.search import load_controllers
+
+        cs = load_controllers(path)
+        if dof not in cs.entries:
+            raise SearchError(f"{path}: no controller for DOF {dof!r}; the file has: "
+                              f"{', '.join(sorted(cs.entries)[:12])}" + (" ..." if len(cs.entries) > 12 else ""))
+        return cls.from_entry(cs.entries[dof], cs.model_params())
+
+    @classmethod
+    def from_entry(cls, entry: Any, params: Params = DEFAULT_PARAMS) -> "Controller":
+        """The controller of a :class:`~snnctl.search.ControllerEntry`."""
+        return cls(entry.word, seed=entry.seed, gain=entry.gain, speed=entry.speed, scale=entry.scale,
+                   params=params, dof=entry.dof, triggers=(entry.trigger_times, entry.trigger_values),
+                   error=entry.error)
+
+    # ------------------------------------------------------------------ use
+    def __call__(self, targets: Any, theta0: float | None = None, *, backend: str = "reference") -> np.ndarray:
+        """θ (radians) on the grid of ``targets`` (desired angles, one per step of ``params.dt``).
+
+        ``theta0``: the initial angle (default ``targets[0]``).
+        """
+        from snnctl.search import simulate_controller
+
+        targets = np.asarray(targets, dtype=float).ravel()
+        th0 = float(targets[0] if theta0 is None else theta0)
+        return simulate_controller(self._word_obj, targets, theta0=th0, seed=self.seed, gain=self.gain,
+                                   speed=self.speed, scale=self.scale, params=self.params, backend=backend)
+
+    def to_graph(self) -> Any:
+        """Its network graph (:func:`snnctl.network.word_to_graph`)."""
+        from snnctl.network import word_to_graph
+
+        return word_to_graph(self._word_obj, seed=self.seed, gain=self.gain, speed=self.speed, scale=self.scale)
+
+    def _meta(self) -> dict:
+        return {"dof": self.dof or "", "word": self.word, "genome": list(self.genome or []), "gain": self.gain,
+                "speed": self.speed, "scale": self.scale, "seed": self.seed}
+
+    def to_nir(self, *, extensions: bool = False) -> Any:
+        """Its :class:`nir.NIRGraph` (:func:`snnctl.export.nir.controller_to_nir`)."""
+        from snnctl.export.nir import controller_to_nir
+
+        return controller_to_nir(self.graph, self.params, name=self.dof or "controller", extensions=extensions,
+                                 metadata=self._meta())
+
+    def to_brian2_script(self, path: Any = None) -> str:
+        """A standalone Brian2 script of it (:func:`snnctl.export.brian2_script.brian2_script`).
+
+        Its default drive is the staircase through :attr:`triggers` (a step to 0.5 rad for 1 s when there are
+        none). With ``path``, the script is also written there.
+        """
+        from snnctl._io import atomic_write_text
+        from snnctl.export.brian2_script import brian2_script
+
+        times, values = self.triggers if self.triggers else ((0.0, 1.0), (0.0, 0.5))
+        text = brian2_script(self.graph, params=self.params, trigger_times=times, trigger_values=values,
+                             meta=self._meta())
+        if path is not None:
+            atomic_write_text(Path(path), text)
+        return text
