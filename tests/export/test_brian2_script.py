@@ -1,0 +1,70 @@
+"""The exported Brian2 script runs with plain `python script.py` and gives snnctl's spikes bit for bit."""
+
+import ast
+import subprocess
+import sys
+import sys as _sys
+
+import numpy as np
+import pytest
+
+from snnctl.cli import main
+from snnctl.export import entry_graph, entry_target
+from snnctl.search import load_controllers
+from snnctl.sim.reference import compile_batch, simulate
+
+ALLOWED = {"brian2", "numpy"} | set(_sys.stdlib_module_names)
+
+
+def _export(controller_file, out, dof):
+    assert main(["export", str(controller_file), "--format", "brian2", "-o", str(out), "--dof", dof]) == 0
+    return out / f"{dof}.py"
+
+
+def _run_and_compare(controller_file, script, tmp_path, dof, steps=None, target="numpy"):
+    npz = tmp_path / "out.npz"
+    argv = [sys.executable, str(script), "-o", str(npz), "--target", target]
+    if steps:
+        argv += ["--steps", str(steps)]
+    # run from an empty folder, outside the repository: the script needs nothing of snnctl
+    p = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert f"{dof}:" in p.stdout and "spikes" in p.stdout
+    got = np.load(npz)
+    cs = load_controllers(controller_file)
+    e = cs.entries[dof]
+    target_, theta0 = entry_target(e, cs.dt)
+    if steps:
+        target_ = target_[:steps]
+    net = compile_batch([entry_graph(e)], cs.model_params())
+    ref = simulate(net, target_[None], theta0=theta0, engine="numpy")
+    assert got["spikes"].shape == ref["spikes"].shape and got["spikes"].sum() > 50
+    assert np.array_equal(got["spikes"], ref["spikes"])
+    assert np.array_equal(got["theta"], ref["theta"][0])
+    assert list(got["neurons"][:1]) == ["+/eN0"]
+
+
+def test_script_imports_only_brian2_numpy_and_the_standard_library(controller_file, tmp_path):
+    script = _export(controller_file, tmp_path, "RightElbow.z")
+    tree = ast.parse(script.read_text())
+    mods = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    mods |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+    assert mods <= ALLOWED and "brian2" in mods, mods - ALLOWED  # no snnctl, nothing else to install
+
+
+def test_script_reproduces_spikes_with_dynamic_synapses(controller_file, tmp_path):
+    # B2: facilitation and presynaptic inhibition, 300 steps (a few seconds, mostly Brian2's import)
+    script = _export(controller_file, tmp_path, "RightElbow.z")
+    _run_and_compare(controller_file, script, tmp_path, "RightElbow.z", steps=300)
+
+
+@pytest.mark.parametrize("dof", ["LeftElbow.z", "RightKnee.z"])
+def test_script_reproduces_spikes_over_the_whole_clip(controller_file, tmp_path, dof):
+    script = _export(controller_file, tmp_path, dof)
+    _run_and_compare(controller_file, script, tmp_path, dof)
+
+
+@pytest.mark.slow  # compiles Cython code the first time (about a minute)
+def test_script_reproduces_spikes_with_cython(controller_file, tmp_path):
+    script = _export(controller_file, tmp_path, "LeftElbow.z")
+    _run_and_compare(controller_file, script, tmp_path, "LeftElbow.z", steps=400, target="cython")
