@@ -149,7 +149,7 @@ def synthesize(cs: Any, keyframes: dict, skeleton: Any, *, duration: float | Non
     -------
     (Motion, dict)
         The motion and a report: ``{"dofs": {dof: {"n_keyframes", "keyframe_error_deg" (mean |θ - value| at the
-        keyframes after the first), "max_keyframe_error_deg"}}, "rest": [DOFs at rest], "duration", "fps",
+        keyframes after 0 s), "max_keyframe_error_deg"}}, "rest": [DOFs at rest], "duration", "fps",
         "tracks": {dof: {"t", "target", "snn", "key_times", "key_values"}}}``.
 
     Examples
@@ -214,7 +214,8 @@ def synthesize(cs: Any, keyframes: dict, skeleton: Any, *, duration: float | Non
         angles[:, skeleton.dof_index(d)] = to_frame_times(t, th, ftimes)
         kt, kv = keyframes[d]
         idx = np.minimum(np.rint(np.asarray(kt) / dt).astype(int), n - 1)
-        err = np.abs(th[idx] - np.asarray(kv))[1:] if len(kt) > 1 else np.abs(th[idx] - np.asarray(kv))
+        err = np.abs(th[idx] - np.asarray(kv))
+        err = err[np.asarray(kt) > 0] if np.any(np.asarray(kt) > 0) else err  # θ starts at a key at 0 s
         report["dofs"][d] = {"n_keyframes": int(len(kt)), "keyframe_error_deg": float(np.degrees(err.mean())),
                              "max_keyframe_error_deg": float(np.degrees(err.max())),
                              "range_deg": float(np.degrees(np.ptp(th)))}
