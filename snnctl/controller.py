@@ -123,6 +123,20 @@ class Controller:
                    params=params, dof=entry.dof, triggers=(entry.trigger_times, entry.trigger_values),
                    error=entry.error)
 
+    def to_entry(self) -> Any:
+        """Its :class:`~snnctl.search.ControllerEntry` (for a :class:`~snnctl.search.ControllerSet` and its file).
+
+        >>> Controller("net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }",
+        ...            dof="Knee.z").to_entry().genome
+        (0, 0, 0, 0, 0, 5, 5)
+        """
+        from snnctl.search import ControllerEntry
+
+        times, values = self.triggers if self.triggers else ((0.0, 1.0), (0.0, 0.5))
+        return ControllerEntry(dof=self.dof or "controller", word=self.word, genome=self.genome, error=self.error,
+                               trigger_times=tuple(times), trigger_values=tuple(values), seed=self.seed,
+                               gain=self.gain, speed=self.speed, scale=self.scale)
+
     # ------------------------------------------------------------------ use
     def __call__(self, targets: Any, theta0: float | None = None, *, backend: str = "reference") -> np.ndarray:
         """θ (radians) on the grid of ``targets`` (desired angles, one per step of ``params.dt``).
