@@ -39,8 +39,8 @@ it with the time step ``dt`` of the graph's metadata. With decays :math:`d_{syn}
 
 θd enters at step *n* as θd(n); the integrator and the delay start at θ0 (the first θd unless given), the
 other states at 0. This is exactly :mod:`snnctl.sim.reference`'s step, written as a graph; the reference
-simulator of these semantics, :func:`simulate_nir`, reproduces snnctl's θ and spikes bit for bit on a
-controller without dynamic synapses.
+simulator of these semantics, :func:`simulate_nir`, reproduces snnctl's θ and spikes bit for bit (on a
+controller with dynamic synapses too, with their extension below).
 
 Dynamic synapses
 ----------------
@@ -48,7 +48,11 @@ Facilitation (Eq. 3) and presynaptic inhibition (Eq. 4) have no NIR node. :func:
 them (:class:`~snnctl.errors.ExportError` naming the controller) unless ``extensions=True``, which records
 them as metadata of the ``motor`` node under ``"snnctl_dynamic"`` (``fac``: mask post × pre, ``d_fac``,
 ``U_fac``, ``f_max``, ``f0``; ``psi``: index of the PSI gating each pre eN or -1, ``d_PSI``, ``U_PSI``,
-``g_max``) — a NIR reader that ignores metadata then simulates the controller without them.
+``g_max``) — a NIR reader that ignores metadata then simulates the controller without them;
+``simulate_nir(..., dynamic=True)`` simulates them: after the joint, from the step's new spikes,
+``h = h*d_PSI``, ``h = h + U_PSI*s_PSI``; ``f = f*d_fac``, ``f = min(f + U_fac, f_max)`` where the pre eN
+spiked; the ``motor`` weights of the next step are ``(W*f)*max(g_max - h, 0)`` (the factor on gated pre eNs
+only).
 
 Examples
 --------
@@ -158,8 +162,8 @@ def controller_to_nir(graph: Any, params: Params = DEFAULT_PARAMS, *, name: str 
         what = [w for w, on in (("facilitation", np.any(net.syn_fac)), ("presynaptic inhibition",
                                                                         len(net.psi_en) > 0)) if on]
         raise ExportError(f"controller {name!r} uses {' and '.join(what)}, which NIR has no node for; export "
-                          "it with extensions (snnctl export --nir-extensions) to record them as metadata, or "
-                          "choose a word without fac/psi")
+                          "it with extensions (snnctl export --nir-extensions; extensions=True in Python) to "
+                          "record them as metadata, or choose a word without fac/adapt")
     spans = {"eN": (0, E), "dN": (E, E + D), "PSI": (E + D, lo), "MN": (lo, N)}
     nodes: dict = {"theta_d": nir.Input(input_type={"input": np.array([1])}),
                    "theta_out": nir.Output(output_type={"output": np.array([1])})}
@@ -256,7 +260,7 @@ def _meta(graph: Any) -> dict:
     return meta
 
 
-def simulate_nir(graph: Any, theta_d: Any, *, theta0: float | None = None) -> dict:
+def simulate_nir(graph: Any, theta_d: Any, *, theta0: float | None = None, dynamic: bool = False) -> dict:
     """Run a controller's NIR graph with the discrete-time semantics of the module docstring.
 
     A reference of the semantics, written from the NIR nodes alone (it does not use snnctl's simulator).
@@ -269,6 +273,10 @@ def simulate_nir(graph: Any, theta_d: Any, *, theta0: float | None = None) -> di
         Desired angle (radians) per step.
     theta0 : float, optional
         Initial joint angle (default ``theta_d[0]``).
+    dynamic : bool
+        Also simulate the ``snnctl_dynamic`` extension (facilitation and presynaptic inhibition of the
+        ``motor`` synapses, updated from each step's new spikes like the joint; see the module docstring);
+        without it such a graph is refused.
 
     Returns
     -------
@@ -280,9 +288,10 @@ def simulate_nir(graph: Any, theta_d: Any, *, theta0: float | None = None) -> di
     meta = _meta(graph)
     dt = float(meta["dt"])
     motor = graph.nodes.get("motor")
-    if motor is not None and "snnctl_dynamic" in (motor.metadata or {}):
-        raise ExportError(f"graph {meta.get('name')!r} has dynamic synapses (snnctl_dynamic metadata), "
-                          "which this reference of the static semantics does not simulate")
+    dyn = dict((motor.metadata or {}).get("snnctl_dynamic", {})) if motor is not None else {}
+    if dyn and not dynamic:
+        raise ExportError(f"graph {meta.get('name')!r} has dynamic synapses (snnctl_dynamic metadata); "
+                          "simulate them with dynamic=True")
     theta_d = np.asarray(theta_d, dtype=np.float64).ravel()
     nodes, edges = graph.nodes, [tuple(e) for e in graph.edges]
     inputs: dict = {k: [a for a, b in edges if b == k] for k in nodes}
@@ -298,6 +307,19 @@ def simulate_nir(graph: Any, theta_d: Any, *, theta0: float | None = None) -> di
     theta = np.empty(n_steps)
     spikes = {k: np.zeros((n_steps, size[k]), dtype=bool) for k in neuron}
     out_src = inputs[next(k for k, v in nodes.items() if isinstance(v, nir.Output))][0]
+    weights = {k: np.asarray(v.weight, dtype=np.float64) for k, v in nodes.items()
+               if isinstance(v, (nir.Linear, nir.Affine))}
+    if dyn:
+        W0 = weights["motor"]
+        fac = np.asarray(dyn["fac"]).astype(bool)
+        psi = np.asarray(dyn["psi"], dtype=np.int64)
+        dfac = np.where(fac, float(dyn["d_fac"]), 1.0)
+        Ufac = np.where(fac, float(dyn["U_fac"]), 0.0)
+        fmax = np.where(fac, float(dyn["f_max"]), 1.0)
+        f = np.where(fac, float(dyn["f0"]), 1.0)
+        h = np.zeros(len(psi))
+        gated = psi >= 0
+        motor_pre = inputs["motor"][0]
 
     def value(k: str, n: int, spk: dict) -> np.ndarray:
         node = nodes[k]
@@ -311,7 +333,7 @@ def simulate_nir(graph: Any, theta_d: Any, *, theta0: float | None = None) -> di
             return dl[k]
         if isinstance(node, (nir.Linear, nir.Affine)):
             xin = summed(k, n, spk)
-            W = np.asarray(node.weight, dtype=np.float64)
+            W = weights[k]
             y = np.zeros(W.shape[0])
             for j in range(W.shape[1]):
                 y = y + W[:, j] * xin[j]
@@ -356,4 +378,15 @@ def simulate_nir(graph: Any, theta_d: Any, *, theta0: float | None = None) -> di
         for k in integ:
             r = float(np.asarray(nodes[k].r, dtype=np.float64).ravel()[0])
             x[k] = x[k] + (dt / r) * summed(k, n, spk_now)
+        if dyn:  # Eq. 4 then Eq. 3 from the new spikes; the motor weights of the next step are (W*f)*g
+            h = h * float(dyn["d_PSI"])
+            h = h + float(dyn["U_PSI"]) * np.where(gated, spk_now["PSI"][np.maximum(psi, 0)] if gated.any()
+                                                  else 0.0, 0.0)
+            pre = spk_now[motor_pre].astype(bool)[None, :]
+            f = f * dfac
+            f = np.where(pre, np.minimum(f + Ufac, fmax), f)
+            w = W0 * f
+            g = np.maximum(float(dyn["g_max"]) - h, 0.0)
+            w[:, gated] = w[:, gated] * g[gated][None, :]
+            weights["motor"] = w
     return {"theta": theta, "spikes": spikes}

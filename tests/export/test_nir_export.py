@@ -68,6 +68,22 @@ def test_extensions_record_dynamic_synapses_as_metadata(controller_file, tmp_pat
         simulate_nir(g, np.zeros(10))
 
 
+@pytest.mark.parametrize("dof", ["RightElbow.z", "LeftElbow.z"])
+def test_extension_semantics_reproduce_dynamic_synapses_bit_for_bit(controller_file, tmp_path, dof):
+    out = tmp_path / "nir"
+    assert main(["export", str(controller_file), "--format", "nir", "--nir-extensions", "-o", str(out),
+                 "--dof", dof]) == 0
+    g = nir.read(out / f"{dof}.nir")
+    cs = load_controllers(controller_file)
+    target, theta0 = entry_target(cs.entries[dof], cs.dt)
+    ref = simulate(compile_batch([entry_graph(cs.entries[dof])], cs.model_params()), target[None], theta0=theta0,
+                   engine="numpy")
+    got = simulate_nir(g, target, theta0=theta0, dynamic=True)
+    assert np.array_equal(got["theta"], ref["theta"][0])
+    spikes = np.concatenate([got["spikes"][k] for k in ("eN", "dN", "PSI", "MN")], axis=1)
+    assert np.array_equal(spikes, ref["spikes"]) and got["spikes"]["PSI"].any()
+
+
 def test_decay_round_trips_exactly():
     for d in (0.5, 0.98, 0.78, 0.7, 0.9, 0.123456789):
         assert np.exp(-1e-3 / tau_for_decay(d, 1e-3)) == d
