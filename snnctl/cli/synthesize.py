@@ -21,7 +21,7 @@ def register(sub: Any) -> None:
         "the rest pose. KEYFRAMES is a CSV with the columns time,dof,value (s, DOF name, angle) or a JSON\n"
         "list of {\"time\", \"dof\", \"value\"}; values in degrees unless --units rad. The skeleton is the\n"
         "controller file's motion (a bundled clip name or a path) unless --skeleton. Writes BVH or glTF;\n"
-        "with --report, report.json and a plot of every keyed DOF.",
+        "with --report, report.json, report.md and a plot of every keyed DOF.",
         "snnctl synthesize walk.json keys.csv -o keys.bvh",
         "snnctl synthesize walk.json keys.json -o keys.glb --units rad --fps 60 --report keys_report/",
         "snnctl synthesize walk.json keys.csv -o keys.bvh --skeleton walk.bvh --duration 2"))
@@ -34,7 +34,7 @@ def register(sub: Any) -> None:
     p.add_argument("--duration", type=positive_float_arg, help="length (s; default the last keyframe's time)")
     p.add_argument("--fps", type=positive_float_arg, help="frame rate (default the skeleton motion's)")
     p.add_argument("--backend", default="reference", help=BACKENDS_HELP)
-    p.add_argument("--report", help="folder for report.json and synthesis.png")
+    p.add_argument("--report", help="folder for report.json, report.md and synthesis.png")
     p.add_argument("--json", action="store_true", help="print the report numbers as JSON")
     p.set_defaults(func=_run)
 

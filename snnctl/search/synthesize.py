@@ -230,7 +230,7 @@ def synthesize(cs: Any, keyframes: dict, skeleton: Any, *, duration: float | Non
 
 
 def write_synthesis_report(report: dict, folder: Any) -> list:
-    """Write ``report.json`` (without the tracks) and ``synthesis.png`` (θ, target, keyframes per DOF)."""
+    """Write ``report.json`` (without the tracks), ``report.md`` and ``synthesis.png`` (θ, target, keyframes)."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -242,6 +242,13 @@ def write_synthesis_report(report: dict, folder: Any) -> list:
     folder.mkdir(parents=True, exist_ok=True)
     data = {k: v for k, v in report.items() if k != "tracks"}
     atomic_write_text(folder / "report.json", json.dumps(data, indent=1) + "\n")
+    md = [f"# Motion from keyframes on the skeleton of {report.get('skeleton', '?')}", "",
+          f"{report['duration']:g} s at {report['fps']:g} fps; {len(report['dofs'])} keyed DOFs, "
+          f"{len(report.get('rest', []))} at rest.", "",
+          "| DOF | keyframes | mean \\|θ - key\\| (°) | max (°) | range (°) |", "|---|---|---|---|---|"]
+    md += [f"| {d} | {r['n_keyframes']} | {r['keyframe_error_deg']:.2f} | {r['max_keyframe_error_deg']:.2f} | "
+           f"{r['range_deg']:.1f} |" for d, r in report["dofs"].items()]
+    atomic_write_text(folder / "report.md", "\n".join(md) + "\n\n![tracks](synthesis.png)\n")
     tracks = report["tracks"]
     fig, axes = plt.subplots(len(tracks), 1, figsize=(7, 1.9 * len(tracks) + 0.6), squeeze=False, sharex=True)
     for ax, (d, tr) in zip(axes[:, 0], tracks.items()):
@@ -256,4 +263,4 @@ def write_synthesis_report(report: dict, folder: Any) -> list:
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
     atomic_write_bytes(folder / "synthesis.png", buf.getvalue())
-    return [folder / "report.json", folder / "synthesis.png"]
+    return [folder / "report.json", folder / "report.md", folder / "synthesis.png"]

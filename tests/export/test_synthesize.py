@@ -43,6 +43,7 @@ def test_six_keyframes_to_a_bvh_that_bvhio_reads(controller_file, tmp_path, caps
     assert data["dofs"]["RightKnee.z"]["n_keyframes"] == 3 and sorted(data["dofs"]) == sorted(
         ["LeftKnee.z", "RightHip.z", "RightKnee.z"])
     assert (report / "synthesis.png").stat().st_size > 5000
+    assert "| LeftKnee.z | 2 |" in (report / "report.md").read_text()
 
 
 def test_keyframes_start_from_rest_and_are_followed(controller_file):
