@@ -23,10 +23,13 @@ def _export(controller_file, out, dof):
 
 def _run_and_compare(controller_file, script, tmp_path, dof, steps=None, target="numpy"):
     npz = tmp_path / "out.npz"
-    argv = [sys.executable, str(script), "-o", str(npz), "--target", target]
+    # as `python script.py ...`, with snnctl made unimportable: the script needs only brian2 and numpy
+    runner = ("import runpy, sys; sys.modules['snnctl'] = None; sys.argv = sys.argv[1:]; "
+              "runpy.run_path(sys.argv[0], run_name='__main__')")
+    argv = [sys.executable, "-c", runner, str(script), "-o", str(npz), "--target", target]
     if steps:
         argv += ["--steps", str(steps)]
-    # run from an empty folder, outside the repository: the script needs nothing of snnctl
+    # from an empty folder, outside the repository
     p = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-3000:]
     assert f"{dof}:" in p.stdout and "spikes" in p.stdout
@@ -68,3 +71,18 @@ def test_script_reproduces_spikes_over_the_whole_clip(controller_file, tmp_path,
 def test_script_reproduces_spikes_with_cython(controller_file, tmp_path):
     script = _export(controller_file, tmp_path, "LeftElbow.z")
     _run_and_compare(controller_file, script, tmp_path, "LeftElbow.z", steps=400, target="cython")
+
+
+def test_python_script_py_prints_snnctls_spikes(controller_file, tmp_path):
+    script = _export(controller_file, tmp_path, "LeftKnee.z")
+    p = subprocess.run([sys.executable, script.name, "--steps", "200", "--print"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    printed = [tuple(line.split()) for line in p.stdout.splitlines()]
+    cs = load_controllers(controller_file)
+    e = cs.entries["LeftKnee.z"]
+    target, theta0 = entry_target(e, cs.dt)
+    net = compile_batch([entry_graph(e)], cs.model_params())
+    ref = simulate(net, target[None, :200], theta0=theta0, engine="numpy")
+    names = [net.node_ids[0][list(net.local[0]).index(i)] for i in range(len(net.kind))]
+    assert printed == [(str(s), names[i]) for s, i in zip(*np.nonzero(ref["spikes"]))] and len(printed) > 50

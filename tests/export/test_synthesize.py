@@ -81,3 +81,13 @@ def test_unknown_dof_is_a_cli_error(controller_file, tmp_path, capsys):
     assert main(["synthesize", str(controller_file), str(keys), "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("snnctl synthesize: error: ") and "'Nose.x'" in err and not out.exists()
+
+
+def test_glb_output_reads_back(controller_file, tmp_path):
+    keys, out = tmp_path / "keys.json", tmp_path / "keys.glb"
+    keys.write_text(json.dumps([{"time": 0.0, "dof": "LeftKnee.z", "value": 0.0},
+                                {"time": 0.5, "dof": "LeftKnee.z", "value": -0.6}]))
+    assert main(["synthesize", str(controller_file), str(keys), "-o", str(out), "--units", "rad", "--fps", "50",
+                 "--json"]) == 0
+    m = load_motion(out)
+    assert m.n_frames == 26 and np.degrees(m.dof("LeftKnee.z")).min() < -20
