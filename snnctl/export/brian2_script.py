@@ -31,9 +31,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from snnctl.errors import ExportError
 from snnctl.sim.params import DEFAULT_PARAMS, Params
 
 __all__ = ["brian2_script", "backend_source"]
+
+#: What the script defines in place of the backend's imports from snnctl.
+_STUBS = ("BackendError", "DEFAULT_PARAMS", "Batch", "compile_batch")
 
 
 def backend_source() -> str:
@@ -49,6 +53,13 @@ def backend_source() -> str:
     for node in body:
         if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] in ("snnctl", "__future__"):
             drop.update(range(node.lineno, node.end_lineno + 1))
+            extra = [a.name for a in node.names if node.module != "__future__" and a.name not in _STUBS]
+            if extra:
+                raise ExportError(f"snnctl.sim.brian2_backend imports {', '.join(extra)} from {node.module}, which "
+                                  "the standalone script does not provide: extend snnctl.export.brian2_script")
+        elif isinstance(node, ast.Import) and any(a.name.split(".")[0] == "snnctl" for a in node.names):
+            raise ExportError("snnctl.sim.brian2_backend imports snnctl at module level, which the standalone "
+                              "script cannot: extend snnctl.export.brian2_script")
     lines = src.splitlines()
     return "\n".join(line for i, line in enumerate(lines, 1) if i not in drop).strip() + "\n"
 
