@@ -61,6 +61,7 @@ def test_script_reproduces_spikes_with_dynamic_synapses(controller_file, tmp_pat
     _run_and_compare(controller_file, script, tmp_path, "RightElbow.z", steps=300)
 
 
+@pytest.mark.slow  # the whole clip; the default suite runs 200-300 steps
 @pytest.mark.parametrize("dof", ["LeftElbow.z", "RightKnee.z"])
 def test_script_reproduces_spikes_over_the_whole_clip(controller_file, tmp_path, dof):
     script = _export(controller_file, tmp_path, dof)
