@@ -31,7 +31,8 @@ import params as P
 from _figures import plt
 from snnctl.motion import load_bundled
 from snnctl.search import evaluate_genomes, fit_character, fit_dof, make_task
-from snnctl.search.evaluate import genome_graph
+from snnctl.network import genome_graph
+from snnctl.search.evaluate import candidate_template
 from snnctl.sim import DEFAULT_PARAMS, simulate
 
 NAME = "timings"
@@ -122,7 +123,7 @@ def main(argv=None):
     train_seq = stats([per_cand_seq * v["n_evaluated"] for v in ref_fit.values()])
 
     # -- inference: 1 s of motion, every DOF of the character -----------------------------------------------
-    graphs = [genome_graph(tuple(ref_fit[d]["genome"]), P.SEED) for d in dofs]
+    graphs = [genome_graph(tuple(ref_fit[d]["genome"]), seed=P.SEED) for d in dofs]
     target = np.vstack([tasks[d].target for d in dofs])
     theta0 = np.array([tasks[d].reference[0] for d in dofs])
     reps = 5 if q else 20
@@ -144,7 +145,7 @@ def main(argv=None):
     # -- whole character: every DOF of the bundled walk, 1 and 2 workers -----------------------------------
     whole = {}
     for w in (1, 2):
-        genome_graph.cache_clear()  # both runs start without this process's warm graph cache
+        candidate_template.cache_clear()  # both runs start without this process's warm compiled candidates
         s, cs = timed(fit_character, walk, dofs=P.clip_dofs("walk", q), workers=w, progress=False, **opts)
         whole[w] = {"seconds": s, "n_dofs": len(cs.entries)}
     whole_speedup = whole[1]["seconds"] / whole[2]["seconds"]

@@ -181,6 +181,8 @@ def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params
             e, c = min(mine)
             best[g] = (c[1], c[2])
     c, e, row = top
+    if c is None:  # stopped before the first round: nothing tuned
+        return tuple(genomes[0]), 1.0, 1.0, math.inf, None, n
     return c[0], c[1], c[2], e, row, n
 
 
