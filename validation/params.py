@@ -161,23 +161,27 @@ def _code_hash():
     return h.hexdigest()[:12]
 
 
-def _key(motion, dofs):
+def _key(motion, dofs, search="paper"):
     blob = json.dumps({"code": _code_hash(), "motion": motion.name, "duration": round(motion.duration, 6), "dofs": dofs,
+                       "search": search,
                        "eps": EPS, "limit": LIMIT, "seed": SEED,
                        "params": asdict(DEFAULT_PARAMS), "version": snnctl.__version__},
                       sort_keys=True)
     return hashlib.sha1(blob.encode()).hexdigest()[:10]
 
 
-def controllers(motion, out, *, dofs=None, workers=WORKERS, log=print):
+def controllers(motion, out, *, dofs=None, workers=WORKERS, log=print, search="paper"):
     """Fitted controllers of ``motion`` (all rotation DOFs or ``dofs``), from the cache or fitted now.
+
+    ``search="paper"`` (the figures: the paper's claims with the paper's own search, Algorithm 2 as printed) or
+    ``"refine"`` (the default search, with its own settings).
 
     Returns ``(ControllerSet, info)``; ``info`` says whether the fit was cached and how long it took.
     """
     from snnctl.search import fit_character, load_controllers
 
     dofs = None if dofs is None else sorted(dofs)
-    path = Path(out) / "controllers" / f"{motion.name}_{_key(motion, dofs)}.json"
+    path = Path(out) / "controllers" / f"{motion.name}_{_key(motion, dofs, search)}.json"
     marker = path.with_suffix(".done")
     if marker.exists() and path.exists():
         cs = load_controllers(path)
@@ -187,10 +191,9 @@ def controllers(motion, out, *, dofs=None, workers=WORKERS, log=print):
         return cs, info
     path.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    # the figures reproduce the paper's claims with the paper's own search (Algorithm 2 as printed);
-    # generalisation.py measures the default search
-    cs = fit_character(motion, dofs=dofs, workers=workers, search="paper", eps=EPS, limit=LIMIT, seed=SEED, out=path,
-                       progress=False)
+    opts = dict(eps=EPS, limit=LIMIT) if search == "paper" else {}
+    cs = fit_character(motion, dofs=dofs, workers=workers, search=search, seed=SEED, out=path, progress=False,
+                       **opts)
     info = {"cached": False, "fit_seconds": time.perf_counter() - t0, "workers": workers,
             "n_fitted": len(cs.entries), "n_skipped": len(cs.skipped), "file": str(path.name)}
     atomic_write_text(marker, json.dumps(info))

@@ -96,7 +96,8 @@ def weighted_fits(clip, args, walk_variants):
             cs, _ = P.controllers(motion, args.out, dofs=dofs, workers=args.workers)
         else:
             objective = PositionVelocityError(w, smoothing=smoothing_for_fps(motion.fps)) if w > 0 else None
-            cs = fit_character(motion, dofs=dofs, workers=args.workers, eps=eps, limit=P.LIMIT, seed=P.SEED,
+            cs = fit_character(motion, dofs=dofs, workers=args.workers, search="paper", eps=eps, limit=P.LIMIT,
+                               seed=P.SEED,
                                progress=False, error=objective)
         seconds = time.perf_counter() - t0
         _, rep = reconstruct(cs, motion)
@@ -116,7 +117,8 @@ def main(argv=None):
     per_clip, groups, shown = {}, {"calibration": [], "held_out": []}, {}
     for clip in (*CALIBRATION, *HELD_OUT):
         motion = load_bundled(clip)
-        cs, info = P.controllers(motion, args.out, dofs=P.clip_dofs(clip, args.quick), workers=args.workers)
+        cs, info = P.controllers(motion, args.out, dofs=P.clip_dofs(clip, args.quick), workers=args.workers,
+                                 search="refine")
         _, rep = reconstruct(cs, motion)
         rows = list(rep["dofs"].values())
         groups["calibration" if clip in CALIBRATION else "held_out"] += rows
