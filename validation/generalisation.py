@@ -152,7 +152,7 @@ def main(argv=None):
     ax.set_ylabel("% of DOFs")
     ax.set_ylim(0, 100)
     ax.set_title("default search, own fit, pooled over clips (dotted: targets)", fontsize=9)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="upper right")
     ax = axes[1]
     names = list(transfer)
     ax.bar(np.arange(len(names)) - 0.2, [transfer[n]["mean_own"] for n in names], 0.4, label="own fit")
