@@ -1,4 +1,4 @@
-"""Throughput of the simulators: controller-seconds simulated per wall-second (issue #3).
+"""Throughput of the simulators: controller-seconds simulated per wall-second.
 
 Batches of 1, 16, 180 and 1,000 random genome controllers on a 1-s random-walk
 input (1,000 steps of 1 ms), plus "one controller" run alone; medians of

@@ -1,4 +1,4 @@
-"""Parity of the two simulators on >= 200 seeded random words x inputs (issue #3).
+"""Parity of the two simulators on >= 200 seeded random words x inputs.
 
 Every case (a word, a seed for W, an input) is run by the reference and by
 Brian2 (``numpy`` and optionally ``cython`` targets), all cases in one Brian2

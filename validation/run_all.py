@@ -101,7 +101,7 @@ def rows_fig6(d):
          f"cubic behind on {a.get('frac_cubic_behind', float('nan')):.0%} of DOFs, "
          f"SNN ahead on {a.get('frac_snn_ahead', float('nan')):.0%}",
          _yes(h["lag"])),
-        *[(f"§4.1 on {c} (issue #5)", "SNN lower ERR than cubic on most DOFs of walk and run",
+        *[(f"§4.1 on {c}", "SNN lower ERR than cubic on most DOFs of walk and run",
            f"SNN better on {v['summary']['snn_beats_cubic']:.0%} of {v['summary']['n_dofs']} DOFs; mean ERR "
            f"{v['summary']['mean_err_snn']:.3f} vs {v['summary']['mean_err_cubic']:.3f}",
            _yes(v["summary"]["snn_beats_cubic"] > 0.5)) for c, v in d["per_clip"].items() if c in ("walk", "run")],
@@ -207,17 +207,17 @@ def rows_timings(d):
          f"all {n} DOFs at once: reference {1e3 * inf['reference_batched']['median']:.1f} ms, Brian2 batched "
          f"{1e3 * inf['brian2_batched']['median']:.0f} ms, Brian2 one run per DOF "
          f"{1e3 * inf['brian2_sequential_all_dofs']['median']:.0f} ms", "—"),
-        ("target: search < 0.1 s", "(issue #5) one DOF's search < 0.1 s median, one core, reference",
+        ("target: search < 0.1 s", "(project target) one DOF's search < 0.1 s median, one core, reference",
          f"{tg['search_median_below_0.1s']['value_s']:.3f} s", _yes(tg["search_median_below_0.1s"]["reached"])),
-        ("target: inference < 50 ms", "(issue #5) all DOFs of a character, 1 s, < 50 ms",
+        ("target: inference < 50 ms", "(project target) all DOFs of a character, 1 s, < 50 ms",
          f"{1e3 * tg['inference_all_dofs_below_50ms']['value_s']:.1f} ms ({n} DOFs)",
          _yes(tg["inference_all_dofs_below_50ms"]["reached"])),
-        ("target: ≥ 100× sequential Brian2", "(issue #5) vs one Brian2 run per candidate",
+        ("target: ≥ 100× sequential Brian2", "(project target) vs one Brian2 run per candidate",
          f"training ×{tg['training_100x_sequential_brian2']['value']:.0f}, inference "
          f"×{tg['inference_100x_sequential_brian2']['value']:.0f}",
          _yes(tg["training_100x_sequential_brian2"]["reached"]) + " (training), "
          + _yes(tg["inference_100x_sequential_brian2"]["reached"]) + " (inference)"),
-        ("whole walk, 1 vs 2 workers", "(issue #5) fit every DOF of the bundled walk",
+        ("whole walk, 1 vs 2 workers", "(project benchmark) fit every DOF of the bundled walk",
          f"1 worker {d['whole_walk']['workers']['1']['seconds']:.1f} s, 2 workers "
          f"{d['whole_walk']['workers']['2']['seconds']:.1f} s (×{d['whole_walk']['speedup_2_vs_1']:.2f}), "
          f"{d['whole_walk']['workers']['1']['n_dofs']} DOFs; starting 2 worker processes alone: "

@@ -1,6 +1,6 @@
 """§4.7 timings: training time per DOF and inference time for 1 s of motion, against the paper's way.
 
-Measured in one run on this machine (issue #5's benchmark):
+Measured in one run on this machine (the project's timing benchmark):
 
 * **training per DOF** — Algorithm 2 on the first 1 s of the bundled walk (ε = 0.08, at most 270 genomes) for
   every moving DOF: the batched reference backend (one batch per generation) on all DOFs, the batched Brian2
