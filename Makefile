@@ -50,4 +50,4 @@ docs: $(VENV)/.docs-installed
 	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
 
 clean:
-	rm -rf $(VENV) node_modules $(OUT) validation/out dist docs/_build docs/api/generated docs/gallery
+	rm -rf $(VENV) node_modules $(OUT) validation/scratch dist docs/_build docs/api/generated docs/gallery

@@ -3,7 +3,7 @@
 Flat hierarchies of 1,000 / 10,000 / 40,000 joints (one channel each, one frame) check that reading is linear in
 the hierarchy's size; the bundled CMU clip is read as BVH and glTF. Medians of repeats; printed and saved as JSON.
 
-    python validation/bench_motion_io.py [--out validation/out] [--repeats 3]
+    python validation/bench_motion_io.py [--out DIR (default validation/scratch)] [--repeats 3]
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+import params as P
 
 
 def _flat(n):
@@ -37,7 +39,7 @@ def main(argv=None):
     from snnctl.motion import load_bundled, load_motion, parse_bvh, save_motion
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args(argv)
     result = {"flat_hierarchy_s": {}, "cmu_01_01_s": {}}
@@ -54,7 +56,7 @@ def main(argv=None):
             print(f"cmu_01_01 ({cmu.n_frames} frames, {cmu.n_dofs} DOFs) as {ext}: {result['cmu_01_01_s'][ext]:.3f} s")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_motion_io.json").write_text(json.dumps(result, indent=1) + "\n")
+    P.atomic_write_text(out / "bench_motion_io.json", json.dumps(P._jsonable({**result, **P.provenance(args)}), indent=1) + "\n")
     print(f"wrote {out / 'bench_motion_io.json'}")
     return 0
 

@@ -6,7 +6,7 @@ repeats. Compile (graph → arrays / Network build) and run times are reported
 separately and together. Ratios are against the reference at batch 1, measured
 in the same run: the compiled reference loop (default), the NumPy loop (`reference-numpy`, its specification) and Brian2 (numpy target); the last two run batches up to ``--brian2-max``.
 
-    python validation/bench_simulators.py [--out validation/out] [--repeats 5] [--brian2-max 1000]
+    python validation/bench_simulators.py [--out DIR (default validation/scratch)] [--repeats 5] [--brian2-max 1000]
 """
 
 from __future__ import annotations
@@ -19,6 +19,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+import params as P
 
 
 def _cpu():
@@ -33,7 +35,7 @@ def _cpu():
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--brian2-max", type=int, default=1000)
     ap.add_argument("--batches", default="1,16,180,1000")
@@ -121,7 +123,10 @@ def main(argv=None):
             "numpy": np.__version__, "brian2": brian2.__version__, "n_steps": n_steps, "dt_s": 1e-3}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_simulators.json").write_text(json.dumps({"machine": info, "rows": rows, "durations": durations}, indent=2))
+    prov = P.provenance(args)
+    prov["machine"].update(info)
+    P.atomic_write_text(out / "bench_simulators.json",
+                        json.dumps(P._jsonable({"rows": rows, "durations": durations, **prov}), indent=2) + "\n")
     print(f"machine: {info}\nwrote {out / 'bench_simulators.json'}")
     return 0
 

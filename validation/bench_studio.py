@@ -16,14 +16,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import statistics
 import sys
-import tempfile
 import threading
 import time
 from dataclasses import replace
 from pathlib import Path
+
+import params as P
 
 
 def _client(motion):
@@ -105,7 +105,7 @@ def _refusals(motion):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=None, help="folder for bench_studio.json (default: a scratch folder)")
+    ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
     args = ap.parse_args(argv)
     from snnctl.motion import load_bundled
     from snnctl.search import character_dofs
@@ -115,8 +115,7 @@ def main(argv=None):
     cmu = load_bundled("cmu_01_01")
     n = int(2.0 * cmu.fps) + 1
     cmu = replace(cmu, angles=cmu.angles[:n], times=cmu.times[:n], root_positions=cmu.root_positions[:n])
-    res = {"machine": {"platform": platform.platform(), "python": platform.python_version()},
-           "walk_1.27s": _measure(walk, dofs),
+    res = {"walk_1.27s": _measure(walk, dofs),
            "cmu_2s_120fps": _measure(cmu, ["RightLeg.z", "LeftUpLeg.x", "RightArm.z", "RightForeArm.z"]),
            "walk_concurrency": _supersede_and_reads(walk, "RightKnee.z"),
            "refusals": _refusals(walk)}
@@ -133,9 +132,9 @@ def main(argv=None):
     for name, r in res["refusals"].items():
         print(f"refused {name} ({r['chars']} chars) with {r['status']} in {r['s']:.3f} s, "
               f"peak RSS +{r['peak_rss_growth_kb'] / 1024:.1f} MB")
-    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="snnctl-bench-studio-"))
+    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_studio.json").write_text(json.dumps(res, indent=1) + "\n")
+    P.atomic_write_text(out / "bench_studio.json", json.dumps(P._jsonable({**res, **P.provenance(args)}), indent=1) + "\n")
     print("wrote", out / "bench_studio.json", file=sys.stderr)
     return 0
 

@@ -7,7 +7,7 @@ none (overshoot); (e) rise time against pool size; and (f) the best of the
 1,568 genomes tracking the DeepMimic walk and run right knee from the
 Algorithm 1 staircase, against a cubic spline through the same trigger points.
 
-    python validation/fig3_step_responses.py [--out validation/out] [--no-knee]
+    python validation/fig3_step_responses.py [--out DIR (default validation/scratch)] [--no-knee]
 """
 
 from __future__ import annotations
@@ -18,6 +18,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+import params as P
 
 T0, N, AMP = 100, 1000, 0.5
 CLIPS = {"walk": "/work/shared/data/deepmimic/humanoid3d_walk.txt", "run": "/work/shared/data/deepmimic/humanoid3d_run.txt"}
@@ -69,7 +71,7 @@ def knee_search(case):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
     ap.add_argument("--no-knee", action="store_true", help="skip the 1,568-genome knee search")
     args = ap.parse_args(argv)
     import matplotlib
@@ -179,7 +181,7 @@ def main(argv=None):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     fig.savefig(out / "fig3_step_responses.png", dpi=80)
-    (out / "fig3_step_responses.json").write_text(json.dumps(res, indent=2, default=float))
+    P.atomic_write_text(out / "fig3_step_responses.json", json.dumps(P._jsonable({**res, **P.provenance(args)}), indent=2))
     print(json.dumps({k: v for k, v in res.items() if k != "knee"}, default=float)[:1500])
     print(f"wrote {out / 'fig3_step_responses.png'} and .json")
     return 0

@@ -4,9 +4,11 @@ Every script in this folder imports this module for
 
 * the clips, DOF subsets, seed and search options (ε, limit) of the paper's §4 — the full set and the
   ``--quick`` subset used by the tests;
-* the output folder (``--out``, default ``validation/out/``) and :func:`save_results`, which writes the
-  figure (PNG) and the numbers (JSON) atomically;
-* :func:`machine_info` (platform, CPU model, cores, library versions), stored in every JSON;
+* the output folder: ``--out DIR``, by default the git-ignored scratch folder ``validation/scratch/`` so a casual
+  run never overwrites the committed record; ``make validate`` passes ``--out validation/out``;
+* :func:`save_results`, which writes the figure (PNG) and the numbers (JSON) atomically, and :func:`provenance`,
+  which every JSON carries: the settings (:func:`settings`), the code version (:func:`code_version`, ``git
+  describe --always --dirty``) and the machine (:func:`machine_info`: platform, CPU model, cores, versions);
 * :func:`controllers`, a cache of fitted controller files in ``OUT/controllers/``: a fit of walk or run done by
   one script is reused by the next within one ``run_all`` (the file name carries a hash of every setting that
   changes the fit — clip, DOFs, ε, limit, seed, model parameters, snnctl version — so a parameter change
@@ -23,6 +25,7 @@ import io
 import json
 import os
 import platform
+import subprocess
 import sys
 import time
 from dataclasses import asdict, replace
@@ -37,7 +40,10 @@ import snnctl  # noqa: E402
 from snnctl.sim import DEFAULT_PARAMS  # noqa: E402
 from snnctl._io import atomic_write_bytes, atomic_write_text  # noqa: E402
 
-DEFAULT_OUT = HERE / "out"
+#: Where a script writes unless told otherwise (git-ignored); the committed record is ``validation/out``.
+DEFAULT_OUT = HERE / "scratch"
+#: The committed record that ``make validate`` writes.
+RECORD_OUT = HERE / "out"
 
 #: Algorithm 2's options of §4.7: stop below ε = 0.08 (per-sample ERR) or after 270 genomes.
 EPS = 0.08
@@ -78,7 +84,7 @@ PAPER_CPU = "Intel i5-1035G1, 8 cores at 1 GHz, no parallelization"
 def parse_args(description, argv=None, extra=None):
     """The command line every script shares: ``--out DIR`` and ``--quick``."""
     p = argparse.ArgumentParser(description=description)
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default validation/out)")
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default validation/scratch; the committed record is validation/out)")
     p.add_argument("--quick", action="store_true", help="fewer DOFs / cases (for tests)")
     p.add_argument("--workers", type=int, default=WORKERS, help="worker processes for fits (default 2)")
     if extra is not None:
@@ -88,10 +94,37 @@ def parse_args(description, argv=None, extra=None):
     return args
 
 
-def settings(args):
-    """The settings a script ran with, for its JSON."""
-    return {"eps": EPS, "limit": LIMIT, "seed": SEED, "quick": bool(args.quick), "workers": args.workers,
-            "params": asdict(DEFAULT_PARAMS), "snnctl_version": snnctl.__version__, "code": _code_hash()}
+def settings(args=None):
+    """The settings a script ran with, for its JSON: the shared search options and every command-line option."""
+    d = {"eps": EPS, "limit": LIMIT, "seed": SEED, "params": asdict(DEFAULT_PARAMS),
+         "snnctl_version": snnctl.__version__, "code": _code_hash()}
+    if args is not None:
+        opts = {k: (_repo_relative(v) if isinstance(v, Path) else v) for k, v in sorted(vars(args).items())}
+        d.update({"quick": bool(opts.get("quick", False)), "workers": opts.get("workers"), "options": opts})
+    return d
+
+
+def _repo_relative(path):
+    """``path`` relative to the checkout when inside it (no machine-specific absolute path in a JSON)."""
+    try:
+        return Path(path).resolve().relative_to(HERE.parent).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def code_version():
+    """``git describe --always --dirty`` of the checkout the scripts run from, or ``"unknown"`` outside one."""
+    try:
+        p = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=HERE.parent, capture_output=True,
+                           text=True, timeout=30, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return p.stdout.strip() if p.returncode == 0 and p.stdout.strip() else "unknown"
+
+
+def provenance(args=None):
+    """``{"settings", "code_version", "machine"}``: what every validation JSON records about its run."""
+    return {"settings": settings(args), "code_version": code_version(), "machine": machine_info()}
 
 
 def machine_info():
@@ -135,7 +168,7 @@ def _jsonable(x):
 
 
 def save_results(out, name, fig, data, args=None):
-    """Write ``OUT/NAME.png`` (the figure) and ``OUT/NAME.json`` (the numbers), each atomically."""
+    """Write ``OUT/NAME.png`` (the figure) and ``OUT/NAME.json`` (the numbers and :func:`provenance`), atomically."""
     out = Path(out)
     paths = {}
     if fig is not None:
@@ -148,9 +181,8 @@ def save_results(out, name, fig, data, args=None):
         paths["png"] = f"{name}.png"
     data = dict(data)
     data.setdefault("name", name)
-    if args is not None:
-        data.setdefault("settings", settings(args))
-    data.setdefault("machine", machine_info())
+    for k, v in provenance(args).items():
+        data.setdefault(k, v)
     atomic_write_text(out / f"{name}.json", json.dumps(_jsonable(data), indent=1) + "\n")
     paths["json"] = f"{name}.json"
     return paths

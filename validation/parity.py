@@ -6,7 +6,7 @@ Network. Identical = same spike steps for every neuron and θ within 1e-9.
 Prints a summary, writes ``parity.json`` into ``--out`` and exits 0 only if
 every case agrees.
 
-    python validation/parity.py [--words 200] [--steps 600] [--targets numpy,cython] [--out validation/out]
+    python validation/parity.py [--words 200] [--steps 600] [--targets numpy,cython] [--out DIR (default validation/scratch)]
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+import params as P
+
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -27,7 +29,7 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=600)
     ap.add_argument("--seed", type=int, default=2023)
     ap.add_argument("--targets", default="numpy", help="comma-separated Brian2 targets: numpy,cython")
-    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
     args = ap.parse_args(argv)
 
     from snnctl.lang import PAPER_GENOMES, genome_to_word, sample_words
@@ -59,7 +61,7 @@ def main(argv=None):
               f"{r['n_spikes']} spikes, {r['wall_s']:.1f} s")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "parity.json").write_text(json.dumps(report, indent=2))
+    P.atomic_write_text(out / "parity.json", json.dumps(P._jsonable({**report, **P.provenance(args)}), indent=2) + "\n")
     print(f"{'ALL AGREE' if ok else 'MISMATCH'}; wrote {out / 'parity.json'}")
     return 0 if ok else 1
 

@@ -3,7 +3,7 @@
 Each script runs in its own subprocess, so one failure is reported and the others still run; the exit status is
 non-zero if any script failed. ``--quick`` passes fewer DOFs / cases to every script (for the tests).
 
-    python validation/run_all.py [--out validation/out] [--quick] [--only fig6_interpolation,timings]
+    python validation/run_all.py [--out DIR (default validation/scratch)] [--quick] [--only fig6_interpolation,timings]
 """
 
 from __future__ import annotations
@@ -253,7 +253,8 @@ def results_table(out, runs):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=P.DEFAULT_OUT)
+    ap.add_argument("--out", type=Path, default=P.DEFAULT_OUT,
+                    help="output folder (default validation/scratch; `make validate` writes validation/out)")
     ap.add_argument("--quick", action="store_true", help="fewer DOFs / cases (for tests)")
     ap.add_argument("--workers", type=int, default=None,
                     help=f"worker processes for fits (default {P.WORKERS}; 1 with --quick, where spawning costs more)")
@@ -276,7 +277,8 @@ def main(argv=None):
     header = [f"# Validation results ({'quick' if args.quick else 'full'} run)", "",
               f"{m['date']} · {m['cpu']} · {m['cores']} cores · {m['platform']} · "
               f"numpy {m['versions']['numpy']} · "
-              f"brian2 {m['versions']['brian2']} · snnctl {m['versions']['snnctl']} · total {total:.0f} s", "",
+              f"brian2 {m['versions']['brian2']} · snnctl {m['versions']['snnctl']} (code {P.code_version()}) · "
+              f"total {total:.0f} s", "",
               "| script | status | seconds |", "|---|---|---|"]
     header += [f"| {n} | {r['status']} | {r['seconds']:.1f} |" for n, r in runs.items()]
     header += [f"| {n} | earlier run | |" for n, *_ in SCRIPTS if n not in runs and (out / f"{n}.json").exists()]

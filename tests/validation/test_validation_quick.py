@@ -10,6 +10,36 @@ import pytest
 VALIDATION = Path(__file__).resolve().parents[2] / "validation"
 sys.path.insert(0, str(VALIDATION))
 
+import params as P  # noqa: E402
+
+
+def test_scripts_write_to_scratch_unless_told():
+    assert P.DEFAULT_OUT == VALIDATION / "scratch" and P.RECORD_OUT == VALIDATION / "out"
+    assert P.parse_args("x", ["--out", str(VALIDATION / "scratch")]).out == P.DEFAULT_OUT
+    for name in ("fig3_step_responses", "parity", "bench_simulators", "bench_motion_io", "bench_studio", "run_all"):
+        text = (VALIDATION / f"{name}.py").read_text()
+        assert 'default="validation/out"' not in text and "P.DEFAULT_OUT" in text, name
+    makefile = (VALIDATION.parent / "Makefile").read_text()
+    assert "validation/run_all.py --out validation/out" in makefile
+
+
+def test_provenance_records_settings_code_version_and_machine(tmp_path, monkeypatch):
+    import argparse
+
+    args = argparse.Namespace(out=VALIDATION / "scratch", quick=True, workers=1, words=3)
+    prov = P.provenance(args)
+    assert set(prov) == {"settings", "code_version", "machine"}
+    assert prov["settings"]["options"] == {"out": "validation/scratch", "quick": True, "workers": 1, "words": 3}
+    assert prov["settings"]["quick"] is True and prov["settings"]["eps"] == P.EPS
+    assert prov["machine"]["cores"] >= 1 and prov["machine"]["versions"]["numpy"]
+    assert prov["code_version"] != "unknown"  # the tests run from a checkout
+    P.save_results(tmp_path, "x", None, {"n": 1}, args)
+    saved = json.loads((tmp_path / "x.json").read_text())
+    assert saved["n"] == 1 and saved["code_version"] == prov["code_version"] and saved["settings"]["options"]["words"] == 3
+    monkeypatch.setattr(P, "HERE", tmp_path / "not_a_checkout" / "validation")
+    (tmp_path / "not_a_checkout" / "validation").mkdir(parents=True)
+    assert P.code_version() == "unknown"
+
 
 def _run_all(out, *extra, timeout=900):
     return subprocess.run([sys.executable, str(VALIDATION / "run_all.py"), "--quick", "--out", str(out), *extra],
@@ -22,6 +52,7 @@ def test_one_cheap_script_and_its_row(tmp_path):
     data = json.loads((tmp_path / "fig9_transfer_different.json").read_text())
     assert set(data["holds"]) == {"walk->run lags", "walk->run covers less range", "run->walk leads"}
     assert data["machine"]["cores"] >= 1 and data["settings"]["eps"] == 0.08
+    assert data["settings"]["quick"] is True and data["code_version"] == P.code_version() != "unknown"
     assert (tmp_path / "fig9_transfer_different.png").stat().st_size > 1000
     table = (tmp_path / "RESULTS.md").read_text()
     assert "Fig. 9 / §4.4 walk → run lag" in table
@@ -42,7 +73,6 @@ def test_a_failing_script_is_reported(tmp_path, monkeypatch):
 
 
 def test_crop_keeps_one_second():
-    import params as P
     from snnctl.motion import load_bundled
 
     m = P.crop(load_bundled("walk"), 1.0)
