@@ -11,9 +11,8 @@ import matplotlib
 matplotlib.use("Agg")
 
 import snnctl
-from snnctl.network import save_drawing
-
 from _out import out_dir
+from snnctl.network import save_drawing
 
 word = snnctl.genome_to_word(snnctl.PAPER_GENOMES["B2"])
 G = snnctl.word_to_graph(word, seed=0)

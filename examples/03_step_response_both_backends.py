@@ -15,10 +15,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import snnctl
+from _out import out_dir
 from snnctl.motion.error import err_mean
 from snnctl.sim import simulate
-
-from _out import out_dir
 
 graphs = [snnctl.word_to_graph(snnctl.genome_to_word(g), seed=0) for g in snnctl.PAPER_GENOMES.values()]
 step = np.r_[np.zeros(100), np.full(900, 0.5)]  # 0.5 rad from t = 0.1 s, dt = 1 ms, 1 s

@@ -11,10 +11,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from _out import out_dir
 from snnctl.motion import find_triggers, load_bundled
 from snnctl.search import make_task
-
-from _out import out_dir
 
 walk = load_bundled("walk")
 tr = find_triggers(walk.times, walk.dof("RightKnee.z"))

@@ -11,8 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from snnctl.motion import cubic, linear, pchip
-from snnctl.motion import load_bundled
+from snnctl.motion import cubic, linear, load_bundled, pchip
 from snnctl.motion.error import err_mean
 from snnctl.search import fit_dof, make_task
 

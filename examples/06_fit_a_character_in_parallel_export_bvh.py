@@ -11,10 +11,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from _out import out_dir
 from snnctl.motion import load_bundled, write_bvh
 from snnctl.search import fit_character, format_table, reconstruct
-
-from _out import out_dir
 
 if __name__ == "__main__":  # worker processes are spawned: keep the work under the main guard
     out = out_dir()

@@ -19,8 +19,18 @@ The layers, each a sub-package:
 
 from snnctl._version import __version__
 from snnctl.errors import SnnctlError
-from snnctl.lang import (PAPER_GENOMES, POOL_SIZES, Word, all_genomes, format_word, genome_to_word, parse_word,
-                         read_word, sample_words, word_to_genome)
+from snnctl.lang import (
+                         PAPER_GENOMES,
+                         POOL_SIZES,
+                         Word,
+                         all_genomes,
+                         format_word,
+                         genome_to_word,
+                         parse_word,
+                         read_word,
+                         sample_words,
+                         word_to_genome,
+)
 from snnctl.network import count_by_kind, draw_graph, graph_from_json, graph_to_json, word_to_graph
 
 __all__ = [

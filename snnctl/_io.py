@@ -18,7 +18,7 @@ Examples
 >>> check_output(d / "a.txt", inputs=[d / "a.txt"])
 Traceback (most recent call last):
 ...
-snnctl.errors.OutputFileError: ...a.txt: the output is also an input; it would be overwritten: choose another output file
+snnctl.errors.OutputFileError: ...a.txt: the output is also an input; it would be overwritten: choose another...
 """
 
 from __future__ import annotations

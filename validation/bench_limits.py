@@ -79,7 +79,8 @@ def main(argv=None):
             print(f"{name}: exit {r['exit']}, {r['seconds']:.2f} s, peak {r['peak_mb']:.0f} MB  {r['message'][:90]}")
     worst = max(r["peak_mb"] for r in results.values())
     table = "\n".join(["| case | exit | time (s) | peak memory (MB) |", "|---|---|---|---|",
-                       *[f"| {k} | {r['exit']} | {r['seconds']:.2f} | {r['peak_mb']:.0f} |" for k, r in results.items()]])
+                       *[f"| {k} | {r['exit']} | {r['seconds']:.2f} | {r['peak_mb']:.0f} |"
+                         for k, r in results.items()]])
     print(table)
     print(f"worst peak {worst:.0f} MB (target < {TARGET_PEAK_MB} MB)")
     P.save_results(args.out, NAME, None, {"cases": results, "worst_peak_mb": worst, "target_peak_mb": TARGET_PEAK_MB,

@@ -9,7 +9,6 @@ the hierarchy's size; the bundled CMU clip is read as BVH and glTF. Medians of r
 from __future__ import annotations
 
 import argparse
-import json
 import tempfile
 import time
 from pathlib import Path
@@ -56,7 +55,7 @@ def main(argv=None):
             print(f"cmu_01_01 ({cmu.n_frames} frames, {cmu.n_dofs} DOFs) as {ext}: {result['cmu_01_01_s'][ext]:.3f} s")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    P.atomic_write_text(out / "bench_motion_io.json", json.dumps(P._jsonable({**result, **P.provenance(args)}), indent=1) + "\n")
+    P.save_results(out, "bench_motion_io", None, result, args)
     print(f"wrote {out / 'bench_motion_io.json'}")
     return 0
 

@@ -4,7 +4,8 @@ Batches of 1, 16, 180 and 1,000 random genome controllers on a 1-s random-walk
 input (1,000 steps of 1 ms), plus "one controller" run alone; medians of
 repeats. Compile (graph → arrays / Network build) and run times are reported
 separately and together. Ratios are against the reference at batch 1, measured
-in the same run: the compiled reference loop (default), the NumPy loop (`reference-numpy`, its specification) and Brian2 (numpy target); the last two run batches up to ``--brian2-max``.
+in the same run: the compiled reference loop (default), the NumPy loop (`reference-numpy`, its specification)
+and Brian2 (numpy target); the last two run batches up to ``--brian2-max``.
 
     python validation/bench_simulators.py [--out DIR (default validation/scratch)] [--repeats 5] [--brian2-max 1000]
 """
@@ -12,7 +13,6 @@ in the same run: the compiled reference loop (default), the NumPy loop (`referen
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
@@ -44,8 +44,8 @@ def main(argv=None):
     import brian2
 
     from snnctl.lang import all_genomes
-    from snnctl.sim import brian2_backend, reference
     from snnctl.network import genome_graph
+    from snnctl.sim import brian2_backend, reference
 
     rng = np.random.default_rng(0)
     genomes = list(all_genomes())
@@ -123,10 +123,7 @@ def main(argv=None):
             "numpy": np.__version__, "brian2": brian2.__version__, "n_steps": n_steps, "dt_s": 1e-3}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    prov = P.provenance(args)
-    prov["machine"].update(info)
-    P.atomic_write_text(out / "bench_simulators.json",
-                        json.dumps(P._jsonable({"rows": rows, "durations": durations, **prov}), indent=2) + "\n")
+    P.save_results(out, "bench_simulators", None, {"run": info, "rows": rows, "durations": durations}, args)
     print(f"machine: {info}\nwrote {out / 'bench_simulators.json'}")
     return 0
 

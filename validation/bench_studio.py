@@ -15,7 +15,6 @@ Prints medians and spreads and saves JSON (``--out``, default: a scratch folder)
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 import threading
@@ -127,14 +126,15 @@ def main(argv=None):
               f"{f['n_evaluated']:>8}/{s['n_evaluated']:<9}  {'reached' if r['max_s'] < 1 else 'NOT reached'}")
     cc = res["walk_concurrency"]
     print(f"superseded retrain answers 409 in {cc['superseded_answer_s_median']:.3f} s (max "
-          f"{cc['superseded_answer_s_max']:.3f}); GET /api/state during a retrain {cc['state_read_during_retrain_s_median']:.3f} s "
+          f"{cc['superseded_answer_s_max']:.3f}); GET /api/state during a retrain "
+          f"{cc['state_read_during_retrain_s_median']:.3f} s "
           f"(max {cc['state_read_during_retrain_s_max']:.3f})")
     for name, r in res["refusals"].items():
         print(f"refused {name} ({r['chars']} chars) with {r['status']} in {r['s']:.3f} s, "
               f"peak RSS +{r['peak_rss_growth_kb'] / 1024:.1f} MB")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    P.atomic_write_text(out / "bench_studio.json", json.dumps(P._jsonable({**res, **P.provenance(args)}), indent=1) + "\n")
+    P.save_results(out, "bench_studio", None, res, args)
     print("wrote", out / "bench_studio.json", file=sys.stderr)
     return 0
 

@@ -117,7 +117,9 @@ def main(argv=None):
     print(f"2 workers vs 1: {ratio:.2f}x (target >= {TARGET_RATIO}x); 2 workers {median['local pool of 2']:.2f} s "
           f"(target < {TARGET_WALL_S} s)")
     P.save_results(args.out, NAME, None, {
-        "setup_s": setup, "fit_s": fits, "worker_numba_cache": cache, "load_1min": load, "median_s": median, "same_bytes": same, "ratio_2_vs_1": ratio,
+        "setup_s": setup, "fit_s": fits, "worker_numba_cache": cache, "load_1min": load,
+        "median_s": median, "same_bytes": same,
+        "ratio_2_vs_1": ratio,
         "busiest_process_cpu_s": cpu, "ratio_2_vs_1_cpu": ratio_cpu,
         "targets": {"ratio": TARGET_RATIO, "wall_s": TARGET_WALL_S},
         "met": {"ratio": ratio >= TARGET_RATIO, "wall": median["local pool of 2"] < TARGET_WALL_S},

@@ -22,7 +22,8 @@ import numpy as np
 import params as P
 
 T0, N, AMP = 100, 1000, 0.5
-CLIPS = {"walk": "/work/shared/data/deepmimic/humanoid3d_walk.txt", "run": "/work/shared/data/deepmimic/humanoid3d_run.txt"}
+CLIPS = {"walk": "/work/shared/data/deepmimic/humanoid3d_walk.txt",
+         "run": "/work/shared/data/deepmimic/humanoid3d_run.txt"}
 
 
 def _run(genomes, amp):
@@ -181,7 +182,7 @@ def main(argv=None):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     fig.savefig(out / "fig3_step_responses.png", dpi=80)
-    P.atomic_write_text(out / "fig3_step_responses.json", json.dumps(P._jsonable({**res, **P.provenance(args)}), indent=2))
+    P.save_results(out, "fig3_step_responses", None, res, args)
     print(json.dumps({k: v for k, v in res.items() if k != "knee"}, default=float)[:1500])
     print(f"wrote {out / 'fig3_step_responses.png'} and .json")
     return 0

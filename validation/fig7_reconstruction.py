@@ -18,8 +18,8 @@ import numpy as np
 
 import params as P
 from _figures import COLORS, forward_kinematics, plot_track, plt, pose_strip
-from snnctl.motion import load_bundled
 from snnctl.lang import all_genomes
+from snnctl.motion import load_bundled
 from snnctl.search import evaluate_genomes, make_task, reconstruct
 
 NAME = "fig7_reconstruction"

@@ -37,8 +37,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
 
 import snnctl  # noqa: E402
-from snnctl.sim import DEFAULT_PARAMS  # noqa: E402
 from snnctl._io import atomic_write_bytes, atomic_write_text  # noqa: E402
+from snnctl.sim import DEFAULT_PARAMS  # noqa: E402
 
 #: Where a script writes unless told otherwise (git-ignored); the committed record is ``validation/out``.
 DEFAULT_OUT = HERE / "scratch"
@@ -84,7 +84,8 @@ PAPER_CPU = "Intel i5-1035G1, 8 cores at 1 GHz, no parallelization"
 def parse_args(description, argv=None, extra=None):
     """The command line every script shares: ``--out DIR`` and ``--quick``."""
     p = argparse.ArgumentParser(description=description)
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default validation/scratch; the committed record is validation/out)")
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                   help="output folder (default validation/scratch; the committed record is validation/out)")
     p.add_argument("--quick", action="store_true", help="fewer DOFs / cases (for tests)")
     p.add_argument("--workers", type=int, default=WORKERS, help="worker processes for fits (default 2)")
     if extra is not None:

@@ -6,13 +6,13 @@ Network. Identical = same spike steps for every neuron and θ within 1e-9.
 Prints a summary, writes ``parity.json`` into ``--out`` and exits 0 only if
 every case agrees.
 
-    python validation/parity.py [--words 200] [--steps 600] [--targets numpy,cython] [--out DIR (default validation/scratch)]
+    python validation/parity.py [--words 200] [--steps 600] [--targets numpy,cython]
+        [--out DIR (default validation/scratch)]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
@@ -61,7 +61,7 @@ def main(argv=None):
               f"{r['n_spikes']} spikes, {r['wall_s']:.1f} s")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    P.atomic_write_text(out / "parity.json", json.dumps(P._jsonable({**report, **P.provenance(args)}), indent=2) + "\n")
+    P.save_results(out, "parity", None, report, args)
     print(f"{'ALL AGREE' if ok else 'MISMATCH'}; wrote {out / 'parity.json'}")
     return 0 if ok else 1
 

@@ -155,7 +155,8 @@ def main(argv=None):
         for m in ("reference", *METHODS):
             v = np.degrees(velocity(tr[m], dt, smoothing=sigma))[lo:hi]
             ax.plot(tt, v, color=COLORS[m], lw=2 if m == "reference" else 1.2,
-                    label=("SNN" if m == "snn" else m) + ("" if m == "reference" else f" {row[f'velocity_error_{m}']:.2f}"))
+                    label=("SNN" if m == "snn" else m)
+                    + ("" if m == "reference" else f" {row[f'velocity_error_{m}']:.2f}"))
         for k in (a, b - 1):
             ax.axvline(tr["t"][k], color="0.6", lw=0.8, ls=":")
         ax.set_title(f"{clip} {dof}: a typical segment (velocity error in legend)", fontsize=8)

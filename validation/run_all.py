@@ -167,7 +167,8 @@ def rows_realism(d):
                 f"linear {p['mean']['linear']:.2f}, SNN better on " + " / ".join(
                     f"{p['snn_beats'][b]:.0%}" for b in ("cubic", "pchip", "linear")))
     groups = [(g, f"{g.replace('_', ' ')} ({d['pooled'][g]['n_dofs']} DOFs)") for g in ("calibration", "held_out")]
-    rows = [("Realism: velocity profile", "(ours) visually realistic motion: velocity error mean|v − v_ref| / mean|v_ref|",
+    rows = [("Realism: velocity profile",
+             "(ours) visually realistic motion: velocity error mean|v − v_ref| / mean|v_ref|",
              "; ".join(f"{name}: {part(g, 'velocity_error')}" for g, name in groups)
              + f" (criterion: {d['criterion']})", _yes(d["holds"]["velocity_vs_pchip_held_out"])),
             ("Realism: smoothness", "(ours) distance of each segment's SPARC from the reference's",

@@ -40,6 +40,11 @@ TARGET_INFER_S = 0.050
 TARGET_SPEEDUP = 100.0
 
 
+def _fmt(v):
+    """A time for the table: seconds from 0.1 s, else milliseconds; a dash when not measured."""
+    return "—" if v is None else (f"{v:.3f} s" if v >= 0.1 else f"{1e3 * v:.1f} ms")
+
+
 def stats(xs):
     xs = np.asarray(xs, float)
     q1, med, q3 = np.percentile(xs, [25, 50, 75])
@@ -173,8 +178,7 @@ def main(argv=None):
     lines = [f"{'what':58s} {'median':>10s} {'IQR':>9s} {'std':>9s} {'n':>4s} {'x ref':>9s}  note"]
     for label, st, n, note in rows:
         ref_med = base if label.startswith("training") else inf_ref["median"]
-        fmt = (lambda v: "—" if v is None else (f"{v:.3f} s" if v >= 0.1 else f"{1e3 * v:.1f} ms"))
-        lines.append(f"{label:58s} {fmt(st['median']):>10s} {fmt(st.get('iqr')):>9s} {fmt(st.get('std')):>9s} "
+        lines.append(f"{label:58s} {_fmt(st['median']):>10s} {_fmt(st.get('iqr')):>9s} {_fmt(st.get('std')):>9s} "
                      f"{'' if n is None else n:>4} {st['median'] / ref_med:>8.1f}x  {note}")
     lines.append(f"whole walk ({whole[1]['n_dofs']} DOFs, {walk.duration:.2f} s): "
                  f"1 worker {whole[1]['seconds']:.1f} s, "

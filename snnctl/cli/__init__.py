@@ -24,8 +24,8 @@ import argparse
 import importlib
 import signal
 import sys
-import warnings
 import traceback
+import warnings
 
 from snnctl import __version__
 from snnctl.errors import SnnctlError, SnnctlWarning

@@ -12,8 +12,17 @@ import time
 from pathlib import Path
 
 from snnctl._io import check_writable_folder
-from snnctl.cli._common import (BACKENDS_HELP, check_output, command_help, finite_float_arg, int_arg,
-                                load_motion_arg, positive_int_arg, print_json, seed_arg)
+from snnctl.cli._common import (
+    BACKENDS_HELP,
+    check_output,
+    command_help,
+    finite_float_arg,
+    int_arg,
+    load_motion_arg,
+    positive_int_arg,
+    print_json,
+    seed_arg,
+)
 from snnctl.errors import InputFileNotFoundError, OutputFileError
 from snnctl.limits import cpu_count
 

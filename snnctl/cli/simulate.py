@@ -7,8 +7,17 @@ from pathlib import Path
 
 import numpy as np
 
-from snnctl.cli._common import (BACKENDS_HELP, atomic_write_bytes, check_output, command_help, finite_float_arg,
-                                positive_float_arg, print_json, read_text_arg, seed_arg)
+from snnctl.cli._common import (
+    BACKENDS_HELP,
+    atomic_write_bytes,
+    check_output,
+    command_help,
+    finite_float_arg,
+    positive_float_arg,
+    print_json,
+    read_text_arg,
+    seed_arg,
+)
 
 __all__ = ["register"]
 

@@ -7,8 +7,18 @@
 """
 
 from snnctl.lang.derive import genome_words, sample_text, sample_words
-from snnctl.lang.genome import (GENE_NAMES, PAPER_GENOMES, POOL_SIZES, all_genomes, format_genome,
-                                genome_reason, genome_to_word, parse_genome, validate_genome, word_to_genome)
+from snnctl.lang.genome import (
+                                GENE_NAMES,
+                                PAPER_GENOMES,
+                                POOL_SIZES,
+                                all_genomes,
+                                format_genome,
+                                genome_reason,
+                                genome_to_word,
+                                parse_genome,
+                                validate_genome,
+                                word_to_genome,
+)
 from snnctl.lang.parse import MAX_POOL, grammar_path, grammar_text, parse_tree, parse_word, read_word
 from snnctl.lang.word import Bus, FbPath, FfPath, Syn, Word, format_word
 

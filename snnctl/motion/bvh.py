@@ -293,7 +293,7 @@ def parse_bvh(text, *, source="<string>", name=None, strict=False):
     (1, 'x.bvh:11: 1 more frame line than the 1 declared on line 8; read the 1 declared frames, ignored the rest')
     """
     lines = text.splitlines()
-    first = next((i for i, l in enumerate(lines) if l.strip()), None)
+    first = next((i for i, line in enumerate(lines) if line.strip()), None)
     if first is None:
         raise MotionFormatError(f"{source}:1: empty file; expected a BVH file starting with 'HIERARCHY'")
     if lines[first].split()[0] != "HIERARCHY":

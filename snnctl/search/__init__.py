@@ -2,13 +2,14 @@
 
 from snnctl.search.astar import NEIGHBOURHOODS, SEARCH_PRESETS, SEARCHES, START, FitResult, fit_dof, mutate, tune_genes
 from snnctl.search.character import character_dofs, connect, fit_character
-from snnctl.search.controllers import (ControllerEntry, ControllerSet, load_controllers, save_controllers)
+from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
 from snnctl.search.evaluate import evaluate, evaluate_genomes, simulate_controller
 from snnctl.search.reconstruct import lag_seconds, reconstruct
 from snnctl.search.report import format_table, summary_line, write_report
 from snnctl.search.task import DofTask, make_task, task_from_track
 
 __all__ = ["DofTask", "make_task", "task_from_track", "fit_dof", "FitResult", "mutate", "START",
-           "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "tune_genes", "evaluate", "evaluate_genomes", "simulate_controller",
+           "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "tune_genes", "evaluate", "evaluate_genomes",
+           "simulate_controller",
            "ControllerEntry", "ControllerSet", "save_controllers", "load_controllers", "fit_character",
            "connect", "character_dofs", "reconstruct", "lag_seconds", "write_report", "format_table", "summary_line"]

@@ -9,8 +9,9 @@ main process) loses no finished DOF and resumes from the file. The file lists DO
 same seed gives the same bytes whatever the number of workers or the scheduler.
 
 The local pool is persistent: started once per process (forked where that is safe, else spawned; a spawned
-worker loads the compiled simulator from numba's on-disk cache when it starts), reused by every later fit — the next clip of a batch, the next call — and shut
-down at exit. Workers watch their parent and exit within a fraction of a second when it dies, even by
+worker loads the compiled simulator from numba's on-disk cache when it starts), reused by every later fit — the
+next clip of a batch, the next call — and shut down at exit. Workers watch their parent and exit within a fraction
+of a second when it dies, even by
 ``kill -9``, so no process is left behind holding the caller's output pipes.
 """
 
@@ -308,7 +309,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         client = own_client = connect(scheduler, timeout=scheduler_timeout)
     n_local = min(workers or cpu_count(), len(tasks))
     if client is None and backend == "reference":
-        warm_simulator(announce=bool(progress) if announce is None else announce)  # compile here once; the workers then load it from the cache
+        # compile here once; the workers then load it from the cache
+        warm_simulator(announce=bool(progress) if announce is None else announce)
     if client is not None:
         executor = client.get_executor()
     elif n_local > 1:

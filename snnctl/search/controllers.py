@@ -33,7 +33,8 @@ fitted with, never re-interpreted in today's units.
 
 Files are written atomically (temporary file + rename), DOFs in sorted order so the same controllers give the
 same bytes; :func:`merge_controllers` writes under a lock and keeps DOFs another process wrote meanwhile.
-:func:`load_controllers` refuses a file of a newer schema or a corrupt one with :class:`~snnctl.errors.ControllerFileError` naming the file and the field.
+:func:`load_controllers` refuses a file of a newer schema or a corrupt one with
+:class:`~snnctl.errors.ControllerFileError` naming the file and the field.
 """
 
 from __future__ import annotations

@@ -19,12 +19,12 @@ from snnctl.lang import parse_word
 from snnctl.motion import Triggers, to_frame_times
 from snnctl.motion.baselines import BASELINES
 from snnctl.motion.clean import still_dofs
+from snnctl.motion.error import SEARCH_ERROR as track_error
 from snnctl.motion.kinematics import position_error, rotation_error_deg
 from snnctl.motion.realism import MEASURES, dof_measures, smoothing_for_fps
 from snnctl.network import word_to_graph
-from snnctl.motion.error import SEARCH_ERROR as track_error
-from snnctl.sim import simulate
 from snnctl.search.task import make_task
+from snnctl.sim import simulate
 
 __all__ = ["reconstruct", "dof_row", "lag_seconds", "same_motion", "summarize", "METHODS", "REPORT_MEASURES"]
 
@@ -41,7 +41,7 @@ def lag_seconds(reference, other, dt, *, max_lag=0.3):
     n = len(a)
     k = min(int(round(max_lag / dt)), n - 1)
     lags = np.arange(-k, k + 1)
-    cc = [np.dot(a[max(0, -l): n - max(0, l)], b[max(0, l): n - max(0, -l)]) / (n - abs(l)) for l in lags]
+    cc = [np.dot(a[max(0, -s): n - max(0, s)], b[max(0, s): n - max(0, -s)]) / (n - abs(s)) for s in lags]
     return float(lags[int(np.argmax(cc))] * dt)
 
 

@@ -3,8 +3,8 @@
 A backend is a function ``run(net, theta_d, *, params, theta0, record, spikes) -> dict`` over a compiled
 :class:`~snnctl.sim.reference.Batch` (both backends read the same layout), returning ``theta`` (B, n_steps),
 ``spikes`` (n_steps, N) bool over the batch's neuron layout (or ``None`` when ``spikes`` is false and the
-backend can skip them) and one (n_steps, N) array per recorded variable. :func:`snnctl.sim.simulate` wraps the result in a
-:class:`~snnctl.sim.SimResult`.
+backend can skip them) and one (n_steps, N) array per recorded variable. :func:`snnctl.sim.simulate` wraps the
+result in a :class:`~snnctl.sim.SimResult`.
 
 Examples
 --------

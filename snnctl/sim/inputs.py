@@ -18,7 +18,7 @@ Examples
 >>> input_from_spec("square:1", duration=1.0)
 Traceback (most recent call last):
 ...
-snnctl.errors.SimulationInputError: input spec 'square:1': unknown kind 'square': allowed step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE], or a CSV file of time,angle
+snnctl.errors.SimulationInputError: input spec 'square:1': unknown kind 'square': allowed step:AMP[:T0], ...
 """
 
 from __future__ import annotations
@@ -149,7 +149,7 @@ def check_theta_d(theta_d, n_graphs):
     >>> check_theta_d([[0.0, float("nan")]], 1)
     Traceback (most recent call last):
     ...
-    snnctl.errors.SimulationInputError: theta_d contains NaN or infinity at controller 0, step 1: allowed finite angles in radians
+    snnctl.errors.SimulationInputError: theta_d contains NaN or infinity at controller 0, step 1: allowed finite...
     """
     try:
         arr = np.asarray(theta_d, dtype=np.float64)

@@ -455,12 +455,12 @@ def step(state: State, theta_d: np.ndarray, net: Batch) -> State:
     """
     theta, E, D = state.theta, net.n_en, net.n_dn
     # 1. neurons (Eq. 1) with the drives
-    I = np.zeros_like(state.u)
-    I[:E] = (theta_d[net.en_ctrl] - theta[net.en_ctrl]) * net.a_in[:E]
-    I[E:E + D] = (theta[net.dn_ctrl] - state.theta_prev[net.dn_ctrl]) * net.a_d[E:E + D]
+    drive = np.zeros_like(state.u)
+    drive[:E] = (theta_d[net.en_ctrl] - theta[net.en_ctrl]) * net.a_in[:E]
+    drive[E:E + D] = (theta[net.dn_ctrl] - state.theta_prev[net.dn_ctrl]) * net.a_d[E:E + D]
     u = state.u * net.du
     u = u + state.isyn
-    u = u + I
+    u = u + drive
     v = state.v * net.dv
     v = v + u
     s = v >= net.vth

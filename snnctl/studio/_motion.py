@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-
 __all__ = ["load_motion", "load_default_motion", "DEFAULT_MOTION", "clip_time", "reference_at", "find_triggers",
            "as_triggers", "target_staircase", "format_bvh"]
 
@@ -19,11 +18,11 @@ DEFAULT_MOTION = "walk"
 
 def load_motion(path):
     """Read a motion file, or a bundled clip when ``path`` names one (``walk``, ``cmu_01_01``...)."""
+    from pathlib import Path
+
     from snnctl.motion import load_bundled
     from snnctl.motion import load_motion as _load
     from snnctl.motion.datasets import BUNDLED
-
-    from pathlib import Path
 
     if str(path) in BUNDLED and not Path(path).exists():
         return load_bundled(str(path))

@@ -130,7 +130,8 @@ class DofDetail(BaseModel):
     plot_t: list[float] | None
     plot_theta: list[float] | None
     seconds: float | None = None
-    stopped: str = Field(default="", description="why the last fit ended: eps, limit, exhausted, time (budget), cancelled")
+    stopped: str = Field(default="",
+                         description="why the last fit ended: eps, limit, exhausted, time (budget), cancelled")
     can_undo: bool
 
 

@@ -10,13 +10,29 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-from fastapi import APIRouter, Body, Depends, Path as PathParam, Request
+from fastapi import APIRouter, Body, Depends, Request
+from fastapi import Path as PathParam
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
 from snnctl.studio import _motion
-from snnctl.studio.models import (DofDetail, ErrorModel, FitAllModel, FitAllRequest, HealthModel, JointModel,
-                                  MotionModel, RetrainRequest, RevisionModel, SaveAsRequest, SessionResult,
-                                  StateModel, TriggersRequest, UndoResult, WordErrorModel, WordRequest)
+from snnctl.studio.models import (
+    DofDetail,
+    ErrorModel,
+    FitAllModel,
+    FitAllRequest,
+    HealthModel,
+    JointModel,
+    MotionModel,
+    RetrainRequest,
+    RevisionModel,
+    SaveAsRequest,
+    SessionResult,
+    StateModel,
+    TriggersRequest,
+    UndoResult,
+    WordErrorModel,
+    WordRequest,
+)
 from snnctl.studio.security import token_cookie
 from snnctl.studio.state import StudioState
 
@@ -48,8 +64,8 @@ def api_router() -> APIRouter:
 
     @r.get("/health", response_model=HealthModel)
     def health(st: State):
-        return HealthModel(ok=True, motion=st.motion.name, engine=getattr(st.engine, "__name__", type(st.engine).__name__),
-                           warm=st.warm.is_set(), warm_note=st.warm_note)
+        engine = getattr(st.engine, "__name__", type(st.engine).__name__)
+        return HealthModel(ok=True, motion=st.motion.name, engine=engine, warm=st.warm.is_set(), warm_note=st.warm_note)
 
     @r.get("/motion", response_model=MotionModel)
     def get_motion(st: State):

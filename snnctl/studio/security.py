@@ -12,7 +12,8 @@ Three checks run on every request, before the app sees it (a pure ASGI middlewar
 3. **A per-launch token.** ``snnctl studio`` makes a random token at start-up and prints the address with
    ``?token=…``. Every ``/api/`` request must carry it, in the ``X-Snnctl-Token`` header, as
    ``Authorization: token …``, or in the ``snnctl_studio_token_PORT`` cookie that the page sets when it is
-   opened from the printed address (one per port: cookies do not tell ports apart, and two studios may run) (``HttpOnly``, ``SameSite=Strict``, so other sites' requests do not carry it).
+   opened from the printed address (one per port: cookies do not tell ports apart, and two studios may run)
+   (``HttpOnly``, ``SameSite=Strict``, so other sites' requests do not carry it).
    Without it: 403 with a message saying to open the printed address.
 
 The studio's own static files and the three.js files are served without the token (they are the package's

@@ -29,12 +29,28 @@ from typing import Any
 
 import numpy as np
 
-from snnctl.errors import (ControllerFileError, MotionError, ParameterError, SnnctlError, UnknownDOFError,
-                           WordSyntaxError)
+from snnctl.errors import (
+    ControllerFileError,
+    MotionError,
+    ParameterError,
+    SnnctlError,
+    UnknownDOFError,
+    WordSyntaxError,
+)
 from snnctl.sim import DEFAULT_PARAMS, Params
 from snnctl.studio import _motion
-from snnctl.studio.models import (MAX_FF_PATHS, MAX_NEURONS, MAX_SYNAPSES, DofDetail, DofSummary, FitAllModel,
-                                  RetrainRequest, SessionResult, StateModel, UndoResult)
+from snnctl.studio.models import (
+    MAX_FF_PATHS,
+    MAX_NEURONS,
+    MAX_SYNAPSES,
+    DofDetail,
+    DofSummary,
+    FitAllModel,
+    RetrainRequest,
+    SessionResult,
+    StateModel,
+    UndoResult,
+)
 
 __all__ = ["StudioState", "DofState", "StudioConflict", "StudioBusy", "Superseded", "TimeBudget",
            "network_size", "check_word_text", "UNDO_DEPTH", "SAVE_AS_NAME"]
@@ -128,7 +144,11 @@ def network_size(word: Any) -> tuple[int, int]:
 
 
 def check_network(word: Any, where: str) -> None:
-    """Refuse a word whose network is larger than the studio simulates (:data:`~snnctl.studio.models.MAX_NEURONS`...)."""
+    """Refuse a word whose network is larger than the studio simulates.
+
+    The limits are :data:`~snnctl.studio.models.MAX_FF_PATHS`, :data:`~snnctl.studio.models.MAX_NEURONS` and
+    :data:`~snnctl.studio.models.MAX_SYNAPSES`.
+    """
     for bus in word.buses:
         if len(bus.ff) > MAX_FF_PATHS:
             raise ParameterError(f"{where}: bus {bus.sign} has {len(bus.ff)} feed-forward paths; the studio "

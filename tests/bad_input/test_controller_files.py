@@ -5,9 +5,7 @@ import copy
 import json
 
 import pytest
-
 from bad_input_cases import Case, check
-from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
 
 D = "RightKnee.z"
 

@@ -5,7 +5,6 @@ behind and resumes to the same bytes; two fits of one file keep each other's DOF
 """
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -14,7 +13,6 @@ from pathlib import Path
 
 import pytest
 
-from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
 from snnctl.cli import main
 
 DOFS = "RightKnee.z,LeftHip.z,RightHip.z,LeftKnee.z"

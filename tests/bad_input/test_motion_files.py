@@ -4,9 +4,7 @@ controller file written. (The readers' own catalogue is tests/motion/test_motion
 import json
 
 import pytest
-
 from bad_input_cases import case, check
-from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
 
 BVH = """HIERARCHY
 ROOT Hips

@@ -5,9 +5,8 @@ import errno
 import os
 
 import pytest
-
 from bad_input_cases import case, check, snapshot
-from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
+
 from snnctl.cli import main
 from snnctl.motion import bundled_path
 

@@ -1,11 +1,9 @@
 """Bad controller words, through ``snnctl parse``, ``draw`` and ``simulate``: a clean error, files unchanged."""
 
 import pytest
+from bad_input_cases import WORD, case, check
 
 from snnctl.lang.catalogue import CATALOGUE
-
-from bad_input_cases import WORD, case, check
-from bad_input_cases import case_timeout, fitted, word_file  # noqa: F401 - fixtures
 
 
 def _net(body):

@@ -18,7 +18,9 @@ def test_step_response_json_same_on_both_backends(capsys, tmp_path):
         assert (tmp_path / f"{backend}.png").read_bytes()[:4] == b"\x89PNG"
     a, b = out["reference"], out["brian2"]
     assert a["backend"] == "reference" and b["backend"] == "brian2" and a["genome"] == [1, 1, 1, 1, 1, 50, 50]
-    same = lambda d: {k: v for k, v in d.items() if k not in ("backend", "output")}
+    def same(d):
+        return {k: v for k, v in d.items() if k not in ("backend", "output")}
+
     assert same(a) == same(b) and a["spike_counts"] and len(a["theta"]) == 300
 
 

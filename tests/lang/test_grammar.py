@@ -9,9 +9,21 @@ from hypothesis import strategies as st
 from hypothesis.extra.lark import from_lark
 
 from snnctl.errors import GenomeError, NotRepresentableError, WordSyntaxError
-from snnctl.lang import (PAPER_GENOMES, POOL_SIZES, all_genomes, format_word, genome_to_word, grammar_path,
-                         parse_genome, parse_tree, parse_word, read_word, sample_words, validate_genome,
-                         word_to_genome)
+from snnctl.lang import (
+    PAPER_GENOMES,
+    POOL_SIZES,
+    all_genomes,
+    format_word,
+    genome_to_word,
+    grammar_path,
+    parse_genome,
+    parse_tree,
+    parse_word,
+    read_word,
+    sample_words,
+    validate_genome,
+    word_to_genome,
+)
 from snnctl.lang.parse import parser
 from snnctl.network import word_to_graph
 

@@ -111,7 +111,7 @@ def test_blender_imports_what_we_write(tmp_path):
     script.write_text(BLENDER_SCRIPT)
     run = subprocess.run([python, str(script), *files], capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stderr[-3000:]
-    line = next(l for l in run.stdout.splitlines() if l.startswith("RESULT"))
+    line = next(x for x in run.stdout.splitlines() if x.startswith("RESULT"))
     result = json.loads(line[len("RESULT"):])
     for path, m in files.items():
         r = result[path]
@@ -215,7 +215,7 @@ def test_blender_imports_our_glb_and_the_fbx_command_works(tmp_path):
     run = subprocess.run([python, str(script), str(tmp_path / "walk.glb"), str(tmp_path / "clip.bvh"), expr],
                          capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stderr[-3000:]
-    result = json.loads(next(l for l in run.stdout.splitlines() if l.startswith("RESULT"))[len("RESULT"):])
+    result = json.loads(next(x for x in run.stdout.splitlines() if x.startswith("RESULT"))[len("RESULT"):])
     assert set(result["bones"]) >= {j.name for j in m.skeleton.joints if not j.end_site}
     # Blender keys glTF animations at its scene rate (24 fps): the clip's duration to within one of its frames
     assert abs(result["seconds"] - m.duration) <= result["frame_s"]

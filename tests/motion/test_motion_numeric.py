@@ -4,8 +4,18 @@ import numpy as np
 import pytest
 
 from snnctl.errors import MotionError
-from snnctl.motion import (SEARCH_ERROR, Triggers, cubic, err_mean, err_sum, find_triggers, linear, pchip, resample,
-                           to_frame_times)
+from snnctl.motion import (
+    SEARCH_ERROR,
+    Triggers,
+    cubic,
+    err_mean,
+    err_sum,
+    find_triggers,
+    linear,
+    pchip,
+    resample,
+    to_frame_times,
+)
 
 
 def test_err_formulas():

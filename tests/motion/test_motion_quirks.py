@@ -48,8 +48,8 @@ def _dm_clip(scale):
 QUIRKS = [
     ("extra.bvh", BVH + "0 1 0 13 23 33 8 9 10\n", ":22: 1 more frame line than the 3 declared on line 17; read the "
      "3 declared frames, ignored the rest", 3),
-    ("missing.bvh", BVH.rsplit("\n", 2)[0] + "\n", ":20: expected 3 frames (line 17), found 2 (file truncated?); read the 2 "
-     "frames present", 2),
+    ("missing.bvh", BVH.rsplit("\n", 2)[0] + "\n",
+     ":20: expected 3 frames (line 17), found 2 (file truncated?); read the 2 frames present", 2),
     ("crlf.bvh", BVH.replace("\n", "\r\n"), ":1: CRLF (Windows) line endings; read them as plain line ends", 3),
     ("tabs.bvh", BVH.replace("0 1 0 11 21 31", "0\t1\t0\t11\t21\t31"), ":20: tabs between the frame values; read "
      "them as spaces", 3),

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from snnctl.motion import bundled_path, read_deepmimic, write_bvh, read_bvh
+from snnctl.motion import bundled_path, read_bvh, read_deepmimic, write_bvh
 from snnctl.motion.deepmimic import choose_euler_order
 from snnctl.motion.kinematics import forward_kinematics, local_rotations, position_error, rotation_error_deg
 

@@ -14,7 +14,7 @@ SHARED_CMU = Path(__file__).resolve().parents[3] / "shared" / "data" / "cmu" / "
 def _raw_frames(path):
     lines = Path(path).read_text().splitlines()
     k = lines.index("MOTION")
-    return np.array([l.split() for l in lines[k + 3:] if l.strip()], dtype=float)
+    return np.array([line.split() for line in lines[k + 3:] if line.strip()], dtype=float)
 
 
 def _angle_diff_deg(a, b):

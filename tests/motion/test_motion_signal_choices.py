@@ -7,8 +7,18 @@ import pytest
 
 from snnctl.cli import main
 from snnctl.errors import MotionError, ParameterError
-from snnctl.motion import (AUTO_ROBUST_RATIO, Joint, Motion, Skeleton, choose_trigger_mode, detect_triggers,
-                           find_triggers, find_triggers_robust, load_bundled, write_bvh)
+from snnctl.motion import (
+    AUTO_ROBUST_RATIO,
+    Joint,
+    Motion,
+    Skeleton,
+    choose_trigger_mode,
+    detect_triggers,
+    find_triggers,
+    find_triggers_robust,
+    load_bundled,
+    write_bvh,
+)
 from snnctl.motion.clean import drop_rest_frames, rest_frames, still_dofs, still_tolerance
 from snnctl.motion.triggers import trigger_noise_ratio
 

@@ -2,8 +2,16 @@ import numpy as np
 import pytest
 
 from snnctl.errors import MotionError
-from snnctl.motion import (Triggers, add_trigger, find_triggers, find_triggers_robust, load_bundled, move_trigger,
-                           remove_trigger, target_staircase)
+from snnctl.motion import (
+    Triggers,
+    add_trigger,
+    find_triggers,
+    find_triggers_robust,
+    load_bundled,
+    move_trigger,
+    remove_trigger,
+    target_staircase,
+)
 from snnctl.motion.triggers import DEFAULT_MIN_EXCURSION, DEFAULT_MIN_EXCURSION_RAD
 
 

@@ -9,9 +9,19 @@ from scipy.integrate import quad
 from snnctl.errors import MotionError, ParameterError
 from snnctl.motion import load_bundled
 from snnctl.motion.error import SEARCH_ERROR
-from snnctl.motion.realism import (PositionVelocityError, dof_measures, ldlj, peak_fractions, peak_timing_error,
-                                   segment_bounds, segment_smoothness, smoothing_for_fps, sparc, velocity,
-                                   velocity_error)
+from snnctl.motion.realism import (
+    PositionVelocityError,
+    dof_measures,
+    ldlj,
+    peak_fractions,
+    peak_timing_error,
+    segment_bounds,
+    segment_smoothness,
+    smoothing_for_fps,
+    sparc,
+    velocity,
+    velocity_error,
+)
 
 DT = 1e-3
 

@@ -41,8 +41,10 @@ def test_structure_signs_and_loop():
 
 def test_weights_are_uniform_and_seeded():
     w = genome_to_word(PAPER_GENOMES["B3"])
-    W = lambda G: np.array([d["W"] for _, _, d in G.edges(data=True) if d["kind"] == "motor"])
-    a, b, c = W(word_to_graph(w, seed=1)), W(word_to_graph(w, seed=1)), W(word_to_graph(w, seed=2))
+    def motor_weights(G):
+        return np.array([d["W"] for _, _, d in G.edges(data=True) if d["kind"] == "motor"])
+
+    a, b, c = (motor_weights(word_to_graph(w, seed=s)) for s in (1, 1, 2))
     assert np.array_equal(a, b) and not np.array_equal(a, c)
     assert a.min() >= 0 and a.max() < 1 and len(a) == 100
     # the documented draw order: bus + then bus -, MN0..MN{n-1}

@@ -9,8 +9,7 @@ from snnctl.errors import SearchError
 from snnctl.lang import POOL_SIZES
 from snnctl.motion import cubic, load_bundled
 from snnctl.motion.error import err_mean
-from snnctl.search import START, evaluate, evaluate_genomes, fit_dof, make_task, mutate, tune_genes
-from snnctl.search import astar
+from snnctl.search import START, astar, evaluate, evaluate_genomes, fit_dof, make_task, mutate, tune_genes
 
 
 @pytest.fixture(scope="module")

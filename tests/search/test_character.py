@@ -1,20 +1,19 @@
 """Whole-character fitting: parallel, Dask, controller files, resume, reconstruction and transfer."""
 
 import json
-from dataclasses import replace
 import os
 import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from snnctl.errors import ControllerFileError, SchedulerError, SearchError, UnknownDOFError
 from snnctl.motion import load_bundled
-from snnctl.search import (fit_character, load_controllers, reconstruct, save_controllers,
-                           write_report)
+from snnctl.search import fit_character, load_controllers, reconstruct, save_controllers, write_report
 from snnctl.search.controllers import SCHEMA, controllers_to_data
 
 DOFS = ["RightKnee.z", "LeftKnee.z", "RightElbow.z"]

@@ -8,8 +8,8 @@ import pytest
 from snnctl.cli import main
 from snnctl.errors import SearchError
 from snnctl.motion import load_bundled
-from snnctl.motion.realism import PositionVelocityError, velocity_error
 from snnctl.motion.error import err_mean as track_error
+from snnctl.motion.realism import PositionVelocityError, velocity_error
 from snnctl.search import START, evaluate_genomes, fit_character, fit_dof, make_task, mutate
 
 DOF = "RightKnee.z"

@@ -8,8 +8,8 @@ facilitating words are slower on a step, which the test states.
 import numpy as np
 import pytest
 
-from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, simulate
 from snnctl.network import genome_graph
+from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, simulate
 from snnctl.sim.metrics import initial_jerk, step_metrics
 
 T0, N = 100, 1000

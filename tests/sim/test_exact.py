@@ -4,11 +4,12 @@ import numpy as np
 import pytest
 
 from snnctl.errors import BackendError, GraphError, ParameterError, SimulationInputError
-from snnctl.sim import DEFAULT_PARAMS, Params, available_backends, get_backend, simulate
 from snnctl.lang import genome_to_word, parse_word
 from snnctl.network import word_to_graph
+from snnctl.sim import DEFAULT_PARAMS, Params, available_backends, get_backend, simulate
 from snnctl.sim.inputs import check_theta_d, input_from_spec, read_angle_csv
-from snnctl.sim.reference import compile_batch, init_state, simulate as ref_simulate, step
+from snnctl.sim.reference import compile_batch, init_state, step
+from snnctl.sim.reference import simulate as ref_simulate
 
 P = DEFAULT_PARAMS
 
@@ -40,11 +41,11 @@ def test_lif_en_closed_form():
     pos = _mn_and_en(net)
     e = 0.01
     st = init_state(net, 0.0)
-    I = e * P.k_in
+    drive = e * P.k_in
     u = v = 0.0
     for n in range(60):
         st = step(st, np.array([e]), net)
-        u = u * P.du_eN + I
+        u = u * P.du_eN + drive
         v = v * P.dv_eN + u
         fired = v >= P.vth_eN
         if fired:

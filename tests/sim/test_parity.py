@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from snnctl.sim import simulate
-from snnctl.lang import PAPER_GENOMES as _PAPER, genome_to_word
+from snnctl.lang import PAPER_GENOMES as _PAPER
+from snnctl.lang import genome_to_word
 from snnctl.network import word_to_graph
+from snnctl.sim import simulate
 from snnctl.sim.parity_cases import compare, knee_angle, make_inputs
 
 N_STEPS = 300

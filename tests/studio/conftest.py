@@ -11,7 +11,6 @@ from fastapi.testclient import TestClient
 sys.path.insert(0, str(Path(__file__).parent))
 
 import studio_fake_engine  # noqa: E402
-
 from snnctl.studio import engine as real_engine  # noqa: E402  (a broken search layer fails here, loudly)
 from snnctl.studio._motion import load_default_motion  # noqa: E402
 from snnctl.studio.app import create_app  # noqa: E402

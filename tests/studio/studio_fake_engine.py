@@ -17,8 +17,8 @@ import numpy as np
 
 from snnctl.errors import ControllerFileError
 from snnctl.lang import format_word, genome_to_word, word_to_genome
-from snnctl.studio import _motion
 from snnctl.sim import DEFAULT_PARAMS
+from snnctl.studio import _motion
 from snnctl.studio.engine import LoadedSession, Outcome
 
 POOLS = (1, 5, 10, 15, 20, 35, 50)

@@ -71,7 +71,8 @@ def test_trigger_values_can_be_set(client):
 
 def test_word_edit_resimulates(client):
     fit = client.post(f"/api/dofs/{DOF}/retrain", json={}).json()
-    text = fit["word"].replace("MN[", "MN[1", 1) if "MN[1]" not in fit["word"] else fit["word"].replace("MN[1]", "MN[35]", 1)
+    word = fit["word"]
+    text = word.replace("MN[", "MN[1", 1) if "MN[1]" not in word else word.replace("MN[1]", "MN[35]", 1)
     r = client.put(f"/api/dofs/{DOF}/word", json={"text": text})
     assert r.status_code == 200, r.text
     d = r.json()
@@ -118,7 +119,6 @@ def test_saved_file_is_read_by_the_search_layer(client, tmp_path):
 
 def test_startup_from_controller_file(walk, engine, tmp_path, client):
     from conftest import authed
-
     from snnctl.studio.app import create_app
 
     client.post(f"/api/dofs/{DOF}/retrain", json={})

@@ -21,6 +21,9 @@ CHROMIUM = Path("/usr/bin/chromium")
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
         "--disable-sync", "--no-first-run"]
 DOCS_SHOT = Path(__file__).resolve().parents[2] / "docs" / "studio.png"
+#: The reconstructed LeftKnee.z track as the page holds it.
+KNEE_TRACK_JS = ("() => window.studio.state.angles.map("
+                 "r => r[window.studio.motion.dof_names.indexOf('LeftKnee.z')])")
 
 if not CHROMIUM.exists():
     pytest.skip("!!! BROWSER TEST SKIPPED: /usr/bin/chromium is missing (apt-get install chromium); the studio's "
@@ -104,7 +107,7 @@ def test_select_joint_add_trigger_retrain(server, studio_app, tmp_path):
         page.click("#retrain")
         page.wait_for_function("() => window.studio.detail.word !== null && !window.studio.busy", timeout=20_000)
         before = _detail(page)
-        rec_before = page.evaluate("() => window.studio.state.angles.map(r => r[window.studio.motion.dof_names.indexOf('LeftKnee.z')])")
+        rec_before = page.evaluate(KNEE_TRACK_JS)
         assert np.allclose(rec_before, before["theta"])
         page.screenshot(path=str(shots / "2-fitted.png"))
 
@@ -124,7 +127,7 @@ def test_select_joint_add_trigger_retrain(server, studio_app, tmp_path):
         after = _detail(page)
         assert len(after["trigger_times"]) == len(tt) + 1
         assert not np.allclose(after["theta"], before["theta"]), "the reconstruction did not change"
-        rec_after = page.evaluate("() => window.studio.state.angles.map(r => r[window.studio.motion.dof_names.indexOf('LeftKnee.z')])")
+        rec_after = page.evaluate(KNEE_TRACK_JS)
         assert np.allclose(rec_after, after["theta"]) and not np.allclose(rec_after, rec_before)
         page.click("#play")  # pause on a telling pose for the screenshot
         page.evaluate("() => { window.studio.t = 0.45; }")
@@ -157,8 +160,9 @@ def _check_layout(page):
     assert not clipped, f"joint names cut off in the tree: {clipped}"
     ticks = page.evaluate("() => window.studio.plot.ticks()")
     assert ticks["x"] and ticks["x"][-1]["right"] <= ticks["width"] and ticks["x"][0]["left"] >= 0
-    for t in [x["t"] for x in ticks["x"]] + ticks["y"]:
-        step = abs(ticks["x"][1]["t"] - ticks["x"][0]["t"]) if t in [x["t"] for x in ticks["x"]] else abs(ticks["y"][1] - ticks["y"][0])
+    x_ticks = [x["t"] for x in ticks["x"]]
+    for t in x_ticks + ticks["y"]:
+        step = abs(x_ticks[1] - x_ticks[0]) if t in x_ticks else abs(ticks["y"][1] - ticks["y"][0])
         assert abs(t / step - round(t / step)) < 1e-6, (t, step)
     for step in (abs(ticks["x"][1]["t"] - ticks["x"][0]["t"]), abs(ticks["y"][1] - ticks["y"][0])):
         mant = step / 10 ** np.floor(np.log10(step))

@@ -49,7 +49,8 @@ def _start(cwd, *args):
     proc = subprocess.Popen([sys.executable, "-m", "snnctl", "studio", "--port", "0", *args], cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = proc.stdout.readline()
-    assert line.startswith("snnctl studio: walk at http://127.0.0.1:"), (line, proc.stderr.read() if proc.poll() else "")
+    assert line.startswith("snnctl studio: walk at http://127.0.0.1:"), (
+        line, proc.stderr.read() if proc.poll() else "")
     return proc, line.split(" at ")[1].split()[0]
 
 

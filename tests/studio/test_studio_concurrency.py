@@ -121,7 +121,6 @@ def test_time_budget_stops_the_search_and_keeps_the_best():
     from dataclasses import replace
 
     from conftest import authed
-
     from snnctl.motion import load_bundled
     from snnctl.studio.app import create_app
 

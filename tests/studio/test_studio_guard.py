@@ -68,8 +68,8 @@ def test_local_host_names_pass(raw, host):
 @pytest.mark.parametrize("url", ["/", "/api/state", "/api/motion", "/api/dofs/RightKnee.z", "/api/export.bvh",
                                  "/api/session/controllers.json", "/openapi.json", "/api/health"])
 def test_token_is_required(raw, url):
-    for headers in ({}, {"X-Snnctl-Token": "wrong"}, {"Authorization": "token wrong"}, {"Cookie": "snnctl_studio_token_8765=x"},
-                    {"Cookie": "snnctl_studio_token_9999=t0ken-abc"}):
+    for headers in ({}, {"X-Snnctl-Token": "wrong"}, {"Authorization": "token wrong"},
+                    {"Cookie": "snnctl_studio_token_8765=x"}, {"Cookie": "snnctl_studio_token_9999=t0ken-abc"}):
         r = raw.get(url, headers=headers)
         assert r.status_code == 403, (url, headers)
         assert "token" in r.json()["detail"]

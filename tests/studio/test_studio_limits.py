@@ -6,7 +6,6 @@ import json
 import pytest
 
 from conftest import authed
-
 from snnctl.studio.app import create_app
 from snnctl.studio.models import MAX_FF_PATHS
 

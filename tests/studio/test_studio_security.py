@@ -53,8 +53,8 @@ def test_raw_traversal_below_the_http_client(walk, fake):
             sent.append(msg)
 
         scope = {"type": "http", "method": "GET", "path": path, "raw_path": path.encode(), "query_string": b"",
-                 "headers": [(b"host", b"127.0.0.1:8765")], "http_version": "1.1", "scheme": "http", "server": ("t", 80), "client": ("t", 1),
-                 "root_path": ""}
+                 "headers": [(b"host", b"127.0.0.1:8765")], "http_version": "1.1", "scheme": "http",
+                 "server": ("t", 80), "client": ("t", 1), "root_path": ""}
         await app(scope, receive, send)
         status = next(m["status"] for m in sent if m["type"] == "http.response.start")
         body = b"".join(m.get("body", b"") for m in sent if m["type"] == "http.response.body")

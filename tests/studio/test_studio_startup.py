@@ -10,7 +10,6 @@ from pathlib import Path
 import pytest
 
 from conftest import authed
-
 from snnctl.studio.app import create_app
 
 DOF = "RightKnee.z"

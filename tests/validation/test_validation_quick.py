@@ -35,7 +35,8 @@ def test_provenance_records_settings_code_version_and_machine(tmp_path, monkeypa
     assert prov["code_version"] != "unknown"  # the tests run from a checkout
     P.save_results(tmp_path, "x", None, {"n": 1}, args)
     saved = json.loads((tmp_path / "x.json").read_text())
-    assert saved["n"] == 1 and saved["code_version"] == prov["code_version"] and saved["settings"]["options"]["words"] == 3
+    assert saved["n"] == 1 and saved["code_version"] == prov["code_version"]
+    assert saved["settings"]["options"]["words"] == 3
     monkeypatch.setattr(P, "HERE", tmp_path / "not_a_checkout" / "validation")
     (tmp_path / "not_a_checkout" / "validation").mkdir(parents=True)
     assert P.code_version() == "unknown"
