@@ -27,8 +27,10 @@ import os
 import stat
 import tempfile
 import threading
+from collections.abc import Iterable
 from pathlib import Path
 
+from snnctl._types import StrPath
 from snnctl.errors import OutputFileError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "check_output", "check_writable_folder", "same_file"]
@@ -36,26 +38,26 @@ __all__ = ["atomic_write_bytes", "atomic_write_text", "check_output", "check_wri
 _umask_lock = threading.Lock()
 
 
-def _umask():
+def _umask() -> int:
     with _umask_lock:  # reading the umask means setting it; keep other threads out meanwhile
         mask = os.umask(0o022)
         os.umask(mask)
     return mask
 
 
-def _mode_for(path):
+def _mode_for(path: Path) -> int:
     try:
         return stat.S_IMODE(path.stat().st_mode)
     except FileNotFoundError:
         return 0o666 & ~_umask()
 
 
-def _fail(path, exc):
+def _fail(path: StrPath, exc: OSError) -> OutputFileError:
     reason = exc.strerror or str(exc)
     return OutputFileError(f"{path}: cannot write ({reason}); choose a place you can write to")
 
 
-def atomic_write_bytes(path, data: bytes) -> None:
+def atomic_write_bytes(path: StrPath, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename."""
     path = Path(path)
     try:
@@ -86,21 +88,21 @@ def atomic_write_bytes(path, data: bytes) -> None:
         raise
 
 
-def atomic_write_text(path, text: str) -> None:
+def atomic_write_text(path: StrPath, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def same_file(a, b) -> bool:
+def same_file(a: StrPath, b: StrPath) -> bool:
     """Whether paths ``a`` and ``b`` name the same file (following links; a missing file by its full path)."""
-    a, b = Path(a), Path(b)
+    pa, pb = Path(a), Path(b)
     try:
-        return os.path.samefile(a, b)
+        return os.path.samefile(pa, pb)
     except OSError:
-        return a.resolve() == b.resolve()
+        return pa.resolve() == pb.resolve()
 
 
-def check_output(path, *, inputs=()) -> None:
+def check_output(path: StrPath, *, inputs: Iterable[StrPath | None] = ()) -> None:
     """Refuse an output ``path`` that is one of the ``inputs`` or an existing folder, before any work starts."""
     p = Path(path)
     for src in inputs:
@@ -112,7 +114,7 @@ def check_output(path, *, inputs=()) -> None:
     check_writable_folder(p.parent, path)
 
 
-def check_writable_folder(folder, what=None) -> None:
+def check_writable_folder(folder: StrPath, what: StrPath | None = None) -> None:
     """Refuse, before any work, a folder that cannot be created or written in (probed with a temporary file)."""
     what = folder if what is None else what
     f = Path(folder)

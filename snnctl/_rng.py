@@ -7,7 +7,7 @@ import numpy as np
 __all__ = ["make_rng"]
 
 
-def make_rng(seed=None):
+def make_rng(seed: int | np.random.Generator | None = None) -> np.random.Generator:
     """Return a :class:`numpy.random.Generator` for ``seed``.
 
     ``seed`` may be an int, ``None`` (fresh entropy) or a Generator (returned as is).

@@ -15,6 +15,8 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 __all__ = [
     "SnnctlError",
     "WordSyntaxError",
@@ -59,7 +61,8 @@ class WordSyntaxError(SnnctlError, ValueError):
         File name (or ``"<string>"``).
     """
 
-    def __init__(self, message, *, line=0, column=0, context="", expected=(), label=None, source="<string>"):
+    def __init__(self, message: str, *, line: int = 0, column: int = 0, context: str = "",
+                 expected: Iterable[str] = (), label: str | None = None, source: str = "<string>") -> None:
         self.line = line
         self.column = column
         self.context = context
@@ -104,7 +107,7 @@ class MotionFormatError(MotionError):
 class UnknownDOFError(SnnctlError, KeyError):
     """A DOF name that the motion does not have; the message lists close matches."""
 
-    def __str__(self):  # KeyError would repr() the message
+    def __str__(self) -> str:  # KeyError would repr() the message
         return str(self.args[0]) if self.args else ""
 
 

@@ -8,10 +8,12 @@ catalogue and checks each example produces its label.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
+from typing import Any
 
 __all__ = ["CATALOGUE", "label_for"]
 
-def _net(body):
+def _net(body: str) -> str:
     return "net theta_d -> theta { " + body + " }"
 
 
@@ -84,15 +86,16 @@ CATALOGUE = {
 
 
 @functools.cache
-def _parse_fn():
+def _parse_fn() -> Callable[[str], Any]:
     from snnctl.lang.parse import parser
 
     return parser().parse
 
 
-def label_for(exc, text):
+def label_for(exc: Any, text: str) -> str | None:
     """Return the catalogue label whose examples fail like ``exc`` does, or ``None``."""
     try:
-        return exc.match_examples(_parse_fn(), CATALOGUE, use_accepts=True)
+        label: str | None = exc.match_examples(_parse_fn(), CATALOGUE, use_accepts=True)
+        return label
     except Exception:  # match_examples must never mask the real error
         return None

@@ -17,24 +17,32 @@ True
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
 
 from snnctl._rng import make_rng
 from snnctl.lang.genome import POOL_SIZES, all_genomes, genome_to_word
 from snnctl.lang.parse import parse_word, parser
+from snnctl.lang.word import Word
 
 __all__ = ["genome_words", "sample_text", "sample_words"]
 
 
-def genome_words():
+def genome_words() -> Iterator[tuple[tuple[int, ...], Word]]:
     """Yield ``(genome, word)`` for all 1,568 genomes."""
     for g in all_genomes():
         yield g, genome_to_word(g)
 
 
+_Tables = tuple[dict[str, list[list[tuple[bool, str]]]], dict[str, Any], dict[str, float]]
+
+
 @functools.cache
-def _grammar_tables():
+def _grammar_tables() -> _Tables:
     lk = parser()
-    rules = {}
+    rules: dict[str, list[list[tuple[bool, str]]]] = {}
     for r in lk.rules:
         rules.setdefault(r.origin.name, []).append([(s.is_term, s.name) for s in r.expansion])
     terminals = {t.name: t.pattern for t in lk.terminals}
@@ -52,9 +60,10 @@ def _grammar_tables():
     return rules, terminals, shortest
 
 
-def _terminal_text(name, pattern, rng, max_pool, p_genome_pool):
+def _terminal_text(name: str, pattern: Any, rng: np.random.Generator, max_pool: int, p_genome_pool: float) -> str:
     if pattern.type == "str":
-        return pattern.value
+        value: str = pattern.value
+        return value
     if name == "SIZE":
         if rng.random() < p_genome_pool:
             return str(POOL_SIZES[rng.integers(len(POOL_SIZES))])
@@ -62,7 +71,8 @@ def _terminal_text(name, pattern, rng, max_pool, p_genome_pool):
     raise ValueError(f"no sampler for terminal {name} ({pattern.value!r})")  # pragma: no cover
 
 
-def sample_text(*, seed=None, max_depth=12, p_extend=0.25, max_pool=60, p_genome_pool=0.7):
+def sample_text(*, seed: int | np.random.Generator | None = None, max_depth: int = 12, p_extend: float = 0.25,
+                max_pool: int = 60, p_genome_pool: float = 0.7) -> str:
     """Return the text of one random derivation of the grammar.
 
     Parameters
@@ -80,12 +90,12 @@ def sample_text(*, seed=None, max_depth=12, p_extend=0.25, max_pool=60, p_genome
     """
     rng = make_rng(seed)
     rules, terminals, shortest = _grammar_tables()
-    out = []
+    out: list[str] = []
 
-    def length(exp):
+    def length(exp: list[tuple[bool, str]]) -> float:
         return sum(1 if is_term else shortest[sym] for is_term, sym in exp)
 
-    def derive(name, depth):
+    def derive(name: str, depth: int) -> None:
         expansions = sorted(rules[name], key=length)
         if depth >= max_depth or len(expansions) == 1:
             exp = expansions[0]
@@ -102,7 +112,7 @@ def sample_text(*, seed=None, max_depth=12, p_extend=0.25, max_pool=60, p_genome
     return " ".join(out)
 
 
-def sample_words(n, *, seed=None, **options):
+def sample_words(n: int, *, seed: int | np.random.Generator | None = None, **options: Any) -> list[Word]:
     """Return ``n`` random words (parsed derivations of :func:`sample_text`); options as there."""
     rng = make_rng(seed)
     return [parse_word(sample_text(seed=rng, **options)) for _ in range(n)]

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import itertools
 import numbers
+from collections.abc import Iterable, Iterator
+from typing import Any
 
 from snnctl.errors import GenomeError, NotRepresentableError
 from snnctl.lang.word import Bus, FbPath, FfPath, Syn, Word
@@ -39,7 +41,7 @@ GENE_NAMES = ("speed", "fac+", "fac-", "adapt+", "adapt-", "n+", "n-")
 PAPER_GENOMES = {"B1": (0, 0, 0, 0, 0, 1, 1), "B2": (1, 0, 1, 1, 0, 15, 15), "B3": (1, 1, 1, 1, 1, 50, 50)}
 
 
-def validate_genome(genome):
+def validate_genome(genome: Iterable[Any]) -> tuple[int, ...]:
     """Return ``genome`` as a tuple of 7 ints, or raise :class:`GenomeError` naming the bad gene.
 
     >>> validate_genome([0, 0, 0, 0, 0, 1, 2])
@@ -53,21 +55,21 @@ def validate_genome(genome):
         raise GenomeError(f"a genome is a sequence of 7 numbers, not {genome!r}") from None
     if len(values) != 7:
         raise GenomeError(f"a genome has 7 numbers [{', '.join(GENE_NAMES)}], this one has {len(values)}")
-    out = []
+    out: list[int] = []
     for i, (name, v) in enumerate(zip(GENE_NAMES, values), 1):
         if isinstance(v, bool) or not isinstance(v, numbers.Real) or not float(v).is_integer():
             raise GenomeError(f"gene {i} ({name}) is {v!r}; genes are whole numbers")
-        v = int(v)
-        if i <= 5 and v not in (0, 1):
-            raise GenomeError(f"gene {i} ({name}) is {v}; allowed values are 0 and 1")
-        if i > 5 and v not in POOL_SIZES:
-            raise GenomeError(f"gene {i} ({name}) is {v}; allowed pool sizes are "
+        g = int(v) if isinstance(v, numbers.Integral) else int(float(v))
+        if i <= 5 and g not in (0, 1):
+            raise GenomeError(f"gene {i} ({name}) is {g}; allowed values are 0 and 1")
+        if i > 5 and g not in POOL_SIZES:
+            raise GenomeError(f"gene {i} ({name}) is {g}; allowed pool sizes are "
                               f"{', '.join(map(str, POOL_SIZES))}")
-        out.append(v)
+        out.append(g)
     return tuple(out)
 
 
-def parse_genome(text):
+def parse_genome(text: str) -> tuple[int, ...]:
     """Parse ``"1,0,1,1,0,15,15"`` (brackets and spaces allowed) into a valid genome tuple.
 
     >>> parse_genome("[1, 0, 1, 1, 0, 15, 15]")
@@ -75,7 +77,7 @@ def parse_genome(text):
     """
     body = text.strip().removeprefix("[").removesuffix("]")
     parts = [p.strip() for p in body.replace(" ", ",").split(",") if p.strip()]
-    values = []
+    values: list[int] = []
     for i, p in enumerate(parts, 1):
         try:
             values.append(int(p))
@@ -84,7 +86,7 @@ def parse_genome(text):
     return validate_genome(values)
 
 
-def genome_to_word(genome):
+def genome_to_word(genome: Iterable[Any]) -> Word:
     """Return the canonical :class:`Word` of a genome."""
     speed, fac_p, fac_m, ad_p, ad_m, n_p, n_m = validate_genome(genome)
     fb = FbPath() if speed else None
@@ -92,7 +94,7 @@ def genome_to_word(genome):
                 Bus("-", (FfPath(Syn(bool(fac_m), bool(ad_m))),), fb, n_m))
 
 
-def genome_reason(word):
+def genome_reason(word: Word) -> str | None:
     """Why ``word`` has no genome, or ``None`` when it has one."""
     reasons = []
     for b in word.buses:
@@ -107,7 +109,7 @@ def genome_reason(word):
     return "; ".join(reasons) or None
 
 
-def word_to_genome(word):
+def word_to_genome(word: Word) -> tuple[int, ...]:
     """Return the genome of ``word``, or raise :class:`NotRepresentableError` saying why there is none."""
     reason = genome_reason(word)
     if reason:
@@ -117,13 +119,13 @@ def word_to_genome(word):
     return (int(p.fb is not None), int(sp.fac), int(sm.fac), int(sp.adapt), int(sm.adapt), p.pool, m.pool)
 
 
-def all_genomes():
+def all_genomes() -> Iterator[tuple[int, ...]]:
     """Iterate over all 2^5 · 7^2 = 1,568 genomes, in lexicographic order."""
     for bits in itertools.product((0, 1), repeat=5):
         for n_p, n_m in itertools.product(POOL_SIZES, repeat=2):
             yield (*bits, n_p, n_m)
 
 
-def format_genome(genome):
+def format_genome(genome: Iterable[Any]) -> str:
     """``(1, 0, ...)`` → ``"[1,0,...]"``."""
     return "[" + ",".join(str(int(g)) for g in genome) + "]"

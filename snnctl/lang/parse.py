@@ -16,7 +16,10 @@ Examples
 from __future__ import annotations
 
 import functools
+import os
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 import lark
 
@@ -38,25 +41,25 @@ _TERMINAL_WORDS = {
 }
 
 
-def grammar_path():
+def grammar_path() -> Path:
     """Path of the ``.lark`` file the parser is built from."""
     return Path(__file__).with_name(_GRAMMAR_FILE)
 
 
-def grammar_text():
+def grammar_text() -> str:
     """Text of the grammar (the source of truth of the language)."""
     return grammar_path().read_text(encoding="utf-8")
 
 
 @functools.cache
-def parser():
+def parser() -> lark.Lark:
     """The shared LALR :class:`lark.Lark` parser (built once)."""
     return lark.Lark.open(_GRAMMAR_FILE, rel_to=__file__, parser="lalr", propagate_positions=True,
                           maybe_placeholders=False)
 
 
-def _terminal_words(names):
-    out = []
+def _terminal_words(names: Iterable[str]) -> list[str]:
+    out: list[str] = []
     for name in sorted(names):
         if name in _TERMINAL_WORDS:
             out.append(_TERMINAL_WORDS[name])
@@ -70,7 +73,7 @@ def _terminal_words(names):
     return out
 
 
-def _syntax_error(exc, text, source):
+def _syntax_error(exc: lark.UnexpectedInput, text: str, source: str) -> WordSyntaxError:
     from snnctl.lang.catalogue import label_for
 
     label = label_for(exc, text)
@@ -83,9 +86,10 @@ def _syntax_error(exc, text, source):
     if isinstance(exc, lark.UnexpectedEOF) or getattr(getattr(exc, "token", None), "type", None) == "$END":
         found = "the end of the word"
     elif isinstance(exc, lark.UnexpectedCharacters):
-        found = repr(text[exc.pos_in_stream]) if exc.pos_in_stream < len(text) else "the end of the word"
+        pos = len(text) if exc.pos_in_stream is None else exc.pos_in_stream
+        found = repr(text[pos]) if pos < len(text) else "the end of the word"
     else:
-        found = repr(str(exc.token))
+        found = repr(str(getattr(exc, "token", "")))
     msg = f"{source}:{line}:{column}: unexpected {found}"
     if label:
         msg += f": {label}"
@@ -97,7 +101,7 @@ def _syntax_error(exc, text, source):
                            source=source)
 
 
-def parse_tree(text, *, source="<string>"):
+def parse_tree(text: str, *, source: str = "<string>") -> lark.Tree[lark.Token]:
     """Parse ``text`` into lark's derivation tree (rule names as in the grammar)."""
     try:
         return parser().parse(text)
@@ -105,75 +109,75 @@ def parse_tree(text, *, source="<string>"):
         raise _syntax_error(exc, text, source) from None
 
 
-def _pos(meta_or_token):
+def _pos(meta_or_token: Any) -> tuple[int, int | None] | None:
     line = getattr(meta_or_token, "line", None)
     return None if line is None else (line, getattr(meta_or_token, "column", None))
 
 
-class _ToWord(lark.Transformer):
+class _ToWord(lark.Transformer[lark.Token, Any]):
     """A derivation → a :class:`Word` (one transformer for one stage)."""
 
-    def __init__(self, text, source):
+    def __init__(self, text: str, source: str) -> None:
         super().__init__()
         self._text = text
         self._source = source
 
-    def start(self, children):
+    def start(self, children: list[Any]) -> Any:
         return children[0]
 
-    def net(self, children):
+    def net(self, children: list[Any]) -> Any:
         return children[-1]
 
-    def buses(self, children):
+    def buses(self, children: list[Any]) -> Any:
         return Word(*children)
 
     @lark.v_args(meta=True)
-    def bus_plus(self, meta, children):
+    def bus_plus(self, meta: Any, children: list[Any]) -> Any:
         return self._bus("+", meta, children)
 
     @lark.v_args(meta=True)
-    def bus_minus(self, meta, children):
+    def bus_minus(self, meta: Any, children: list[Any]) -> Any:
         return self._bus("-", meta, children)
 
-    def _bus(self, sign, meta, children):
+    def _bus(self, sign: str, meta: Any, children: list[Any]) -> Bus:
         (ff, fb), (pool, pool_pos) = children
         return Bus(sign, ff, fb, pool, pos=_pos(meta), pool_pos=pool_pos)
 
-    def path_ens(self, children):
+    def path_ens(self, children: list[Any]) -> Any:
         ff = children[0]
         fb = children[1] if len(children) > 1 else None
         return ff, fb
 
-    def ff_path_ens(self, children):
+    def ff_path_ens(self, children: list[Any]) -> Any:
         return tuple(children)
 
-    def fb_path_ens(self, children):
+    def fb_path_ens(self, children: list[Any]) -> Any:
         return children[0]
 
     @lark.v_args(meta=True)
-    def static_ff_path(self, meta, children):
+    def static_ff_path(self, meta: Any, children: list[Any]) -> Any:
         return FfPath(Syn(), pos=_pos(meta))
 
     @lark.v_args(meta=True)
-    def dynamic_ff_path(self, meta, children):
+    def dynamic_ff_path(self, meta: Any, children: list[Any]) -> Any:
         return FfPath(children[1], pos=_pos(meta))
 
     @lark.v_args(meta=True)
-    def fb_path(self, meta, children):
+    def fb_path(self, meta: Any, children: list[Any]) -> Any:
         return FbPath(pos=_pos(meta))
 
-    def con(self, children):
+    def con(self, children: list[Any]) -> Any:
         return Syn()
 
-    def dyn_con(self, children):
+    def dyn_con(self, children: list[Any]) -> Any:
         kinds = {t.type for t in children}
         return Syn(fac="FAC" in kinds, adapt="ADAPT" in kinds)
 
-    def ecm(self, children):
+    def ecm(self, children: list[Any]) -> Any:
         return children[0]
 
     @lark.v_args(meta=True)
-    def mn_pool(self, meta, children):
+    def mn_pool(self, meta: Any, children: list[Any]) -> Any:
         tok = children[0]
         size = int(tok) if len(tok) <= len(str(MAX_POOL)) else MAX_POOL + 1  # no int() of a 5000-digit text
         if size > MAX_POOL:
@@ -187,7 +191,7 @@ class _ToWord(lark.Transformer):
         return size, _pos(meta)
 
 
-def parse_word(text, *, source="<string>"):
+def parse_word(text: str, *, source: str = "<string>") -> Word:
     """Parse the text of one controller word.
 
     Parameters
@@ -221,14 +225,15 @@ def parse_word(text, *, source="<string>"):
                                  f"{MAX_WORD_CHARS:,}; see docs/limits.md")
     tree = parse_tree(text, source=source)
     try:
-        return _ToWord(text, source).transform(tree)
+        word: Word = _ToWord(text, source).transform(tree)
+        return word
     except lark.exceptions.VisitError as exc:
         if isinstance(exc.orig_exc, WordSyntaxError):
             raise exc.orig_exc from None
         raise
 
 
-def read_word(path):
+def read_word(path: str | os.PathLike[str]) -> Word:
     """Read and parse a word file (``.snn``); errors name the file."""
     p = Path(path)
     if not p.is_file():

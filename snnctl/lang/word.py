@@ -28,7 +28,7 @@ class Syn:
     adapt: bool = False
 
     @property
-    def dynamic(self):
+    def dynamic(self) -> bool:
         return self.fac or self.adapt
 
 
@@ -37,14 +37,14 @@ class FfPath:
     """A feed-forward pathway: one eN (rule 11) and its connection to the bus's MN pool."""
 
     syn: Syn = Syn()
-    pos: tuple | None = field(default=None, compare=False)
+    pos: tuple[int, int | None] | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class FbPath:
     """The speed feedback pathway: a dN carrying the derivative of θ, with a static connection (rule 8)."""
 
-    pos: tuple | None = field(default=None, compare=False)
+    pos: tuple[int, int | None] | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -52,11 +52,11 @@ class Bus:
     """One of the two parallel buses; ``sign`` is ``"+"`` (increases θ) or ``"-"`` (decreases θ)."""
 
     sign: str
-    ff: tuple = (FfPath(),)
+    ff: tuple[FfPath, ...] = (FfPath(),)
     fb: FbPath | None = None
     pool: int = 1
-    pos: tuple | None = field(default=None, compare=False)
-    pool_pos: tuple | None = field(default=None, compare=False)
+    pos: tuple[int, int | None] | None = field(default=None, compare=False)
+    pool_pos: tuple[int, int | None] | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -67,15 +67,15 @@ class Word:
     minus: Bus
 
     @property
-    def buses(self):
+    def buses(self) -> tuple[Bus, Bus]:
         return (self.plus, self.minus)
 
 
-def _syn_text(syn):
+def _syn_text(syn: Syn) -> str:
     return " ".join(["syn"] + (["fac"] if syn.fac else []) + (["adapt"] if syn.adapt else []))
 
 
-def _bus_lines(bus):
+def _bus_lines(bus: Bus) -> list[str]:
     lines = [f"ff eN => {_syn_text(p.syn)}" for p in bus.ff]
     if bus.fb is not None:
         lines.append("fb dN => syn")
@@ -83,7 +83,7 @@ def _bus_lines(bus):
     return lines
 
 
-def format_word(word, *, layout="block"):
+def format_word(word: Word, *, layout: str = "block") -> str:
     """Return the canonical text of ``word``.
 
     Parameters

@@ -15,6 +15,16 @@ speed feedback neuron dN takes θ's derivative and inhibits the bus's eN (a bar-
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
+if TYPE_CHECKING:
+    import networkx as nx
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    from snnctl._types import StrPath
+
 __all__ = ["draw_graph", "save_drawing"]
 
 _COLOURS = {"eN": "#4c72b0", "dN": "#55a868", "PSI": "#c44e52", "MN": "#8172b2", "input": "#dddddd",
@@ -22,7 +32,7 @@ _COLOURS = {"eN": "#4c72b0", "dN": "#55a868", "PSI": "#c44e52", "MN": "#8172b2",
 _MAX_DRAWN_MN = 6
 
 
-def _circle(ax, xy, kind, label, r=0.22):
+def _circle(ax: Axes, xy: tuple[float, float], kind: str, label: str, r: float = 0.22) -> None:
     from matplotlib.patches import Circle
 
     ax.add_patch(Circle(xy, r, facecolor=_COLOURS[kind], edgecolor="black", lw=1, zorder=3))
@@ -30,13 +40,14 @@ def _circle(ax, xy, kind, label, r=0.22):
             else "black", zorder=4)
 
 
-def _arrow(ax, a, b, *, inhibitory=False, lw=1.0, ls="-", color="black"):
+def _arrow(ax: Axes, a: tuple[float, float], b: tuple[float, float], *, inhibitory: bool = False, lw: float = 1.0,
+           ls: str = "-", color: str = "black") -> None:
     style = "-[" if inhibitory else "-|>"
     ax.annotate("", xy=b, xytext=a, arrowprops=dict(arrowstyle=style, lw=lw, ls=ls, color=color,
                                                     shrinkA=9, shrinkB=9), zorder=2)
 
 
-def draw_graph(G, *, ax=None, title=None):
+def draw_graph(G: nx.DiGraph, *, ax: Axes | None = None, title: str | None = None) -> Figure:
     """Draw ``G`` and return the matplotlib Figure."""
     import matplotlib.pyplot as plt
 
@@ -44,7 +55,7 @@ def draw_graph(G, *, ax=None, title=None):
         fig, ax = plt.subplots(figsize=(7.5, 6.2))
         fig.subplots_adjust(left=0.02, right=0.98, top=0.94, bottom=0.16)  # room for the legend below
     else:
-        fig = ax.figure
+        fig = cast("Figure", ax.figure)
     ax.set_aspect("equal")
     ax.axis("off")
     _circle(ax, (0.0, 0.0), "input", "θd")
@@ -103,11 +114,11 @@ def draw_graph(G, *, ax=None, title=None):
     return fig
 
 
-def _legend(ax, *, dn=True, psi=True, fac=True):
+def _legend(ax: Axes, *, dn: bool = True, psi: bool = True, fac: bool = True) -> None:
     """The neuron kinds and connection types drawn, below the drawing (outside the axes, so over nothing)."""
     from matplotlib.lines import Line2D
 
-    def dot(kind, label):
+    def dot(kind: str, label: str) -> Line2D:
         return Line2D([], [], ls="", marker="o", ms=9, mfc=_COLOURS[kind], mec="black", label=label)
 
     handles = [dot("eN", "eN: error neuron"), dot("MN", "MN: motor neuron")]
@@ -123,7 +134,7 @@ def _legend(ax, *, dn=True, psi=True, fac=True):
               frameon=False, handlelength=2.2, columnspacing=1.2)
 
 
-def save_drawing(G, path, *, title=None, dpi=120):
+def save_drawing(G: nx.DiGraph, path: StrPath, *, title: str | None = None, dpi: float = 120) -> None:
     """Draw ``G`` and write a PNG atomically."""
     import io
 

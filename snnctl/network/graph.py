@@ -18,12 +18,15 @@ Examples
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import networkx as nx
+import numpy as np
 
 from snnctl._rng import make_rng
 from snnctl.lang.genome import genome_reason, word_to_genome
-from snnctl.lang.word import format_word
+from snnctl.lang.word import Word, format_word
 from snnctl.limits import MAX_NEURONS, MAX_SYNAPSES, check_limit
 
 __all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "word_to_graph", "genome_graph",
@@ -36,7 +39,7 @@ NEURON_KINDS = ("eN", "dN", "PSI", "MN")
 SYNAPSE_KINDS = ("input", "feedback", "derivative", "speed", "static", "motor", "presynaptic", "actuation")
 
 
-def _positive(name, value):
+def _positive(name: str, value: Any) -> float:
     import math
 
     from snnctl.errors import GraphError
@@ -46,7 +49,8 @@ def _positive(name, value):
     return float(value)
 
 
-def word_to_graph(word, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
+def word_to_graph(word: Word, *, seed: int | np.random.Generator = 0, gain: float = 1.0, speed: float = 1.0,
+                  scale: float = 1.0) -> nx.DiGraph:
     """Compile a :class:`~snnctl.lang.word.Word` into its network graph.
 
     Parameters
@@ -73,7 +77,7 @@ def word_to_graph(word, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
     reason = genome_reason(word)
     G = nx.DiGraph(schema=SCHEMA, word=format_word(word, layout="line"),
                    genome=None if reason else list(word_to_genome(word)), genome_reason=reason,
-                   input=INPUT, output=OUTPUT, seed=int(seed) if not hasattr(seed, "integers") else None)
+                   input=INPUT, output=OUTPUT, seed=None if isinstance(seed, np.random.Generator) else int(seed))
     G.add_node(INPUT, kind="input")
     G.add_node(OUTPUT, kind="joint", scale=scale)
     feedback = []
@@ -112,7 +116,8 @@ def word_to_graph(word, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
     return G
 
 
-def genome_graph(genome, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
+def genome_graph(genome: Iterable[int], *, seed: int | np.random.Generator = 0, gain: float = 1.0,
+                 speed: float = 1.0, scale: float = 1.0) -> nx.DiGraph:
     """The graph of a 7-number genome's canonical word: ``word_to_graph(genome_to_word(genome), ...)``.
 
     >>> genome_graph([0, 0, 0, 0, 0, 1, 1]).graph["genome"]
@@ -121,7 +126,7 @@ def genome_graph(genome, *, seed=0, gain=1.0, speed=1.0, scale=1.0):
     from snnctl.lang import genome_to_word
 
     return word_to_graph(genome_to_word(list(genome)), seed=seed, gain=gain, speed=speed, scale=scale)
-def word_size(word):
+def word_size(word: Word) -> tuple[int, int]:
     """``(neurons, synapses)`` of the network :func:`word_to_graph` would build, counted from the word alone.
 
     >>> from snnctl.lang import genome_to_word
@@ -138,7 +143,7 @@ def word_size(word):
     return n_neurons, n_synapses
 
 
-def check_word_size(word):
+def check_word_size(word: Word) -> None:
     """Refuse a word whose network is over :data:`~snnctl.limits.MAX_NEURONS` or ``MAX_SYNAPSES``."""
     n_neurons, n_synapses = word_size(word)
     hint = "use fewer ff paths or a smaller MN pool (see docs/limits.md)"
@@ -146,16 +151,16 @@ def check_word_size(word):
     check_limit("synapses of the word's network", n_synapses, MAX_SYNAPSES, hint)
 
 
-def _list(pos):
+def _list(pos: Sequence[Any] | None) -> list[Any] | None:
     return None if pos is None else list(pos)
 
 
-def neurons(G, kind=None):
+def neurons(G: nx.DiGraph, kind: str | None = None) -> list[str]:
     """Neuron node ids of ``G`` (optionally of one ``kind``), in insertion order."""
     return [n for n, k in G.nodes(data="kind") if k in NEURON_KINDS and (kind is None or k == kind)]
 
 
-def count_by_kind(G):
+def count_by_kind(G: nx.DiGraph) -> dict[str, dict[str, int]]:
     """Neuron and synapse counts by kind, as ``{"neurons": {...}, "synapses": {...}}``.
 
     Only synapses between neurons and the joint's actuation count as synapses; the analog ``input``,

@@ -11,6 +11,7 @@ True
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import networkx as nx
 
@@ -22,12 +23,13 @@ __all__ = ["graph_to_data", "graph_from_data", "graph_to_json", "graph_from_json
 _NODE_KINDS = set(NEURON_KINDS) | {"input", "joint"}
 
 
-def graph_to_data(G):
+def graph_to_data(G: nx.DiGraph) -> dict[str, Any]:
     """Node-link dict of ``G`` (JSON-serialisable)."""
-    return nx.node_link_data(G, edges="edges")
+    data: dict[str, Any] = nx.node_link_data(G, edges="edges")
+    return data
 
 
-def graph_from_data(data, *, source="<data>"):
+def graph_from_data(data: Any, *, source: str = "<data>") -> nx.DiGraph:
     """Rebuild a graph from :func:`graph_to_data` output, checking the schema."""
     if not isinstance(data, dict) or "nodes" not in data or "edges" not in data:
         raise GraphError(f"{source}: not a snnctl network graph (expected node-link JSON with 'nodes' and 'edges')")
@@ -52,12 +54,12 @@ def graph_from_data(data, *, source="<data>"):
     return G
 
 
-def graph_to_json(G, *, indent=None):
+def graph_to_json(G: nx.DiGraph, *, indent: int | None = None) -> str:
     """JSON text of ``G``."""
     return json.dumps(graph_to_data(G), indent=indent)
 
 
-def graph_from_json(text, *, source="<json>"):
+def graph_from_json(text: str | bytes, *, source: str = "<json>") -> nx.DiGraph:
     """Graph from JSON text; a malformed document raises :class:`GraphError`."""
     try:
         data = json.loads(text)

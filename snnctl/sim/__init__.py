@@ -13,9 +13,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from snnctl.errors import ParameterError
 from snnctl.sim.backends import available_backends, get_backend, register_backend
@@ -53,19 +56,19 @@ class SimResult:
     t: np.ndarray
     theta: np.ndarray
     theta_d: np.ndarray
-    spikes: tuple
-    nodes: tuple
-    states: dict = field(default_factory=dict)
+    spikes: tuple[dict[str, np.ndarray], ...] | None
+    nodes: tuple[tuple[str, ...], ...]
+    states: dict[str, tuple[np.ndarray, ...]] = field(default_factory=dict)
     backend: str = "reference"
     params: Params = DEFAULT_PARAMS
 
     @property
-    def n_ctrl(self):
-        return self.theta.shape[0]
+    def n_ctrl(self) -> int:
+        return int(self.theta.shape[0])
 
 
-def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", theta0=None, record=(),
-             spikes=True):
+def simulate(graphs: Any, theta_d: ArrayLike, *, params: Params = DEFAULT_PARAMS, backend: str = "reference",
+             theta0: ArrayLike | None = None, record: Iterable[str] = (), spikes: bool = True) -> SimResult:
     """Simulate one or many controller graphs.
 
     Parameters
@@ -131,19 +134,7 @@ def simulate(graphs, theta_d, *, params=DEFAULT_PARAMS, backend="reference", the
                      params=params)
 
 
-def _check_size(graphs, theta_d, spikes, n_variables):
-    """Refuse a run over the limits of :mod:`snnctl.limits` before anything is allocated."""
-    from snnctl.limits import MAX_RECORD_BYTES, MAX_STEPS, check_limit, record_bytes
-
-    n_steps = int(np.shape(theta_d)[-1]) if np.ndim(theta_d) else 1
-    check_limit("time steps of the simulation", n_steps, MAX_STEPS, "simulate a shorter time (docs/limits.md)")
-    n_neurons = sum(max(G.number_of_nodes() - 2, 0) for G in graphs)
-    need = record_bytes(len(graphs), n_steps, n_neurons, spikes=spikes, n_variables=n_variables)
-    check_limit(f"bytes recorded ({n_steps:,} steps x {n_neurons:,} neurons)", need, MAX_RECORD_BYTES,
-                "simulate a shorter time, a smaller word, or without spikes (docs/limits.md)")
-
-
-def _check_steps(theta_d):
+def _check_steps(theta_d: ArrayLike) -> int:
     from snnctl.limits import MAX_STEPS, check_limit
 
     n_steps = int(np.shape(theta_d)[-1]) if np.ndim(theta_d) else 1
@@ -151,7 +142,7 @@ def _check_steps(theta_d):
     return n_steps
 
 
-def _check_size(net, theta_d, spikes, n_variables):
+def _check_size(net: Batch, theta_d: ArrayLike, spikes: bool, n_variables: int) -> None:
     """Refuse a run over the limits of :mod:`snnctl.limits` before anything is allocated."""
     from snnctl.limits import MAX_RECORD_BYTES, check_limit, record_bytes
 

@@ -18,20 +18,35 @@ snnctl.errors.BackendError: unknown simulator backend 'nest': allowed 'reference
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Protocol
+
 from snnctl.errors import BackendError
 
-__all__ = ["register_backend", "get_backend", "available_backends"]
+if TYPE_CHECKING:
+    from snnctl.sim.params import Params
+    from snnctl.sim.reference import Batch
 
-_REGISTRY = {}
+__all__ = ["BackendRun", "register_backend", "get_backend", "available_backends"]
 
 
-def register_backend(name, run):
+class BackendRun(Protocol):
+    """The run function of a backend: a compiled batch and its inputs in, the reference-style dict out."""
+
+    def __call__(self, net: Batch, theta_d: Any, *, params: Params, theta0: Any, record: Sequence[str],
+                 spikes: bool) -> dict[str, Any]: ...
+
+
+_REGISTRY: dict[str, BackendRun] = {}
+
+
+def register_backend(name: str, run: BackendRun) -> BackendRun:
     """Register ``run`` under ``name`` (replacing an earlier registration of that name)."""
     _REGISTRY[str(name)] = run
     return run
 
 
-def get_backend(name):
+def get_backend(name: str) -> BackendRun:
     """Return the run function of backend ``name``; :class:`~snnctl.errors.BackendError` if unknown."""
     try:
         return _REGISTRY[name]
@@ -40,19 +55,21 @@ def get_backend(name):
         raise BackendError(f"unknown simulator backend {name!r}: allowed {allowed}") from None
 
 
-def available_backends():
+def available_backends() -> tuple[str, ...]:
     """Names of the registered backends, in registration order."""
     return tuple(_REGISTRY)
 
 
-def _reference(net, theta_d, *, params, theta0, record, spikes):
+def _reference(net: Batch, theta_d: Any, *, params: Params, theta0: Any, record: Sequence[str],
+               spikes: bool) -> dict[str, Any]:
     from snnctl.sim import reference
 
     return reference.simulate(net, theta_d, theta0=theta0, record=record, spikes=spikes)
 
 
-def _brian2(target):
-    def run(net, theta_d, *, params, theta0, record, spikes):  # Brian2 always monitors spikes
+def _brian2(target: str) -> BackendRun:
+    def run(net: Batch, theta_d: Any, *, params: Params, theta0: Any, record: Sequence[str],
+            spikes: bool) -> dict[str, Any]:  # Brian2 always monitors spikes
         from snnctl.sim import brian2_backend
 
         return brian2_backend.simulate(net, theta_d, params=params, theta0=theta0, record=record, target=target)

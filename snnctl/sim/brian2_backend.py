@@ -42,12 +42,14 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from snnctl.errors import BackendError
-from snnctl.sim.params import DEFAULT_PARAMS
+from snnctl.sim.params import DEFAULT_PARAMS, Params
 from snnctl.sim.reference import Batch, compile_batch
 
 __all__ = ["build_network", "run_network", "simulate", "TARGETS", "cache_dir"]
@@ -106,7 +108,7 @@ isyn_post += weff
 """
 
 
-def cache_dir():
+def cache_dir() -> Path:
     """Brian2's Cython cache: ``$SNNCTL_CACHE`` or ``~/.cache/snnctl/brian2`` (never inside the repository)."""
     base = os.environ.get("SNNCTL_CACHE")
     if base:
@@ -122,7 +124,7 @@ def cache_dir():
     return path
 
 
-def _set_prefs(b2, target):
+def _set_prefs(b2: Any, target: str) -> None:
     if target not in TARGETS:
         raise BackendError(f"Brian2 code-generation target {target!r} is unknown: allowed {', '.join(TARGETS)}")
     b2.prefs.codegen.target = target
@@ -133,7 +135,8 @@ def _set_prefs(b2, target):
         b2.prefs.codegen.cpp.extra_compile_args_gcc = ["-w", "-O2", "-ffp-contract=off", "-fno-fast-math"]
 
 
-def build_network(net, theta_d, *, params=DEFAULT_PARAMS, theta0=None, target="numpy", record=()):
+def build_network(net: Batch | Sequence[Any], theta_d: Any, *, params: Params = DEFAULT_PARAMS, theta0: Any = None,
+                  target: str = "numpy", record: Sequence[str] = ()) -> tuple[Any, dict[str, Any]]:
     """Build one :class:`brian2.Network` simulating a batch of controllers.
 
     ``net`` is a compiled :class:`~snnctl.sim.reference.Batch` (or a list of graphs, compiled here);
@@ -219,7 +222,7 @@ def build_network(net, theta_d, *, params=DEFAULT_PARAMS, theta0=None, target="n
     return network, out
 
 
-def run_network(network, objects):
+def run_network(network: Any, objects: dict[str, Any]) -> dict[str, Any]:
     """Run a network from :func:`build_network` for its ``n_steps``; return the reference-style dict."""
     import brian2 as b2
 
@@ -232,7 +235,7 @@ def run_network(network, objects):
     spikes = np.zeros((n_steps, N), dtype=bool)
     spikes[steps, np.asarray(spikemon.i, dtype=np.int64)] = True
     theta = np.array(objects["thetamon"].theta, dtype=np.float64)
-    out = {"theta": theta, "spikes": spikes}
+    out: dict[str, Any] = {"theta": theta, "spikes": spikes}
     if "statemon" in objects:
         for name in objects["statemon"].record_variables:
             out[name] = np.array(getattr(objects["statemon"], name), dtype=np.float64).T
@@ -240,7 +243,8 @@ def run_network(network, objects):
     return out
 
 
-def simulate(net, theta_d, *, params=DEFAULT_PARAMS, theta0=None, record=(), target="numpy"):
+def simulate(net: Batch | Sequence[Any], theta_d: Any, *, params: Params = DEFAULT_PARAMS, theta0: Any = None,
+             record: Sequence[str] = (), target: str = "numpy") -> dict[str, Any]:
     """Build and run one Network for the batch; return the same dict as :func:`snnctl.sim.reference.simulate`."""
     import brian2 as b2
 

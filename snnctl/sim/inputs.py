@@ -27,7 +27,9 @@ import math
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
+from snnctl._types import StrPath
 from snnctl.errors import InputFileNotFoundError, ParameterError, SimulationInputError
 
 __all__ = ["input_from_spec", "read_angle_csv", "check_theta_d", "n_steps_for", "SPEC_HELP"]
@@ -36,7 +38,7 @@ SPEC_HELP = "step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE], or a CSV 
 _ARITY = {"step": (1, 2), "ramp": (1, 3), "sine": (2, 3)}
 
 
-def n_steps_for(duration, dt):
+def n_steps_for(duration: float, dt: float) -> int:
     """Number of steps of a run of ``duration`` seconds; ``ParameterError`` unless both are positive."""
     for name, value in (("duration", duration), ("dt", dt)):
         try:
@@ -48,7 +50,7 @@ def n_steps_for(duration, dt):
     return max(1, int(round(float(duration) / float(dt))))
 
 
-def input_from_spec(spec, *, duration, dt=1e-3):
+def input_from_spec(spec: str, *, duration: float, dt: float = 1e-3) -> NDArray[np.float64]:
     """Return θd as an array of shape (n_steps,) for ``spec`` (see the module docstring)."""
     n = n_steps_for(duration, dt)
     text = str(spec).strip()
@@ -86,10 +88,10 @@ def input_from_spec(spec, *, duration, dt=1e-3):
     phase = vals[2] if len(vals) > 2 else 0.0
     if freq < 0:
         raise SimulationInputError(f"input spec {text!r}: frequency {freq} Hz is negative: allowed FREQ >= 0")
-    return amp * np.sin(2 * np.pi * freq * t + phase)
+    return np.asarray(amp * np.sin(2 * np.pi * freq * t + phase), dtype=np.float64)
 
 
-def read_angle_csv(path, *, duration=None, dt=1e-3):
+def read_angle_csv(path: StrPath, *, duration: float | None = None, dt: float = 1e-3) -> NDArray[np.float64]:
     """Read a CSV of ``time,angle`` rows (seconds, radians) onto the grid ``k*dt``.
 
     ``duration`` defaults to the last time plus one step. Times must increase;
@@ -99,7 +101,7 @@ def read_angle_csv(path, *, duration=None, dt=1e-3):
     p = Path(path)
     if not p.is_file():
         raise InputFileNotFoundError(f"{path}: no such file")
-    rows = []
+    rows: list[list[float]] = []
     for lineno, line in enumerate(p.read_text(encoding="utf-8").splitlines(), start=1):
         line = line.strip()
         if not line or line.startswith("#"):
@@ -128,10 +130,10 @@ def read_angle_csv(path, *, duration=None, dt=1e-3):
         duration = arr[-1, 0] - min(arr[0, 0], 0.0) + float(dt)
     n = n_steps_for(duration, dt)
     t = np.arange(n) * float(dt)
-    return np.interp(t, arr[:, 0], arr[:, 1])
+    return np.asarray(np.interp(t, arr[:, 0], arr[:, 1]), dtype=np.float64)
 
 
-def _isnum(c):
+def _isnum(c: str) -> bool:
     try:
         float(c)
         return True
@@ -139,7 +141,7 @@ def _isnum(c):
         return False
 
 
-def check_theta_d(theta_d, n_graphs):
+def check_theta_d(theta_d: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
     """Return ``theta_d`` as a float64 array of shape (B, n_steps), checked.
 
     Accepts (n_steps,) (the same input for every controller) or (B, n_steps).

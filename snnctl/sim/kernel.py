@@ -120,7 +120,7 @@ def ensure_compiled() -> None:
     simulate_compiled(net, np.zeros((1, 2)), spikes=False)
 
 
-def simulate_compiled(net: Any, theta_d: Any, *, theta0: Any = None, spikes: bool = True) -> dict:
+def simulate_compiled(net: Any, theta_d: Any, *, theta0: Any = None, spikes: bool = True) -> dict[str, Any]:
     """Run ``net`` (a :class:`~snnctl.sim.reference.Batch`) like :func:`snnctl.sim.reference.simulate`.
 
     Returns the same dict (``theta`` (B, n_steps), ``spikes`` (n_steps, N) or ``None``); records no state.

@@ -9,13 +9,14 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["step_metrics", "initial_jerk"]
 
 
-def step_metrics(theta, *, amp, t0, dt=1e-3):
+def step_metrics(theta: ArrayLike, *, amp: float, t0: int, dt: float = 1e-3) -> dict[str, float]:
     """ERR against the step, overshoot (fraction of ``amp``), 10–90 % rise time (s) and final value."""
-    x = np.asarray(theta[t0:], dtype=np.float64) / amp
+    x = np.asarray(theta, dtype=np.float64)[t0:] / amp
     above10, above90 = np.flatnonzero(x >= 0.1), np.flatnonzero(x >= 0.9)
     rise = (above90[0] - above10[0]) * dt if len(above90) else float("inf")
     return {"err": float(np.mean(np.abs(x - 1.0))), "overshoot": float(max(x.max() - 1.0, 0.0)),
@@ -23,7 +24,8 @@ def step_metrics(theta, *, amp, t0, dt=1e-3):
             "final": float(np.mean(x[-50:]))}
 
 
-def initial_jerk(theta, *, t0, window=0.1, smooth=0.01, dt=1e-3):
+def initial_jerk(theta: ArrayLike, *, t0: int, window: float = 0.1, smooth: float = 0.01,
+                 dt: float = 1e-3) -> float:
     """Peak |d³θ/dt³| in the first ``window`` s after ``t0``, of θ smoothed by a ``smooth``-s moving average."""
     k = max(1, int(round(smooth / dt)))
     x = np.convolve(np.asarray(theta, dtype=np.float64), np.ones(k) / k, mode="same")

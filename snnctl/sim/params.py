@@ -29,7 +29,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 from snnctl.errors import ParameterError
 from snnctl.network.graph import NEURON_KINDS
@@ -40,7 +42,8 @@ __all__ = ["Params", "DEFAULT_PARAMS", "ABSOLUTE_PARAMS", "NEURON_KINDS", "param
 _INF = math.inf
 
 
-def _f(default, unit, lo, hi, why, *, lo_open=False, hi_open=False):
+def _f(default: float, unit: str, lo: float, hi: float, why: str, *, lo_open: bool = False,
+       hi_open: bool = False) -> float:
     return field(default=default, metadata={"unit": unit, "lo": lo, "hi": hi, "why": why,
                                             "lo_open": lo_open, "hi_open": hi_open})
 
@@ -111,7 +114,7 @@ class Params:
                      "gene and scale: a pool of 50 moves up to about 9 units/s, pool 1 under 0.2 units/s; chosen "
                      "with k_in by the same sweep", lo_open=True)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for fl in dataclasses.fields(self):
             value = getattr(self, fl.name)
             m = fl.metadata
@@ -126,7 +129,7 @@ class Params:
                                      f"{_range_text(fl.name, m)}")
             object.__setattr__(self, fl.name, value)
 
-    def replace(self, **changes):
+    def replace(self, **changes: float) -> Params:
         """Return a copy with ``changes`` applied (validated again)."""
         names = {fl.name for fl in dataclasses.fields(self)}
         for key in changes:
@@ -134,7 +137,7 @@ class Params:
                 raise ParameterError(f"Params has no field {key!r}: allowed {', '.join(sorted(names))}")
         return dataclasses.replace(self, **changes)
 
-    def neuron(self, kind):
+    def neuron(self, kind: str) -> tuple[float, float, float]:
         """Return ``(d_u, d_v, v_th)`` of neuron ``kind`` (one of :data:`NEURON_KINDS`).
 
         >>> DEFAULT_PARAMS.neuron("MN")
@@ -144,12 +147,12 @@ class Params:
             raise ParameterError(f"neuron kind {kind!r} is unknown: allowed {', '.join(NEURON_KINDS)}")
         return (getattr(self, f"du_{kind}"), getattr(self, f"dv_{kind}"), getattr(self, f"vth_{kind}"))
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, float]:
         """The fields as a plain ``dict``."""
         return dataclasses.asdict(self)
 
 
-def _range_text(name, m):
+def _range_text(name: str, m: Mapping[str, Any]) -> str:
     lo = "<" if m["lo_open"] else "<="
     hi = "<" if m["hi_open"] else "<="
     text = f"{m['lo']:g} {lo} {name}" + (f" {hi} {m['hi']:g}" if m["hi"] != _INF else " (finite)")
@@ -158,16 +161,16 @@ def _range_text(name, m):
     return text
 
 
-def param_table():
+def param_table() -> list[tuple[str, str, float, str, str]]:
     """Rows ``(name, unit, default, allowed, why)`` for the documentation.
 
     >>> param_table()[0][:3]
     ('dt', 's', 0.001)
     """
-    rows = []
+    rows: list[tuple[str, str, float, str, str]] = []
     for fl in dataclasses.fields(Params):
         m = fl.metadata
-        rows.append((fl.name, m["unit"], fl.default, _range_text(fl.name, m), m["why"]))
+        rows.append((fl.name, m["unit"], cast(float, fl.default), _range_text(fl.name, m), m["why"]))
     return rows
 
 

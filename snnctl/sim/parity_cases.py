@@ -21,7 +21,7 @@ def knee_angle(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
     m = load_bundled("walk")
     t = m.times - m.times[0]
     tt = (np.arange(n_steps) * dt) % t[-1]
-    return np.interp(tt, t, m.dof("RightKnee.z"))
+    return np.asarray(np.interp(tt, t, m.dof("RightKnee.z")), dtype=np.float64)
 
 
 def make_inputs(n_steps: int, *, seed: int = 0, dt: float = 1e-3) -> list[np.ndarray]:
@@ -43,7 +43,7 @@ def make_inputs(n_steps: int, *, seed: int = 0, dt: float = 1e-3) -> list[np.nda
     return out
 
 
-def compare(graphs: Any, theta_d: np.ndarray, *, backend: str = "brian2", params: Any = None) -> dict:
+def compare(graphs: Any, theta_d: np.ndarray, *, backend: str = "brian2", params: Any = None) -> dict[str, Any]:
     """Run the reference and ``backend`` on the same batch; count identical cases.
 
     A case is identical when every neuron spikes at the same steps and θ is bit for bit the same.
@@ -54,6 +54,7 @@ def compare(graphs: Any, theta_d: np.ndarray, *, backend: str = "brian2", params
     a = simulate(graphs, theta_d, backend="reference", params=params)
     b = simulate(graphs, theta_d, backend=backend, params=params)
     diffs = np.max(np.abs(a.theta - b.theta), axis=1)
+    assert a.spikes is not None and b.spikes is not None  # simulate(spikes=True) collects them
     same = []
     for k in range(a.n_ctrl):
         sa, sb = a.spikes[k], b.spikes[k]

@@ -140,8 +140,8 @@ class Batch(NamedTuple):
     """
 
     n_ctrl: int
-    node_ids: tuple          # per controller, tuple of neuron node ids
-    local: tuple             # per controller, int array of global neuron positions
+    node_ids: tuple[tuple[str, ...], ...]  # per controller, tuple of neuron node ids
+    local: tuple[np.ndarray, ...]  # per controller, int array of global neuron positions
     ctrl: np.ndarray         # (N,) controller of each neuron
     kind: np.ndarray         # (N,) index into NEURON_KINDS
     du: np.ndarray
@@ -162,7 +162,7 @@ class Batch(NamedTuple):
     syn_kind: np.ndarray     # 0 motor, 1 speed, 2 static
     syn_fac: np.ndarray      # (S,) bool
     syn_h: np.ndarray        # (S,) index into h, or -1 (no psi)
-    slots: tuple             # per in-degree rank k, (N,) synapse index or S
+    slots: tuple[np.ndarray, ...]  # per in-degree rank k, (N,) synapse index or S
     dfac: np.ndarray         # (S,) d_fac on fac synapses, else 1
     Ufac: np.ndarray         # (S,) U_fac on fac synapses, else 0
     fmax: np.ndarray         # (S,) f_max on fac synapses, else 1
@@ -199,7 +199,7 @@ class Template(NamedTuple):
     a_in: np.ndarray
     a_d: np.ndarray
     act: np.ndarray
-    ids: tuple
+    ids: tuple[str, ...]
     post: np.ndarray
     pre: np.ndarray
     W: np.ndarray
@@ -308,7 +308,7 @@ def graph_fingerprint(g: Any) -> int:
                  tuple((u, v, _hashable(d)) for u, v, d in g.edges(data=True))))
 
 
-_CACHE: OrderedDict = OrderedDict()
+_CACHE: OrderedDict[tuple[int, Params], Template] = OrderedDict()
 _CACHE_LOCK = threading.Lock()
 _CACHE_SIZE = 4096
 
@@ -483,7 +483,7 @@ def step(state: State, theta_d: np.ndarray, net: Batch) -> State:
 
 
 def simulate(net: Batch, theta_d: Any, *, theta0: Any = None, record: Sequence[str] = (), spikes: bool = True,
-             engine: str = "auto") -> dict:
+             engine: str = "auto") -> dict[str, Any]:
     """Run ``net`` over the desired angles ``theta_d`` (shape (B, n_steps), radians).
 
     Returns a dict with ``theta`` (B, n_steps) — θ(n) as used in step n —, ``spikes`` (n_steps, N) bool (or
@@ -515,6 +515,6 @@ def simulate(net: Batch, theta_d: Any, *, theta0: Any = None, record: Sequence[s
             spk[n] = state.s
         for name, arr in rec.items():
             arr[n] = getattr(state, name)
-    out: dict = {"theta": theta, "spikes": spk}
+    out: dict[str, Any] = {"theta": theta, "spikes": spk}
     out.update(rec)
     return out
