@@ -31,10 +31,16 @@ Examples
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from snnctl.errors import MotionError
+
+if TYPE_CHECKING:
+    from snnctl.motion.triggers import Triggers
 
 __all__ = ["cubic", "pchip", "linear", "BASELINES"]
 
@@ -46,7 +52,7 @@ def _times(triggers, t):
     return np.clip(t, triggers.times[0], triggers.times[-1])
 
 
-def cubic(triggers, t, *, bc_type="natural"):
+def cubic(triggers: Triggers, t: ArrayLike, *, bc_type: str = "natural") -> np.ndarray:
     """Cubic spline through the trigger points, evaluated at ``t``."""
     if bc_type not in ("not-a-knot", "natural", "clamped", "periodic"):
         raise MotionError(f"cubic: bc_type must be 'not-a-knot', 'natural', 'clamped' or 'periodic', got {bc_type!r}")
@@ -55,12 +61,12 @@ def cubic(triggers, t, *, bc_type="natural"):
     return CubicSpline(triggers.times, triggers.values, bc_type=bc_type)(_times(triggers, t))
 
 
-def pchip(triggers, t):
+def pchip(triggers: Triggers, t: ArrayLike) -> np.ndarray:
     """Shape-preserving piecewise cubic (PCHIP) through the trigger points."""
     return PchipInterpolator(triggers.times, triggers.values)(_times(triggers, t))
 
 
-def linear(triggers, t):
+def linear(triggers: Triggers, t: ArrayLike) -> np.ndarray:
     """Piecewise-linear interpolation through the trigger points."""
     return np.interp(_times(triggers, t), triggers.times, triggers.values)
 

@@ -67,6 +67,7 @@ from pathlib import Path
 import numpy as np
 
 from snnctl._io import atomic_write_text
+from snnctl._types import StrPath
 from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError, MotionWarning
 from snnctl.motion.model import POSITION_CHANNELS, ROTATION_CHANNELS, Joint, Motion, Skeleton
 
@@ -261,7 +262,7 @@ def _parse_header_value(lines, no, key, source):
     return line[len(key):].strip()
 
 
-def parse_bvh(text, *, source="<string>", name=None, strict=False):
+def parse_bvh(text: str, *, source: str = "<string>", name: str | None = None, strict: bool = False) -> Motion:
     r"""Parse BVH ``text`` into a :class:`~snnctl.motion.model.Motion`.
 
     Parameters
@@ -305,7 +306,7 @@ def parse_bvh(text, *, source="<string>", name=None, strict=False):
     tk = _Tokens(lines, source)
     tk.take("HIERARCHY")
     tk.take("ROOT")
-    joints = []
+    joints: list[Joint] = []
     _parse_joint(tk, tk.take(what="a root joint name"), None, joints, 0, set())
     if tk.peek() is not None:
         tok = tk.peek()
@@ -346,7 +347,8 @@ def parse_bvh(text, *, source="<string>", name=None, strict=False):
                                 f"{MIN_FRAME_TIME:g} to {MAX_FRAME_TIME:g} s")
 
     start = no + 1  # 0-based index of the first frame line
-    rows, row_lines = [], []
+    rows: list[list[str]] = []
+    row_lines: list[int] = []
     tab_line = None
     for i in range(start, len(lines)):
         parts = lines[i].split()
@@ -420,7 +422,7 @@ def _to_motion(joints, values, frame_time, name, source):
         raise MotionFormatError(f"{source}: {exc}") from None
 
 
-def read_bvh(path, *, name=None, strict=False):
+def read_bvh(path: StrPath, *, name: str | None = None, strict: bool = False) -> Motion:
     """Read a BVH file into a :class:`~snnctl.motion.model.Motion` (angles in radians).
 
     Parameters
@@ -453,7 +455,7 @@ def _padded(channels):
     return tuple(channels) + tuple(f"{a}rotation" for a in PAD_AXES if a not in have)
 
 
-def format_bvh(motion):
+def format_bvh(motion: Motion) -> str:
     """Return the BVH text of ``motion`` (angles written in degrees, unwrapped).
 
     Every joint gets three rotation channels, the ones it lacks written as 0
@@ -473,7 +475,7 @@ def format_bvh(motion):
     if np.any(motion.root_positions != 0) and not any(c in POSITION_CHANNELS for c in root.channels):
         channels[root.name] = POSITION_CHANNELS + channels[root.name]
     out = ["HIERARCHY"]
-    kids = {j.name: [] for j in sk.joints}
+    kids: dict[str, list[Joint]] = {j.name: [] for j in sk.joints}
     for j in sk.joints:
         if j.parent is not None:
             kids[j.parent].append(j)
@@ -502,6 +504,7 @@ def format_bvh(motion):
         own = set(j.channels)
         for ch in channels[j.name]:
             if ch in POSITION_CHANNELS:
+                assert motion.root_positions is not None and motion.joint_positions is not None
                 pos = motion.root_positions if j.parent is None else motion.joint_positions[j.name]
                 cols.append(_fmt(pos[:, "XYZ".index(ch[0])], 8))
             elif ch in own:
@@ -518,7 +521,7 @@ def format_bvh(motion):
     return "\n".join(out) + "\n"
 
 
-def write_bvh(motion, path):
+def write_bvh(motion: Motion, path: StrPath) -> None:
     """Write ``motion`` as a BVH file, atomically (a temporary file, then a rename).
 
     Frames are written at the median frame step of ``motion.times``. A root

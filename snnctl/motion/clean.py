@@ -37,9 +37,14 @@ Examples
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from snnctl.motion.error import FLAT_RANGE
+
+if TYPE_CHECKING:
+    from snnctl.motion.model import Motion
 
 __all__ = ["still_tolerance", "still_dofs", "rest_frames", "drop_rest_frames", "STILL_RELATIVE",
            "REST_TOLERANCE", "REST_JUMP"]
@@ -54,21 +59,21 @@ REST_JUMP = 1.5
 """A rest frame must be left by a pose change this many times the clip's largest other frame-to-frame change."""
 
 
-def still_tolerance(motion) -> float:
+def still_tolerance(motion: Motion) -> float:
     """Range (radians) at or below which a DOF of ``motion`` does not move."""
     if motion.n_dofs == 0:
         return FLAT_RANGE
     return max(FLAT_RANGE, STILL_RELATIVE * float(np.ptp(motion.angles, axis=0).max()))
 
 
-def still_dofs(motion) -> dict:
+def still_dofs(motion: Motion) -> dict:
     """DOF name → range (radians) for every DOF of ``motion`` that does not move."""
     tol = still_tolerance(motion)
     ranges = np.ptp(motion.angles, axis=0) if motion.n_frames else np.zeros(motion.n_dofs)
     return {d: float(r) for d, r in zip(motion.dof_names, ranges) if r <= tol}
 
 
-def rest_frames(motion) -> int:
+def rest_frames(motion: Motion) -> int:
     """Number of rest (all-zero, T-pose) frames at the start of ``motion`` (0 if none)."""
     if motion.n_frames < 3 or motion.n_dofs == 0:
         return 0
@@ -85,7 +90,7 @@ def rest_frames(motion) -> int:
     return k if steps[k - 1] > REST_JUMP * float(steps[k:].max()) else 0
 
 
-def drop_rest_frames(motion):
+def drop_rest_frames(motion: Motion) -> Motion:
     """``motion`` without its leading rest frames (:func:`rest_frames`), or ``motion`` itself if it has none.
 
     The kept frames keep their times; the clip then starts at the first kept frame.

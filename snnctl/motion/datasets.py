@@ -25,8 +25,14 @@ from __future__ import annotations
 
 import difflib
 from importlib import resources
+from typing import TYPE_CHECKING
 
 from snnctl.errors import MotionError
+
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable
+
+    from snnctl.motion.model import Motion
 
 __all__ = ["list_bundled", "load_bundled", "bundled_path", "BUNDLED"]
 
@@ -42,12 +48,12 @@ BUNDLED = {
 }
 
 
-def list_bundled():
+def list_bundled() -> list[str]:
     """Names of the bundled clips, sorted."""
     return sorted(BUNDLED)
 
 
-def bundled_path(name):
+def bundled_path(name: str) -> Traversable:
     """Path of the bundled clip ``name`` inside the installed package."""
     try:
         fname = BUNDLED[name]
@@ -58,7 +64,7 @@ def bundled_path(name):
     return resources.files("snnctl.motion.data") / fname
 
 
-def load_bundled(name):
+def load_bundled(name: str) -> Motion:
     """Load the bundled clip ``name`` as a :class:`~snnctl.motion.model.Motion` named ``name``."""
     from snnctl.motion.load import load_motion
 

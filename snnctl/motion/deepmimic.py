@@ -48,6 +48,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from snnctl._types import StrPath
 from snnctl.errors import MotionError, MotionFormatError
 from snnctl.motion.bvh import MAX_FRAMES, _quirk, _read_text, _sniff
 from snnctl.motion.model import POSITION_CHANNELS, Joint, Motion, Skeleton
@@ -98,7 +99,7 @@ _FRAME_ORDER = ("Root", "Chest", "Neck", "RightHip", "RightKnee", "RightAnkle", 
 _FRAME_LEN = 44
 
 
-def choose_euler_order(rotations, *, default=EULER_ORDER, limit_deg=GIMBAL_LIMIT_DEG) -> str:
+def choose_euler_order(rotations: Rotation, *, default: str = EULER_ORDER, limit_deg: float = GIMBAL_LIMIT_DEG) -> str:
     """The Euler order for one joint's rotations over a clip that keeps clear of gimbal lock.
 
     ``default`` unless its middle angle exceeds ``limit_deg`` somewhere in the clip; then the order of
@@ -118,7 +119,7 @@ def choose_euler_order(rotations, *, default=EULER_ORDER, limit_deg=GIMBAL_LIMIT
     return min(EULER_ORDERS, key=worst)
 
 
-def humanoid3d_skeleton(orders=None):
+def humanoid3d_skeleton(orders: dict[str, str] | None = None) -> Skeleton:
     """The DeepMimic humanoid3d skeleton (metres, y up, facing +x).
 
     ``orders`` maps quaternion joints to their Euler order (default :data:`EULER_ORDER` for every one).
@@ -146,7 +147,8 @@ def _finite(v):
         return False
 
 
-def parse_deepmimic(text, *, source="<string>", name=None, strict=False, euler="auto"):
+def parse_deepmimic(text: str, *, source: str = "<string>", name: str | None = None, strict: bool = False,
+                    euler: str = "auto") -> Motion:
     """Parse the JSON text of a DeepMimic clip; see :func:`read_deepmimic`."""
     if euler != "auto" and euler not in EULER_ORDERS:
         raise MotionError(f"euler={euler!r}: allowed: auto, {', '.join(EULER_ORDERS)}")
@@ -235,7 +237,7 @@ def parse_deepmimic(text, *, source="<string>", name=None, strict=False, euler="
         raise _err(source, str(exc)) from None
 
 
-def read_deepmimic(path, *, name=None, strict=False, euler="auto"):
+def read_deepmimic(path: StrPath, *, name: str | None = None, strict: bool = False, euler: str = "auto") -> Motion:
     """Read a DeepMimic clip into a :class:`~snnctl.motion.model.Motion`.
 
     Parameters

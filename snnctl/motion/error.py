@@ -27,6 +27,7 @@ Examples
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from snnctl.errors import MotionError
 
@@ -60,7 +61,8 @@ def _abs_error(theta, theta_c, dof, flat_tolerance):
     return np.abs(theta - theta_c), rng
 
 
-def err_sum(theta, theta_c, *, dof=None, flat_tolerance=None):
+def err_sum(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
+            flat_tolerance: float | None = None) -> float:
     """Eq. 5 as printed: ``Σ|θ − θc| / (max θ − min θ)``.
 
     Parameters
@@ -83,7 +85,8 @@ def err_sum(theta, theta_c, *, dof=None, flat_tolerance=None):
     return float(out) if np.ndim(out) == 0 else out
 
 
-def err_mean(theta, theta_c, *, dof=None, flat_tolerance=None):
+def err_mean(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
+             flat_tolerance: float | None = None) -> float:
     """Per-sample mean of Eq. 5: ``mean|θ − θc| / (max θ − min θ)``; what the search uses."""
     diff, rng = _abs_error(theta, theta_c, dof, flat_tolerance)
     out = diff.mean(axis=-1) / rng

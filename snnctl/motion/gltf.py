@@ -37,6 +37,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from snnctl._io import atomic_write_bytes
+from snnctl._types import StrPath
 from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError
 from snnctl.motion.bvh import MAX_FILE_BYTES, MAX_FRAMES, MAX_JOINTS
 from snnctl.motion.deepmimic import choose_euler_order
@@ -48,7 +49,7 @@ __all__ = ["read_gltf", "write_gltf", "gltf_bytes"]
 _FLOAT, _USHORT = 5126, 5123
 
 
-def gltf_bytes(motion, *, binary=True) -> bytes:
+def gltf_bytes(motion: Motion, *, binary: bool = True) -> bytes:
     """The ``.glb`` (``binary=True``) or ``.gltf`` (JSON, buffer embedded as a data URI) bytes of ``motion``."""
     import pygltflib as g
 
@@ -116,10 +117,12 @@ def gltf_bytes(motion, *, binary=True) -> bytes:
             channels.append(g.AnimationChannel(sampler=len(samplers) - 1,
                                                target=g.AnimationChannelTarget(node=index[j.name], path="rotation")))
         if any(c in POSITION_CHANNELS for c in j.channels):
+            assert motion.root_positions is not None and motion.joint_positions is not None
             p = motion.root_positions if j.parent is None else motion.joint_positions[j.name]
             samplers.append(g.AnimationSampler(input=time_acc, output=add(p.astype(np.float32), _FLOAT, g.VEC3)))
             channels.append(g.AnimationChannel(sampler=len(samplers) - 1, target=g.AnimationChannelTarget(
                 node=index[j.name], path="translation")))
+    assert motion.root_positions is not None  # set by Motion.__post_init__
     if np.any(motion.root_positions != 0) and not any(c in POSITION_CHANNELS for c in sk.joints[0].channels):
         samplers.append(g.AnimationSampler(input=time_acc, output=add(motion.root_positions.astype(np.float32),
                                                                       _FLOAT, g.VEC3)))
@@ -136,7 +139,7 @@ def gltf_bytes(motion, *, binary=True) -> bytes:
     return doc.gltf_to_json().encode("utf-8")
 
 
-def write_gltf(motion, path):
+def write_gltf(motion: Motion, path: StrPath) -> None:
     """Write ``motion`` as ``.glb`` or ``.gltf`` (by the extension), atomically."""
     suffix = Path(path).suffix.lower()
     if suffix not in (".glb", ".gltf"):
@@ -179,7 +182,7 @@ def _accessor(doc, k, source, what):
         raise _err(source, f"{what}: accessor {k} cannot be read ({exc})") from None
 
 
-def read_gltf(path, *, name=None):
+def read_gltf(path: StrPath, *, name: str | None = None) -> Motion:
     """Read the first skin and animation of a ``.glb`` or ``.gltf`` file into a :class:`Motion` (radians).
 
     Raises
@@ -220,7 +223,7 @@ def read_gltf(path, *, name=None):
         k = stack.pop()
         order.append(k)
         stack.extend(reversed([c for c in doc.nodes[k].children or [] if c in in_skin]))
-    names = {}
+    names: dict[int, str] = {}
     for k in order:
         nm = "".join("_" if ch.isspace() else ch for ch in (doc.nodes[k].name or f"joint{k}"))
         while nm in names.values():
@@ -267,7 +270,8 @@ def read_gltf(path, *, name=None):
     for k in order:
         node = doc.nodes[k]
         nm = names[k]
-        par = names.get(parent.get(k))
+        k_parent = parent.get(k)
+        par = None if k_parent is None else names.get(k_parent)
         offset = tuple(node.translation or (0.0, 0.0, 0.0))
         has_rot = (k, "rotation") in tracks
         has_pos = (k, "translation") in tracks

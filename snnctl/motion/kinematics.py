@@ -27,15 +27,20 @@ Examples
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from snnctl.errors import MotionError
 
+if TYPE_CHECKING:
+    from snnctl.motion.model import Motion
+
 __all__ = ["local_rotations", "forward_kinematics", "rotation_error_deg", "position_error"]
 
 
-def local_rotations(motion) -> dict:
+def local_rotations(motion: Motion) -> dict:
     """Joint name → per-frame local :class:`~scipy.spatial.transform.Rotation` (every joint that is no end site).
 
     A joint without rotation channels gets the identity; a joint with fewer
@@ -55,7 +60,7 @@ def local_rotations(motion) -> dict:
     return out
 
 
-def forward_kinematics(motion) -> np.ndarray:
+def forward_kinematics(motion: Motion) -> np.ndarray:
     """World positions of every joint (end sites included) per frame, shape ``(n_frames, n_joints, 3)``.
 
     Lengths are in the file's unit (metres for DeepMimic, CMU's inches × 0.45 for CMU BVH).
@@ -74,6 +79,7 @@ def forward_kinematics(motion) -> np.ndarray:
             world[j.name] = rot[j.name]
             continue
         if has_pos:
+            assert motion.joint_positions is not None  # set by Motion.__post_init__
             local = np.array(motion.joint_positions[j.name])
         else:
             local = np.tile(j.offset, (n, 1))
@@ -91,7 +97,7 @@ def _check_pair(a, b):
                           f"{a.n_frames} vs {b.n_frames} frames)")
 
 
-def rotation_error_deg(a, b, *, reduce="mean") -> dict:
+def rotation_error_deg(a: Motion, b: Motion, *, reduce: str = "mean") -> dict:
     """Per joint, the geodesic angle between the local rotations of ``a`` and ``b`` in degrees.
 
     Parameters
@@ -118,7 +124,7 @@ def rotation_error_deg(a, b, *, reduce="mean") -> dict:
     return out
 
 
-def position_error(a, b) -> float:
+def position_error(a: Motion, b: Motion) -> float:
     """Mean distance between corresponding joints of ``a`` and ``b`` over every joint and frame (file units)."""
     _check_pair(a, b)
     return float(np.linalg.norm(forward_kinematics(a) - forward_kinematics(b), axis=-1).mean())

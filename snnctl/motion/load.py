@@ -25,11 +25,16 @@ Examples
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from snnctl._types import StrPath
 from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError
 from snnctl.motion.bvh import read_bvh
 from snnctl.motion.deepmimic import read_deepmimic
 from snnctl.motion.table import read_table
+
+if TYPE_CHECKING:
+    from snnctl.motion.model import Motion
 
 __all__ = ["load_motion", "save_motion", "FORMATS", "OUTPUT_FORMATS", "format_for_path", "FBX_HINT"]
 
@@ -43,7 +48,7 @@ FBX_HINT = ("blender -b --python-expr \"import bpy; bpy.ops.wm.read_factory_sett
 """The one-line Blender command that converts an FBX file to glTF (which snnctl reads)."""
 
 
-def format_for_path(path):
+def format_for_path(path: StrPath) -> str:
     """The format name for ``path``'s extension; :class:`MotionFormatError` if unknown."""
     suffix = Path(path).suffix.lower()
     if suffix == ".fbx":
@@ -58,7 +63,8 @@ def format_for_path(path):
                             f"{known}, or pass format= ({', '.join(FORMATS)})")
 
 
-def load_motion(path, *, format=None, units=None, name=None, strict=False):
+def load_motion(path: StrPath, *, format: str | None = None, units: str | None = None, name: str | None = None,
+                strict: bool = False) -> Motion:
     """Read a motion file.
 
     Parameters
@@ -96,7 +102,7 @@ def load_motion(path, *, format=None, units=None, name=None, strict=False):
     return read_deepmimic(path, name=name, strict=strict)
 
 
-def save_motion(motion, path):
+def save_motion(motion: Motion, path: StrPath) -> None:
     """Write ``motion`` as BVH (``.bvh``) or glTF 2.0 (``.glb``, ``.gltf``), chosen by the extension, atomically."""
     suffix = Path(path).suffix.lower()
     if suffix == ".bvh":

@@ -29,7 +29,9 @@ from __future__ import annotations
 
 import difflib
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -67,8 +69,11 @@ class Joint:
     offset: tuple[float, float, float]
     channels: tuple[str, ...] = ()
     end_site: bool = False
+    if TYPE_CHECKING:  # set by __post_init__
+        _rot: tuple[str, ...] = field(init=False)
+        _dofs: tuple[str, ...] = field(init=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.name, str) or self.name.split() != [self.name]:
             raise MotionError(f"joint name {self.name!r}: must be a non-empty string without spaces")
         offset = tuple(float(v) for v in self.offset)
@@ -90,17 +95,17 @@ class Joint:
         object.__setattr__(self, "_dofs", tuple(f"{self.name}.{c[0].lower()}" for c in rot))
 
     @property
-    def rotation_channels(self):
+    def rotation_channels(self) -> tuple[str, ...]:
         """The rotation channels, in file (= Euler) order."""
         return self._rot
 
     @property
-    def rotation_order(self):
+    def rotation_order(self) -> str:
         """Euler order as upper-case axes, e.g. ``"ZYX"`` (empty if none)."""
         return "".join(c[0] for c in self._rot)
 
     @property
-    def dof_names(self):
+    def dof_names(self) -> tuple[str, ...]:
         """DOF names ``Joint.axis`` of this joint, in channel order."""
         return self._dofs
 
@@ -116,13 +121,17 @@ class Skeleton:
     """
 
     joints: tuple[Joint, ...]
+    if TYPE_CHECKING:  # set by __post_init__
+        _dof_names: tuple[str, ...] = field(init=False)
+        _index: dict[str, int] = field(init=False)
+        _children: dict[str, tuple[str, ...]] = field(init=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         joints = tuple(self.joints)
         if not joints:
             raise MotionError("a skeleton needs at least one joint")
-        seen = {}
-        children = {}
+        seen: dict[str, Joint] = {}
+        children: dict[str, list[str]] = {}
         for j in joints:  # one pass, dictionary look-ups only: linear in the number of joints
             if j.name in seen:
                 raise MotionError(f"joint name {j.name!r} appears twice in the skeleton")
@@ -140,21 +149,21 @@ class Skeleton:
         object.__setattr__(self, "_dof_names", tuple(d for j in joints for d in j.dof_names))
 
     @property
-    def names(self):
+    def names(self) -> tuple[str, ...]:
         """Joint names in skeleton order (end sites included)."""
         return tuple(j.name for j in self.joints)
 
     @property
-    def roots(self):
+    def roots(self) -> tuple[str, ...]:
         """Names of the joints without a parent."""
         return tuple(j.name for j in self.joints if j.parent is None)
 
     @property
-    def dof_names(self):
+    def dof_names(self) -> tuple[str, ...]:
         """All rotation DOFs ``Joint.axis`` in skeleton and channel order."""
         return self._dof_names
 
-    def joint(self, name):
+    def joint(self, name: str) -> Joint:
         """Return the joint called ``name``; raise :class:`MotionError` listing close names."""
         try:
             return self.joints[self._index[name]]
@@ -163,18 +172,18 @@ class Skeleton:
             hint = f"; did you mean {', '.join(close)}?" if close else ""
             raise MotionError(f"no joint {name!r} in the skeleton{hint}") from None
 
-    def children(self, name):
+    def children(self, name: str) -> tuple[str, ...]:
         """Names of the direct children of ``name`` (end sites included)."""
         self.joint(name)
         return self._children.get(name, ())
 
     @property
-    def position_joints(self):
+    def position_joints(self) -> tuple[str, ...]:
         """Names of the non-root joints that have position channels (kept, carried to output, never fitted)."""
         return tuple(j.name for j in self.joints
                      if j.parent is not None and any(c in POSITION_CHANNELS for c in j.channels))
 
-    def rest_pose(self):
+    def rest_pose(self) -> np.ndarray:
         """World positions of every joint at rest (all rotations zero), shape ``(n_joints, 3)``."""
         pos = np.zeros((len(self.joints), 3))
         for i, j in enumerate(self.joints):
@@ -182,7 +191,7 @@ class Skeleton:
             pos[i] = parent + np.asarray(j.offset)
         return pos
 
-    def select(self, dofs):
+    def select(self, dofs: Iterable[str]) -> Skeleton:
         """A skeleton keeping every joint but only the rotation channels named in ``dofs``."""
         keep = set(dofs)
         out = []
@@ -250,7 +259,7 @@ class Motion:
     length_unit_m: float | None = None
     _index: dict = field(init=False, repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         what = f"motion {self.name!r}"
         dofs = tuple(self.dof_names)
         if dofs != self.skeleton.dof_names:
@@ -296,21 +305,21 @@ class Motion:
         object.__setattr__(self, "_index", {d: i for i, d in enumerate(dofs)})
 
     @property
-    def n_frames(self):
+    def n_frames(self) -> int:
         """Number of frames."""
         return int(self.times.size)
 
     @property
-    def n_dofs(self):
+    def n_dofs(self) -> int:
         """Number of rotation DOFs."""
         return len(self.dof_names)
 
     @property
-    def duration(self):
+    def duration(self) -> float:
         """Time from the first to the last frame, in seconds."""
         return float(self.times[-1] - self.times[0])
 
-    def dof_index(self, name):
+    def dof_index(self, name: str) -> int:
         """Column of DOF ``name`` in :attr:`angles`; raise :class:`UnknownDOFError` with close matches."""
         try:
             return self._index[name]
@@ -320,20 +329,20 @@ class Motion:
             raise UnknownDOFError(f"motion {self.name!r} has no DOF {name!r}{hint} "
                                   f"({self.n_dofs} DOFs, named Joint.axis)") from None
 
-    def dof(self, name):
+    def dof(self, name: str) -> np.ndarray:
         """The angle track of DOF ``name`` (radians, read-only 1-D array)."""
         return self.angles[:, self.dof_index(name)]
 
-    def dof_range(self, name):
+    def dof_range(self, name: str) -> tuple[float, float]:
         """``(min, max)`` of DOF ``name`` in radians."""
         track = self.dof(name)
         return float(track.min()), float(track.max())
 
-    def with_angles(self, angles):
+    def with_angles(self, angles: np.ndarray) -> Motion:
         """A new motion with the same skeleton, times and root path and new ``angles``."""
         return replace(self, angles=angles)
 
-    def take_frames(self, index):
+    def take_frames(self, index: Any) -> Motion:
         """A new motion with only the frames ``index`` (a slice or indices), every per-frame array cut alike.
 
         Times keep their values (a clip cut at the start begins later); use :func:`numpy.s_` for slices.
@@ -344,11 +353,12 @@ class Motion:
         38
         """
         times = self.times[index]
+        assert self.root_positions is not None and self.joint_positions is not None  # set by __post_init__
         return replace(self, angles=self.angles[index], times=times, root_positions=self.root_positions[index],
                        joint_positions={k: v[index] for k, v in self.joint_positions.items()},
                        rotation_orders=None)
 
-    def select(self, dofs):
+    def select(self, dofs: Iterable[str]) -> Motion:
         """A new motion with only the DOFs in ``dofs`` (skeleton channels reduced to match)."""
         cols = [self.dof_index(d) for d in dofs]
         sk = self.skeleton.select(dofs)

@@ -57,7 +57,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
@@ -106,7 +106,7 @@ def _check(dt, smoothing):
         raise ParameterError(f"smoothing = {smoothing!r} s; allowed: 0 (none) or a positive σ in seconds")
 
 
-def velocity(theta, dt: float, *, smoothing: float) -> np.ndarray:
+def velocity(theta: np.ndarray, dt: float, *, smoothing: float) -> np.ndarray:
     """Velocity (units per s) of ``theta`` (..., T): central differences of the track smoothed by a Gaussian
     of σ = ``smoothing`` s.
 
@@ -122,7 +122,7 @@ def velocity(theta, dt: float, *, smoothing: float) -> np.ndarray:
     return np.gradient(smooth, dt, axis=-1, edge_order=2)
 
 
-def velocity_error(reference, theta, dt: float, *, smoothing: float) -> float | np.ndarray:
+def velocity_error(reference: np.ndarray, theta: np.ndarray, dt: float, *, smoothing: float) -> float | np.ndarray:
     """``mean|v − v_ref| / mean|v_ref|`` along the last axis (float for one track, array for a batch)."""
     reference = _track(reference, "velocity_error")
     theta = _track(theta, "velocity_error")
@@ -137,7 +137,7 @@ def velocity_error(reference, theta, dt: float, *, smoothing: float) -> float | 
     return float(out) if np.ndim(out) == 0 else out
 
 
-def segment_bounds(trigger_times, n_samples: int, dt: float, *, min_samples: int = 3) -> np.ndarray:
+def segment_bounds(trigger_times: np.ndarray, n_samples: int, dt: float, *, min_samples: int = 3) -> np.ndarray:
     """Sample index ranges ``[i0, i1)`` (shape (n_seg, 2)) of the segments between consecutive triggers.
 
     Trigger times are on the track's clock (0 at its first sample); segments shorter than ``min_samples`` are
@@ -152,7 +152,7 @@ def segment_bounds(trigger_times, n_samples: int, dt: float, *, min_samples: int
     return np.array([p for p in pairs if p[1] - p[0] >= min_samples], dtype=int).reshape(-1, 2)
 
 
-def peak_fractions(speed, bounds) -> np.ndarray:
+def peak_fractions(speed: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     """Where in each segment ``|speed|`` peaks, as a fraction of the segment (..., n_seg)."""
     speed = np.abs(np.asarray(speed, dtype=float))
     out = np.empty(speed.shape[:-1] + (len(bounds),))
@@ -161,7 +161,8 @@ def peak_fractions(speed, bounds) -> np.ndarray:
     return out
 
 
-def peak_timing_error(reference, theta, dt: float, bounds, *, smoothing: float) -> float | np.ndarray:
+def peak_timing_error(reference: np.ndarray, theta: np.ndarray, dt: float, bounds: np.ndarray, *,
+                      smoothing: float) -> float | np.ndarray:
     """Mean over segments of ``|peak fraction − the reference's|`` (see :func:`peak_fractions`)."""
     f_ref = peak_fractions(velocity(reference, dt, smoothing=smoothing), bounds)
     f = peak_fractions(velocity(theta, dt, smoothing=smoothing), bounds)
@@ -169,7 +170,7 @@ def peak_timing_error(reference, theta, dt: float, bounds, *, smoothing: float) 
     return float(out) if np.ndim(out) == 0 else out
 
 
-def sparc(speed, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, threshold: float = SPARC_THRESHOLD,
+def sparc(speed: np.ndarray, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, threshold: float = SPARC_THRESHOLD,
           padlevel: int = SPARC_PADLEVEL) -> float | np.ndarray:
     """SPARC, the spectral arc length of a speed profile (..., n) sampled every ``dt`` s (Balasubramanian 2015).
 
@@ -200,7 +201,7 @@ def sparc(speed, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, threshold: float
     return float(out) if np.ndim(out) == 0 else out
 
 
-def ldlj(vel, dt: float) -> float | np.ndarray:
+def ldlj(vel: np.ndarray, dt: float) -> float | np.ndarray:
     """Log dimensionless jerk of a velocity profile (..., n): ``−ln(T³ / v_peak² · ∫ (d²v/dt²)² dt)``."""
     vel = _track(vel, "ldlj")
     duration = (vel.shape[-1] - 1) * dt
@@ -213,7 +214,7 @@ def ldlj(vel, dt: float) -> float | np.ndarray:
     return float(out) if np.ndim(out) == 0 else out
 
 
-def segment_smoothness(vel, dt: float, bounds, *, measure: str = "sparc") -> np.ndarray:
+def segment_smoothness(vel: np.ndarray, dt: float, bounds: np.ndarray, *, measure: str = "sparc") -> np.ndarray:
     """SPARC or LDLJ of every segment's speed (..., n_seg)."""
     fn = {"sparc": lambda v: sparc(np.abs(v), dt), "ldlj": lambda v: ldlj(v, dt)}.get(measure)
     if fn is None:
@@ -225,7 +226,7 @@ def segment_smoothness(vel, dt: float, bounds, *, measure: str = "sparc") -> np.
     return out
 
 
-def dof_measures(reference, tracks: Mapping[str, np.ndarray], trigger_times, dt: float, *,
+def dof_measures(reference: np.ndarray, tracks: Mapping[str, np.ndarray], trigger_times: np.ndarray, dt: float, *,
                  smoothing: float) -> dict:
     """The realism numbers of one DOF: the reference's, and each reconstruction's against it.
 
@@ -314,7 +315,7 @@ class PositionVelocityError:
             raise ParameterError(f"velocity weight = {w!r}; allowed: a number from 0 to 100 (0 = position ERR only)")
         _check(1.0, self.smoothing)
 
-    def __call__(self, task, theta) -> np.ndarray:
+    def __call__(self, task: Any, theta: np.ndarray) -> float | np.ndarray:
         err = SEARCH_ERROR(task.reference, theta)
         if self.velocity_weight == 0:
             return err

@@ -19,6 +19,7 @@ Examples
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from snnctl.errors import MotionError
 
@@ -47,7 +48,7 @@ def _interp(t_new, times, values):
     return out.reshape((t_new.size,) + values.shape[1:])
 
 
-def resample(times, values, dt):
+def resample(times: np.ndarray, values: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Resample a track (or several: ``values`` of shape ``(n, ...)``) on a grid of step ``dt``.
 
     Parameters
@@ -74,7 +75,7 @@ def resample(times, values, dt):
     return t_grid, _interp(t_grid, times, values)
 
 
-def to_frame_times(t_grid, values, times):
+def to_frame_times(t_grid: np.ndarray, values: np.ndarray, times: ArrayLike) -> np.ndarray:
     """Interpolate grid ``values`` (shape ``(m,)`` or ``(m, k)``) back onto frame ``times``."""
     t_grid, values = _check_track(t_grid, values, "to_frame_times")
     times = np.asarray(times, dtype=float)

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from snnctl._types import StrPath
 from snnctl.errors import MotionError, MotionFormatError
 from snnctl.motion.bvh import MAX_FRAMES, MAX_VALUES, _read_text, _sniff
 from snnctl.motion.model import Joint, Motion, Skeleton
@@ -43,7 +44,8 @@ def _check_units(units):
         raise MotionError(f"units must be 'deg' or 'rad' (how the table's angles are written), got {units!r}")
 
 
-def parse_table(text, *, units, time_column="time", source="<string>", name=None):
+def parse_table(text: str, *, units: str, time_column: str = "time", source: str = "<string>",
+                name: str | None = None) -> Motion:
     """Parse CSV ``text``; see :func:`read_table`."""
     _check_units(units)
     try:
@@ -103,20 +105,22 @@ def parse_table(text, *, units, time_column="time", source="<string>", name=None
         raise MotionFormatError(f"{source}:{body[k][0]}: column {time_column!r}: time must be strictly "
                                 f"increasing, {times[k]!r} follows {times[k - 1]!r}")
     # joints in order of first appearance, channels in column order
-    per_joint = {}
+    per_joint: dict[str, list[tuple[str, int]]] = {}
     for c in dof_cols:
-        joint, axis = _DOF.match(header[c]).groups()
+        m = _DOF.match(header[c])
+        assert m is not None  # dof_cols are the columns that match
+        joint, axis = m.groups()
         per_joint.setdefault(joint, []).append((axis.lower(), c))
     root = "Root" if "Root" not in per_joint else "Root_"
     joints = [Joint(root, None, (0.0, 0.0, 0.0), ())]
-    order = []
+    order: list[int] = []
     for joint, axes in per_joint.items():
         if len({a for a, _ in axes}) != len(axes):
             raise MotionFormatError(f"{source}:{header_line}: joint {joint!r} has the same axis twice "
                                     f"(columns are case-insensitive in the axis)")
         joints.append(Joint(joint, root, (0.0, 0.0, 0.0), tuple(f"{a.upper()}rotation" for a, _ in axes)))
         order.extend(c for _, c in axes)
-    angles = values[:, order]
+    angles: np.ndarray = values[:, order]
     if units == "deg":
         angles = np.deg2rad(angles)
     if len(body) > 1:
@@ -129,7 +133,7 @@ def parse_table(text, *, units, time_column="time", source="<string>", name=None
         raise MotionFormatError(f"{source}: {exc}") from None
 
 
-def read_table(path, *, units, time_column="time", name=None):
+def read_table(path: StrPath, *, units: str, time_column: str = "time", name: str | None = None) -> Motion:
     """Read a joint-angle CSV table into a :class:`~snnctl.motion.model.Motion`.
 
     Parameters

@@ -149,7 +149,7 @@ def _make(times, values, idx):
     return Triggers(times[idx], values[idx], idx)
 
 
-def find_triggers(times, values):
+def find_triggers(times: np.ndarray, values: np.ndarray) -> Triggers:
     """Algorithm 1 exactly: start, end and every change of sign of the derivative.
 
     Parameters
@@ -206,8 +206,9 @@ def _zigzag(s, h):
     return pivots
 
 
-def find_triggers_robust(times, values, *, smooth_s=DEFAULT_SMOOTH_S, min_excursion=DEFAULT_MIN_EXCURSION,
-                         min_excursion_rad=DEFAULT_MIN_EXCURSION_RAD):
+def find_triggers_robust(times: np.ndarray, values: np.ndarray, *, smooth_s: float = DEFAULT_SMOOTH_S,
+                         min_excursion: float = DEFAULT_MIN_EXCURSION,
+                         min_excursion_rad: float = DEFAULT_MIN_EXCURSION_RAD) -> Triggers:
     """Trigger points for noisy tracks: Gaussian smoothing plus a minimum excursion (hysteresis).
 
     Parameters
@@ -260,7 +261,7 @@ AUTO_ROBUST_RATIO = 4.0
 """``auto`` uses the robust detector when exact triggers outnumber robust ones by more than this factor."""
 
 
-def trigger_noise_ratio(times, values) -> float:
+def trigger_noise_ratio(times: np.ndarray, values: np.ndarray) -> float:
     """The track's noise level: exact triggers per robust trigger (1 for a clean track; see the module notes).
 
     >>> import numpy as np
@@ -271,7 +272,7 @@ def trigger_noise_ratio(times, values) -> float:
     return len(find_triggers(times, values)) / len(find_triggers_robust(times, values))
 
 
-def choose_trigger_mode(times, values) -> str:
+def choose_trigger_mode(times: np.ndarray, values: np.ndarray) -> str:
     """``"robust"`` if :func:`trigger_noise_ratio` exceeds :data:`AUTO_ROBUST_RATIO`, else ``"exact"``.
 
     >>> import numpy as np
@@ -284,7 +285,7 @@ def choose_trigger_mode(times, values) -> str:
     return "robust" if trigger_noise_ratio(times, values) > AUTO_ROBUST_RATIO else "exact"
 
 
-def detect_triggers(times, values, *, mode="auto") -> Triggers:
+def detect_triggers(times: np.ndarray, values: np.ndarray, *, mode: str = "auto") -> Triggers:
     """Trigger points of a track with the detector ``mode`` (one of :data:`TRIGGER_MODES`).
 
     ``"auto"`` asks :func:`choose_trigger_mode`; use that function to learn which detector was used.
@@ -296,7 +297,7 @@ def detect_triggers(times, values, *, mode="auto") -> Triggers:
     return find_triggers(times, values) if mode == "exact" else find_triggers_robust(times, values)
 
 
-def target_staircase(triggers, t):
+def target_staircase(triggers: Triggers, t: np.ndarray) -> np.ndarray:
     """The target angle at times ``t``: between trigger k and k+1, the value at trigger k+1."""
     t = np.asarray(t, dtype=float)
     k = np.searchsorted(triggers.times, t, side="right")
@@ -326,7 +327,8 @@ def _check_index(tr, index):
     return k
 
 
-def add_trigger(tr, time, value=None, *, times=None, values=None):
+def add_trigger(tr: Triggers, time: float, value: float | None = None, *, times: np.ndarray | None = None,
+                values: np.ndarray | None = None) -> Triggers:
     """A new :class:`Triggers` with a trigger at ``time`` (strictly inside the clip, not on an existing one).
 
     ``value`` defaults to the track (``times``, ``values``) interpolated at ``time``; without a track it is
@@ -344,7 +346,8 @@ def add_trigger(tr, time, value=None, *, times=None, values=None):
     return Triggers(np.insert(tr.times, k, time), np.insert(tr.values, k, v), np.insert(tr.indices, k, -1))
 
 
-def move_trigger(tr, index, time=None, value=None, *, times=None, values=None):
+def move_trigger(tr: Triggers, index: int, time: float | None = None, value: float | None = None, *,
+                 times: np.ndarray | None = None, values: np.ndarray | None = None) -> Triggers:
     """A new :class:`Triggers` with trigger ``index`` moved to ``time`` and/or given ``value``.
 
     The new time must lie strictly between the neighbouring triggers; the first and last triggers keep their
@@ -372,7 +375,7 @@ def move_trigger(tr, index, time=None, value=None, *, times=None, values=None):
     return Triggers(t_new, v_new, i_new)
 
 
-def remove_trigger(tr, index):
+def remove_trigger(tr: Triggers, index: int) -> Triggers:
     """A new :class:`Triggers` without trigger ``index`` (never the first or the last)."""
     k = _check_index(tr, index)
     if k in (0, len(tr) - 1):
