@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 OUT    ?= out
 
-.PHONY: setup demo test test-all validate bench studio wheel check-wheel docs clean
+.PHONY: setup demo test lint test-all validate bench studio wheel check-wheel docs clean
 
 $(VENV)/.installed: pyproject.toml package.json
 	$(PYTHON) -m venv $(VENV)
@@ -18,8 +18,13 @@ setup: $(VENV)/.installed
 demo: setup
 	$(PY) -m snnctl demo --out $(OUT)
 
-test: setup
+# the linter and the type checker (zero findings), then the default test suite
+test: setup lint
 	$(PY) -m pytest -q -n 2 -m "not slow"
+
+lint: setup
+	$(PY) -m ruff check snnctl tests validation examples
+	$(PY) -m mypy
 
 test-all: setup
 	$(PY) -m pytest -q -n 2

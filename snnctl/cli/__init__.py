@@ -26,6 +26,7 @@ import signal
 import sys
 import traceback
 import warnings
+from collections.abc import Sequence
 
 from snnctl import __version__
 from snnctl.errors import SnnctlError, SnnctlWarning
@@ -73,7 +74,7 @@ def _terminate(signum, frame):  # SIGTERM unwinds like Ctrl-C: finally blocks st
     raise KeyboardInterrupt
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
     try:

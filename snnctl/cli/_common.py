@@ -7,9 +7,13 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from snnctl._io import atomic_write_bytes, atomic_write_text, check_output
 from snnctl.errors import InputFileNotFoundError
+
+if TYPE_CHECKING:
+    from snnctl.motion import Motion
 
 __all__ = ["read_text_arg", "print_json", "atomic_write_bytes", "atomic_write_text", "existing_path",
            "load_motion_arg", "command_help", "BACKENDS_HELP", "check_output", "seed_arg", "int_arg",
@@ -96,7 +100,7 @@ def positive_float_arg(text: str) -> float:
     return x
 
 
-def read_text_arg(path):
+def read_text_arg(path: str) -> tuple[str, str]:
     """Read a file named on the command line, ``-`` meaning standard input."""
     if path == "-":
         return sys.stdin.read(), "<stdin>"
@@ -109,7 +113,7 @@ def read_text_arg(path):
         raise InputFileNotFoundError(f"{path}: not a UTF-8 text file (byte {exc.start})") from None
 
 
-def existing_path(path):
+def existing_path(path: str) -> Path:
     """Return ``Path(path)`` or raise a clear error if it is not a file."""
     p = Path(path)
     if not p.is_file():
@@ -117,12 +121,12 @@ def existing_path(path):
     return p
 
 
-def print_json(obj):
+def print_json(obj: Any) -> None:
     json.dump(obj, sys.stdout, indent=2, sort_keys=False)
     sys.stdout.write("\n")
 
 
-def load_motion_arg(file, units=None, strict=False):
+def load_motion_arg(file: str, units: str | None = None, strict: bool = False) -> Motion:
     """Load a motion named on the command line: a file, or else the name of a bundled clip."""
     from snnctl.motion.datasets import BUNDLED, list_bundled, load_bundled
     from snnctl.motion.load import load_motion

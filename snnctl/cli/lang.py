@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 from snnctl.cli._common import check_output, command_help, print_json, read_text_arg, seed_arg
 from snnctl.lang import POOL_SIZES, format_genome, format_word, genome_reason, genome_to_word, parse_genome, parse_word
 from snnctl.network import count_by_kind, save_drawing, word_to_graph
@@ -11,7 +13,7 @@ __all__ = ["register"]
 _POOLS = ", ".join(map(str, POOL_SIZES[:-1])) + f" or {POOL_SIZES[-1]}"
 
 
-def register(sub):
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("parse", help="parse a word file; print its canonical form, genome and counts", **command_help(
         "Parse a controller word (plain text, free layout, # comments; the grammar is grammar/snnctl.lark)\n"
         "and print its canonical text, its genome (or why it has none) and its neuron and synapse counts.\n"

@@ -6,8 +6,10 @@ see ``snnctl motion info --list``) is accepted if no such file exists.
 
 from __future__ import annotations
 
+import argparse
 import io
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -111,7 +113,7 @@ def _convert(args):
     return 0
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``motion`` command and its actions to ``subparsers``."""
     p = subparsers.add_parser("motion", help="inspect, plot and convert motion files", **command_help(
         "Inspect motion files, plot a DOF's trigger points, convert to BVH. Formats read: .bvh, DeepMimic\n"
@@ -122,9 +124,15 @@ def register(subparsers):
         "snnctl motion triggers walk --dof RightKnee.z -o triggers.png",
         "snnctl motion convert humanoid3d_walk.txt walk.bvh"))
     sub = p.add_subparsers(dest="motion_command", metavar="ACTION")
-    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
-    units = {"choices": ("deg", "rad"), "default": None, "help": "angle units of a CSV table (required for .csv)"}
-    strict = {"action": "store_true", "help": "refuse files with quirks that are otherwise read with a warning"}
+    def _help(args: argparse.Namespace) -> int:
+        p.print_help()
+        return 2
+
+    p.set_defaults(func=_help)
+    units: dict[str, Any] = {"choices": ("deg", "rad"), "default": None,
+                             "help": "angle units of a CSV table (required for .csv)"}
+    strict: dict[str, Any] = {"action": "store_true",
+                              "help": "refuse files with quirks that are otherwise read with a warning"}
 
     info = sub.add_parser("info", help="joints, DOFs with ranges, frames, fps, duration", **command_help(
         "Print a motion's joints, its DOFs with their ranges, the number of frames, the frame rate and the\n"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import io
 from pathlib import Path
 
@@ -22,7 +23,7 @@ from snnctl.cli._common import (
 __all__ = ["register"]
 
 
-def register(sub):
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("simulate", help="simulate a word file on an input (step, ramp, sine or CSV)", **command_help(
         "Simulate one controller word on a desired-angle input θd(t) and print the final angle, the ERR\n"
         "against θd and the spike counts per population; with -o, plot θ(t), θd(t) and the spike raster\n"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -13,7 +14,7 @@ DEMO_CONTROLLERS = Path("out") / "walk_controllers.json"
 """The controller file ``make demo`` writes; the studio starts from it when it opens the walk without a file."""
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = subparsers.add_parser(
         "studio", help="open the interactive studio (3D reference and reconstruction, trigger editing, retraining)",
         **command_help(
@@ -43,7 +44,7 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def run(args):
+def run(args: argparse.Namespace) -> int:
     import uvicorn
 
     from snnctl.errors import SearchError
@@ -102,6 +103,6 @@ def run(args):
                           file=sys.stderr, flush=True)
                 return
 
-    server.startup = startup
+    server.startup = startup  # type: ignore[method-assign]  # announce the address once the socket listens
     server.run()
     return 0

@@ -62,7 +62,7 @@ def _abs_error(theta, theta_c, dof, flat_tolerance):
 
 
 def err_sum(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
-            flat_tolerance: float | None = None) -> float:
+            flat_tolerance: float | None = None) -> float | np.ndarray:
     """Eq. 5 as printed: ``Σ|θ − θc| / (max θ − min θ)``.
 
     Parameters
@@ -86,7 +86,7 @@ def err_sum(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
 
 
 def err_mean(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
-             flat_tolerance: float | None = None) -> float:
+             flat_tolerance: float | None = None) -> float | np.ndarray:
     """Per-sample mean of Eq. 5: ``mean|θ − θc| / (max θ − min θ)``; what the search uses."""
     diff, rng = _abs_error(theta, theta_c, dof, flat_tolerance)
     out = diff.mean(axis=-1) / rng

@@ -99,7 +99,7 @@ def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
     bits, n_p, n_m = g[:5], g[5], g[6]
     other_p = [n for n in POOL_SIZES if n != n_p]
     other_m = [n for n in POOL_SIZES if n != n_m]
-    out = []
+    out: list[tuple[int, ...]] = []
     if neighbourhood == "paper":
         for i in range(5):
             flipped = bits[:i] + (1 - bits[i],) + bits[i + 1:]

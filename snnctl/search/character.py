@@ -25,8 +25,10 @@ import signal
 import socket
 import sys
 import threading
+from collections.abc import Iterable
 from dataclasses import asdict
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from snnctl.errors import MotionError, ResourceLimitError, SchedulerError, SearchError
 from snnctl.limits import cpu_count
@@ -36,12 +38,15 @@ from snnctl.search.controllers import ControllerEntry, ControllerSet, load_contr
 from snnctl.search.task import make_task
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS
 
+if TYPE_CHECKING:
+    from snnctl.motion import Motion
+
 __all__ = ["fit_character", "connect", "character_dofs", "warm_simulator", "start_pool", "shutdown_pool"]
 
 _PARENT_POLL_S = 0.2
 
 
-def character_dofs(motion, dofs=None):
+def character_dofs(motion: Motion, dofs: Iterable[str] | None = None) -> list[str]:
     """The DOFs to fit: all of the motion's (rotation) DOFs, or the chosen ones, checked."""
     if dofs is None:
         return list(motion.dof_names)
@@ -76,7 +81,7 @@ def _check_address(scheduler, timeout):
                                  f"({exc.strerror or exc}); check the address and that the scheduler runs") from None
 
 
-def connect(scheduler, *, timeout=10.0):
+def connect(scheduler: str, *, timeout: float = 10.0) -> Any:
     """A ``dask.distributed.Client`` for ``scheduler`` (an address), or :class:`SchedulerError` in time."""
     _check_address(scheduler, timeout)
     from distributed import Client
@@ -99,7 +104,7 @@ def _simulator_compiled():
         return None
 
 
-def warm_simulator(*, announce=False):
+def warm_simulator(*, announce: bool = False) -> None:
     """Load (or compile, once per machine) the reference simulator's compiled loop in this process.
 
     With ``announce``, a line on standard error says so when it must compile (about 15 s, once).
@@ -129,7 +134,7 @@ def _worker_init(parent):
     warm_simulator()
 
 
-_POOL = {"executor": None, "workers": 0}
+_POOL: dict[str, Any] = {"executor": None, "workers": 0}
 _POOL_LOCK = threading.Lock()
 
 
@@ -170,7 +175,7 @@ def _pid(_=None):
     return os.getpid()
 
 
-def start_pool(workers=None):
+def start_pool(workers: int | None = None) -> int:
     """Start (or reuse) the persistent local pool and wait until its workers are ready; return their count."""
     n = workers or cpu_count()
     ex = _local_pool(n)
@@ -178,7 +183,7 @@ def start_pool(workers=None):
     return len(pids)
 
 
-def shutdown_pool(*, kill=False):
+def shutdown_pool(*, kill: bool = False) -> None:
     """Stop the persistent local pool (``kill``: at once, dropping work in progress)."""
     with _POOL_LOCK:
         ex, _POOL["executor"], _POOL["workers"] = _POOL["executor"], None, 0

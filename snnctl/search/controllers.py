@@ -44,8 +44,10 @@ import math
 import os
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 from snnctl._io import atomic_write_text
+from snnctl._types import StrPath
 from snnctl._version import __version__
 from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, SnnctlError
 from snnctl.lang import parse_word, validate_genome, word_to_genome
@@ -89,18 +91,18 @@ class ControllerSet:
     skipped: dict = field(default_factory=dict)
     snnctl_version: str = __version__
 
-    def with_entry(self, entry):
+    def with_entry(self, entry: ControllerEntry) -> ControllerSet:
         return replace(self, entries={**self.entries, entry.dof: entry})
 
-    def with_skipped(self, dof, reason):
+    def with_skipped(self, dof: str, reason: str) -> ControllerSet:
         return replace(self, skipped={**self.skipped, dof: reason})
 
-    def model_params(self):
+    def model_params(self) -> Params:
         """The :class:`~snnctl.sim.Params` these controllers were fitted with."""
         return Params(**self.params)
 
 
-def controllers_to_data(cs):
+def controllers_to_data(cs: ControllerSet) -> dict[str, Any]:
     """The JSON-ready dict of a :class:`ControllerSet`; DOFs in sorted order, so equal sets give equal bytes."""
     return {
         "format": FORMAT, "schema": SCHEMA, "snnctl_version": cs.snnctl_version, "motion": cs.motion,
@@ -120,7 +122,7 @@ def _text(cs):
     return json.dumps(controllers_to_data(cs), indent=1) + "\n"
 
 
-def save_controllers(path, cs):
+def save_controllers(path: StrPath, cs: ControllerSet) -> None:
     """Write ``cs`` to ``path`` atomically (see :func:`merge_controllers` when other processes may write it)."""
     atomic_write_text(path, _text(cs))
 
@@ -153,7 +155,7 @@ def _settings(cs):
                 search=cs.search)
 
 
-def merge_controllers(path, cs, *, timeout=30.0):
+def merge_controllers(path: StrPath, cs: ControllerSet, *, timeout: float = 30.0) -> ControllerSet:
     """Write ``cs`` to ``path`` under a lock, merged with what another process wrote there meanwhile.
 
     The file is read and written while holding ``.NAME.lock`` (:mod:`filelock`), so two fits of the same file
@@ -224,7 +226,7 @@ def _check_search(search, source):
             _need(search, key, kinds[key], "search", source)
 
 
-def controllers_from_data(data, *, source="<data>"):
+def controllers_from_data(data: Any, *, source: str = "<data>") -> ControllerSet:
     """Check and convert a decoded controller file; every field is checked for its type and range."""
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ControllerFileError(f"{source}: not a snnctl controller file (no \"format\": \"{FORMAT}\")")
@@ -307,7 +309,7 @@ def controllers_from_data(data, *, source="<data>"):
                          backend=backend, search=dict(search), skipped=dict(skipped), snnctl_version=version)
 
 
-def load_controllers(path):
+def load_controllers(path: StrPath) -> ControllerSet:
     """Read a controller file; :class:`ControllerFileError` if it is corrupt or from a newer schema."""
     p = Path(path)
     if not p.is_file():

@@ -61,7 +61,7 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
         theta = _run(tpls, task.target, theta0, params, backend)
     else:
         theta = np.vstack([_run([t], task.target, theta0, params, backend) for t in tpls])
-    errs = SEARCH_ERROR(task.reference, theta) if error is None else np.asarray(error(task, theta), dtype=float)
+    errs = np.asarray(SEARCH_ERROR(task.reference, theta) if error is None else error(task, theta), dtype=float)
     return errs, theta
 
 

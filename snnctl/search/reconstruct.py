@@ -12,6 +12,9 @@ median per method and on how many DOFs the SNN is better than each baseline.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from snnctl.errors import MotionError, SearchError
@@ -26,6 +29,10 @@ from snnctl.network import word_to_graph
 from snnctl.search.task import make_task
 from snnctl.sim import simulate
 
+if TYPE_CHECKING:
+    from snnctl.motion import Motion
+    from snnctl.search.controllers import ControllerSet
+
 __all__ = ["reconstruct", "dof_row", "lag_seconds", "same_motion", "summarize", "METHODS", "REPORT_MEASURES"]
 
 METHODS = ("snn", *BASELINES)
@@ -34,22 +41,23 @@ REPORT_MEASURES = ("err", *MEASURES)
 """The per-DOF measures a report summarises (lower is better): ERR, then the realism measures."""
 
 
-def lag_seconds(reference, other, dt, *, max_lag=0.3):
+def lag_seconds(reference: np.ndarray, other: np.ndarray, dt: float, *, max_lag: float = 0.3) -> float:
     """Lag of ``other`` behind ``reference`` (s) at the peak of their cross-correlation (positive = behind)."""
     a = np.asarray(reference, float) - np.mean(reference)
     b = np.asarray(other, float) - np.mean(other)
     n = len(a)
     k = min(int(round(max_lag / dt)), n - 1)
     lags = np.arange(-k, k + 1)
-    cc = [np.dot(a[max(0, -s): n - max(0, s)], b[max(0, s): n - max(0, -s)]) / (n - abs(s)) for s in lags]
+    cc = [np.dot(a[max(0, -s): n - max(0, s)], b[max(0, s): n - max(0, -s)]) / (n - abs(s)) for s in lags.tolist()]
     return float(lags[int(np.argmax(cc))] * dt)
 
 
-def same_motion(cs, motion):
+def same_motion(cs: ControllerSet, motion: Motion) -> bool:
     return cs.motion == motion.name and abs(cs.duration - motion.duration) < 1e-6
 
 
-def reconstruct(cs, motion, *, backend="reference", dofs=None, trigger_mode="auto"):
+def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference", dofs: Iterable[str] | None = None,
+                trigger_mode: str = "auto") -> tuple[Motion, dict[str, Any]]:
     """Reconstruct ``motion`` with the controllers of ``cs``.
 
     Controlled DOFs that do not move in ``motion`` (:func:`snnctl.motion.clean.still_dofs`) are skipped and
@@ -137,7 +145,7 @@ def reconstruct(cs, motion, *, backend="reference", dofs=None, trigger_mode="aut
                  "tracks": tracks}
 
 
-def dof_row(task, theta, *, smoothing: float) -> tuple[dict, dict]:
+def dof_row(task: Any, theta: np.ndarray, *, smoothing: float) -> tuple[dict, dict]:
     """One DOF's report row: ERR, lag and realism measures of the SNN track ``theta`` and of every baseline.
 
     What :func:`reconstruct` reports per DOF, and what a DOF panel can show next to its plot. ``smoothing``: the
@@ -193,11 +201,11 @@ def summarize(dofs: dict) -> dict:
     >>> s["snn_beats_cubic"], s["measures"]["velocity_error"]["snn_beats"]["linear"], s["median_pchip"]
     (1, 0, 0.2)
     """
-    summary = {"n_dofs": len(dofs), "measures": {}}
+    summary: dict[str, Any] = {"n_dofs": len(dofs), "measures": {}}
     for measure in REPORT_MEASURES:
         vals = {m: np.array([r.get(_key(measure, m), np.nan) for r in dofs.values()], dtype=float) for m in METHODS}
         ok = np.all([np.isfinite(v) for v in vals.values()], axis=0) if dofs else np.zeros(0, bool)
-        entry = {"n": int(ok.sum()), "mean": {}, "median": {}, "snn_beats": {}}
+        entry: dict[str, Any] = {"n": int(ok.sum()), "mean": {}, "median": {}, "snn_beats": {}}
         for m, v in vals.items():
             entry["mean"][m] = float(np.mean(v[ok])) if ok.any() else None
             entry["median"][m] = float(np.median(v[ok])) if ok.any() else None

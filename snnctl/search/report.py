@@ -11,10 +11,12 @@ from __future__ import annotations
 import io
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from snnctl._io import atomic_write_bytes, atomic_write_text
+from snnctl._types import StrPath
 from snnctl.motion.baselines import BASELINES
 from snnctl.motion.realism import velocity
 from snnctl.search.reconstruct import METHODS, REPORT_MEASURES
@@ -31,7 +33,7 @@ _COLORS = {"reference": "#1f77b4", "target": "#e5ae38", "snn": "#2ca02c", "cubic
 _STYLES = {"cubic": "--", "pchip": "-.", "linear": ":"}
 
 
-def format_table(report) -> str:
+def format_table(report: dict[str, Any]) -> str:
     """The per-DOF table as text: ERR (relative to each DOF's range) and velocity error per method, lags, the
     joint's geodesic rotation error and the trigger detector used."""
     joints = report.get("joints", {})
@@ -56,7 +58,7 @@ def _num(x):
     return "  n/a" if x is None else f"{x:.3f}"
 
 
-def summary_table(report) -> str:
+def summary_table(report: dict[str, Any]) -> str:
     """Per measure: mean / median of each method and the SNN's win counts against each baseline."""
     s = report["summary"]
     lines = [f"  {'measure':<18}" + "".join(f"{_NAMES[m] + ' mean/median':>20}" for m in METHODS)
@@ -70,7 +72,7 @@ def summary_table(report) -> str:
     return "\n".join(lines)
 
 
-def summary_line(report) -> str:
+def summary_line(report: dict[str, Any]) -> str:
     """The summary printed by ``snnctl reconstruct`` and ``snnctl demo``: a headline, then one line per measure."""
     s = report["summary"]
     n = s["n_dofs"]
@@ -131,7 +133,7 @@ def _plot(report, dofs, title):
     return buf.getvalue()
 
 
-def write_report(report, directory, *, n_plot=3):
+def write_report(report: dict[str, Any], directory: StrPath, *, n_plot: int = 3) -> Path:
     """Write ``report.json``, ``report.md``, ``best.png`` and ``worst.png`` into ``directory``."""
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)

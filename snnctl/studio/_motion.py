@@ -7,7 +7,14 @@ layer's functions take the motion's own frame times. These adapters convert.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from snnctl._types import StrPath
+    from snnctl.motion import Motion, Triggers
 
 __all__ = ["load_motion", "load_default_motion", "DEFAULT_MOTION", "clip_time", "reference_at", "find_triggers",
            "as_triggers", "target_staircase", "format_bvh"]
@@ -16,7 +23,7 @@ DEFAULT_MOTION = "walk"
 """The bundled clip the studio opens when no motion file is named."""
 
 
-def load_motion(path):
+def load_motion(path: StrPath) -> Motion:
     """Read a motion file, or a bundled clip when ``path`` names one (``walk``, ``cmu_01_01``...)."""
     from pathlib import Path
 
@@ -29,22 +36,22 @@ def load_motion(path):
     return _load(path)
 
 
-def load_default_motion():
+def load_default_motion() -> Motion:
     """The bundled walking clip."""
     return load_motion(DEFAULT_MOTION)
 
 
-def clip_time(motion):
+def clip_time(motion: Motion) -> np.ndarray:
     """Frame times on the controller's clock (0 at the first frame)."""
     return np.asarray(motion.times, dtype=float) - float(motion.times[0])
 
 
-def reference_at(motion, dof, times):
+def reference_at(motion: Motion, dof: str, times: ArrayLike) -> np.ndarray:
     """The reference angle of ``dof`` at arbitrary clip ``times`` (linear between frames)."""
     return np.interp(np.asarray(times, dtype=float), clip_time(motion), motion.dof(dof))
 
 
-def find_triggers(motion, dof, mode="auto"):
+def find_triggers(motion: Motion, dof: str, mode: str = "auto") -> tuple[np.ndarray, np.ndarray]:
     """Algorithm 1: ``(times, values)`` of the trigger points of ``dof``, times on the clip clock.
 
     ``mode``: ``snnctl.motion.detect_triggers``'s (``auto`` chooses exact or robust from the track's measured
@@ -56,7 +63,7 @@ def find_triggers(motion, dof, mode="auto"):
     return np.asarray(tr.times, dtype=float) - float(motion.times[0]), np.asarray(tr.values, dtype=float)
 
 
-def as_triggers(trigger_times, trigger_values, *, t0=0.0):
+def as_triggers(trigger_times: ArrayLike, trigger_values: ArrayLike, *, t0: float = 0.0) -> Triggers:
     """A :class:`snnctl.motion.Triggers` from studio lists (``t0`` shifts clip times to another clock)."""
     from snnctl.motion import Triggers
 
@@ -64,14 +71,14 @@ def as_triggers(trigger_times, trigger_values, *, t0=0.0):
     return Triggers(times, np.asarray(trigger_values, dtype=float), np.full(times.size, -1))
 
 
-def target_staircase(trigger_times, trigger_values, t):
+def target_staircase(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLike) -> np.ndarray:
     """The Algorithm 1 target at clip times ``t`` (``snnctl.motion.target_staircase``)."""
     from snnctl.motion import target_staircase as staircase
 
     return staircase(as_triggers(trigger_times, trigger_values), np.asarray(t, dtype=float))
 
 
-def format_bvh(motion):
+def format_bvh(motion: Motion) -> str:
     """The BVH text of ``motion`` (the motion layer's writer)."""
     from snnctl.motion import format_bvh as _fmt
 

@@ -24,9 +24,10 @@ warm_up(motion, params) -> int
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -34,6 +35,13 @@ import snnctl.search as search
 from snnctl.errors import ControllerFileError, SnnctlError
 from snnctl.sim import Params
 from snnctl.studio import _motion
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from snnctl._types import StrPath
+    from snnctl.lang import Word
+    from snnctl.motion import Motion
 
 __all__ = ["Outcome", "LoadedSession", "fit", "simulate", "save_session", "load_session", "warm_up",
            "PLOT_POINTS"]
@@ -98,7 +106,8 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
                    stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale))
 
 
-def fit(motion, dof: str, trigger_times, trigger_values, *, params: Params, limit: int, eps: float | None,
+def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: ArrayLike, *, params: Params, limit: int,
+        eps: float | None,
         seed: int, should_stop: Callable[[], bool], search_name: str = "refine") -> Outcome:
     """The search for one DOF with the given triggers; ``should_stop()`` is polled between generations."""
     started = time.perf_counter()
@@ -110,7 +119,8 @@ def fit(motion, dof: str, trigger_times, trigger_values, *, params: Params, limi
                     speed=res.speed, scale=res.scale)
 
 
-def simulate(motion, dof: str, word, trigger_times, trigger_values, *, params: Params, seed: int,
+def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, trigger_values: ArrayLike, *,
+             params: Params, seed: int,
              gain: float = 1.0, speed: float = 1.0, scale: float | None = None,
              search_name: str = "refine") -> Outcome:
     """Run the controller ``word`` (a :class:`snnctl.lang.Word`) on the target of the given triggers.
@@ -137,7 +147,8 @@ def simulate(motion, dof: str, word, trigger_times, trigger_values, *, params: P
                     started=started, gain=gain, speed=speed, scale=scale)
 
 
-def save_session(path, motion, entries, *, params: Params, search_name: str = "refine") -> None:
+def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params,
+                 search_name: str = "refine") -> None:
     """Write the studio's controllers as a controller file of the search layer's format (atomically)."""
     from dataclasses import asdict
 
@@ -153,7 +164,7 @@ def save_session(path, motion, entries, *, params: Params, search_name: str = "r
     search.save_controllers(path, cs)
 
 
-def load_session(path, motion) -> LoadedSession:
+def load_session(path: StrPath, motion: Motion) -> LoadedSession:
     """Read a controller file for ``motion``; see :class:`LoadedSession`."""
     try:
         cs = search.load_controllers(path)
@@ -176,7 +187,7 @@ def load_session(path, motion) -> LoadedSession:
                          same_motion=own, search=name)
 
 
-def warm_up(motion, params: Params) -> int:
+def warm_up(motion: Motion, params: Params) -> int:
     """Compile the simulator and run one whole search, so the first retrain meets its time budget.
 
     The search (Algorithm 2, up to 270 controllers) runs on the first 2 s of the first moving DOF; it

@@ -591,7 +591,7 @@ class StudioState:
         """Check controller-file entries against the motion, simulate each, and apply them."""
         prepared = []
         for e in entries:
-            dof = e.get("dof")
+            dof: Any = e.get("dof")
             if not isinstance(dof, str) or dof not in self.dofs:
                 try:
                     self.check_dof(str(dof))
