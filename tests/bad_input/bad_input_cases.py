@@ -93,8 +93,8 @@ def case_timeout():
     signal.signal(signal.SIGALRM, old)
 
 
-@pytest.fixture(scope="session")
-def fitted(tmp_path_factory):
+@pytest.fixture(scope="session", name="fitted")
+def fitted_fixture(tmp_path_factory):
     """A small controller file of the bundled walk (two DOFs, a short search)."""
     out = tmp_path_factory.mktemp("fitted") / "walk.json"
     assert main(["fit", "walk", "--dofs", "RightKnee.z,LeftHip.z", "--limit", "20", "--workers", "1",
@@ -102,8 +102,8 @@ def fitted(tmp_path_factory):
     return out
 
 
-@pytest.fixture(scope="session")
-def word_file(tmp_path_factory):
+@pytest.fixture(scope="session", name="word_file")
+def word_file_fixture(tmp_path_factory):
     p = tmp_path_factory.mktemp("word") / "w.snn"
     p.write_text(WORD)
     return p

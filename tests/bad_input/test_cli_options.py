@@ -1,7 +1,7 @@
 """Bad command-line options: argparse's usage errors and the range checks behind them, each a clean exit 2."""
 
 import pytest
-from bad_input_cases import case, check
+from bad_input_cases import case, case_timeout, check, fitted_fixture, word_file_fixture  # noqa: F401 - fixtures
 
 BIG = "9" * 5000  # over Python's 4,300-digit limit of int()
 OUT = ["-o", "{tmp}/out.json"]

@@ -5,7 +5,7 @@ import copy
 import json
 
 import pytest
-from bad_input_cases import Case, check
+from bad_input_cases import Case, case_timeout, check, fitted_fixture, word_file_fixture  # noqa: F401 - fixtures
 
 D = "RightKnee.z"
 

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from bad_input_cases import case_timeout, fitted_fixture, word_file_fixture  # noqa: F401 - fixtures
 
 from snnctl.cli import main
 

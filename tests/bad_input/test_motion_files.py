@@ -4,7 +4,7 @@ controller file written. (The readers' own catalogue is tests/motion/test_motion
 import json
 
 import pytest
-from bad_input_cases import case, check
+from bad_input_cases import case, case_timeout, check, fitted_fixture, word_file_fixture  # noqa: F401 - fixtures
 
 BVH = """HIERARCHY
 ROOT Hips

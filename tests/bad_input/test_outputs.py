@@ -5,7 +5,7 @@ import errno
 import os
 
 import pytest
-from bad_input_cases import case, check, snapshot
+from bad_input_cases import case, case_timeout, check, fitted_fixture, snapshot, word_file_fixture  # noqa: F401 - fixtures
 
 from snnctl.cli import main
 from snnctl.motion import bundled_path

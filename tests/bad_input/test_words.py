@@ -1,7 +1,7 @@
 """Bad controller words, through ``snnctl parse``, ``draw`` and ``simulate``: a clean error, files unchanged."""
 
 import pytest
-from bad_input_cases import WORD, case, check
+from bad_input_cases import WORD, case, case_timeout, check, fitted_fixture, word_file_fixture  # noqa: F401 - fixtures
 
 from snnctl.lang.catalogue import CATALOGUE
 
