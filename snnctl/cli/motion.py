@@ -31,14 +31,14 @@ def _info(args):
     if args.file is None:
         raise InputFileNotFoundError("motion info: give a FILE or a bundled clip name (--list shows them)")
     m = _load(args.file, args.units, args.strict)
-    dofs = []
+    dofs: list[dict[str, Any]] = []
     for d in m.dof_names:
         lo, hi = np.rad2deg(m.dof_range(d))
         dofs.append({"name": d, "min_deg": round(float(lo), 6), "max_deg": round(float(hi), 6)})
     from snnctl.motion.clean import rest_frames, still_dofs
 
     still = still_dofs(m)
-    info = {
+    info: dict[str, Any] = {
         "name": m.name,
         "frames": m.n_frames,
         "fps": round(m.fps, 6),
@@ -57,9 +57,9 @@ def _info(args):
           + (", loops" if m.loop else ""))
     print(f"{len(info['joints'])} joints: {', '.join(info['joints'])}")
     print(f"{m.n_dofs} DOFs (range in degrees):")
-    for d in dofs:
-        print(f"  {d['name']:<22} {d['min_deg']:9.2f} .. {d['max_deg']:9.2f}"
-              + ("  (does not move)" if d["name"] in still else ""))
+    for row in dofs:
+        print(f"  {row['name']:<22} {row['min_deg']:9.2f} .. {row['max_deg']:9.2f}"
+              + ("  (does not move)" if row["name"] in still else ""))
     if info["rest_frames"]:
         print(f"{info['rest_frames']} rest (T-pose) frame(s) at the start; fit/reconstruct --drop-rest-frames "
               "drops them")

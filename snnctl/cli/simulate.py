@@ -73,7 +73,7 @@ def _run(args):
         "input": spec, "seed": args.seed, "dt": dt, "n_steps": int(len(theta)),
         "err": float(np.mean(np.abs(theta - theta_d)) / rng),
         "theta_final": float(theta[-1]), "theta_d_final": float(theta_d[-1]),
-        "spike_counts": {k: int(len(v)) for k, v in res.spikes[0].items()},
+        "spike_counts": {k: int(len(v)) for k, v in (res.spikes or [{}])[0].items()},
     }
     if args.output:
         atomic_write_bytes(args.output, _plot(res, theta_d, summary))
@@ -100,7 +100,7 @@ def _raster(ax, t, spikes):
     from snnctl.network.draw import _COLOURS
 
     order = {"eN": 0, "dN": 1, "PSI": 2, "MN": 3}
-    groups = {}
+    groups: dict[tuple[str, str], list[str]] = {}
     for nid in spikes:
         groups.setdefault(_population(nid), []).append(nid)
     # bottom to top: the − bus's MN pool ... its eN, then the + bus's eN ... its MN pool (as in the drawing)

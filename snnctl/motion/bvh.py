@@ -143,7 +143,7 @@ class _Tokens:
 
     def __init__(self, lines, source):
         self.source = source
-        self.items = []
+        self.items: list[tuple[str, int]] = []
         self.motion_line = None
         for no, line in enumerate(lines, start=1):
             parts = line.split()
@@ -401,7 +401,7 @@ def parse_bvh(text: str, *, source: str = "<string>", name: str | None = None, s
 
 def _to_motion(joints, values, frame_time, name, source):
     n = values.shape[0]
-    angle_cols, roots, others = [], np.zeros((n, 3)), {}
+    angle_cols, roots, others = [], np.zeros((n, 3)), dict[str, np.ndarray]()
     col = 0
     for j in joints:
         for ch in j.channels:
