@@ -114,13 +114,23 @@ def _repo_relative(path):
 
 
 def code_version():
-    """``git describe --always --dirty`` of the checkout the scripts run from, or ``"unknown"`` outside one."""
+    """``git describe --always --dirty`` of the checkout the scripts run from, or ``"unknown"`` outside one.
+
+    Changes to the committed record (``validation/out``) do not count as dirty: ``make validate`` rewrites it while
+    it runs, and a record of a clean checkout should say so.
+    """
+    def git(*cmd):
+        return subprocess.run(["git", *cmd], cwd=HERE.parent, capture_output=True, text=True, timeout=30,
+                              check=False)
+
     try:
-        p = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=HERE.parent, capture_output=True,
-                           text=True, timeout=30, check=False)
+        described = git("describe", "--always")
+        if described.returncode != 0 or not described.stdout.strip():
+            return "unknown"
+        changed = git("diff", "--quiet", "HEAD", "--", ".", f":(exclude){RECORD_OUT.relative_to(HERE.parent)}")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
-    return p.stdout.strip() if p.returncode == 0 and p.stdout.strip() else "unknown"
+    return described.stdout.strip() + ("-dirty" if changed.returncode != 0 else "")
 
 
 def provenance(args=None):
