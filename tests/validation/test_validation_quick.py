@@ -91,3 +91,26 @@ def test_run_all_quick(tmp_path):
         assert (tmp_path / f"{name}.png").exists() and (tmp_path / f"{name}.json").exists(), name
         assert f"({name}.png)" in table, name
     assert "not measured" not in table and "not understood" not in table
+
+
+def test_code_version_is_dirty_for_code_changes_not_for_the_record(tmp_path, monkeypatch):
+    import subprocess
+
+    def git(*cmd):
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@example.org", *cmd], cwd=tmp_path,
+                       check=True, capture_output=True)
+
+    (tmp_path / "validation" / "out").mkdir(parents=True)
+    (tmp_path / "validation" / "out" / "fig.json").write_text("{}\n")
+    (tmp_path / "code.py").write_text("x = 1\n")
+    git("init", "-q")
+    git("add", "-A")
+    git("commit", "-q", "-m", "start")
+    monkeypatch.setattr(P, "HERE", tmp_path / "validation")
+    monkeypatch.setattr(P, "RECORD_OUT", tmp_path / "validation" / "out")
+    clean = P.code_version()
+    assert clean != "unknown" and not clean.endswith("-dirty")
+    (tmp_path / "validation" / "out" / "fig.json").write_text('{"rewritten": true}\n')
+    assert P.code_version() == clean
+    (tmp_path / "code.py").write_text("x = 2\n")
+    assert P.code_version() == clean + "-dirty"
