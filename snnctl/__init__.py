@@ -18,6 +18,7 @@ The layers, each a sub-package:
 """
 
 from snnctl._version import __version__
+from snnctl.controller import Controller
 from snnctl.errors import SnnctlError
 from snnctl.lang import (
                          PAPER_GENOMES,
@@ -38,4 +39,5 @@ __all__ = [
     "Word", "parse_word", "read_word", "format_word", "genome_to_word", "word_to_genome", "all_genomes",
     "sample_words", "POOL_SIZES", "PAPER_GENOMES",
     "word_to_graph", "count_by_kind", "graph_to_json", "graph_from_json", "draw_graph",
+    "Controller",
 ]

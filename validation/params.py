@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import io
 import json
 import os
 import platform
@@ -37,7 +36,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing
 
 import snnctl  # noqa: E402
-from snnctl._io import atomic_write_bytes, atomic_write_text  # noqa: E402
+from snnctl._io import atomic_write_text, save_figure  # noqa: E402
 from snnctl.sim import DEFAULT_PARAMS  # noqa: E402
 
 #: Where a script writes unless told otherwise (git-ignored); the committed record is ``validation/out``.
@@ -183,12 +182,7 @@ def save_results(out, name, fig, data, args=None):
     out = Path(out)
     paths = {}
     if fig is not None:
-        import matplotlib.pyplot as plt
-
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
-        atomic_write_bytes(out / f"{name}.png", buf.getvalue())
+        save_figure(fig, out / f"{name}.png", dpi=110, tight=True)
         paths["png"] = f"{name}.png"
     data = dict(data)
     data.setdefault("name", name)
@@ -235,7 +229,9 @@ def controllers(motion, out, *, dofs=None, workers=WORKERS, log=print):
         return cs, info
     path.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    cs = fit_character(motion, dofs=dofs, workers=workers, eps=EPS, limit=LIMIT, seed=SEED, out=path,
+    # the figures reproduce the paper's claims with the paper's own search (Algorithm 2 as printed);
+    # generalisation.py measures the default search
+    cs = fit_character(motion, dofs=dofs, workers=workers, search="paper", eps=EPS, limit=LIMIT, seed=SEED, out=path,
                        progress=False)
     info = {"cached": False, "fit_seconds": time.perf_counter() - t0, "workers": workers,
             "n_fitted": len(cs.entries), "n_skipped": len(cs.skipped), "file": str(path.name)}

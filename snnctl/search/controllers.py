@@ -44,7 +44,7 @@ import math
 import os
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from snnctl._io import atomic_write_text
 from snnctl._types import StrPath
@@ -52,6 +52,9 @@ from snnctl._version import __version__
 from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, SnnctlError
 from snnctl.lang import parse_word, validate_genome, word_to_genome
 from snnctl.sim import DEFAULT_PARAMS, Params
+
+if TYPE_CHECKING:
+    from snnctl.motion import Motion
 
 __all__ = ["FORMAT", "SCHEMA", "ControllerEntry", "ControllerSet", "save_controllers", "load_controllers",
            "controllers_to_data", "controllers_from_data", "merge_controllers"]
@@ -96,6 +99,10 @@ class ControllerSet:
 
     def with_skipped(self, dof: str, reason: str) -> ControllerSet:
         return replace(self, skipped={**self.skipped, dof: reason})
+
+    def fitted_on(self, motion: Motion) -> bool:
+        """Whether these controllers were fitted on ``motion`` (same name and duration): the one test of it."""
+        return self.motion == motion.name and abs(float(self.duration) - float(motion.duration)) < 1e-6
 
     def model_params(self) -> Params:
         """The :class:`~snnctl.sim.Params` these controllers were fitted with."""

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from snnctl.motion import Motion
     from snnctl.search.controllers import ControllerSet
 
-__all__ = ["reconstruct", "dof_row", "lag_seconds", "same_motion", "summarize", "METHODS", "REPORT_MEASURES"]
+__all__ = ["reconstruct", "dof_row", "lag_seconds", "summarize", "METHODS", "REPORT_MEASURES"]
 
 METHODS = ("snn", *BASELINES)
 """The methods a report compares: the SNN and every baseline."""
@@ -50,10 +50,6 @@ def lag_seconds(reference: np.ndarray, other: np.ndarray, dt: float, *, max_lag:
     lags = np.arange(-k, k + 1)
     cc = [np.dot(a[max(0, -s): n - max(0, s)], b[max(0, s): n - max(0, -s)]) / (n - abs(s)) for s in lags.tolist()]
     return float(lags[int(np.argmax(cc))] * dt)
-
-
-def same_motion(cs: ControllerSet, motion: Motion) -> bool:
-    return cs.motion == motion.name and abs(cs.duration - motion.duration) < 1e-6
 
 
 def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference", dofs: Iterable[str] | None = None,
@@ -90,7 +86,7 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
     if unknown:
         raise SearchError(f"no controller for DOF {', '.join(map(repr, unknown))}; the controller file has: "
                           f"{', '.join(cs.entries)}")
-    own = same_motion(cs, motion)
+    own = cs.fitted_on(motion)
     params = cs.model_params()
     still = still_dofs(motion)
     skipped = {}
