@@ -20,7 +20,7 @@ Examples
 True
 >>> imports = [line for line in text.splitlines() if line.lstrip().startswith(("import ", "from "))]
 >>> sorted({line.split()[1].split(".")[0] for line in imports})
-['__future__', 'argparse', 'brian2', 'numpy', 'os', 'pathlib', 'sys', 'tempfile', 'types']
+['__future__', 'argparse', 'brian2', 'collections', 'numpy', 'os', 'pathlib', 'sys', 'tempfile', 'types', 'typing']
 """
 
 from __future__ import annotations
@@ -42,7 +42,8 @@ _STUBS = ("BackendError", "DEFAULT_PARAMS", "Batch", "compile_batch")
 
 
 def backend_source() -> str:
-    """The source of :mod:`snnctl.sim.brian2_backend` without its docstring and its imports from snnctl."""
+    """The source of :mod:`snnctl.sim.brian2_backend` without its docstring, its imports from snnctl and its
+    ``if TYPE_CHECKING:`` block."""
     from snnctl.sim import brian2_backend
 
     src = inspect.getsource(brian2_backend)
@@ -58,6 +59,8 @@ def backend_source() -> str:
             if extra:
                 raise ExportError(f"snnctl.sim.brian2_backend imports {', '.join(extra)} from {node.module}, which "
                                   "the standalone script does not provide: extend snnctl.export.brian2_script")
+        elif isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+            drop.update(range(node.lineno, (node.end_lineno or node.lineno) + 1))  # names for the type checker only
         elif isinstance(node, ast.Import) and any(a.name.split(".")[0] == "snnctl" for a in node.names):
             raise ExportError("snnctl.sim.brian2_backend imports snnctl at module level, which the standalone "
                               "script cannot: extend snnctl.export.brian2_script")

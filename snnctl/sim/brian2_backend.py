@@ -44,13 +44,16 @@ import os
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from snnctl.errors import BackendError
-from snnctl.sim.params import DEFAULT_PARAMS, Params
+from snnctl.sim.params import DEFAULT_PARAMS
 from snnctl.sim.reference import Batch, compile_batch
+
+if TYPE_CHECKING:  # (an import the standalone Brian2 script of snnctl.export need not provide)
+    from snnctl.sim.params import Params
 
 __all__ = ["build_network", "run_network", "simulate", "TARGETS", "cache_dir"]
 

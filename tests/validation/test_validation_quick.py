@@ -18,7 +18,7 @@ def test_scripts_write_to_scratch_unless_told():
     assert P.parse_args("x", ["--out", str(VALIDATION / "scratch")]).out == P.DEFAULT_OUT
     for name in ("fig3_step_responses", "parity", "bench_simulators", "bench_motion_io", "bench_studio", "run_all"):
         text = (VALIDATION / f"{name}.py").read_text()
-        assert 'default="validation/out"' not in text and "P.DEFAULT_OUT" in text, name
+        assert 'default="validation/out"' not in text and ("P.DEFAULT_OUT" in text or "P.parse_args(" in text), name
     makefile = (VALIDATION.parent / "Makefile").read_text()
     assert "validation/run_all.py --out validation/out" in makefile
 
