@@ -30,8 +30,8 @@ import numpy as np
 import params as P
 from _figures import plt
 from snnctl.motion import load_bundled
-from snnctl.search import evaluate_genomes, fit_character, fit_dof, make_task
 from snnctl.network import genome_graph
+from snnctl.search import evaluate_genomes, fit_character, fit_dof, make_task
 from snnctl.search.evaluate import candidate_template
 from snnctl.sim import DEFAULT_PARAMS, simulate
 

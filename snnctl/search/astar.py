@@ -142,7 +142,7 @@ def _clip_log(x: float, lo: float, hi: float) -> float:
 
 def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params, backend: str = "reference",
                error: Callable | None = None, should_stop: Callable[[], bool] | None = None,
-               rounds: int = _TUNE_ROUNDS) -> tuple[tuple, float, float, float, np.ndarray, int]:
+               rounds: int = _TUNE_ROUNDS) -> tuple[tuple, float, float, float, np.ndarray | None, int]:
     """Tune the continuous genes (gain, speed) of the best ``genomes``: a shrinking log2 grid, one batch a round.
 
     Round *k* evaluates, for each genome, the 5 × 5 grid ``gain · 2^(i/2^(k+1))``, ``speed · 2^(j/2^(k+1))``
@@ -285,7 +285,7 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         top = [g for _, _, g in record[:_TUNE_TOP]]
         g, a, s, e, row, n_tuned = tune_genes(task, top, seed=seed, params=params, backend=backend, error=error,
                                               should_stop=should_stop)
-        if e < best_err:
+        if e < best_err and row is not None:  # (row is None only when nothing was tuned, e = inf)
             best, gain, speed, best_err, theta = g, a, s, e, row
         generations += 1
     return FitResult(dof=task.dof, genome=best, word=format_word(genome_to_word(best)), error=best_err,
