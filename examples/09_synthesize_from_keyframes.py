@@ -16,12 +16,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import snnctl
+from _out import out_dir
 from snnctl.motion import load_bundled
 from snnctl.motion.load import save_motion
 from snnctl.search import ControllerSet, save_controllers
 from snnctl.search.synthesize import read_keyframes, synthesize
-
-from _out import out_dir
 
 out = out_dir()
 walk = load_bundled("walk")

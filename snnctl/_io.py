@@ -18,7 +18,7 @@ Examples
 >>> check_output(d / "a.txt", inputs=[d / "a.txt"])
 Traceback (most recent call last):
 ...
-snnctl.errors.OutputFileError: ...a.txt: the output is also an input; it would be overwritten: choose another output file
+snnctl.errors.OutputFileError: ...a.txt: the output is also an input; it would be overwritten: choose another...
 """
 
 from __future__ import annotations
@@ -27,35 +27,42 @@ import os
 import stat
 import tempfile
 import threading
+from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from snnctl._types import StrPath
 from snnctl.errors import OutputFileError
 
-__all__ = ["figure_bytes", "save_figure", "atomic_write_bytes", "atomic_write_text", "check_output", "check_writable_folder", "same_file"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["figure_bytes", "save_figure", "atomic_write_bytes", "atomic_write_text", "check_output",
+           "check_writable_folder", "same_file"]
 
 _umask_lock = threading.Lock()
 
 
-def _umask():
+def _umask() -> int:
     with _umask_lock:  # reading the umask means setting it; keep other threads out meanwhile
         mask = os.umask(0o022)
         os.umask(mask)
     return mask
 
 
-def _mode_for(path):
+def _mode_for(path: Path) -> int:
     try:
         return stat.S_IMODE(path.stat().st_mode)
     except FileNotFoundError:
         return 0o666 & ~_umask()
 
 
-def _fail(path, exc):
+def _fail(path: StrPath, exc: OSError) -> OutputFileError:
     reason = exc.strerror or str(exc)
     return OutputFileError(f"{path}: cannot write ({reason}); choose a place you can write to")
 
 
-def atomic_write_bytes(path, data: bytes) -> None:
+def atomic_write_bytes(path: StrPath, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename."""
     path = Path(path)
     try:
@@ -86,21 +93,21 @@ def atomic_write_bytes(path, data: bytes) -> None:
         raise
 
 
-def atomic_write_text(path, text: str) -> None:
+def atomic_write_text(path: StrPath, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def same_file(a, b) -> bool:
+def same_file(a: StrPath, b: StrPath) -> bool:
     """Whether paths ``a`` and ``b`` name the same file (following links; a missing file by its full path)."""
-    a, b = Path(a), Path(b)
+    pa, pb = Path(a), Path(b)
     try:
-        return os.path.samefile(a, b)
+        return os.path.samefile(pa, pb)
     except OSError:
-        return a.resolve() == b.resolve()
+        return pa.resolve() == pb.resolve()
 
 
-def check_output(path, *, inputs=()) -> None:
+def check_output(path: StrPath, *, inputs: Iterable[StrPath | None] = ()) -> None:
     """Refuse an output ``path`` that is one of the ``inputs`` or an existing folder, before any work starts."""
     p = Path(path)
     for src in inputs:
@@ -112,7 +119,7 @@ def check_output(path, *, inputs=()) -> None:
     check_writable_folder(p.parent, path)
 
 
-def check_writable_folder(folder, what=None) -> None:
+def check_writable_folder(folder: StrPath, what: StrPath | None = None) -> None:
     """Refuse, before any work, a folder that cannot be created or written in (probed with a temporary file)."""
     what = folder if what is None else what
     f = Path(folder)
@@ -127,12 +134,12 @@ def check_writable_folder(folder, what=None) -> None:
         raise _fail(what, exc) from None
 
 
-def figure_bytes(fig, *, format: str = "png", dpi: int = 100, tight: bool = False) -> bytes:
+def figure_bytes(fig: Figure, *, format: str = "png", dpi: int = 100, tight: bool = False) -> bytes:
     """The encoded image of a matplotlib figure; a pyplot figure is closed afterwards (no figure piles up)."""
     import io
 
     buf = io.BytesIO()
-    fig.savefig(buf, format=format, dpi=dpi, **({"bbox_inches": "tight"} if tight else {}))
+    fig.savefig(buf, format=format, dpi=dpi, bbox_inches="tight" if tight else None)
     try:
         import matplotlib.pyplot as plt
 
@@ -142,7 +149,7 @@ def figure_bytes(fig, *, format: str = "png", dpi: int = 100, tight: bool = Fals
     return buf.getvalue()
 
 
-def save_figure(fig, path, *, format: str | None = None, dpi: int = 100, tight: bool = False) -> None:
+def save_figure(fig: Figure, path: StrPath, *, format: str | None = None, dpi: int = 100, tight: bool = False) -> None:
     """Write a matplotlib figure to ``path`` atomically (the format from the file's extension by default)."""
     fmt = format or Path(path).suffix.lower().lstrip(".") or "png"
     atomic_write_bytes(path, figure_bytes(fig, format=fmt, dpi=dpi, tight=tight))

@@ -1,24 +1,26 @@
-"""Throughput of the simulators: controller-seconds simulated per wall-second (issue #3).
+"""Throughput of the simulators: controller-seconds simulated per wall-second.
 
 Batches of 1, 16, 180 and 1,000 random genome controllers on a 1-s random-walk
 input (1,000 steps of 1 ms), plus "one controller" run alone; medians of
 repeats. Compile (graph → arrays / Network build) and run times are reported
 separately and together. Ratios are against the reference at batch 1, measured
-in the same run: the compiled reference loop (default), the NumPy loop (`reference-numpy`, its specification) and Brian2 (numpy target); the last two run batches up to ``--brian2-max``.
+in the same run: the compiled reference loop (default), the NumPy loop (`reference-numpy`, its specification)
+and Brian2 (numpy target); the last two run batches up to ``--brian2-max``.
 
-    python validation/bench_simulators.py [--out validation/out] [--repeats 5] [--brian2-max 1000]
+    python validation/bench_simulators.py [--out DIR (default validation/scratch)] [--repeats 5] [--brian2-max 1000]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+import params as P
 
 
 def _cpu():
@@ -33,7 +35,7 @@ def _cpu():
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--brian2-max", type=int, default=1000)
     ap.add_argument("--batches", default="1,16,180,1000")
@@ -42,8 +44,8 @@ def main(argv=None):
     import brian2
 
     from snnctl.lang import all_genomes
-    from snnctl.sim import brian2_backend, reference
     from snnctl.network import genome_graph
+    from snnctl.sim import brian2_backend, reference
 
     rng = np.random.default_rng(0)
     genomes = list(all_genomes())
@@ -121,7 +123,7 @@ def main(argv=None):
             "numpy": np.__version__, "brian2": brian2.__version__, "n_steps": n_steps, "dt_s": 1e-3}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_simulators.json").write_text(json.dumps({"machine": info, "rows": rows, "durations": durations}, indent=2))
+    P.save_results(out, "bench_simulators", None, {"run": info, "rows": rows, "durations": durations}, args)
     print(f"machine: {info}\nwrote {out / 'bench_simulators.json'}")
     return 0
 

@@ -15,15 +15,14 @@ Prints medians and spreads and saves JSON (``--out``, default: a scratch folder)
 from __future__ import annotations
 
 import argparse
-import json
-import platform
 import statistics
 import sys
-import tempfile
 import threading
 import time
 from dataclasses import replace
 from pathlib import Path
+
+import params as P
 
 
 def _client(motion):
@@ -105,7 +104,7 @@ def _refusals(motion):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=None, help="folder for bench_studio.json (default: a scratch folder)")
+    ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
     args = ap.parse_args(argv)
     from snnctl.motion import load_bundled
     from snnctl.search import character_dofs
@@ -115,8 +114,7 @@ def main(argv=None):
     cmu = load_bundled("cmu_01_01")
     n = int(2.0 * cmu.fps) + 1
     cmu = replace(cmu, angles=cmu.angles[:n], times=cmu.times[:n], root_positions=cmu.root_positions[:n])
-    res = {"machine": {"platform": platform.platform(), "python": platform.python_version()},
-           "walk_1.27s": _measure(walk, dofs),
+    res = {"walk_1.27s": _measure(walk, dofs),
            "cmu_2s_120fps": _measure(cmu, ["RightLeg.z", "LeftUpLeg.x", "RightArm.z", "RightForeArm.z"]),
            "walk_concurrency": _supersede_and_reads(walk, "RightKnee.z"),
            "refusals": _refusals(walk)}
@@ -128,14 +126,15 @@ def main(argv=None):
               f"{f['n_evaluated']:>8}/{s['n_evaluated']:<9}  {'reached' if r['max_s'] < 1 else 'NOT reached'}")
     cc = res["walk_concurrency"]
     print(f"superseded retrain answers 409 in {cc['superseded_answer_s_median']:.3f} s (max "
-          f"{cc['superseded_answer_s_max']:.3f}); GET /api/state during a retrain {cc['state_read_during_retrain_s_median']:.3f} s "
+          f"{cc['superseded_answer_s_max']:.3f}); GET /api/state during a retrain "
+          f"{cc['state_read_during_retrain_s_median']:.3f} s "
           f"(max {cc['state_read_during_retrain_s_max']:.3f})")
     for name, r in res["refusals"].items():
         print(f"refused {name} ({r['chars']} chars) with {r['status']} in {r['s']:.3f} s, "
               f"peak RSS +{r['peak_rss_growth_kb'] / 1024:.1f} MB")
-    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="snnctl-bench-studio-"))
+    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_studio.json").write_text(json.dumps(res, indent=1) + "\n")
+    P.save_results(out, "bench_studio", None, res, args)
     print("wrote", out / "bench_studio.json", file=sys.stderr)
     return 0
 

@@ -7,12 +7,11 @@ none (overshoot); (e) rise time against pool size; and (f) the best of the
 1,568 genomes tracking the DeepMimic walk and run right knee from the
 Algorithm 1 staircase, against a cubic spline through the same trigger points.
 
-    python validation/fig3_step_responses.py [--out validation/out] [--no-knee]
+    python validation/fig3_step_responses.py [--out DIR (default validation/scratch)] [--no-knee]
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -180,8 +179,9 @@ def main(argv=None):
                                title=f"(f) {name} knee", title_fontsize=8, alignment="left")
             ax[8].add_artist(leg)
     fig.tight_layout()
-    from snnctl.sim import ABSOLUTE_PARAMS
     from dataclasses import asdict
+
+    from snnctl.sim import ABSOLUTE_PARAMS
 
     res["model_params"] = asdict(ABSOLUTE_PARAMS)
     P.save_results(args.out, "fig3_step_responses", fig, res, args)

@@ -93,7 +93,8 @@ def main(argv=None):
             per_clip[clip] = {"set": label, **pooled(r), "triggers": {d: v.get("triggers") for d, v in
                                                                       rep["dofs"].items()}}
             rows += r
-            print(f"  {label:11s} {clip:16s} {len(r):3d} DOFs: SNN beats cubic {per_clip[clip]['snn_beats_cubic']:.0%}, "
+            print(f"  {label:11s} {clip:16s} {len(r):3d} DOFs: SNN beats cubic "
+                  f"{per_clip[clip]['snn_beats_cubic']:.0%}, "
                   f"PCHIP {per_clip[clip]['snn_beats_pchip']:.0%}, linear {per_clip[clip]['snn_beats_linear']:.0%}",
                   flush=True)
         pooled_rows[label] = pooled(rows)

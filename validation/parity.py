@@ -1,4 +1,4 @@
-"""Parity of the two simulators on >= 200 seeded random words x inputs (issue #3).
+"""Parity of the two simulators on >= 200 seeded random words x inputs.
 
 Every case (a word, a seed for W, an input) is run by the reference and by
 Brian2 (``numpy`` and optionally ``cython`` targets), all cases in one Brian2
@@ -6,19 +6,21 @@ Network. Identical = same spike steps for every neuron and θ within 1e-9.
 Prints a summary, writes ``parity.json`` into ``--out`` and exits 0 only if
 every case agrees.
 
-    python validation/parity.py [--words 200] [--steps 600] [--targets numpy,cython] [--out validation/out]
+    python validation/parity.py [--words 200] [--steps 600] [--targets numpy,cython]
+        [--out DIR (default validation/scratch)]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+import params as P
 
 
 def main(argv=None):
@@ -27,7 +29,7 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=600)
     ap.add_argument("--seed", type=int, default=2023)
     ap.add_argument("--targets", default="numpy", help="comma-separated Brian2 targets: numpy,cython")
-    ap.add_argument("--out", default="validation/out")
+    ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
     args = ap.parse_args(argv)
 
     from snnctl.lang import PAPER_GENOMES, genome_to_word, sample_words
@@ -59,7 +61,7 @@ def main(argv=None):
               f"{r['n_spikes']} spikes, {r['wall_s']:.1f} s")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "parity.json").write_text(json.dumps(report, indent=2))
+    P.save_results(out, "parity", None, report, args)
     print(f"{'ALL AGREE' if ok else 'MISMATCH'}; wrote {out / 'parity.json'}")
     return 0 if ok else 1
 

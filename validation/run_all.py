@@ -3,7 +3,7 @@
 Each script runs in its own subprocess, so one failure is reported and the others still run; the exit status is
 non-zero if any script failed. ``--quick`` passes fewer DOFs / cases to every script (for the tests).
 
-    python validation/run_all.py [--out validation/out] [--quick] [--only fig6_interpolation,timings]
+    python validation/run_all.py [--out DIR (default validation/scratch)] [--quick] [--only fig6_interpolation,timings]
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ def rows_fig6(d):
          f"cubic behind on {a.get('frac_cubic_behind', float('nan')):.0%} of DOFs, "
          f"SNN ahead on {a.get('frac_snn_ahead', float('nan')):.0%}",
          _yes(h["lag"])),
-        *[(f"§4.1 on {c} (issue #5)", "SNN lower ERR than cubic on most DOFs of walk and run",
+        *[(f"§4.1 on {c}", "SNN lower ERR than cubic on most DOFs of walk and run",
            f"SNN better on {v['summary']['snn_beats_cubic']:.0%} of {v['summary']['n_dofs']} DOFs; mean ERR "
            f"{v['summary']['mean_err_snn']:.3f} vs {v['summary']['mean_err_cubic']:.3f}",
            _yes(v["summary"]["snn_beats_cubic"] > 0.5)) for c, v in d["per_clip"].items() if c in ("walk", "run")],
@@ -168,7 +168,8 @@ def rows_realism(d):
                 f"linear {p['mean']['linear']:.2f}, SNN better on " + " / ".join(
                     f"{p['snn_beats'][b]:.0%}" for b in ("cubic", "pchip", "linear")))
     groups = [(g, f"{g.replace('_', ' ')} ({d['pooled'][g]['n_dofs']} DOFs)") for g in ("calibration", "held_out")]
-    rows = [("Realism: velocity profile", "(ours) visually realistic motion: velocity error mean|v − v_ref| / mean|v_ref|",
+    rows = [("Realism: velocity profile",
+             "(ours) visually realistic motion: velocity error mean|v − v_ref| / mean|v_ref|",
              "; ".join(f"{name}: {part(g, 'velocity_error')}" for g, name in groups)
              + f" (criterion: {d['criterion']})", _yes(d["holds"]["velocity_vs_pchip_held_out"])),
             ("Realism: smoothness", "(ours) distance of each segment's SPARC from the reference's",
@@ -207,7 +208,8 @@ def rows_generalisation(d):
     tr = d["transfer"]
     rows.append(("Transfer to similar unseen motion", "(ours) held-out member of a family fit (walker clips, "
                  "leave one out) and a second CMU excerpt: ≤ 1.25× own fit and beats PCHIP on ≥ 50 %",
-                 "; ".join(f"{k}: ×{v['ratio']:.2f}, beats PCHIP {v['transfer_beats_pchip']:.0%}" for k, v in tr.items()),
+                 "; ".join(f"{k}: ×{v['ratio']:.2f}, beats PCHIP {v['transfer_beats_pchip']:.0%}"
+                           for k, v in tr.items()),
                  _yes(d["holds"]["transfer_ratio"] and d["holds"]["transfer_beats_pchip"])))
     return rows
 
@@ -234,17 +236,17 @@ def rows_timings(d):
          f"all {n} DOFs at once: reference {1e3 * inf['reference_batched']['median']:.1f} ms, Brian2 batched "
          f"{1e3 * inf['brian2_batched']['median']:.0f} ms, Brian2 one run per DOF "
          f"{1e3 * inf['brian2_sequential_all_dofs']['median']:.0f} ms", "—"),
-        ("target: search < 0.1 s", "(issue #5) one DOF's search < 0.1 s median, one core, reference",
+        ("target: search < 0.1 s", "(project target) one DOF's search < 0.1 s median, one core, reference",
          f"{tg['search_median_below_0.1s']['value_s']:.3f} s", _yes(tg["search_median_below_0.1s"]["reached"])),
-        ("target: inference < 50 ms", "(issue #5) all DOFs of a character, 1 s, < 50 ms",
+        ("target: inference < 50 ms", "(project target) all DOFs of a character, 1 s, < 50 ms",
          f"{1e3 * tg['inference_all_dofs_below_50ms']['value_s']:.1f} ms ({n} DOFs)",
          _yes(tg["inference_all_dofs_below_50ms"]["reached"])),
-        ("target: ≥ 100× sequential Brian2", "(issue #5) vs one Brian2 run per candidate",
+        ("target: ≥ 100× sequential Brian2", "(project target) vs one Brian2 run per candidate",
          f"training ×{tg['training_100x_sequential_brian2']['value']:.0f}, inference "
          f"×{tg['inference_100x_sequential_brian2']['value']:.0f}",
          _yes(tg["training_100x_sequential_brian2"]["reached"]) + " (training), "
          + _yes(tg["inference_100x_sequential_brian2"]["reached"]) + " (inference)"),
-        ("whole walk, 1 vs 2 workers", "(issue #5) fit every DOF of the bundled walk",
+        ("whole walk, 1 vs 2 workers", "(project benchmark) fit every DOF of the bundled walk",
          f"1 worker {d['whole_walk']['workers']['1']['seconds']:.1f} s, 2 workers "
          f"{d['whole_walk']['workers']['2']['seconds']:.1f} s (×{d['whole_walk']['speedup_2_vs_1']:.2f}), "
          f"{d['whole_walk']['workers']['1']['n_dofs']} DOFs; starting 2 worker processes alone: "
@@ -280,7 +282,8 @@ def results_table(out, runs):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=P.DEFAULT_OUT)
+    ap.add_argument("--out", type=Path, default=P.DEFAULT_OUT,
+                    help="output folder (default validation/scratch; `make validate` writes validation/out)")
     ap.add_argument("--quick", action="store_true", help="fewer DOFs / cases (for tests)")
     ap.add_argument("--workers", type=int, default=None,
                     help=f"worker processes for fits (default {P.WORKERS}; 1 with --quick, where spawning costs more)")
@@ -303,7 +306,8 @@ def main(argv=None):
     header = [f"# Validation results ({'quick' if args.quick else 'full'} run)", "",
               f"{m['date']} · {m['cpu']} · {m['cores']} cores · {m['platform']} · "
               f"numpy {m['versions']['numpy']} · "
-              f"brian2 {m['versions']['brian2']} · snnctl {m['versions']['snnctl']} · total {total:.0f} s", "",
+              f"brian2 {m['versions']['brian2']} · snnctl {m['versions']['snnctl']} (code {P.code_version()}) · "
+              f"total {total:.0f} s", "",
               "| script | status | seconds |", "|---|---|---|"]
     header += [f"| {n} | {r['status']} | {r['seconds']:.1f} |" for n, r in runs.items()]
     header += [f"| {n} | earlier run | |" for n, *_ in SCRIPTS if n not in runs and (out / f"{n}.json").exists()]

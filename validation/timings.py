@@ -1,6 +1,6 @@
 """§4.7 timings: training time per DOF and inference time for 1 s of motion, against the paper's way.
 
-Measured in one run on this machine (issue #5's benchmark):
+Measured in one run on this machine (the project's timing benchmark):
 
 * **training per DOF** — Algorithm 2 on the first 1 s of the bundled walk (ε = 0.08, at most 270 genomes) for
   every moving DOF: the batched reference backend (one batch per generation) on all DOFs, the batched Brian2
@@ -30,8 +30,8 @@ import numpy as np
 import params as P
 from _figures import plt
 from snnctl.motion import load_bundled
-from snnctl.search import evaluate_genomes, fit_character, fit_dof, make_task
 from snnctl.network import genome_graph
+from snnctl.search import evaluate_genomes, fit_character, fit_dof, make_task
 from snnctl.search.evaluate import candidate_template
 from snnctl.sim import DEFAULT_PARAMS, simulate
 
@@ -39,6 +39,11 @@ NAME = "timings"
 TARGET_SEARCH_S = 0.1
 TARGET_INFER_S = 0.050
 TARGET_SPEEDUP = 100.0
+
+
+def _fmt(v):
+    """A time for the table: seconds from 0.1 s, else milliseconds; a dash when not measured."""
+    return "—" if v is None else (f"{v:.3f} s" if v >= 0.1 else f"{1e3 * v:.1f} ms")
 
 
 def stats(xs):
@@ -184,8 +189,7 @@ def main(argv=None):
     lines = [f"{'what':58s} {'median':>10s} {'IQR':>9s} {'std':>9s} {'n':>4s} {'x ref':>9s}  note"]
     for label, st, n, note in rows:
         ref_med = base if label.startswith("training") else inf_ref["median"]
-        fmt = (lambda v: "—" if v is None else (f"{v:.3f} s" if v >= 0.1 else f"{1e3 * v:.1f} ms"))
-        lines.append(f"{label:58s} {fmt(st['median']):>10s} {fmt(st.get('iqr')):>9s} {fmt(st.get('std')):>9s} "
+        lines.append(f"{label:58s} {_fmt(st['median']):>10s} {_fmt(st.get('iqr')):>9s} {_fmt(st.get('std')):>9s} "
                      f"{'' if n is None else n:>4} {st['median'] / ref_med:>8.1f}x  {note}")
     lines.append(f"whole walk ({whole[1]['n_dofs']} DOFs, {walk.duration:.2f} s): "
                  f"1 worker {whole[1]['seconds']:.1f} s, "

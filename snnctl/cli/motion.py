@@ -6,12 +6,14 @@ see ``snnctl motion info --list``) is accepted if no such file exists.
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from snnctl._io import save_figure
-from snnctl.cli._common import atomic_write_bytes, command_help, load_motion_arg, print_json
+from snnctl.cli._common import command_help, load_motion_arg, print_json
 from snnctl.errors import InputFileNotFoundError, MotionFormatError
 
 __all__ = ["register"]
@@ -29,14 +31,14 @@ def _info(args):
     if args.file is None:
         raise InputFileNotFoundError("motion info: give a FILE or a bundled clip name (--list shows them)")
     m = _load(args.file, args.units, args.strict)
-    dofs = []
+    dofs: list[dict[str, Any]] = []
     for d in m.dof_names:
         lo, hi = np.rad2deg(m.dof_range(d))
         dofs.append({"name": d, "min_deg": round(float(lo), 6), "max_deg": round(float(hi), 6)})
     from snnctl.motion.clean import rest_frames, still_dofs
 
     still = still_dofs(m)
-    info = {
+    info: dict[str, Any] = {
         "name": m.name,
         "frames": m.n_frames,
         "fps": round(m.fps, 6),
@@ -55,9 +57,9 @@ def _info(args):
           + (", loops" if m.loop else ""))
     print(f"{len(info['joints'])} joints: {', '.join(info['joints'])}")
     print(f"{m.n_dofs} DOFs (range in degrees):")
-    for d in dofs:
-        print(f"  {d['name']:<22} {d['min_deg']:9.2f} .. {d['max_deg']:9.2f}"
-              + ("  (does not move)" if d["name"] in still else ""))
+    for row in dofs:
+        print(f"  {row['name']:<22} {row['min_deg']:9.2f} .. {row['max_deg']:9.2f}"
+              + ("  (does not move)" if row["name"] in still else ""))
     if info["rest_frames"]:
         print(f"{info['rest_frames']} rest (T-pose) frame(s) at the start; fit/reconstruct --drop-rest-frames "
               "drops them")
@@ -108,7 +110,7 @@ def _convert(args):
     return 0
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``motion`` command and its actions to ``subparsers``."""
     p = subparsers.add_parser("motion", help="inspect, plot and convert motion files", **command_help(
         "Inspect motion files, plot a DOF's trigger points, convert to BVH. Formats read: .bvh, DeepMimic\n"
@@ -119,9 +121,15 @@ def register(subparsers):
         "snnctl motion triggers walk --dof RightKnee.z -o triggers.png",
         "snnctl motion convert humanoid3d_walk.txt walk.bvh"))
     sub = p.add_subparsers(dest="motion_command", metavar="ACTION")
-    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
-    units = {"choices": ("deg", "rad"), "default": None, "help": "angle units of a CSV table (required for .csv)"}
-    strict = {"action": "store_true", "help": "refuse files with quirks that are otherwise read with a warning"}
+    def _help(args: argparse.Namespace) -> int:
+        p.print_help()
+        return 2
+
+    p.set_defaults(func=_help)
+    units: dict[str, Any] = {"choices": ("deg", "rad"), "default": None,
+                             "help": "angle units of a CSV table (required for .csv)"}
+    strict: dict[str, Any] = {"action": "store_true",
+                              "help": "refuse files with quirks that are otherwise read with a warning"}
 
     info = sub.add_parser("info", help="joints, DOFs with ranges, frames, fps, duration", **command_help(
         "Print a motion's joints, its DOFs with their ranges, the number of frames, the frame rate and the\n"

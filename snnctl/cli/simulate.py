@@ -2,18 +2,28 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import numpy as np
 
 from snnctl._io import figure_bytes
-from snnctl.cli._common import (BACKENDS_HELP, atomic_write_bytes, check_output, command_help, finite_float_arg,
-                                positive_float_arg, print_json, read_text_arg, seed_arg)
+from snnctl.cli._common import (
+    BACKENDS_HELP,
+    atomic_write_bytes,
+    check_output,
+    command_help,
+    finite_float_arg,
+    positive_float_arg,
+    print_json,
+    read_text_arg,
+    seed_arg,
+)
 
 __all__ = ["register"]
 
 
-def register(sub):
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("simulate", help="simulate a word file on an input (step, ramp, sine or CSV)", **command_help(
         "Simulate one controller word on a desired-angle input θd(t) and print the final angle, the ERR\n"
         "against θd and the spike counts per population; with -o, plot θ(t), θd(t) and the spike raster\n"
@@ -63,7 +73,7 @@ def _run(args):
         "input": spec, "seed": args.seed, "dt": dt, "n_steps": int(len(theta)),
         "err": float(np.mean(np.abs(theta - theta_d)) / rng),
         "theta_final": float(theta[-1]), "theta_d_final": float(theta_d[-1]),
-        "spike_counts": {k: int(len(v)) for k, v in res.spikes[0].items()},
+        "spike_counts": {k: int(len(v)) for k, v in (res.spikes or [{}])[0].items()},
     }
     if args.output:
         atomic_write_bytes(args.output, _plot(res, theta_d, summary))
@@ -90,7 +100,7 @@ def _raster(ax, t, spikes):
     from snnctl.network.draw import _COLOURS
 
     order = {"eN": 0, "dN": 1, "PSI": 2, "MN": 3}
-    groups = {}
+    groups: dict[tuple[str, str], list[str]] = {}
     for nid in spikes:
         groups.setdefault(_population(nid), []).append(nid)
     # bottom to top: the − bus's MN pool ... its eN, then the + bus's eN ... its MN pool (as in the drawing)

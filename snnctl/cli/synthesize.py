@@ -6,8 +6,14 @@ from pathlib import Path
 from typing import Any
 
 from snnctl._io import check_writable_folder
-from snnctl.cli._common import (BACKENDS_HELP, check_output, command_help, load_motion_arg, positive_float_arg,
-                                print_json)
+from snnctl.cli._common import (
+    BACKENDS_HELP,
+    check_output,
+    command_help,
+    load_motion_arg,
+    positive_float_arg,
+    print_json,
+)
 from snnctl.errors import OutputFileError
 
 __all__ = ["register"]
@@ -49,7 +55,7 @@ def _run(args: Any) -> int:
     inputs = [args.controllers, args.keyframes] + ([args.skeleton] if args.skeleton else [])
     check_output(args.output, inputs=inputs)
     if Path(args.output).suffix.lower() not in (".bvh", ".glb", ".gltf"):
-        save_motion(None, args.output)  # refuses the extension before any work
+        save_motion(None, args.output)  # type: ignore[arg-type]  # refuses the extension before any work
     if args.report:
         if Path(args.report).is_file():
             raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")

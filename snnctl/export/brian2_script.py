@@ -18,8 +18,9 @@ Examples
 >>> text = brian2_script(genome_graph([0, 0, 0, 0, 0, 1, 1]), trigger_times=[0.0, 0.1], trigger_values=[0.0, 0.5])
 >>> compile(text, "script.py", "exec") is not None
 True
->>> sorted({line.split()[1].split(".")[0] for line in text.splitlines() if line.lstrip().startswith(("import ", "from "))})
-['__future__', 'argparse', 'brian2', 'numpy', 'os', 'pathlib', 'sys', 'tempfile', 'types']
+>>> imports = [line for line in text.splitlines() if line.lstrip().startswith(("import ", "from "))]
+>>> sorted({line.split()[1].split(".")[0] for line in imports})
+['__future__', 'argparse', 'brian2', 'collections', 'numpy', 'os', 'pathlib', 'sys', 'tempfile', 'types', 'typing']
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ _STUBS = ("BackendError", "DEFAULT_PARAMS", "Batch", "compile_batch")
 
 
 def backend_source() -> str:
-    """The source of :mod:`snnctl.sim.brian2_backend` without its docstring and its imports from snnctl."""
+    """The source of :mod:`snnctl.sim.brian2_backend` without its docstring, its imports from snnctl and its
+    ``if TYPE_CHECKING:`` block."""
     from snnctl.sim import brian2_backend
 
     src = inspect.getsource(brian2_backend)
@@ -49,14 +51,16 @@ def backend_source() -> str:
     drop: set = set()
     body = tree.body
     if body and isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant):
-        drop.update(range(body[0].lineno, body[0].end_lineno + 1))
+        drop.update(range(body[0].lineno, (body[0].end_lineno or body[0].lineno) + 1))
     for node in body:
         if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] in ("snnctl", "__future__"):
-            drop.update(range(node.lineno, node.end_lineno + 1))
+            drop.update(range(node.lineno, (node.end_lineno or node.lineno) + 1))
             extra = [a.name for a in node.names if node.module != "__future__" and a.name not in _STUBS]
             if extra:
                 raise ExportError(f"snnctl.sim.brian2_backend imports {', '.join(extra)} from {node.module}, which "
                                   "the standalone script does not provide: extend snnctl.export.brian2_script")
+        elif isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+            drop.update(range(node.lineno, (node.end_lineno or node.lineno) + 1))  # names for the type checker only
         elif isinstance(node, ast.Import) and any(a.name.split(".")[0] == "snnctl" for a in node.names):
             raise ExportError("snnctl.sim.brian2_backend imports snnctl at module level, which the standalone "
                               "script cannot: extend snnctl.export.brian2_script")

@@ -19,13 +19,15 @@ Examples
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from snnctl.errors import MotionError
 
 __all__ = ["resample", "to_frame_times", "check_track"]
 
 
-def check_track(times, values, what, *, one_d=False, min_samples=1):
+def check_track(times: ArrayLike, values: ArrayLike, what: str, *, one_d: bool = False,
+                min_samples: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Check a track: strictly increasing finite ``times``, finite ``values`` with one row per time.
 
     ``one_d``: ``values`` must have the shape of ``times``; ``min_samples``: the fewest samples allowed. Raises
@@ -57,7 +59,7 @@ def _interp(t_new, times, values):
     return out.reshape((t_new.size,) + values.shape[1:])
 
 
-def resample(times, values, dt):
+def resample(times: np.ndarray, values: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Resample a track (or several: ``values`` of shape ``(n, ...)``) on a grid of step ``dt``.
 
     Parameters
@@ -84,7 +86,7 @@ def resample(times, values, dt):
     return t_grid, _interp(t_grid, times, values)
 
 
-def to_frame_times(t_grid, values, times):
+def to_frame_times(t_grid: np.ndarray, values: np.ndarray, times: ArrayLike) -> np.ndarray:
     """Interpolate grid ``values`` (shape ``(m,)`` or ``(m, k)``) back onto frame ``times``."""
     t_grid, values = check_track(t_grid, values, "to_frame_times")
     times = np.asarray(times, dtype=float)

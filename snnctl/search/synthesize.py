@@ -165,9 +165,9 @@ def synthesize(cs: Any, keyframes: dict, skeleton: Any, *, duration: float | Non
     >>> motion.n_frames, report["dofs"]["RightKnee.z"]["n_keyframes"]
     (19, 3)
     """
+    from snnctl.lang import parse_word
     from snnctl.motion import Triggers, target_staircase, to_frame_times
     from snnctl.network import word_to_graph
-    from snnctl.lang import parse_word
     from snnctl.sim import simulate
 
     unknown = [d for d in keyframes if d not in cs.entries]

@@ -154,7 +154,8 @@ def make_family_task(motions: Any, dof: str, *, params: Params = DEFAULT_PARAMS,
     >>> len(ft.members), ft.scale > 0
     (2, True)
     """
-    members, reasons = [], []
+    members: list[DofTask] = []
+    reasons: list[str] = []
     for m in motions:
         try:
             members.append(make_task(m, dof, params=params, trigger_mode=trigger_mode))
@@ -163,5 +164,4 @@ def make_family_task(motions: Any, dof: str, *, params: Params = DEFAULT_PARAMS,
     if not members:
         raise MotionError(f"DOF {dof!r} does not move in any motion of the family ({'; '.join(reasons)})")
     scale = float(np.median([t.range for t in members]))
-    members = tuple(replace(t, scale=scale) for t in members)
-    return FamilyTask(dof=dof, members=members, scale=scale)
+    return FamilyTask(dof=dof, members=tuple(replace(t, scale=scale) for t in members), scale=scale)

@@ -140,8 +140,8 @@ class Batch(NamedTuple):
     """
 
     n_ctrl: int
-    node_ids: tuple          # per controller, tuple of neuron node ids
-    local: tuple             # per controller, int array of global neuron positions
+    node_ids: tuple[tuple[str, ...], ...]  # per controller, tuple of neuron node ids
+    local: tuple[np.ndarray, ...]  # per controller, int array of global neuron positions
     ctrl: np.ndarray         # (N,) controller of each neuron
     kind: np.ndarray         # (N,) index into NEURON_KINDS
     du: np.ndarray
@@ -162,7 +162,7 @@ class Batch(NamedTuple):
     syn_kind: np.ndarray     # 0 motor, 1 speed, 2 static
     syn_fac: np.ndarray      # (S,) bool
     syn_h: np.ndarray        # (S,) index into h, or -1 (no psi)
-    slots: tuple             # per in-degree rank k, (N,) synapse index or S
+    slots: tuple[np.ndarray, ...]  # per in-degree rank k, (N,) synapse index or S
     dfac: np.ndarray         # (S,) d_fac on fac synapses, else 1
     Ufac: np.ndarray         # (S,) U_fac on fac synapses, else 0
     fmax: np.ndarray         # (S,) f_max on fac synapses, else 1
@@ -199,7 +199,7 @@ class Template(NamedTuple):
     a_in: np.ndarray
     a_d: np.ndarray
     act: np.ndarray
-    ids: tuple
+    ids: tuple[str, ...]
     post: np.ndarray
     pre: np.ndarray
     W: np.ndarray
@@ -308,7 +308,7 @@ def graph_fingerprint(g: Any) -> int:
                  tuple((u, v, _hashable(d)) for u, v, d in g.edges(data=True))))
 
 
-_CACHE: OrderedDict = OrderedDict()
+_CACHE: OrderedDict[tuple[int, Params], Template] = OrderedDict()
 _CACHE_LOCK = threading.Lock()
 _CACHE_SIZE = 4096
 
@@ -455,12 +455,12 @@ def step(state: State, theta_d: np.ndarray, net: Batch) -> State:
     """
     theta, E, D = state.theta, net.n_en, net.n_dn
     # 1. neurons (Eq. 1) with the drives
-    I = np.zeros_like(state.u)
-    I[:E] = (theta_d[net.en_ctrl] - theta[net.en_ctrl]) * net.a_in[:E]
-    I[E:E + D] = (theta[net.dn_ctrl] - state.theta_prev[net.dn_ctrl]) * net.a_d[E:E + D]
+    drive = np.zeros_like(state.u)
+    drive[:E] = (theta_d[net.en_ctrl] - theta[net.en_ctrl]) * net.a_in[:E]
+    drive[E:E + D] = (theta[net.dn_ctrl] - state.theta_prev[net.dn_ctrl]) * net.a_d[E:E + D]
     u = state.u * net.du
     u = u + state.isyn
-    u = u + I
+    u = u + drive
     v = state.v * net.dv
     v = v + u
     s = v >= net.vth
@@ -483,7 +483,7 @@ def step(state: State, theta_d: np.ndarray, net: Batch) -> State:
 
 
 def simulate(net: Batch, theta_d: Any, *, theta0: Any = None, record: Sequence[str] = (), spikes: bool = True,
-             engine: str = "auto") -> dict:
+             engine: str = "auto") -> dict[str, Any]:
     """Run ``net`` over the desired angles ``theta_d`` (shape (B, n_steps), radians).
 
     Returns a dict with ``theta`` (B, n_steps) — θ(n) as used in step n —, ``spikes`` (n_steps, N) bool (or
@@ -515,6 +515,6 @@ def simulate(net: Batch, theta_d: Any, *, theta0: Any = None, record: Sequence[s
             spk[n] = state.s
         for name, arr in rec.items():
             arr[n] = getattr(state, name)
-    out: dict = {"theta": theta, "spikes": spk}
+    out: dict[str, Any] = {"theta": theta, "spikes": spk}
     out.update(rec)
     return out

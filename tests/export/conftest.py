@@ -1,8 +1,8 @@
 """The session's controller file of Fig. 2 words (see export_fixtures)."""
 
 import pytest
-
 from export_fixtures import fig2_controllers
+
 from snnctl.search import save_controllers
 
 

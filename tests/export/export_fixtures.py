@@ -2,7 +2,7 @@
 
 from snnctl.lang import format_word, genome_to_word
 from snnctl.motion import load_bundled
-from snnctl.search import ControllerEntry, ControllerSet, make_task, save_controllers
+from snnctl.search import ControllerEntry, ControllerSet, make_task
 
 #: Fig. 2's words (B1, B2, B3) and the static words of their shapes (fac/adapt genes off), on walk DOFs.
 GENOMES = {
@@ -22,6 +22,7 @@ def fig2_controllers():
         task = make_task(walk, dof)
         entries[dof] = ControllerEntry(
             dof=dof, word=format_word(genome_to_word(list(genome)), layout="line"), genome=genome, error=None,
-            trigger_times=tuple(map(float, task.triggers.times)), trigger_values=tuple(map(float, task.triggers.values)),
+            trigger_times=tuple(map(float, task.triggers.times)),
+            trigger_values=tuple(map(float, task.triggers.values)),
             seed=i, gain=1.0 + 0.15 * i, speed=1.2 - 0.1 * i, scale=task.scale)
     return ControllerSet(entries=entries, motion="walk", duration=walk.duration)

@@ -19,8 +19,9 @@ def test_fit_is_fit_dof_and_call_is_simulate_controller():
     assert (ctl.genome, ctl.gain, ctl.speed, ctl.scale, ctl.error) == (r.genome, r.gain, r.speed, r.scale, r.error)
     theta = ctl(task.target, theta0=task.reference[0])
     assert np.array_equal(theta, r.theta)  # the fit's own θ, from the object
-    assert np.array_equal(theta, simulate_controller(snnctl.parse_word(r.word), task.target, theta0=task.reference[0], seed=r.seed,
-                                                     gain=r.gain, speed=r.speed, scale=r.scale))
+    again = simulate_controller(snnctl.parse_word(r.word), task.target, theta0=task.reference[0], seed=r.seed,
+                                gain=r.gain, speed=r.speed, scale=r.scale)
+    assert np.array_equal(theta, again)
     assert "genome=" in repr(ctl) and ctl.word == snnctl.format_word(snnctl.parse_word(r.word), layout="line")
 
 

@@ -5,14 +5,14 @@ import pytest
 
 nir = pytest.importorskip("nir")
 
+from export_fixtures import GENOMES, STATIC  # noqa: E402
+
 from snnctl.cli import main  # noqa: E402
 from snnctl.errors import ExportError  # noqa: E402
 from snnctl.export import entry_graph, entry_target  # noqa: E402
 from snnctl.export.nir import SEMANTICS, controller_to_nir, simulate_nir, tau_for_decay  # noqa: E402
 from snnctl.search import load_controllers  # noqa: E402
 from snnctl.sim.reference import compile_batch, simulate  # noqa: E402
-
-from export_fixtures import GENOMES, STATIC  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from snnctl.sim import simulate
-from snnctl.lang import PAPER_GENOMES as _PAPER, genome_to_word
+from snnctl.lang import PAPER_GENOMES as _PAPER
+from snnctl.lang import genome_to_word
 from snnctl.network import word_to_graph
+from snnctl.sim import simulate
 from snnctl.sim.parity_cases import compare, knee_angle, make_inputs
 
 N_STEPS = 300
@@ -91,8 +92,7 @@ def test_theta_only_runs_give_the_same_theta(backend):
 def test_a_parameter_change_reaches_every_engine():
     # a constant of Eq. 3 lives in one place (its Params field): changing it changes the specification, the
     # compiled loop and Brian2 alike, and they stay bit-identical
-    from snnctl.sim import DEFAULT_PARAMS
-    from snnctl.sim import reference
+    from snnctl.sim import DEFAULT_PARAMS, reference
 
     graphs = [genome_graph((0, 1, 1, 0, 0, 20, 20)), genome_graph((1, 1, 0, 1, 1, 35, 15), seed=2)]
     td = np.array(make_inputs(N_STEPS, seed=8)[:2])
