@@ -25,7 +25,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             f"{DEMO_CONTROLLERS} when that file exists (what `make demo` writes).",
             "snnctl studio                                    # the bundled walk",
             "snnctl studio cmu_01_01 --controllers cmu.controllers.json",
-            "snnctl studio walk --host 0.0.0.0 --port 9000   # reachable from other machines, token required"))
+            "snnctl studio walk --host 0.0.0.0 --port 9000   # reachable from other machines, token required",
+            "snnctl studio --controllers walk.json --keyframes keys.csv   # new motion from keyframes"))
     p.add_argument("motion", nargs="?", default=None,
                    help="motion file (BVH, DeepMimic .txt/.json, ...) or a bundled clip name (default: walk)")
     p.add_argument("--controllers", metavar="FILE", default=None,
@@ -38,6 +39,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--retrain-seconds", type=float, default=0.9, metavar="S",
                    help="time budget of a retrain: the search stops before a generation that would overrun it "
                         "and keeps the best controller so far (default: 0.9)")
+    p.add_argument("--keyframes", metavar="FILE", default=None,
+                   help="start from keyframes (a time,dof,value table, as for `snnctl synthesize`): the controllers of "
+                        "--controllers make the in-betweens on the skeleton of MOTION (default: the motion the "
+                        "controllers were fitted on), and each keyed DOF's keyframes are its trigger points")
+    p.add_argument("--units", choices=("deg", "rad"), default="deg",
+                   help="angle units of the --keyframes table (default: deg)")
     p.add_argument("--no-token", action="store_true",
                    help="do not require the launch token (only with a loopback --host; other pages on this "
                         "machine's browser are still kept out by the Host and Origin checks)")
@@ -63,15 +70,23 @@ def run(args: argparse.Namespace) -> int:
         raise SearchError(f"--host {args.host} makes the studio reachable from other machines and requires the "
                           "token: drop --no-token")
     node_modules = find_node_modules()  # fail before loading anything if three.js is missing
-    motion = _motion.load_default_motion() if args.motion is None else _motion.load_motion(args.motion)
+    triggers = None
+    if args.keyframes is not None:
+        motion, triggers, start = _from_keyframes(args)
+    else:
+        motion = _motion.load_default_motion() if args.motion is None else _motion.load_motion(args.motion)
     save_to = Path(args.controllers) if args.controllers else Path(f"{motion.name}.controllers.json")
     start_from = save_to if save_to.is_file() else None
     from_demo = (start_from is None and args.controllers is None and args.motion is None
                  and DEMO_CONTROLLERS.is_file())
     if from_demo:
         start_from = DEMO_CONTROLLERS
+    if triggers is not None:  # the keyframe session saves beside the keyframes, never over the source controllers
+        start_from = start
+        save_to = Path(args.keyframes).with_suffix(".controllers.json")
     app = create_app(motion, controllers=start_from, controllers_path=save_to, max_retrains=args.max_retrains,
-                     retrain_seconds=args.retrain_seconds, node_modules=node_modules, require_token=not args.no_token,
+                     triggers=triggers, retrain_seconds=args.retrain_seconds, node_modules=node_modules,
+                     require_token=not args.no_token,
                      allowed_hosts=(set(LOOPBACK_HOSTS) | {args.host}) if loopback else None)
     token = app.state.token
     config = uvicorn.Config(app, host=args.host, port=args.port, log_level="warning")
@@ -106,3 +121,29 @@ def run(args: argparse.Namespace) -> int:
     server.startup = startup  # type: ignore[method-assign]  # announce the address once the socket listens
     server.run()
     return 0
+
+
+def _from_keyframes(args: argparse.Namespace) -> tuple:
+    """The motion synthesised from ``--keyframes`` by ``--controllers``, its keyframes as triggers, the file."""
+    from snnctl.errors import InputFileNotFoundError, SearchError
+    from snnctl.search import load_controllers
+    from snnctl.search.synthesize import read_keyframes, synthesize
+    from snnctl.studio import _motion
+
+    if args.controllers is None or not Path(args.controllers).is_file():
+        raise SearchError("--keyframes needs --controllers FILE: the controllers that make the in-betweens")
+    if not Path(args.keyframes).is_file():
+        raise InputFileNotFoundError(f"{args.keyframes}: no such keyframe file")
+    cs = load_controllers(args.controllers)
+    skeleton = _motion.load_motion(args.motion if args.motion is not None else cs.motion)
+    keys = read_keyframes(args.keyframes, units=args.units)
+    motion, _ = synthesize(cs, keys, skeleton, name=Path(args.keyframes).stem)
+    triggers = {}
+    for d, (t, v) in keys.items():
+        t, v = list(map(float, t)), list(map(float, v))
+        if t[0] > 0:  # as the synthesis: from rest at 0 s
+            t, v = [0.0] + t, [0.0] + v
+        if t[-1] < motion.duration:
+            t, v = t + [float(motion.duration)], v + [v[-1]]
+        triggers[d] = (t, v)
+    return motion, triggers, Path(args.controllers)

@@ -78,7 +78,7 @@ def _add_error_handlers(app: FastAPI) -> None:
 def create_app(motion: Any = None, controllers: str | Path | None = None, engine: Any = None, *,
                controllers_path: str | Path | None = None, max_retrains: int = 2, retrain_seconds: float = 0.9,
                node_modules: str | Path | None = None, token: str | None = None, require_token: bool = True,
-               allowed_hosts: Any = "loopback", warm_up: bool = True) -> FastAPI:
+               allowed_hosts: Any = "loopback", warm_up: bool = True, triggers: dict | None = None) -> FastAPI:
     """Build the studio's FastAPI app.
 
     Parameters
@@ -112,6 +112,9 @@ def create_app(motion: Any = None, controllers: str | Path | None = None, engine
         names, or any (None; only sensible with the token).
     warm_up : bool
         Warm the engine up in the background at start-up (default: yes).
+    triggers : dict, optional
+        DOF → ``(times, values)`` (clip clock, radians) to start from instead of the detected trigger points,
+        e.g. the keyframes of ``snnctl studio --keyframes``.
     """
     if motion is None:
         motion = _motion.load_default_motion()
@@ -123,7 +126,8 @@ def create_app(motion: Any = None, controllers: str | Path | None = None, engine
     save_path = Path(controllers_path) if controllers_path is not None else (
         Path(controllers) if controllers is not None else None)
     state = StudioState(motion, engine, controllers=None if controllers is None else Path(controllers),
-                        save_path=save_path, max_retrains=max_retrains, retrain_seconds=retrain_seconds)
+                        save_path=save_path, max_retrains=max_retrains, retrain_seconds=retrain_seconds,
+                        triggers=triggers)
     static_files = {p.relative_to(STATIC_DIR).as_posix(): p.resolve()
                     for p in STATIC_DIR.rglob("*") if p.is_file() and p.suffix in MEDIA}
     vendor_files = {url: (node_modules / rel).resolve() for url, rel in VENDOR_FILES.items()}

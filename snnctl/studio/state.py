@@ -202,15 +202,16 @@ class StudioState:
     """
 
     def __init__(self, motion: Any, engine: Any, *, controllers: Path | None = None, save_path: Path | None = None,
-                 max_retrains: int = 2, retrain_seconds: float = 0.9):
+                 max_retrains: int = 2, retrain_seconds: float = 0.9, triggers: dict | None = None):
         self.motion = motion
         self.engine = engine
         self.params: Params = DEFAULT_PARAMS
         self.search = "refine"  # the search of the session's controllers (its units and parameters)
         self.lock = threading.RLock()
         self.dofs: dict[str, DofState] = {}
+        given = dict(triggers or {})  # e.g. keyframes: DOF -> (times on the clip clock, values)
         for d in motion.dof_names:
-            t, v = _motion.find_triggers(motion, d)
+            t, v = given[d] if d in given else _motion.find_triggers(motion, d)
             self.dofs[d] = DofState(tuple(map(float, t)), tuple(map(float, v)))
         self.generation = {d: 0 for d in motion.dof_names}
         self.revision = 0

@@ -1,0 +1,56 @@
+"""The studio can start from keyframes: the controllers make the in-betweens, the keyframes are the triggers."""
+
+import argparse
+
+import numpy as np
+import pytest
+
+from conftest import authed
+from snnctl.cli.studio import _from_keyframes
+from snnctl.errors import SearchError
+from snnctl.motion import load_bundled
+from snnctl.search import fit_character
+from snnctl.studio.app import create_app
+
+DOFS = ["RightKnee.z", "RightHip.z"]
+KEYS = "time,dof,value\n0.0,RightKnee.z,-10\n0.4,RightKnee.z,-60\n0.8,RightKnee.z,-15\n1.2,RightKnee.z,-50\n" \
+       "0.3,RightHip.z,20\n0.9,RightHip.z,-10\n"
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("keys")
+    ctl = d / "walk.json"
+    fit_character(load_bundled("walk"), dofs=DOFS, workers=1, limit=30, tune=False, progress=False, out=ctl)
+    keys = d / "keys.csv"
+    keys.write_text(KEYS)
+    return ctl, keys
+
+
+def _args(ctl, keys):
+    return argparse.Namespace(controllers=str(ctl), keyframes=str(keys), motion=None, units="deg")
+
+
+def test_studio_starts_from_keyframes(files):
+    ctl, keys = files
+    motion, triggers, start = _from_keyframes(_args(ctl, keys))
+    assert motion.name == "keys" and start == ctl and set(triggers) == set(DOFS)
+    app = create_app(motion, controllers=start, controllers_path=keys.with_suffix(".controllers.json"),
+                     triggers=triggers, warm_up=False)
+    with authed(app) as c:
+        knee = c.get("/api/dofs/RightKnee.z").json()
+        assert knee["has_controller"] and knee["trigger_times"][:4] == pytest.approx([0.0, 0.4, 0.8, 1.2])
+        assert np.degrees(knee["trigger_values"][:4]) == pytest.approx([-10, -60, -15, -50])
+        # the reconstruction is the synthesis: the controllers moved the knee towards the keyframes
+        theta = np.degrees(knee["theta"])
+        assert theta.min() < -40 and theta.max() > -20
+        hip = c.get("/api/dofs/RightHip.z").json()
+        assert hip["trigger_times"][:3] == pytest.approx([0.0, 0.3, 0.9])  # from rest at 0 s, as the synthesis
+        state = c.get("/api/state").json()
+        assert sorted(state["fitted"]) == sorted(DOFS)
+
+
+def test_keyframes_need_controllers(files, tmp_path):
+    _, keys = files
+    with pytest.raises(SearchError, match="--keyframes needs --controllers"):
+        _from_keyframes(argparse.Namespace(controllers=None, keyframes=str(keys), motion=None, units="deg"))
