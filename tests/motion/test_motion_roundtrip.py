@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from snnctl.motion import bundled_path, load_bundled, read_bvh, read_deepmimic, write_bvh
 
-SHARED_CMU = Path(__file__).resolve().parents[3] / "shared" / "data" / "cmu" / "01_01.bvh"
+HELD_OUT_CMU = Path(__file__).resolve().parents[2] / "validation" / "data" / "cmu_01_01_test.bvh"
 
 
 def _raw_frames(path):
@@ -22,10 +22,8 @@ def _angle_diff_deg(a, b):
     return np.abs((a - b + 180.0) % 360.0 - 180.0)
 
 
-@pytest.mark.parametrize("path", [bundled_path("cmu_01_01"), SHARED_CMU], ids=["bundled", "shared-full"])
+@pytest.mark.parametrize("path", [bundled_path("cmu_01_01"), HELD_OUT_CMU], ids=["bundled", "held-out-8s"])
 def test_bvh_round_trip_within_1e6_degrees(path, tmp_path):
-    if not Path(path).is_file():
-        pytest.skip("shared CMU file not present")
     m = read_bvh(path)
     out = tmp_path / "rt.bvh"
     write_bvh(m, out)
