@@ -67,8 +67,8 @@ def find_node_modules(start: str | os.PathLike | None = None) -> Path:
 
     Examples
     --------
-    >>> nm = find_node_modules()  # doctest: +SKIP
-    >>> (nm / "three/build/three.module.js").is_file()  # doctest: +SKIP
+    >>> nm = find_node_modules()
+    >>> (nm / "three/build/three.module.js").is_file()
     True
     """
     candidates = [PACKAGED_DIR]
