@@ -37,8 +37,8 @@ from snnctl.errors import OutputFileError
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["figure_bytes", "save_figure", "atomic_write_bytes", "atomic_write_text", "check_output",
-           "check_writable_folder", "same_file"]
+__all__ = ["make_output_folder", "figure_bytes", "save_figure", "atomic_write_bytes", "atomic_write_text",
+           "check_output", "check_writable_folder", "same_file"]
 
 _umask_lock = threading.Lock()
 
@@ -132,6 +132,20 @@ def check_writable_folder(folder: StrPath, what: StrPath | None = None) -> None:
             pass
     except OSError as exc:
         raise _fail(what, exc) from None
+
+
+def make_output_folder(folder: StrPath, *, not_a_folder: str) -> Path:
+    """Create the output folder ``folder`` (refusing a file there, with ``not_a_folder`` as the reason, or a place
+    one cannot write to) and return it."""
+    f = Path(folder)
+    if f.exists() and not f.is_dir():
+        raise OutputFileError(f"{folder}: {not_a_folder}")
+    check_writable_folder(f)
+    try:
+        f.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputFileError(f"{folder}: cannot create the folder ({exc.strerror or exc})") from None
+    return f
 
 
 def figure_bytes(fig: Figure, *, format: str = "png", dpi: int = 100, tight: bool = False) -> bytes:

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
-from snnctl._io import check_writable_folder
+from snnctl._io import make_output_folder
 from snnctl.cli._common import command_help
-from snnctl.errors import OutputFileError, SearchError
+from snnctl.errors import SearchError
 
 __all__ = ["register", "export_controllers", "SUFFIX"]
 
@@ -69,14 +68,7 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
                                              trigger_values=e.trigger_values, meta=meta)))
         else:
             items.append((dof, graph_to_json(g, indent=1) + "\n"))
-    folder = Path(out)
-    if folder.exists() and not folder.is_dir():
-        raise OutputFileError(f"{out}: is a file; -o names a folder to write one file per DOF in")
-    check_writable_folder(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputFileError(f"{out}: cannot create the folder ({exc.strerror or exc})") from None
+    folder = make_output_folder(out, not_a_folder="is a file; -o names a folder to write one file per DOF in")
     from snnctl._io import atomic_write_text
 
     written = []

@@ -11,7 +11,7 @@ import glob
 import time
 from pathlib import Path
 
-from snnctl._io import check_writable_folder
+from snnctl._io import check_writable_folder, make_output_folder
 from snnctl.cli._common import (
     BACKENDS_HELP,
     check_output,
@@ -287,14 +287,7 @@ def _demo(args):
     from snnctl.motion import load_bundled, write_bvh
     from snnctl.search import fit_character, reconstruct, summary_line, write_report
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise OutputFileError(f"{out}: is a file; --out names a folder")
-    check_writable_folder(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputFileError(f"{out}: cannot create the folder ({exc.strerror or exc})") from None
+    out = make_output_folder(args.out, not_a_folder="is a file; --out names a folder")
     walk = load_bundled("walk")
     ctl = out / "walk_controllers.json"
     # the demo owns this file: fit afresh, so a file left by another snnctl version or settings never blocks it
