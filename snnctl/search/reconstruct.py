@@ -22,7 +22,7 @@ from snnctl.lang import parse_word
 from snnctl.motion import Triggers, to_frame_times
 from snnctl.motion.baselines import BASELINES
 from snnctl.motion.clean import still_dofs
-from snnctl.motion.error import SEARCH_ERROR as track_error
+from snnctl.motion.error import SEARCH_ERROR
 from snnctl.motion.kinematics import position_error, rotation_error_deg
 from snnctl.motion.realism import MEASURES, dof_measures, smoothing_for_fps
 from snnctl.network import word_to_graph
@@ -162,12 +162,12 @@ def dof_row(task: Any, theta: np.ndarray, *, smoothing: float) -> tuple[dict, di
     (0.0, 0.0, ['cubic', 'linear', 'pchip'])
     """
     theta = np.asarray(theta, dtype=float)
-    row = {"snn": float(track_error(task.reference, theta)), "lag_snn": lag_seconds(task.reference, theta, task.dt)}
+    row = {"snn": float(SEARCH_ERROR(task.reference, theta)), "lag_snn": lag_seconds(task.reference, theta, task.dt)}
     base = {}
     for name, fn in BASELINES.items():
         b = fn(task.triggers, task.t)
         base[name] = b
-        row[name] = float(track_error(task.reference, b))
+        row[name] = float(SEARCH_ERROR(task.reference, b))
         row[f"lag_{name}"] = lag_seconds(task.reference, b, task.dt)
     row["range_ratio"] = float(np.ptp(theta) / task.range)
     row["n_triggers"] = len(task.triggers)

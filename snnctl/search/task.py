@@ -132,10 +132,29 @@ class FamilyTask:
     members: tuple
     scale: float
 
-    def __getattr__(self, name: str) -> Any:
-        if name in ("t", "reference", "triggers", "target", "dt", "trigger_mode"):
-            return getattr(self.members[0], name)
-        raise AttributeError(name)
+    @property
+    def t(self) -> np.ndarray:
+        return self.members[0].t
+
+    @property
+    def reference(self) -> np.ndarray:
+        return self.members[0].reference
+
+    @property
+    def triggers(self) -> Triggers:
+        return self.members[0].triggers
+
+    @property
+    def target(self) -> np.ndarray:
+        return self.members[0].target
+
+    @property
+    def dt(self) -> float:
+        return self.members[0].dt
+
+    @property
+    def trigger_mode(self) -> str:
+        return self.members[0].trigger_mode
 
     @property
     def range(self) -> float:

@@ -194,3 +194,17 @@ def test_a_killed_worker_loses_no_finished_dof(tmp_path):
     final = json.loads(out.read_text())["dofs"]
     assert {d: final[d]["genome"] for d in kept} == {d: kept[d]["genome"] for d in kept}
     assert len(final) == 28
+
+
+def test_a_family_fit_serves_every_member():
+    from snnctl.motion.error import err_mean
+    from snnctl.search import evaluate, make_family_task
+
+    family = [load_bundled("turn_left0"), load_bundled("turn_right0")]
+    cs = fit_character(family, dofs=["RightKnee.z"], workers=1, limit=20, tune=False, progress=False)
+    e = cs.entries["RightKnee.z"]
+    assert cs.motion == "turn_left0+turn_right0"
+    ft = make_family_task(family, "RightKnee.z")
+    assert e.scale == ft.scale and ft.t is ft.members[0].t
+    errs = [err_mean(m.reference, evaluate([(e.genome, e.gain, e.speed)], m)[1][0]) for m in ft.members]
+    assert e.error == pytest.approx(np.mean(errs))  # the mean of the members' per-sample ERRs
