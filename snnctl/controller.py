@@ -48,18 +48,23 @@ class Controller:
         Its trigger points (s, radians), e.g. from a fit: the default drive of :meth:`to_brian2_script`.
     error : float, optional
         Its per-sample ERR on the motion it was fitted on.
+    drive, lead : str, float
+        The signal θd it was fitted with (:mod:`snnctl.motion.drive`): what :meth:`drive_signal` makes from
+        trigger points. Calling the controller takes θd samples directly, whatever they are.
     """
 
     def __init__(self, word: Any, *, seed: int = 0, gain: float = 1.0, speed: float = 1.0, scale: float = 1.0,
                  params: Params = DEFAULT_PARAMS, dof: str | None = None, triggers: Any = None,
-                 error: float | None = None) -> None:
+                 error: float | None = None, drive: str = "staircase", lead: float = 0.0) -> None:
         from snnctl.lang import format_word, parse_word
+        from snnctl.motion.drive import check_drive
 
         w = parse_word(word, source=f"controller {dof!r}" if dof else "<word>") if isinstance(word, str) else word
         self._word_obj = w
         self.word: str = format_word(w, layout="line")
         self.seed, self.gain, self.speed, self.scale = int(seed), float(gain), float(speed), float(scale)
         self.params, self.dof, self.error = params, dof, error
+        self.drive, self.lead = check_drive(drive, lead)
         self.triggers = None if triggers is None else (tuple(map(float, triggers[0])), tuple(map(float, triggers[1])))
         self.graph = self.to_graph()  # checks the genes
 
@@ -102,7 +107,7 @@ class Controller:
         task = make_task(motion, dof, params=params, trigger_mode=trigger_mode)
         r = fit_dof(task, **search_options)
         return cls(r.word, seed=r.seed, gain=r.gain, speed=r.speed, scale=r.scale, params=params, dof=dof,
-                   triggers=(task.triggers.times, task.triggers.values), error=r.error)
+                   triggers=(task.triggers.times, task.triggers.values), error=r.error, drive=r.drive, lead=r.lead)
 
     @classmethod
     def from_file(cls, path: Any, dof: str) -> "Controller":
@@ -121,7 +126,7 @@ class Controller:
         """The controller of a :class:`~snnctl.search.ControllerEntry`."""
         return cls(entry.word, seed=entry.seed, gain=entry.gain, speed=entry.speed, scale=entry.scale,
                    params=params, dof=entry.dof, triggers=(entry.trigger_times, entry.trigger_values),
-                   error=entry.error)
+                   error=entry.error, drive=entry.drive, lead=entry.lead)
 
     def to_entry(self) -> Any:
         """Its :class:`~snnctl.search.ControllerEntry` (for a :class:`~snnctl.search.ControllerSet` and its file).
@@ -135,9 +140,21 @@ class Controller:
         times, values = self.triggers if self.triggers else ((0.0, 1.0), (0.0, 0.5))
         return ControllerEntry(dof=self.dof or "controller", word=self.word, genome=self.genome, error=self.error,
                                trigger_times=tuple(times), trigger_values=tuple(values), seed=self.seed,
-                               gain=self.gain, speed=self.speed, scale=self.scale)
+                               gain=self.gain, speed=self.speed, scale=self.scale, drive=self.drive, lead=self.lead)
 
     # ------------------------------------------------------------------ use
+    def drive_signal(self, times: Any, values: Any, t: Any) -> np.ndarray:
+        """Its drive θd at times ``t`` through trigger points ``times``, ``values`` (s, radians).
+
+        >>> ctl = Controller("net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }")
+        >>> ctl.drive_signal([0.0, 1.0], [0.0, 0.5], [0.0, 0.5]).tolist()
+        [0.5, 0.5]
+        """
+        from snnctl.motion import Triggers, drive_signal
+
+        times, values = np.asarray(times, dtype=float), np.asarray(values, dtype=float)
+        return drive_signal(Triggers(times, values, np.full(len(times), -1)), t, self.drive, self.lead)
+
     def __call__(self, targets: Any, theta0: float | None = None, *, backend: str = "reference") -> np.ndarray:
         """θ (radians) on the grid of ``targets`` (desired angles, one per step of ``params.dt``).
 
@@ -158,7 +175,7 @@ class Controller:
 
     def _meta(self) -> dict:
         return {"dof": self.dof or "", "word": self.word, "genome": list(self.genome or []), "gain": self.gain,
-                "speed": self.speed, "scale": self.scale, "seed": self.seed}
+                "speed": self.speed, "scale": self.scale, "seed": self.seed, "drive": self.drive, "lead": self.lead}
 
     def to_nir(self, *, extensions: bool = False) -> Any:
         """Its :class:`nir.NIRGraph` (:func:`snnctl.export.nir.controller_to_nir`)."""
@@ -170,15 +187,20 @@ class Controller:
     def to_brian2_script(self, path: Any = None) -> str:
         """A standalone Brian2 script of it (:func:`snnctl.export.brian2_script.brian2_script`).
 
-        Its default drive is the staircase through :attr:`triggers` (a step to 0.5 rad for 1 s when there are
+        Its default drive is its own drive through :attr:`triggers` (a step to 0.5 rad for 1 s when there are
         none). With ``path``, the script is also written there.
         """
         from snnctl._io import atomic_write_text
         from snnctl.export.brian2_script import brian2_script
 
         times, values = self.triggers if self.triggers else ((0.0, 1.0), (0.0, 0.5))
+        drive = None
+        if (self.drive, self.lead) != ("staircase", 0.0):
+            span = float(times[-1]) - float(times[0])
+            t = np.arange(int(round(span / self.params.dt)) + 1) * self.params.dt
+            drive = self.drive_signal(np.asarray(times, dtype=float) - float(times[0]), values, t)
         text = brian2_script(self.graph, params=self.params, trigger_times=times, trigger_values=values,
-                             meta=self._meta())
+                             meta=self._meta(), drive=drive)
         if path is not None:
             atomic_write_text(Path(path), text)
         return text

@@ -95,6 +95,12 @@ def register(sub):
     f.add_argument("--neighbourhood", default=None,
                    help="offspring of a genome: paper (180, the paper's count), single (17, one gene changed at a "
                         "time) or refine (paper first, single after; the refine search's default)")
+    f.add_argument("--drive", choices=("pchip", "linear", "staircase"), default=None,
+                   help="the signal the controllers follow, made from the trigger points: pchip (the refine "
+                        "search's default) or linear interpolant, or staircase (Algorithm 1 as printed; the "
+                        "paper search's)")
+    f.add_argument("--lead", type=finite_float_arg, default=None, metavar="S",
+                   help="read the drive S seconds ahead, 0 to 0.5 (default: refine 0.03, paper 0)")
     f.add_argument("--no-tune", dest="tune", action="store_false", default=None,
                    help="keep the continuous genes neutral (gain 1, speed 1)")
     f.add_argument("--velocity-weight", type=finite_float_arg, default=0.0, metavar="W",
@@ -161,7 +167,7 @@ def _batch_files(pattern):
 def _fit_options(args, objective=None):
     return dict(dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers, scheduler=args.scheduler,
                 search=args.search, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood, tune=args.tune,
-                seed=args.seed, trigger_mode=args.triggers,
+                seed=args.seed, trigger_mode=args.triggers, drive=args.drive, lead=args.lead,
                 error=objective if objective is not None and objective.velocity_weight > 0 else None)
 
 

@@ -26,7 +26,7 @@ def entry_graph(entry: Any) -> Any:
 
 
 def entry_target(entry: Any, dt: float, duration: float | None = None) -> tuple[np.ndarray, float]:
-    """The controller's own input: Algorithm 1's staircase through its stored triggers, and θ0.
+    """The controller's own input: its drive (staircase or interpolant) through its stored triggers, and θ0.
 
     The grid is ``n * dt`` from the first trigger up to the last (or ``duration``); θ0 is the first
     trigger's value.
@@ -37,7 +37,7 @@ def entry_target(entry: Any, dt: float, duration: float | None = None) -> tuple[
     >>> target.tolist(), theta0
     ([0.2, 0.2, 0.3, 0.3, 0.3], 0.1)
     """
-    from snnctl.motion import Triggers, target_staircase
+    from snnctl.motion import Triggers, drive_signal
 
     times = np.asarray(entry.trigger_times, dtype=float)
     values = np.asarray(entry.trigger_values, dtype=float)
@@ -45,7 +45,7 @@ def entry_target(entry: Any, dt: float, duration: float | None = None) -> tuple[
     n = int(round(span / dt)) + 1
     t = np.arange(n) * dt
     tr = Triggers(times - times[0], values, np.full(len(times), -1))
-    return np.asarray(target_staircase(tr, t), dtype=float), float(values[0])
+    return np.asarray(drive_signal(tr, t, entry.drive, entry.lead), dtype=float), float(values[0])
 
 
 def safe_name(dof: str) -> str:

@@ -16,6 +16,7 @@ from snnctl.motion.baselines import BASELINES, cubic, linear, pchip
 from snnctl.motion.bvh import format_bvh, parse_bvh, read_bvh, write_bvh
 from snnctl.motion.datasets import bundled_path, list_bundled, load_bundled
 from snnctl.motion.deepmimic import EULER_ORDER, humanoid3d_skeleton, parse_deepmimic, read_deepmimic
+from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, DRIVES, drive_signal
 from snnctl.motion.error import SEARCH_ERROR, SEARCH_THRESHOLD, err_mean, err_sum
 from snnctl.motion.gltf import read_gltf, write_gltf
 from snnctl.motion.kinematics import forward_kinematics, local_rotations, position_error, rotation_error_deg
@@ -50,4 +51,5 @@ __all__ = [
     "add_trigger", "move_trigger", "remove_trigger",
     "err_sum", "err_mean", "SEARCH_ERROR", "SEARCH_THRESHOLD",
     "cubic", "pchip", "linear", "BASELINES",
+    "drive_signal", "DRIVES", "DEFAULT_DRIVE", "DEFAULT_LEAD",
 ]

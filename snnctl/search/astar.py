@@ -11,14 +11,16 @@ Searches (``search=``)
 ``"paper"``
     Algorithm 2 as printed, with the paper's numbers: ε = 0.08, 270 genomes, the paper's 180-offspring
     neighbourhood, absolute units (the controller works in radians, ``scale`` 1) and the model parameters
-    it was calibrated with (:data:`snnctl.sim.ABSOLUTE_PARAMS`); no continuous genes.
+    it was calibrated with (:data:`snnctl.sim.ABSOLUTE_PARAMS`); no continuous genes; the controller is
+    driven by Algorithm 1's staircase.
 ``"refine"`` (default)
     Range-normalised units (the controller works in units of the DOF's range, ``task.scale``) with
     :data:`snnctl.sim.DEFAULT_PARAMS`; the first expansion is the paper's neighbourhood (a wide first
     look), every later one the paper's own definition of a mutation, "a single allowed value change" (17
     offspring), so the search can refine; no early stop (ε = 0) within the same budget of 270 genomes.
     Then the continuous genes — the drive ``gain`` and the pool ``speed`` — are tuned for the best genomes on
-    a log grid, one batch per round (:func:`tune_genes`).
+    a log grid, one batch per round (:func:`tune_genes`). The controller is driven by the PCHIP interpolant
+    through the trigger points, read 30 ms ahead (:mod:`snnctl.motion.drive` says why).
 
 Neighbourhoods
 --------------
@@ -48,7 +50,9 @@ import numpy as np
 from snnctl.errors import SearchError
 from snnctl.lang import format_word, genome_to_word, validate_genome
 from snnctl.lang.genome import POOL_SIZES
+from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, check_drive
 from snnctl.search.evaluate import evaluate
+from snnctl.search.task import with_drive
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
 __all__ = ["START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "FitResult", "mutate", "fit_dof",
@@ -60,8 +64,10 @@ SEARCHES = ("refine", "paper")
 
 #: The settings each search implies (``fit_dof`` options left as ``None`` take these).
 SEARCH_PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {"eps": 0.08, "limit": 270, "neighbourhood": "paper", "units": "absolute", "tune": False},
-    "refine": {"eps": 0.0, "limit": 270, "neighbourhood": "refine", "units": "range", "tune": True},
+    "paper": {"eps": 0.08, "limit": 270, "neighbourhood": "paper", "units": "absolute", "tune": False,
+              "drive": "staircase", "lead": 0.0},
+    "refine": {"eps": 0.0, "limit": 270, "neighbourhood": "refine", "units": "range", "tune": True,
+               "drive": DEFAULT_DRIVE, "lead": DEFAULT_LEAD},
 }
 
 #: Bounds of the continuous genes (factors of the model's k_in and step).
@@ -91,6 +97,8 @@ class FitResult:
     speed: float = 1.0
     scale: float = 1.0
     search: str = "refine"
+    drive: str = "staircase"
+    lead: float = 0.0
 
 
 def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
@@ -122,6 +130,7 @@ def search_settings(search: str = "refine", **overrides: Any) -> dict[str, Any]:
     out = dict(SEARCH_PRESETS[search])
     out.update({k: v for k, v in overrides.items() if v is not None})
     check_search_options(out["eps"], out["limit"], out["neighbourhood"])
+    out["drive"], out["lead"] = check_drive(out["drive"], out["lead"])
     return out
 
 
@@ -142,7 +151,8 @@ def _clip_log(x: float, lo: float, hi: float) -> float:
 
 def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params, backend: str = "reference",
                error: Callable | None = None, should_stop: Callable[[], bool] | None = None,
-               rounds: int = _TUNE_ROUNDS) -> tuple[tuple, float, float, float, np.ndarray | None, int]:
+               rounds: int = _TUNE_ROUNDS, _cut: list | None = None
+               ) -> tuple[tuple, float, float, float, np.ndarray | None, int]:
     """Tune the continuous genes (gain, speed) of the best ``genomes``: a shrinking log2 grid, one batch a round.
 
     Round *k* evaluates, for each genome, the 5 × 5 grid ``gain · 2^(i/2^(k+1))``, ``speed · 2^(j/2^(k+1))``
@@ -152,11 +162,13 @@ def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params
     the search's own best).
     """
     best = {g: (1.0, 1.0) for g in genomes}
+    cut = _cut if _cut is not None else [False]
     seen: dict[tuple, float] = {}
     top: tuple = (None, math.inf, None)
     n = 0
     for k in range(rounds):
         if should_stop is not None and should_stop():
+            cut[0] = True
             break
         step = 2.0 ** (-k)
         cands = []
@@ -190,7 +202,7 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
             limit: int | None = None, neighbourhood: str | None = None, tune: bool | None = None, seed: int = 0,
             params: Params | None = None, start: Sequence[int] = START,
             should_stop: Callable[[], bool] | None = None, batched: bool = True,
-            error: Callable | None = None) -> FitResult:
+            error: Callable | None = None, drive: str | None = None, lead: float | None = None) -> FitResult:
     """Search the controller that best reproduces one DOF.
 
     Parameters
@@ -219,12 +231,16 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         Evaluate each generation as one batch (default) or one simulation per genome (the paper's way).
     error : callable, optional
         ``error(task, theta) -> (B,)`` to minimise (default: the per-sample ERR).
+    drive, lead : optional
+        The signal θd the controller is fitted with (:mod:`snnctl.motion.drive`; ``refine``: PCHIP 30 ms
+        ahead, ``paper``: the staircase); the task's target is remade from its triggers when it differs.
 
     Returns
     -------
     FitResult
     """
-    opts = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune)
+    opts = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune, drive=drive,
+                           lead=lead)
     eps, limit, nb = opts["eps"], opts["limit"], opts["neighbourhood"]
     if params is None:
         params = ABSOLUTE_PARAMS if opts["units"] == "absolute" else DEFAULT_PARAMS
@@ -236,6 +252,7 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
             task = replace(task, scale=scale, members=tuple(replace(m, scale=scale) for m in task.members))
         else:
             task = replace(task, scale=scale)
+    task = with_drive(task, opts["drive"], opts["lead"])
     start = validate_genome(start)
     errors: dict[tuple, float] = {}
     thetas: dict[tuple, np.ndarray] = {}
@@ -283,12 +300,15 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
     theta, gain, speed, n_tuned = thetas[best], 1.0, 1.0, 0
     if opts["tune"] and stopped != "cancelled" and best_err > eps:
         top = [g for _, _, g in record[:_TUNE_TOP]]
+        cut = [False]
         g, a, s, e, row, n_tuned = tune_genes(task, top, seed=seed, params=params, backend=backend, error=error,
-                                              should_stop=should_stop)
+                                              should_stop=should_stop, _cut=cut)
+        if cut[0]:  # stopped while tuning: the best so far, like a discrete phase that was cancelled
+            stopped = "cancelled"
         if e < best_err and row is not None:  # (row is None only when nothing was tuned, e = inf)
             best, gain, speed, best_err, theta = g, a, s, e, row
         generations += 1
     return FitResult(dof=task.dof, genome=best, word=format_word(genome_to_word(best)), error=best_err,
                      n_evaluated=len(trace) + n_tuned, trace=tuple(trace), theta=theta, seed=seed,
                      n_generations=generations, stopped=stopped, gain=gain, speed=speed, scale=scale,
-                     search=search)
+                     search=search, drive=opts["drive"], lead=opts["lead"])

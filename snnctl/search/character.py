@@ -60,7 +60,8 @@ def _fit_one(task, options):
     return ControllerEntry(dof=task.dof, word=r.word, genome=r.genome, error=err,
                            trigger_times=tuple(map(float, task.triggers.times)),
                            trigger_values=tuple(map(float, task.triggers.values)),
-                           seed=r.seed, n_evaluated=r.n_evaluated, gain=r.gain, speed=r.speed, scale=r.scale)
+                           seed=r.seed, n_evaluated=r.n_evaluated, gain=r.gain, speed=r.speed, scale=r.scale,
+                           drive=r.drive, lead=r.lead)
 
 
 _ADDRESS = re.compile(r"(?:(?P<proto>tcp|tls|ws|wss|inproc|ucx)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+)"
@@ -229,7 +230,8 @@ def _new_set(motion, backend, params, settings):
 
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   search="refine", eps=None, limit=None, neighbourhood=None, tune=None, seed=0, params=None,
-                  out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0, announce=None, error=None):
+                  out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0, announce=None, error=None,
+                  drive=None, lead=None):
     """Fit one controller per DOF of ``motion`` — or of a family of motions at once.
 
     Parameters
@@ -266,12 +268,15 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
     error : callable, optional
         The search's objective (see :func:`fit_dof`; picklable, e.g.
         :class:`snnctl.motion.realism.PositionVelocityError`); its repr is stored in the file's search settings.
+    drive, lead : optional
+        The signal θd the controllers are fitted with (:mod:`snnctl.motion.drive`; ``None`` keeps the search's).
 
     Returns
     -------
     ControllerSet
     """
-    settings = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune)
+    settings = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune, drive=drive,
+                               lead=lead)
     settings["search"] = search
     if error is not None:
         settings["error"] = repr(error)
@@ -317,14 +322,16 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             continue
         try:
             if family is None:
-                tasks.append(make_task(motion, d, params=params, trigger_mode=trigger_mode))
+                tasks.append(make_task(motion, d, params=params, trigger_mode=trigger_mode,
+                                       drive=settings["drive"], lead=settings["lead"]))
             else:
-                tasks.append(make_family_task(family, d, params=params, trigger_mode=trigger_mode))
+                tasks.append(make_family_task(family, d, params=params, trigger_mode=trigger_mode,
+                                              drive=settings["drive"], lead=settings["lead"]))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
     options = dict(search=search, backend=backend, eps=settings["eps"], limit=settings["limit"],
                    neighbourhood=settings["neighbourhood"], tune=settings["tune"], seed=seed, params=params,
-                   error=error)
+                   error=error, drive=settings["drive"], lead=settings["lead"])
     if out is not None:
         cs = merge_controllers(out, cs)
     bar, own_bar = None, False

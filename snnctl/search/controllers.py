@@ -1,10 +1,10 @@
 """The controller file: fitted controllers of a character, as versioned JSON.
 
-Schema 2 (``"format": "snnctl-controllers"``)::
+Schema 3 (``"format": "snnctl-controllers"``)::
 
     {
       "format": "snnctl-controllers",
-      "schema": 2,
+      "schema": 3,
       "snnctl_version": "0.1.0",
       "motion": "walk",                 # name of the motion the controllers were fitted on
       "duration": 1.27,                 # its duration (s), to recognise it again
@@ -18,6 +18,7 @@ Schema 2 (``"format": "snnctl-controllers"``)::
           "word": "net theta_d -> theta {...}",
           "gain": 1.19, "speed": 0.84,         # the continuous genes (eN drive gain, MN pool strength)
           "scale": 2.09,                       # radians per controller unit (the DOF's range when fitted)
+          "drive": "pchip", "lead": 0.03,      # the signal θd it was fitted with (snnctl.motion.drive)
           "error": 0.043,                      # per-sample mean ERR on the fitted motion (or null)
           "triggers": {"times": [...], "values": [...]},   # seconds from the clip's start, radians
           "seed": 0,
@@ -27,9 +28,10 @@ Schema 2 (``"format": "snnctl-controllers"``)::
       "skipped": {"Hips.Xposition": "never moves"}
     }
 
-Schema 1 files (before the continuous genes and range-normalised units) still load: their controllers work
-in radians (``scale`` 1, gains 1) with the model parameters stored in the file — the absolute model they were
-fitted with, never re-interpreted in today's units.
+Older files still load as the model they were fitted with, never re-interpreted in today's: schema 2 files
+(before the drive) are driven by Algorithm 1's staircase (``drive`` "staircase", ``lead`` 0); schema 1 files
+(before the continuous genes and range-normalised units) also work in radians (``scale`` 1, gains 1) with the
+model parameters stored in the file.
 
 Files are written atomically (temporary file + rename), DOFs in sorted order so the same controllers give the
 same bytes; :func:`merge_controllers` writes under a lock and keeps DOFs another process wrote meanwhile.
@@ -51,6 +53,7 @@ from snnctl._types import StrPath
 from snnctl._version import __version__
 from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, SnnctlError
 from snnctl.lang import parse_word, validate_genome, word_to_genome
+from snnctl.motion.drive import check_drive
 from snnctl.sim import DEFAULT_PARAMS, Params
 
 if TYPE_CHECKING:
@@ -60,7 +63,7 @@ __all__ = ["FORMAT", "SCHEMA", "ControllerEntry", "ControllerSet", "save_control
            "controllers_to_data", "controllers_from_data", "merge_controllers"]
 
 FORMAT = "snnctl-controllers"
-SCHEMA = 2
+SCHEMA = 3
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,8 @@ class ControllerEntry:
     gain: float = 1.0
     speed: float = 1.0
     scale: float = 1.0
+    drive: str = "staircase"
+    lead: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -119,7 +124,7 @@ def controllers_to_data(cs: ControllerSet) -> dict[str, Any]:
                          "error": e.error,
                          "triggers": {"times": list(e.trigger_times), "values": list(e.trigger_values)},
                          "seed": e.seed, "n_evaluated": e.n_evaluated, "gain": e.gain, "speed": e.speed,
-                         "scale": e.scale}
+                         "scale": e.scale, "drive": e.drive, "lead": e.lead}
                  for e in (cs.entries[d] for d in sorted(cs.entries))},
         "skipped": {d: cs.skipped[d] for d in sorted(cs.skipped)},
     }
@@ -308,10 +313,18 @@ def controllers_from_data(data: Any, *, source: str = "<data>") -> ControllerSet
                 genes[key] = float(v)
             else:
                 genes[key] = 1.0  # schema 1: the absolute model
+        drive, lead = "staircase", 0.0  # schema 1 and 2: Algorithm 1's staircase
+        if schema >= 3:
+            drive = _need(d, "drive", str, where, source)
+            lead = _need(d, "lead", float, where, source)
+            try:
+                drive, lead = check_drive(drive, lead)
+            except SnnctlError as exc:
+                raise ControllerFileError(f"{source}: {where}: {exc}") from None
         entries[dof] = ControllerEntry(dof=dof, word=word, genome=genome, error=error, **genes,
                                        trigger_times=tuple(float(x) for x in times),
                                        trigger_values=tuple(float(x) for x in values),
-                                       seed=seed, n_evaluated=n_evaluated)
+                                       seed=seed, n_evaluated=n_evaluated, drive=drive, lead=lead)
     return ControllerSet(entries=entries, motion=motion, duration=float(duration), dt=float(dt), params=params,
                          backend=backend, search=dict(search), skipped=dict(skipped), snnctl_version=version)
 

@@ -102,7 +102,8 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
                           np.full(len(e.trigger_times), -1))
         # the controller keeps its own scale (units) on any motion: transfer never re-scales to the new clip
         try:
-            tasks.append(make_task(motion, d, params=params, triggers=tr, trigger_mode=trigger_mode, scale=e.scale))
+            tasks.append(make_task(motion, d, params=params, triggers=tr, trigger_mode=trigger_mode, scale=e.scale,
+                                   drive=e.drive, lead=e.lead))
         except MotionError as exc:
             skipped[d] = str(exc)
             continue

@@ -1,7 +1,8 @@
 """Synthesis: new motion from a handful of keyframes, the controllers producing the in-betweens.
 
-Each keyed DOF's keyframes are its trigger points: the target is Algorithm 1's staircase through them
-(:func:`snnctl.motion.target_staircase`: between keyframe k and k+1, the value of keyframe k+1) and the DOF's
+Each keyed DOF's keyframes are its trigger points: the target is the controller's own drive through them
+(:func:`snnctl.motion.drive_signal`: by default the PCHIP interpolant read 30 ms ahead; for a controller fitted
+with Algorithm 1's staircase, between keyframe k and k+1 the value of keyframe k+1) and the DOF's
 fitted controller follows it with its own scale, gain and speed, from the first keyframe's value. A DOF
 whose first keyframe is after 0 s starts at the rest pose (0) at 0 s. DOFs without keyframes keep the rest
 pose (angle 0); the root and any joint positions keep the skeleton motion's first frame.
@@ -166,7 +167,7 @@ def synthesize(cs: Any, keyframes: dict, skeleton: Any, *, duration: float | Non
     (19, 3)
     """
     from snnctl.lang import parse_word
-    from snnctl.motion import Triggers, target_staircase, to_frame_times
+    from snnctl.motion import Triggers, drive_signal, to_frame_times
     from snnctl.network import word_to_graph
     from snnctl.sim import simulate
 
@@ -199,9 +200,9 @@ def synthesize(cs: Any, keyframes: dict, skeleton: Any, *, duration: float | Non
             times, values = np.r_[0.0, times], np.r_[0.0, values]
         tr = Triggers(times, values, np.full(len(times), -1))
         trig[d] = tr
-        targets.append(target_staircase(tr, t))
-        theta0.append(values[0])
         e = cs.entries[d]
+        targets.append(drive_signal(tr, t, e.drive, e.lead))
+        theta0.append(values[0])
         graphs.append(word_to_graph(parse_word(e.word, source=f"controller {d!r}"), seed=e.seed, gain=e.gain,
                                     speed=e.speed, scale=e.scale))
     theta = simulate(graphs, np.vstack(targets), theta0=np.array(theta0), params=params, backend=backend,

@@ -5,7 +5,8 @@ search, the studio and resampling) from the clip's start. The reference angle is
 interpolation between frames), the trigger points of Algorithm 1 are found on the frames (``trigger_mode``:
 exact, robust, or by default ``auto``, which picks the robust variant for a track whose measured noise would
 otherwise put a trigger every few frames; see :func:`snnctl.motion.choose_trigger_mode`), and the target is
-the Algorithm 1 staircase on the grid.
+the controller's drive on the grid (``drive``, ``lead``; see :mod:`snnctl.motion.drive`): by default the PCHIP
+interpolant through the triggers read 30 ms ahead, or Algorithm 1's staircase as printed (``"staircase"``).
 
 ``scale`` is the DOF's range (max - min of the reference, radians): a controller fitted on this task works
 in units of it (see ``docs/model.md``, "Range-normalised units"), and keeps it when it drives another motion.
@@ -16,8 +17,11 @@ Examples
 >>> task = make_task(load_bundled("walk"), "RightKnee.z")
 >>> float(task.t[1] - task.t[0]), task.t.shape == task.reference.shape == task.target.shape
 (0.001, True)
->>> round(task.scale, 3) == round(task.range, 3), task.trigger_mode
-(True, 'exact')
+>>> round(task.scale, 3) == round(task.range, 3), task.trigger_mode, task.drive
+(True, 'exact', 'pchip')
+>>> paper = with_drive(task, "staircase", 0.0)
+>>> bool(paper.target[0] == task.triggers.values[1])
+True
 """
 
 from __future__ import annotations
@@ -28,13 +32,14 @@ from typing import Any
 import numpy as np
 
 from snnctl.errors import MotionError, ParameterError
-from snnctl.motion import Motion, Triggers, resample, target_staircase
+from snnctl.motion import Motion, Triggers, resample
 from snnctl.motion.clean import still_tolerance
+from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, check_drive, drive_signal
 from snnctl.motion.error import FLAT_RANGE
 from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_triggers
 from snnctl.sim import DEFAULT_PARAMS, Params
 
-__all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track"]
+__all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,6 +54,8 @@ class DofTask:
     dt: float
     scale: float
     trigger_mode: str = "given"
+    drive: str = DEFAULT_DRIVE
+    lead: float = DEFAULT_LEAD
 
     @property
     def range(self) -> float:
@@ -58,13 +65,15 @@ class DofTask:
 
 def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAULT_PARAMS,
                     triggers: Triggers | None = None, trigger_mode: str = "auto", still: float = FLAT_RANGE,
-                    scale: float | None = None) -> DofTask:
+                    scale: float | None = None, drive: str = DEFAULT_DRIVE, lead: float = DEFAULT_LEAD) -> DofTask:
     """Build a :class:`DofTask` from one angle track (frame ``times`` and ``values`` in radians).
 
     ``still`` (radians): a track whose range is at or below it does not move and raises :class:`MotionError`.
     ``scale`` defaults to the track's range; pass a controller's own scale to drive it on another track.
+    ``drive`` and ``lead``: the signal θd (:func:`snnctl.motion.drive_signal`).
     """
     dt = params.dt
+    drive, lead = check_drive(drive, lead)
     if trigger_mode not in TRIGGER_MODES:
         raise ParameterError(f"trigger mode {trigger_mode!r} is unknown; allowed: {', '.join(TRIGGER_MODES)}")
     times = np.asarray(times, dtype=float)
@@ -82,16 +91,27 @@ def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAU
     t_grid, ref = resample(times, values, dt)
     t0 = times[0]
     shifted = Triggers(triggers.times - t0, triggers.values, triggers.indices)
-    target = target_staircase(shifted, t_grid - t_grid[0])
+    target = drive_signal(shifted, t_grid - t_grid[0], drive, lead)
     scale = float(np.ptp(ref)) if scale is None else float(scale)
     if not (np.isfinite(scale) and scale > 0):
         raise MotionError(f"DOF {dof!r}: scale {scale!r} is not a positive number of radians")
     return DofTask(dof=dof, t=t_grid - t_grid[0], reference=ref, triggers=shifted, target=target, dt=dt,
-                   scale=scale, trigger_mode=trigger_mode)
+                   scale=scale, trigger_mode=trigger_mode, drive=drive, lead=lead)
+
+
+def with_drive(task: Any, drive: str, lead: float) -> Any:
+    """``task`` (a :class:`DofTask` or :class:`FamilyTask`) with its target remade from the drive ``drive``."""
+    drive, lead = check_drive(drive, lead)
+    if hasattr(task, "members"):
+        return replace(task, members=tuple(with_drive(m, drive, lead) for m in task.members))
+    if task.drive == drive and task.lead == lead:
+        return task
+    return replace(task, drive=drive, lead=lead, target=drive_signal(task.triggers, task.t, drive, lead))
 
 
 def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, triggers: Triggers | None = None,
-              trigger_mode: str = "auto", scale: float | None = None) -> DofTask:
+              trigger_mode: str = "auto", scale: float | None = None, drive: str = DEFAULT_DRIVE,
+              lead: float = DEFAULT_LEAD) -> DofTask:
     """Build the :class:`DofTask` of DOF ``dof`` of ``motion``.
 
     Parameters
@@ -107,6 +127,10 @@ def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, trig
         Trigger detector when ``triggers`` is omitted (``task.trigger_mode`` tells which one ``auto`` chose).
     scale : float, optional
         The controller's unit in radians (default: the DOF's range on this motion).
+    drive : {"pchip", "linear", "staircase"}
+        The signal θd the controller receives (:mod:`snnctl.motion.drive`).
+    lead : float
+        How far ahead (s) the drive is read.
 
     Raises
     ------
@@ -115,7 +139,7 @@ def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, trig
     """
     values = motion.dof(dof)
     return task_from_track(dof, motion.times, values, params=params, triggers=triggers, trigger_mode=trigger_mode,
-                           still=still_tolerance(motion), scale=scale)
+                           still=still_tolerance(motion), scale=scale, drive=drive, lead=lead)
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,13 +181,21 @@ class FamilyTask:
         return self.members[0].trigger_mode
 
     @property
+    def drive(self) -> str:
+        return self.members[0].drive
+
+    @property
+    def lead(self) -> float:
+        return self.members[0].lead
+
+    @property
     def range(self) -> float:
         """The first member's range (radians)."""
         return self.members[0].range
 
 
 def make_family_task(motions: Any, dof: str, *, params: Params = DEFAULT_PARAMS,
-                     trigger_mode: str = "auto") -> FamilyTask:
+                     trigger_mode: str = "auto", drive: str = DEFAULT_DRIVE, lead: float = DEFAULT_LEAD) -> FamilyTask:
     """The :class:`FamilyTask` of DOF ``dof`` over ``motions`` (members where the DOF does not move are left out).
 
     Raises :class:`MotionError` if it moves in none of them.
@@ -177,7 +209,7 @@ def make_family_task(motions: Any, dof: str, *, params: Params = DEFAULT_PARAMS,
     reasons: list[str] = []
     for m in motions:
         try:
-            members.append(make_task(m, dof, params=params, trigger_mode=trigger_mode))
+            members.append(make_task(m, dof, params=params, trigger_mode=trigger_mode, drive=drive, lead=lead))
         except MotionError as exc:
             reasons.append(f"{m.name}: {exc}")
     if not members:

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from snnctl.motion import Motion, Triggers
 
 __all__ = ["load_motion", "load_default_motion", "DEFAULT_MOTION", "clip_time", "reference_at", "find_triggers",
-           "as_triggers", "target_staircase", "format_bvh"]
+           "as_triggers", "target_staircase", "drive_target", "format_bvh"]
 
 DEFAULT_MOTION = "walk"
 """The bundled clip the studio opens when no motion file is named."""
@@ -76,6 +76,14 @@ def target_staircase(trigger_times: ArrayLike, trigger_values: ArrayLike, t: Arr
     from snnctl.motion import target_staircase as staircase
 
     return staircase(as_triggers(trigger_times, trigger_values), np.asarray(t, dtype=float))
+
+
+def drive_target(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLike, drive: str,
+                 lead: float) -> np.ndarray:
+    """The controller's drive at clip times ``t`` (``snnctl.motion.drive_signal``)."""
+    from snnctl.motion import drive_signal
+
+    return drive_signal(as_triggers(trigger_times, trigger_values), np.asarray(t, dtype=float), drive, lead)
 
 
 def format_bvh(motion: Motion) -> str:

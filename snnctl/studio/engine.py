@@ -43,7 +43,7 @@ if TYPE_CHECKING:
     from snnctl.lang import Word
     from snnctl.motion import Motion
 
-__all__ = ["Outcome", "LoadedSession", "fit", "simulate", "save_session", "load_session", "warm_up",
+__all__ = ["Outcome", "LoadedSession", "fit", "simulate", "save_session", "load_session", "warm_up", "drive_of",
            "PLOT_POINTS"]
 
 PLOT_POINTS = 600
@@ -67,6 +67,8 @@ class Outcome:
     speed: float = 1.0
     scale: float = 1.0
     measures: dict | None = None  # per method (snn, cubic, pchip, linear): ERR and the realism measures
+    drive: str = "staircase"  # the signal θd the controller was driven with (snnctl.motion.drive)
+    lead: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -85,12 +87,20 @@ class LoadedSession:
     duration: float
     same_motion: bool
     search: str = "refine"
+    drive: str | None = None   # the controllers' drive (None: the search's own)
+    lead: float | None = None
 
 
-def _task(motion, dof, times, values, params):
+def drive_of(search_name: str, drive: str | None = None, lead: float | None = None) -> tuple[str, float]:
+    """The drive ``(name, lead)`` of a session: the given one, or the search's own."""
+    preset = search.SEARCH_PRESETS[search_name]
+    return (preset["drive"] if drive is None else drive), float(preset["lead"] if lead is None else lead)
+
+
+def _task(motion, dof, times, values, params, drive):
     # the search layer takes triggers on the motion's own clock and shifts them to the clip clock itself
     tr = _motion.as_triggers(times, values, t0=float(motion.times[0]))
-    return search.make_task(motion, dof, params=params, triggers=tr)
+    return search.make_task(motion, dof, params=params, triggers=tr, drive=drive[0], lead=drive[1])
 
 
 def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started, stopped="", gain=1.0,
@@ -105,7 +115,8 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
     return Outcome(word=word, genome=None if genome is None else tuple(int(g) for g in genome),
                    error=None if error is None else float(error), theta=theta, plot_t=t[idx],
                    plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started,
-                   stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale), measures=measures)
+                   stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale), measures=measures,
+                   drive=task.drive, lead=float(task.lead))
 
 
 def dof_panel_measures(motion: Motion, task: Any, theta_grid: np.ndarray) -> dict[str, Any]:
@@ -133,12 +144,14 @@ def dof_panel_measures(motion: Motion, task: Any, theta_grid: np.ndarray) -> dic
 
 def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: ArrayLike, *, params: Params, limit: int,
         eps: float | None,
-        seed: int, should_stop: Callable[[], bool], search_name: str = "refine") -> Outcome:
+        seed: int, should_stop: Callable[[], bool], search_name: str = "refine", drive: str | None = None,
+        lead: float | None = None) -> Outcome:
     """The search for one DOF with the given triggers; ``should_stop()`` is polled between generations."""
     started = time.perf_counter()
-    task = _task(motion, dof, trigger_times, trigger_values, params)
+    dr = drive_of(search_name, drive, lead)
+    task = _task(motion, dof, trigger_times, trigger_values, params, dr)
     res = search.fit_dof(task, search=search_name, eps=eps, limit=limit, seed=seed, params=params,
-                         should_stop=should_stop)
+                         should_stop=should_stop, drive=dr[0], lead=dr[1])
     return _outcome(motion, task, res.theta, word=res.word, genome=res.genome, error=res.error,
                     n_evaluated=res.n_evaluated, started=started, stopped=res.stopped, gain=res.gain,
                     speed=res.speed, scale=res.scale)
@@ -147,7 +160,7 @@ def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: Arra
 def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, trigger_values: ArrayLike, *,
              params: Params, seed: int,
              gain: float = 1.0, speed: float = 1.0, scale: float | None = None,
-             search_name: str = "refine") -> Outcome:
+             search_name: str = "refine", drive: str | None = None, lead: float | None = None) -> Outcome:
     """Run the controller ``word`` (a :class:`snnctl.lang.Word`) on the target of the given triggers.
 
     ``scale`` (radians per controller unit) defaults to the DOF's range for the range-normalised search and to
@@ -158,7 +171,7 @@ def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, tri
     from snnctl.motion.error import SEARCH_ERROR
 
     started = time.perf_counter()
-    task = _task(motion, dof, trigger_times, trigger_values, params)
+    task = _task(motion, dof, trigger_times, trigger_values, params, drive_of(search_name, drive, lead))
     if scale is None:
         scale = task.scale if search.SEARCH_PRESETS[search_name]["units"] == "range" else 1.0
     theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed, params=params,
@@ -173,17 +186,18 @@ def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, tri
 
 
 def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params,
-                 search_name: str = "refine") -> None:
+                 search_name: str = "refine", drive: str | None = None, lead: float | None = None) -> None:
     """Write the studio's controllers as a controller file of the search layer's format (atomically)."""
     from dataclasses import asdict
 
+    dr = drive_of(search_name, drive, lead)
     cs = search.ControllerSet(
         entries={e["dof"]: search.ControllerEntry(
             dof=e["dof"], word=e["word"], genome=None if e["genome"] is None else tuple(e["genome"]),
             error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
             trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
             n_evaluated=int(e["n_evaluated"]), gain=float(e.get("gain", 1.0)), speed=float(e.get("speed", 1.0)),
-            scale=float(e.get("scale", 1.0))) for e in entries},
+            scale=float(e.get("scale", 1.0)), drive=dr[0], lead=dr[1]) for e in entries},
         motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
         search={"tool": "snnctl studio", "search": search_name})
     search.save_controllers(path, cs)
@@ -208,8 +222,14 @@ def load_session(path: StrPath, motion: Motion) -> LoadedSession:
     name = cs.search.get("search")
     if name not in search.SEARCH_PRESETS:  # files from before the refine search: absolute controllers
         name = "refine" if any(e.scale != 1.0 for e in cs.entries.values()) else "paper"
+    drives = sorted({(e.drive, e.lead) for e in cs.entries.values()})
+    if len(drives) > 1:
+        raise ControllerFileError(f"{Path(path).name}: its controllers were fitted with different drives "
+                                  f"({', '.join(f'{d} {lead:g} s' for d, lead in drives)}); the studio drives a "
+                                  "session's controllers alike: refit them with one drive, or split the file")
+    drive, lead = drives[0] if drives else drive_of(name)
     return LoadedSession(entries=entries, params=cs.model_params(), motion=cs.motion, duration=float(cs.duration),
-                         same_motion=own, search=name)
+                         same_motion=own, search=name, drive=drive, lead=lead)
 
 
 def warm_up(motion: Motion, params: Params) -> int:

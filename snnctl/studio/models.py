@@ -110,7 +110,7 @@ class StateModel(BaseModel):
 
 
 class DofDetail(BaseModel):
-    """One DOF, for the plot: reference, triggers, target staircase and reconstruction."""
+    """One DOF, for the plot: reference, triggers, the controller's drive (target) and reconstruction."""
 
     dof: str
     revision: int
@@ -136,6 +136,8 @@ class DofDetail(BaseModel):
     gain: float = Field(default=1.0, description="the controller's drive gain (a continuous gene)")
     speed: float = Field(default=1.0, description="the controller's pool speed (a continuous gene)")
     scale: float | None = Field(default=None, description="radians per controller unit")
+    drive: str = Field(default="staircase", description="the drive the target is: staircase, pchip or linear")
+    lead: float = Field(default=0.0, description="how far ahead (s) the drive reads its interpolant")
     measures: dict[str, dict[str, float | None]] | None = Field(
         default=None, description="per method (snn, cubic, pchip, linear): per-sample ERR, velocity error, "
                                   "peak-speed timing error and SPARC distance (docs/motion.md, Realism)")
@@ -164,7 +166,9 @@ class RetrainRequest(_Strict):
     """Options of one retrain (Algorithm 2 for one DOF, with its current triggers)."""
 
     limit: int = Field(default=270, ge=1, le=270, description="most controllers evaluated (§4.7: 270)")
-    eps: float = Field(default=0.08, gt=0.0, le=1.0, allow_inf_nan=False, description="stop below this ERR")
+    eps: float | None = Field(default=None, ge=0.0, le=1.0, allow_inf_nan=False,
+                              description="stop at this ERR (default: the session's search's: refine 0, so it "
+                                          "uses its budget; paper 0.08)")
     seed: int = Field(default=0, ge=0, le=2**31 - 1)
     seconds: float | None = Field(default=None, gt=0.0, le=60.0, allow_inf_nan=False,
                                   description="time budget (s); default: the server's (0.9 s)")

@@ -104,6 +104,11 @@ class DofState:
                        measures=getattr(out, "measures", None))
 
 
+def _loaded_drive(loaded: Any) -> tuple[str, float] | None:
+    d = getattr(loaded, "drive", None)
+    return None if d is None else (str(d), float(getattr(loaded, "lead", 0.0) or 0.0))
+
+
 class TimeBudget:
     """A retrain's time budget, checked before each generation of the search.
 
@@ -207,6 +212,7 @@ class StudioState:
         self.engine = engine
         self.params: Params = DEFAULT_PARAMS
         self.search = "refine"  # the search of the session's controllers (its units and parameters)
+        self.drive: tuple[str, float] | None = None  # their drive (None: the search's own)
         self.lock = threading.RLock()
         self.dofs: dict[str, DofState] = {}
         given = dict(triggers or {})  # e.g. keyframes: DOF -> (times on the clip clock, values)
@@ -235,10 +241,24 @@ class StudioState:
             loaded = self.engine.load_session(Path(controllers), motion)
             self.params = loaded.params
             self.search = getattr(loaded, "search", "refine")
+            self.drive = _loaded_drive(loaded)
             self.apply_entries(loaded.entries, undoable=False)
             self.started_from = Path(controllers)
 
     # --- basics ------------------------------------------------------------------------------------
+    def drive_signal(self) -> tuple[str, float]:
+        """The session's drive ``(name, lead)``: its controllers', or the search's own."""
+        from snnctl.search import SEARCH_PRESETS
+
+        if self.drive is not None:
+            return self.drive
+        preset = SEARCH_PRESETS[self.search]
+        return str(preset["drive"]), float(preset["lead"])
+
+    def _drive_kw(self) -> dict:
+        d, lead = self.drive_signal()
+        return {"drive": d, "lead": lead}
+
     def check_dof(self, dof: str) -> str:
         """``dof`` if the motion has it, else :class:`~snnctl.errors.UnknownDOFError` with close matches."""
         self.motion.dof_index(dof)
@@ -305,14 +325,14 @@ class StudioState:
         return DofDetail(
             dof=dof, revision=rev, generation=gen, times=_floats(t), reference=_floats(m.dof(dof)),
             trigger_times=list(s.trigger_times), trigger_values=list(s.trigger_values),
-            target=_floats(_motion.target_staircase(s.trigger_times, s.trigger_values, t)),
+            target=_floats(_motion.drive_target(s.trigger_times, s.trigger_values, t, *self.drive_signal())),
             has_controller=s.word is not None, stale=s.stale, word=s.word,
             genome=None if s.genome is None else list(s.genome), error=s.error, n_evaluated=s.n_evaluated,
             theta=None if s.theta is None else _floats(s.theta),
             plot_t=None if s.plot_t is None else _floats(s.plot_t),
             plot_theta=None if s.plot_theta is None else _floats(s.plot_theta), seconds=s.seconds,
             stopped=s.stopped, can_undo=can_undo, gain=s.gain, speed=s.speed, scale=s.scale,
-            measures=None if s.stale else s.measures)
+            drive=self.drive_signal()[0], lead=self.drive_signal()[1], measures=None if s.stale else s.measures)
 
     def reconstruction(self) -> tuple[np.ndarray, list[str]]:
         """The reconstructed clip: fitted DOFs from their controllers, the others from the reference."""
@@ -390,7 +410,7 @@ class StudioState:
                 st = self.dofs[dof]
             out = self.engine.simulate(self.motion, dof, word, st.trigger_times, st.trigger_values,
                                        params=self.params, seed=st.seed, gain=st.gain, speed=st.speed,
-                                       scale=st.scale, search_name=self.search)
+                                       scale=st.scale, search_name=self.search, **self._drive_kw())
         finally:
             self.sim_slots.release()
         try:
@@ -419,7 +439,7 @@ class StudioState:
                 budget_box.append(TimeBudget(seconds))
                 return self.engine.fit(self.motion, dof, st.trigger_times, st.trigger_values, params=self.params,
                                        limit=req.limit, eps=req.eps, seed=req.seed, should_stop=should_stop,
-                                       search_name=self.search)
+                                       search_name=self.search, **self._drive_kw())
 
             out = await asyncio.get_running_loop().run_in_executor(self.pool(), job)
         finally:
@@ -480,7 +500,7 @@ class StudioState:
                 try:
                     out = self.engine.fit(
                         self.motion, dof, st.trigger_times, st.trigger_values, params=self.params, limit=270,
-                        eps=None, seed=seed, search_name=self.search,
+                        eps=None, seed=seed, search_name=self.search, **self._drive_kw(),
                         should_stop=lambda d=dof, g=gen: (self.closing or self._fit_all_cancel.is_set()
                                                           or self.generation[d] != g))
                     self.commit(dof, st.with_outcome(out, seed=seed), generation=gen)
@@ -535,7 +555,8 @@ class StudioState:
 
     def _write(self, path: Path) -> SessionResult:
         entries = self.entries()
-        self.engine.save_session(path, self.motion, entries, params=self.params, search_name=self.search)
+        self.engine.save_session(path, self.motion, entries, params=self.params, search_name=self.search,
+                                 **self._drive_kw())
         return SessionResult(path=str(path), n_controllers=len(entries), revision=self.revision)
 
     def save(self) -> SessionResult:
@@ -563,7 +584,8 @@ class StudioState:
     def download(self) -> bytes:
         with tempfile.TemporaryDirectory(prefix="snnctl-studio-") as tmp:
             p = Path(tmp) / "controllers.json"
-            self.engine.save_session(p, self.motion, self.entries(), params=self.params, search_name=self.search)
+            self.engine.save_session(p, self.motion, self.entries(), params=self.params, search_name=self.search,
+                                     **self._drive_kw())
             return p.read_bytes()
 
     def load(self, doc: dict) -> SessionResult:
@@ -586,6 +608,10 @@ class StudioState:
                         "file (--controllers) to use them")
                 self.params = loaded.params
                 self.search = getattr(loaded, "search", "refine")
+                self.drive = _loaded_drive(loaded)
+            elif _loaded_drive(loaded) not in (None, self.drive_signal()):
+                raise StudioConflict("the uploaded controllers were fitted with another drive than this "
+                                     "session's; start a studio with that file (--controllers) to use them")
             n = self.apply_entries(loaded.entries, undoable=True)
         finally:
             self.sim_slots.release()
@@ -628,7 +654,7 @@ class StudioState:
         results = []
         for dof, times, values, word, seed, genes in prepared:
             out = self.engine.simulate(self.motion, dof, word, times, values, params=self.params, seed=seed,
-                                       search_name=self.search, **genes)
+                                       search_name=self.search, **self._drive_kw(), **genes)
             results.append((dof, DofState(times, values).with_outcome(out, seed=seed)))
         for dof, st in results:
             self.commit(dof, st, undoable=undoable)

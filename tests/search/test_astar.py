@@ -9,7 +9,7 @@ from snnctl.errors import SearchError
 from snnctl.lang import POOL_SIZES
 from snnctl.motion import cubic, load_bundled
 from snnctl.motion.error import err_mean
-from snnctl.search import START, astar, evaluate, evaluate_genomes, fit_dof, make_task, mutate, tune_genes
+from snnctl.search import START, astar, evaluate, evaluate_genomes, fit_dof, make_task, mutate, tune_genes, with_drive
 
 
 @pytest.fixture(scope="module")
@@ -141,5 +141,7 @@ def test_tuning_never_worsens_and_stays_in_bounds(knee):
 def test_paper_search_works_in_radians_with_its_own_parameters(knee):
     r = fit_dof(knee, search="paper")
     assert r.scale == 1.0 and (r.gain, r.speed) == (1.0, 1.0) and r.stopped in ("eps", "limit")
-    errs, _ = evaluate([(r.genome, 1.0, 1.0)], replace(knee, scale=1.0), params=astar.ABSOLUTE_PARAMS)
+    paper_task = with_drive(replace(knee, scale=1.0), "staircase", 0.0)  # Algorithm 1's staircase, as printed
+    assert r.drive == "staircase" and r.lead == 0.0
+    errs, _ = evaluate([(r.genome, 1.0, 1.0)], paper_task, params=astar.ABSOLUTE_PARAMS)
     assert errs[0] == r.error

@@ -10,7 +10,7 @@ from snnctl.errors import SearchError
 from snnctl.motion import load_bundled
 from snnctl.motion.error import err_mean as track_error
 from snnctl.motion.realism import PositionVelocityError, velocity_error
-from snnctl.search import START, evaluate_genomes, fit_character, fit_dof, make_task, mutate
+from snnctl.search import START, evaluate_genomes, fit_character, fit_dof, make_task, mutate, with_drive
 
 DOF = "RightKnee.z"
 
@@ -26,6 +26,7 @@ def task(walk):
 
 
 def test_evaluate_genomes_ranks_by_the_given_objective(task):
+    task = with_drive(task, "staircase", 0.0)  # where the velocity profile and ERR disagree on the best genome
     genomes = [START] + mutate(START, "single")
     objective = PositionVelocityError(100.0, smoothing=0.0167)
     err, theta = evaluate_genomes(genomes, task)

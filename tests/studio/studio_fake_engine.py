@@ -65,7 +65,8 @@ def _outcome(motion, t, theta, genome, err, n, t0):
                    stopped="")
 
 
-def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop, search_name="refine"):
+def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop, search_name="refine",
+        drive=None, lead=None):
     t0 = time.perf_counter()
     running.set()
     started.set()
@@ -100,7 +101,7 @@ def _fit(motion, dof, trigger_times, trigger_values, *, params, limit, should_st
 
 
 def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed, gain=1.0, speed=1.0, scale=None,
-             search_name="refine"):
+             search_name="refine", drive=None, lead=None):
     t0 = time.perf_counter()
     try:
         genome = word_to_genome(word)
@@ -113,7 +114,7 @@ def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed, 
     return Outcome(**{**out.__dict__, "word": format_word(word)})
 
 
-def save_session(path, motion, entries, *, params, search_name="refine"):
+def save_session(path, motion, entries, *, params, search_name="refine", drive=None, lead=None):
     from snnctl._io import atomic_write_text
 
     atomic_write_text(path, json.dumps({"format": "fake-controllers", "motion": motion.name,

@@ -180,7 +180,7 @@ BAD = [
     ("put", f"/api/dofs/{DOF}/word", {"text": "x" * 20_001}, 422, "at most 20000"),
     ("post", f"/api/dofs/{DOF}/retrain", {"limit": 0}, 422, "greater than or equal to 1"),
     ("post", f"/api/dofs/{DOF}/retrain", {"limit": 10_000}, 422, "less than or equal to 270"),
-    ("post", f"/api/dofs/{DOF}/retrain", {"eps": -1}, 422, "greater than 0"),
+    ("post", f"/api/dofs/{DOF}/retrain", {"eps": -1}, 422, "greater than or equal to 0"),
     ("post", "/api/session/load", {"format": "nope"}, 422, ""),
     ("post", "/api/session/load", [1, 2], 422, "valid dictionary"),
 ]

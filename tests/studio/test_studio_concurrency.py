@@ -9,6 +9,8 @@ import time
 import numpy as np
 import pytest
 
+from snnctl.search import astar
+
 DOF = "RightKnee.z"
 
 
@@ -111,7 +113,8 @@ def test_retrain_answers_with_the_searched_controller(client, walk):
         r = client.post(f"/api/dofs/{d}/retrain", json={})
         assert r.status_code == 200, r.text
         det = client.get(f"/api/dofs/{d}").json()
-        assert det["stopped"] in ("eps", "limit", "time") and 0 < det["n_evaluated"] <= 270
+        most = 270 + astar._TUNE_ROUNDS * astar._TUNE_TOP * len(astar._GRID_STEPS) ** 2  # genomes + tuning
+        assert det["stopped"] in ("eps", "limit", "time") and 0 < det["n_evaluated"] <= most
         assert 0 < det["error"] < 1 and len(det["genome"]) == 7
 
 

@@ -39,14 +39,15 @@ def test_no_warm_up_without_a_server_start(walk, fake):
 @pytest.mark.slow
 def test_first_retrain_evaluates_as_many_controllers_as_the_second(tmp_path):
     """In a fresh process with an empty numba cache (the simulator must compile), the first retrain after
-    start-up gets as far as the second: the same controllers evaluated, not stopped by its time budget."""
+    start-up gets as far as the second: the same controllers evaluated, not stopped by its time budget (10 s
+    here, so that a loaded test machine does not cut the whole search; a cold compile takes longer)."""
     script = f"""
 import json, sys
 sys.path.insert(0, {str(HERE)!r})
 from conftest import authed
 from snnctl.studio.app import create_app
 with authed(create_app()) as c:
-    runs = [c.post("/api/dofs/{DOF}/retrain", json={{}}).json() for _ in range(2)]
+    runs = [c.post("/api/dofs/{DOF}/retrain", json={{"seconds": 10}}).json() for _ in range(2)]
     print(json.dumps([(r["n_evaluated"], r["stopped"]) for r in runs]))
 """
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}

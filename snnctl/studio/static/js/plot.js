@@ -1,4 +1,4 @@
-// Panel D's plot (Fig. 11): reference angle, trigger points, target staircase and reconstruction of
+// Panel D's plot (Fig. 11): reference angle, trigger points, the controller's drive (target) and reconstruction of
 // one DOF, drawn on a canvas, with trigger editing by mouse:
 //   click on empty space   add a trigger there (its value is the reference angle at that time)
 //   drag a trigger         move it in time (value follows the reference; hold shift to set it freely)
@@ -85,13 +85,25 @@ export function createPlot(canvas, { onTriggers }) {
       ts.forEach((t, i) => (i ? ctx.lineTo(X(t), Y(vs[i])) : ctx.moveTo(X(t), Y(vs[i]))));
       ctx.stroke(); ctx.setLineDash([]);
     };
-    // target staircase: constant at the next trigger's value on (s_k, s_k+1]
-    ctx.strokeStyle = COLORS.tgt; ctx.lineWidth = 2; ctx.beginPath();
-    ctx.moveTo(X(trig[0].t), Y(trig[0].v));
-    for (let k = 1; k < trig.length; k++) {
-      ctx.lineTo(X(trig[k - 1].t), Y(trig[k].v)); ctx.lineTo(X(trig[k].t), Y(trig[k].v));
+    if (d.drive && d.drive !== 'staircase') {
+      // the controller's drive (an interpolant through the triggers, read `lead` s ahead): the server's
+      // samples; while triggers are being edited, a dashed linear preview through them
+      const same = trig.length === d.trigger_times.length &&
+        trig.every((p, i) => p.t === d.trigger_times[i] && p.v === d.trigger_values[i]);
+      if (same) line(d.times, d.target, COLORS.tgt, 2);
+      else {
+        const ts = trig.map(p => p.t), vs = trig.map(p => p.v);
+        line(d.times, d.times.map(t => interp(ts, vs, t + (d.lead || 0))), COLORS.tgt, 2, [4, 3]);
+      }
+    } else {
+      // target staircase: constant at the next trigger's value on (s_k, s_k+1]
+      ctx.strokeStyle = COLORS.tgt; ctx.lineWidth = 2; ctx.beginPath();
+      ctx.moveTo(X(trig[0].t), Y(trig[0].v));
+      for (let k = 1; k < trig.length; k++) {
+        ctx.lineTo(X(trig[k - 1].t), Y(trig[k].v)); ctx.lineTo(X(trig[k].t), Y(trig[k].v));
+      }
+      ctx.stroke();
     }
-    ctx.stroke();
     line(d.times, d.reference, COLORS.ref, 2);
     if (d.plot_t) line(d.plot_t, d.plot_theta, d.stale ? COLORS.stale : COLORS.rec, 2, d.stale ? [6, 4] : []);
     ctx.fillStyle = COLORS.trg;
