@@ -50,8 +50,9 @@ import numpy as np
 from snnctl.errors import SearchError
 from snnctl.lang import format_word, genome_to_word, validate_genome
 from snnctl.lang.genome import POOL_SIZES
-from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, check_drive
+from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, MAX_LEAD, check_drive
 from snnctl.search.evaluate import evaluate
+from snnctl.search.screen import FINALISTS, screen_plan, screen_task
 from snnctl.search.task import with_drive
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
@@ -77,6 +78,8 @@ SPEED_RANGE = (0.25, 4.0)
 _GRID_STEPS = (-1.0, -0.5, 0.0, 0.5, 1.0)
 _TUNE_ROUNDS = 3
 _TUNE_TOP = 3
+#: The leads tried last, around the drive's own (s): one batch on the whole clip.
+_LEAD_STEPS = (-0.02, -0.01, 0.01, 0.02, 0.035, 0.05)
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,6 +102,7 @@ class FitResult:
     search: str = "refine"
     drive: str = "staircase"
     lead: float = 0.0
+    windows: int = 0  # screening windows the discrete phase and tuning ranked on (0: the whole clip)
 
 
 def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
@@ -143,6 +147,16 @@ def check_search_options(eps: Any, limit: Any, neighbourhood: str = "paper") -> 
                           "(the number of genomes; default 270)")
     if neighbourhood not in NEIGHBOURHOODS:
         raise SearchError(f"neighbourhood {neighbourhood!r} is unknown; allowed: {', '.join(NEIGHBOURHOODS)}")
+
+
+def _members(task: Any) -> tuple:
+    """A family's members, or the task itself."""
+    return tuple(task.members) if hasattr(task, "members") else (task,)
+
+
+def _first(task: Any) -> Any:
+    """A task's first member (itself for a single task)."""
+    return _members(task)[0]
 
 
 def _clip_log(x: float, lo: float, hi: float) -> float:
@@ -202,7 +216,8 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
             limit: int | None = None, neighbourhood: str | None = None, tune: bool | None = None, seed: int = 0,
             params: Params | None = None, start: Sequence[int] = START,
             should_stop: Callable[[], bool] | None = None, batched: bool = True,
-            error: Callable | None = None, drive: str | None = None, lead: float | None = None) -> FitResult:
+            error: Callable | None = None, drive: str | None = None, lead: float | None = None,
+            screen: bool | None = None) -> FitResult:
     """Search the controller that best reproduces one DOF.
 
     Parameters
@@ -234,6 +249,11 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
     drive, lead : optional
         The signal θd the controller is fitted with (:mod:`snnctl.motion.drive`; ``refine``: PCHIP 30 ms
         ahead, ``paper``: the staircase); the task's target is remade from its triggers when it differs.
+    screen : bool, optional
+        Rank candidates on short windows of the clip and score only the finalists on the whole clip
+        (:mod:`snnctl.search.screen`): ``None`` (default) for clips of at least
+        :data:`~snnctl.search.screen.SCREEN_MIN_S`, ``True`` always (at least two windows), ``False`` never.
+        The returned error and θ are always the whole clip's; ``trace`` holds the windows' errors.
 
     Returns
     -------
@@ -253,6 +273,15 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         else:
             task = replace(task, scale=scale)
     task = with_drive(task, opts["drive"], opts["lead"])
+    full = task
+    lead = float(opts["lead"])
+    if screen is None or screen:
+        n_win = None if screen is None else max(2, screen_plan(float(_first(full).t[-1])))
+        task = screen_task(full, n=n_win)
+    n_windows = max([len(m.windows) for m in _members(task) if hasattr(m, "windows")], default=0)
+    screened = n_windows > 0
+    if not screened:
+        task = full
     start = validate_genome(start)
     errors: dict[tuple, float] = {}
     thetas: dict[tuple, np.ndarray] = {}
@@ -297,18 +326,44 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
             run(offspring)
             generations += 1
     best_err, _, best = record[0]
-    theta, gain, speed, n_tuned = thetas[best], 1.0, 1.0, 0
+    theta, gain, speed, n_tuned, n_full = thetas.get(best), 1.0, 1.0, 0, 0
+    top = [g for _, _, g in record[:_TUNE_TOP]]
+    if screened:  # the finalists on the whole clip: the choice is made on exact errors
+        finalists = [g for _, _, g in record[:FINALISTS]]
+        ferr, fth = evaluate([(g, 1.0, 1.0) for g in finalists], full, seed=seed, params=params, backend=backend,
+                             batched=batched, error=error)
+        n_full += len(finalists)
+        order = np.argsort(ferr, kind="stable")
+        best, best_err, theta = finalists[order[0]], float(ferr[order[0]]), fth[order[0]]
+        top = [finalists[i] for i in order[:_TUNE_TOP]]
     if opts["tune"] and stopped != "cancelled" and best_err > eps:
-        top = [g for _, _, g in record[:_TUNE_TOP]]
         cut = [False]
         g, a, s, e, row, n_tuned = tune_genes(task, top, seed=seed, params=params, backend=backend, error=error,
                                               should_stop=should_stop, _cut=cut)
         if cut[0]:  # stopped while tuning: the best so far, like a discrete phase that was cancelled
             stopped = "cancelled"
+        if screened and row is not None:  # the tuned candidate on the whole clip
+            fe, fr = evaluate([(g, a, s)], full, seed=seed, params=params, backend=backend, batched=batched,
+                              error=error)
+            e, row = float(fe[0]), fr[0]
+            n_full += 1
         if e < best_err and row is not None:  # (row is None only when nothing was tuned, e = inf)
             best, gain, speed, best_err, theta = g, a, s, e, row
         generations += 1
+        if not cut[0] and not (should_stop is not None and should_stop()):
+            # the drive's lead, on the whole clip: where the controller's own delay puts it on the triggers
+            leads = [x for x in dict.fromkeys(round(min(max(lead + d, 0.0), MAX_LEAD), 6) for d in _LEAD_STEPS)
+                     if x != lead]
+            le, lr = evaluate([(best, gain, speed, x) for x in leads], full, seed=seed, params=params,
+                              backend=backend, batched=batched, error=error)
+            n_full += len(leads)
+            i = int(np.argmin(le))
+            if float(le[i]) < best_err:
+                lead, best_err, theta = leads[i], float(le[i]), lr[i]
+            generations += 1
+    assert theta is not None  # the best genome's θ is always kept
     return FitResult(dof=task.dof, genome=best, word=format_word(genome_to_word(best)), error=best_err,
-                     n_evaluated=len(trace) + n_tuned, trace=tuple(trace), theta=theta, seed=seed,
+                     n_evaluated=len(trace) + n_tuned + n_full, trace=tuple(trace), theta=theta, seed=seed,
                      n_generations=generations, stopped=stopped, gain=gain, speed=speed, scale=scale,
-                     search=search, drive=opts["drive"], lead=opts["lead"])
+                     search=search, drive=opts["drive"], lead=lead,
+                     windows=n_windows)

@@ -22,6 +22,8 @@ from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
+from snnctl.errors import SearchError
+from snnctl.motion.drive import drive_signal
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.network import genome_graph, word_to_graph
 from snnctl.sim import DEFAULT_PARAMS, Params, simulate
@@ -29,7 +31,7 @@ from snnctl.sim.reference import Template, assemble, graph_template
 
 __all__ = ["Candidate", "candidate_template", "evaluate", "evaluate_genomes", "simulate_controller"]
 
-#: A candidate controller: ``(genome, gain, speed)``.
+#: A candidate controller: ``(genome, gain, speed)`` or ``(genome, gain, speed, lead)`` (its own drive lead, s).
 Candidate = tuple
 
 
@@ -54,19 +56,51 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
     default: the per-sample ERR of the reference, :data:`SEARCH_ERROR`).
     ``batched=False`` runs one simulation per candidate in sequence (the paper's way; a baseline for timings).
     """
-    cands = [(tuple(int(x) for x in g), float(a), float(s)) for g, a, s in candidates]
+    cands = [(tuple(int(x) for x in c[0]), float(c[1]), float(c[2])) + tuple(float(x) for x in c[3:4])
+             for c in candidates]
     if hasattr(task, "members"):  # a family: the mean error over its members, the first member's θ
         runs = [evaluate(cands, m, seed=seed, params=params, backend=backend, batched=batched, error=error)
                 for m in task.members]
         return np.mean([e for e, _ in runs], axis=0), runs[0][1]
-    tpls = [candidate_template(g, int(seed), a, s, float(task.scale), params) for g, a, s in cands]
+    if hasattr(task, "windows"):  # screening windows: pooled over their scored samples (snnctl.search.screen)
+        return _evaluate_windows(cands, task, seed=seed, params=params, backend=backend, batched=batched,
+                                 error=error)
+    tpls = [candidate_template(c[0], int(seed), c[1], c[2], float(task.scale), params) for c in cands]
     theta0 = float(task.reference[0])
+    target = task.target
+    if any(len(c) > 3 and c[3] != task.lead for c in cands):  # a lead of its own: the drive read further ahead
+        leads = [float(c[3]) if len(c) > 3 else float(task.lead) for c in cands]  # type: ignore[arg-type]
+        rows = {x: drive_signal(task.triggers, task.t, task.drive, x) for x in dict.fromkeys(leads)}
+        target = np.vstack([rows[x] for x in leads])
     if batched:
-        theta = _run(tpls, task.target, theta0, params, backend)
+        theta = _run(tpls, target, theta0, params, backend)
     else:
-        theta = np.vstack([_run([t], task.target, theta0, params, backend) for t in tpls])
+        theta = np.vstack([_run([t], target if target.ndim == 1 else target[i:i + 1], theta0, params, backend)
+                           for i, t in enumerate(tpls)])
     errs = np.asarray(SEARCH_ERROR(task.reference, theta) if error is None else error(task, theta), dtype=float)
     return errs, theta
+
+
+def _evaluate_windows(cands, task, *, seed, params, backend, batched, error):
+    if any(len(c) > 3 for c in cands):
+        raise SearchError("a candidate's own lead needs the whole clip, not screening windows")
+    full = task.full
+    total = np.zeros(len(cands))
+    n = 0
+    theta = None
+    for w, k in zip(task.windows, task.skip):
+        if error is None:
+            _, th = evaluate(cands, w, seed=seed, params=params, backend=backend, batched=batched,
+                             error=lambda _t, th: np.zeros(th.shape[0]))
+            total += np.abs(th[:, k:] - w.reference[k:]).sum(axis=1)
+        else:
+            e, th = evaluate(cands, w, seed=seed, params=params, backend=backend, batched=batched, error=error)
+            total += e * (w.t.size - k)
+        n += w.t.size - k
+        theta = th if theta is None else theta
+    if error is None:
+        return total / (n * float(np.ptp(full.reference))), theta
+    return total / n, theta
 
 
 def evaluate_genomes(genomes: Iterable[Sequence[int]], task: Any, *, seed: int = 0, params: Params = DEFAULT_PARAMS,

@@ -87,8 +87,7 @@ class LoadedSession:
     duration: float
     same_motion: bool
     search: str = "refine"
-    drive: str | None = None   # the controllers' drive (None: the search's own)
-    lead: float | None = None
+    drive: str | None = None   # the controllers' drive (None: the search's own); each entry has its "lead"
 
 
 def drive_of(search_name: str, drive: str | None = None, lead: float | None = None) -> tuple[str, float]:
@@ -104,7 +103,7 @@ def _task(motion, dof, times, values, params, drive):
 
 
 def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started, stopped="", gain=1.0,
-             speed=1.0, scale=1.0):
+             speed=1.0, scale=1.0, lead=None):
     t = np.asarray(task.t, dtype=float)
     theta_grid = np.asarray(theta_grid, dtype=float)
     frame_t = _motion.clip_time(motion)
@@ -116,7 +115,7 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
                    error=None if error is None else float(error), theta=theta, plot_t=t[idx],
                    plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started,
                    stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale), measures=measures,
-                   drive=task.drive, lead=float(task.lead))
+                   drive=task.drive, lead=float(task.lead if lead is None else lead))
 
 
 def dof_panel_measures(motion: Motion, task: Any, theta_grid: np.ndarray) -> dict[str, Any]:
@@ -154,7 +153,7 @@ def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: Arra
                          should_stop=should_stop, drive=dr[0], lead=dr[1])
     return _outcome(motion, task, res.theta, word=res.word, genome=res.genome, error=res.error,
                     n_evaluated=res.n_evaluated, started=started, stopped=res.stopped, gain=res.gain,
-                    speed=res.speed, scale=res.scale)
+                    speed=res.speed, scale=res.scale, lead=res.lead)
 
 
 def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, trigger_values: ArrayLike, *,
@@ -197,7 +196,8 @@ def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]
             error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
             trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
             n_evaluated=int(e["n_evaluated"]), gain=float(e.get("gain", 1.0)), speed=float(e.get("speed", 1.0)),
-            scale=float(e.get("scale", 1.0)), drive=dr[0], lead=dr[1]) for e in entries},
+            scale=float(e.get("scale", 1.0)), drive=dr[0],
+            lead=float(dr[1] if e.get("lead") is None else e["lead"])) for e in entries},
         motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
         search={"tool": "snnctl studio", "search": search_name})
     search.save_controllers(path, cs)
@@ -217,19 +217,18 @@ def load_session(path: StrPath, motion: Motion) -> LoadedSession:
     entries = [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
                     trigger_times=list(e.trigger_times) if own else None,
                     trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated,
-                    gain=e.gain, speed=e.speed, scale=e.scale)
+                    gain=e.gain, speed=e.speed, scale=e.scale, lead=e.lead)
                for e in cs.entries.values()]
     name = cs.search.get("search")
     if name not in search.SEARCH_PRESETS:  # files from before the refine search: absolute controllers
         name = "refine" if any(e.scale != 1.0 for e in cs.entries.values()) else "paper"
-    drives = sorted({(e.drive, e.lead) for e in cs.entries.values()})
+    drives = sorted({e.drive for e in cs.entries.values()})
     if len(drives) > 1:
         raise ControllerFileError(f"{Path(path).name}: its controllers were fitted with different drives "
-                                  f"({', '.join(f'{d} {lead:g} s' for d, lead in drives)}); the studio drives a "
-                                  "session's controllers alike: refit them with one drive, or split the file")
-    drive, lead = drives[0] if drives else drive_of(name)
+                                  f"({', '.join(drives)}); the studio drives a session's controllers alike: refit "
+                                  "them with one drive, or split the file")
     return LoadedSession(entries=entries, params=cs.model_params(), motion=cs.motion, duration=float(cs.duration),
-                         same_motion=own, search=name, drive=drive, lead=lead)
+                         same_motion=own, search=name, drive=drives[0] if drives else None)
 
 
 def warm_up(motion: Motion, params: Params) -> int:

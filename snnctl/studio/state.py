@@ -37,6 +37,7 @@ from snnctl.errors import (
     UnknownDOFError,
     WordSyntaxError,
 )
+from snnctl.motion.drive import MAX_LEAD
 from snnctl.sim import DEFAULT_PARAMS, Params
 from snnctl.studio import _motion
 from snnctl.studio.models import (
@@ -93,6 +94,7 @@ class DofState:
     gain: float = 1.0                     # the continuous genes and the controller's unit (radians)
     speed: float = 1.0
     scale: float | None = None
+    lead: float | None = None             # the drive's lead (s) of its controller (None: the search's own)
     measures: dict | None = None          # ERR and realism of the SNN and the baselines (the DOF panel)
 
     def with_outcome(self, out: Any, *, seed: int) -> "DofState":
@@ -101,12 +103,12 @@ class DofState:
                        n_evaluated=out.n_evaluated, seed=seed, stale=False, seconds=out.seconds,
                        stopped=out.stopped, gain=float(getattr(out, "gain", 1.0)),
                        speed=float(getattr(out, "speed", 1.0)), scale=getattr(out, "scale", None),
-                       measures=getattr(out, "measures", None))
+                       lead=getattr(out, "lead", None), measures=getattr(out, "measures", None))
 
 
-def _loaded_drive(loaded: Any) -> tuple[str, float] | None:
+def _loaded_drive(loaded: Any) -> str | None:
     d = getattr(loaded, "drive", None)
-    return None if d is None else (str(d), float(getattr(loaded, "lead", 0.0) or 0.0))
+    return None if d is None else str(d)
 
 
 class TimeBudget:
@@ -212,7 +214,7 @@ class StudioState:
         self.engine = engine
         self.params: Params = DEFAULT_PARAMS
         self.search = "refine"  # the search of the session's controllers (its units and parameters)
-        self.drive: tuple[str, float] | None = None  # their drive (None: the search's own)
+        self.drive: str | None = None  # their drive (None: the search's own); each DOF has its own lead
         self.lock = threading.RLock()
         self.dofs: dict[str, DofState] = {}
         given = dict(triggers or {})  # e.g. keyframes: DOF -> (times on the clip clock, values)
@@ -246,18 +248,20 @@ class StudioState:
             self.started_from = Path(controllers)
 
     # --- basics ------------------------------------------------------------------------------------
-    def drive_signal(self) -> tuple[str, float]:
-        """The session's drive ``(name, lead)``: its controllers', or the search's own."""
+    def drive_signal(self) -> str:
+        """The session's drive: its controllers', or the search's own."""
         from snnctl.search import SEARCH_PRESETS
 
-        if self.drive is not None:
-            return self.drive
-        preset = SEARCH_PRESETS[self.search]
-        return str(preset["drive"]), float(preset["lead"])
+        return self.drive if self.drive is not None else str(SEARCH_PRESETS[self.search]["drive"])
 
-    def _drive_kw(self) -> dict:
-        d, lead = self.drive_signal()
-        return {"drive": d, "lead": lead}
+    def lead_of(self, st: DofState) -> float:
+        """A DOF's lead (s): its controller's, or the search's own."""
+        from snnctl.search import SEARCH_PRESETS
+
+        return float(SEARCH_PRESETS[self.search]["lead"]) if st.lead is None else float(st.lead)
+
+    def _drive_kw(self, st: DofState | None = None, lead: float | None = None) -> dict:
+        return {"drive": self.drive_signal(), "lead": self.lead_of(st) if st is not None else lead}
 
     def check_dof(self, dof: str) -> str:
         """``dof`` if the motion has it, else :class:`~snnctl.errors.UnknownDOFError` with close matches."""
@@ -325,14 +329,15 @@ class StudioState:
         return DofDetail(
             dof=dof, revision=rev, generation=gen, times=_floats(t), reference=_floats(m.dof(dof)),
             trigger_times=list(s.trigger_times), trigger_values=list(s.trigger_values),
-            target=_floats(_motion.drive_target(s.trigger_times, s.trigger_values, t, *self.drive_signal())),
+            target=_floats(_motion.drive_target(s.trigger_times, s.trigger_values, t, self.drive_signal(),
+                                                self.lead_of(s))),
             has_controller=s.word is not None, stale=s.stale, word=s.word,
             genome=None if s.genome is None else list(s.genome), error=s.error, n_evaluated=s.n_evaluated,
             theta=None if s.theta is None else _floats(s.theta),
             plot_t=None if s.plot_t is None else _floats(s.plot_t),
             plot_theta=None if s.plot_theta is None else _floats(s.plot_theta), seconds=s.seconds,
             stopped=s.stopped, can_undo=can_undo, gain=s.gain, speed=s.speed, scale=s.scale,
-            drive=self.drive_signal()[0], lead=self.drive_signal()[1], measures=None if s.stale else s.measures)
+            drive=self.drive_signal(), lead=self.lead_of(s), measures=None if s.stale else s.measures)
 
     def reconstruction(self) -> tuple[np.ndarray, list[str]]:
         """The reconstructed clip: fitted DOFs from their controllers, the others from the reference."""
@@ -410,7 +415,7 @@ class StudioState:
                 st = self.dofs[dof]
             out = self.engine.simulate(self.motion, dof, word, st.trigger_times, st.trigger_values,
                                        params=self.params, seed=st.seed, gain=st.gain, speed=st.speed,
-                                       scale=st.scale, search_name=self.search, **self._drive_kw())
+                                       scale=st.scale, search_name=self.search, **self._drive_kw(st))
         finally:
             self.sim_slots.release()
         try:
@@ -535,7 +540,7 @@ class StudioState:
         with self.lock:
             return [dict(dof=d, genome=s.genome, word=s.word, error=s.error, trigger_times=list(s.trigger_times),
                          trigger_values=list(s.trigger_values), seed=s.seed, n_evaluated=s.n_evaluated,
-                         gain=s.gain, speed=s.speed, scale=1.0 if s.scale is None else s.scale)
+                         gain=s.gain, speed=s.speed, scale=1.0 if s.scale is None else s.scale, lead=s.lead)
                     for d, s in self.dofs.items() if s.word is not None]
 
     def _refuse_other_motion(self, path: Path) -> None:
@@ -650,11 +655,15 @@ class StudioState:
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
                     raise ControllerFileError(f"controller for {dof}: {key!r} must be a positive number, got {v!r}")
                 genes[key] = float(v)
-            prepared.append((dof, times, values, word, seed, genes))
+            lead = e.get("lead")
+            if lead is not None and (isinstance(lead, bool) or not isinstance(lead, (int, float))
+                                     or not 0.0 <= lead <= MAX_LEAD):
+                raise ControllerFileError(f"controller for {dof}: 'lead' must be 0 to {MAX_LEAD} s, got {lead!r}")
+            prepared.append((dof, times, values, word, seed, genes, lead))
         results = []
-        for dof, times, values, word, seed, genes in prepared:
+        for dof, times, values, word, seed, genes, lead in prepared:
             out = self.engine.simulate(self.motion, dof, word, times, values, params=self.params, seed=seed,
-                                       search_name=self.search, **self._drive_kw(), **genes)
+                                       search_name=self.search, **self._drive_kw(lead=lead), **genes)
             results.append((dof, DofState(times, values).with_outcome(out, seed=seed)))
         for dof, st in results:
             self.commit(dof, st, undoable=undoable)

@@ -7,7 +7,7 @@ import snnctl
 from snnctl.errors import SearchError
 from snnctl.export import entry_graph, entry_target
 from snnctl.motion import load_bundled
-from snnctl.search import fit_dof, load_controllers, make_task, simulate_controller
+from snnctl.search import fit_dof, load_controllers, make_task, simulate_controller, with_drive
 from snnctl.sim import DEFAULT_PARAMS
 
 
@@ -16,7 +16,9 @@ def test_fit_is_fit_dof_and_call_is_simulate_controller():
     ctl = snnctl.Controller.fit(walk, "LeftKnee.z", limit=12)
     task = make_task(walk, "LeftKnee.z")
     r = fit_dof(task, limit=12)
-    assert (ctl.genome, ctl.gain, ctl.speed, ctl.scale, ctl.error) == (r.genome, r.gain, r.speed, r.scale, r.error)
+    assert (ctl.genome, ctl.gain, ctl.speed, ctl.scale, ctl.error, ctl.lead) == \
+        (r.genome, r.gain, r.speed, r.scale, r.error, r.lead)
+    task = with_drive(task, r.drive, r.lead)  # the drive the fit chose (its lead is tuned)
     theta = ctl(task.target, theta0=task.reference[0])
     assert np.array_equal(theta, r.theta)  # the fit's own θ, from the object
     again = simulate_controller(snnctl.parse_word(r.word), task.target, theta0=task.reference[0], seed=r.seed,
