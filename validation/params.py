@@ -270,3 +270,22 @@ def crop(motion, seconds):
 def strip_tracks(report):
     """A reconstruction report without its arrays (for JSON)."""
     return {k: v for k, v in report.items() if k != "tracks"}
+
+
+def long_clip(seconds, name=None):
+    """A long motion-capture clip: the held-out CMU 01_01 excerpt (8 s, 120 fps) played forwards, then backwards,
+    then forwards ... (no jump at the joins) up to ``seconds``; the root stays at its first position."""
+    from dataclasses import replace
+
+    from snnctl.motion import load_motion
+
+    m = load_motion(HERE / "data" / "cmu_01_01_test.bvh")
+    n = int(round(seconds * m.fps)) + 1
+    parts, k = [], 0
+    while sum(len(p) for p in parts) < n:
+        a = m.angles if k % 2 == 0 else m.angles[::-1]
+        parts.append(a if k == 0 else a[1:])
+        k += 1
+    return replace(m, name=name or f"cmu_01_01_pingpong_{seconds:g}s", angles=np.concatenate(parts)[:n],
+                   times=np.arange(n) / m.fps, root_positions=np.repeat(m.root_positions[:1], n, axis=0),
+                   joint_positions=None)

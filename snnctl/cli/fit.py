@@ -101,6 +101,9 @@ def register(sub):
                         "paper search's)")
     f.add_argument("--lead", type=finite_float_arg, default=None, metavar="S",
                    help="read the drive S seconds ahead, 0 to 0.5 (default: refine 0.03, paper 0)")
+    f.add_argument("--no-screen", dest="screen", action="store_false", default=None,
+                   help="score every candidate on the whole clip (default: clips of 6 s or more rank candidates on "
+                        "short windows first and score the finalists on the whole clip)")
     f.add_argument("--no-tune", dest="tune", action="store_false", default=None,
                    help="keep the continuous genes neutral (gain 1, speed 1)")
     f.add_argument("--velocity-weight", type=finite_float_arg, default=0.0, metavar="W",
@@ -167,7 +170,7 @@ def _batch_files(pattern):
 def _fit_options(args, objective=None):
     return dict(dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers, scheduler=args.scheduler,
                 search=args.search, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood, tune=args.tune,
-                seed=args.seed, trigger_mode=args.triggers, drive=args.drive, lead=args.lead,
+                seed=args.seed, trigger_mode=args.triggers, drive=args.drive, lead=args.lead, screen=args.screen,
                 error=objective if objective is not None and objective.velocity_weight > 0 else None)
 
 

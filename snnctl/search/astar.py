@@ -66,9 +66,9 @@ SEARCHES = ("refine", "paper")
 #: The settings each search implies (``fit_dof`` options left as ``None`` take these).
 SEARCH_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"eps": 0.08, "limit": 270, "neighbourhood": "paper", "units": "absolute", "tune": False,
-              "drive": "staircase", "lead": 0.0},
+              "drive": "staircase", "lead": 0.0, "screen": False},
     "refine": {"eps": 0.0, "limit": 270, "neighbourhood": "refine", "units": "range", "tune": True,
-               "drive": DEFAULT_DRIVE, "lead": DEFAULT_LEAD},
+               "drive": DEFAULT_DRIVE, "lead": DEFAULT_LEAD, "screen": None},
 }
 
 #: Bounds of the continuous genes (factors of the model's k_in and step).
@@ -251,8 +251,9 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         ahead, ``paper``: the staircase); the task's target is remade from its triggers when it differs.
     screen : bool, optional
         Rank candidates on short windows of the clip and score only the finalists on the whole clip
-        (:mod:`snnctl.search.screen`): ``None`` (default) for clips of at least
-        :data:`~snnctl.search.screen.SCREEN_MIN_S`, ``True`` always (at least two windows), ``False`` never.
+        (:mod:`snnctl.search.screen`): ``None`` (default) takes the search's (``refine``: for clips of at
+        least :data:`~snnctl.search.screen.SCREEN_MIN_S`; ``paper``: never, Algorithm 2 as printed),
+        ``True`` always (at least two windows), ``False`` never.
         The returned error and θ are always the whole clip's; ``trace`` holds the windows' errors.
 
     Returns
@@ -261,6 +262,8 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
     """
     opts = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune, drive=drive,
                            lead=lead)
+    if screen is None:
+        screen = opts["screen"]
     eps, limit, nb = opts["eps"], opts["limit"], opts["neighbourhood"]
     if params is None:
         params = ABSOLUTE_PARAMS if opts["units"] == "absolute" else DEFAULT_PARAMS

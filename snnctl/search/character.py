@@ -231,7 +231,7 @@ def _new_set(motion, backend, params, settings):
 def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
                   search="refine", eps=None, limit=None, neighbourhood=None, tune=None, seed=0, params=None,
                   out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0, announce=None, error=None,
-                  drive=None, lead=None):
+                  drive=None, lead=None, screen=None):
     """Fit one controller per DOF of ``motion`` — or of a family of motions at once.
 
     Parameters
@@ -270,6 +270,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         :class:`snnctl.motion.realism.PositionVelocityError`); its repr is stored in the file's search settings.
     drive, lead : optional
         The signal θd the controllers are fitted with (:mod:`snnctl.motion.drive`; ``None`` keeps the search's).
+    screen : bool, optional
+        Screening windows for long clips (see :func:`fit_dof`; ``None`` keeps the search's).
 
     Returns
     -------
@@ -277,6 +279,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
     """
     settings = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune, drive=drive,
                                lead=lead)
+    if screen is not None:
+        settings["screen"] = bool(screen)
     settings["search"] = search
     if error is not None:
         settings["error"] = repr(error)
@@ -331,7 +335,7 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             cs = cs.with_skipped(d, str(exc))
     options = dict(search=search, backend=backend, eps=settings["eps"], limit=settings["limit"],
                    neighbourhood=settings["neighbourhood"], tune=settings["tune"], seed=seed, params=params,
-                   error=error, drive=settings["drive"], lead=settings["lead"])
+                   error=error, drive=settings["drive"], lead=settings["lead"], screen=settings["screen"])
     if out is not None:
         cs = merge_controllers(out, cs)
     bar, own_bar = None, False

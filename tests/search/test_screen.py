@@ -75,3 +75,17 @@ def test_short_clips_are_not_screened():
 def test_screening_is_deterministic(long_task):
     a, b = fit_dof(long_task, limit=30), fit_dof(long_task, limit=30)
     assert (a.genome, a.gain, a.speed, a.error) == (b.genome, b.gain, b.speed, b.error)
+
+
+def test_fit_character_passes_the_screen_choice(long_task):
+    from snnctl.search import fit_character
+
+    m = _long(12.0)
+    cs = fit_character(m, dofs=[DOF], workers=1, progress=False, limit=20, screen=False)
+    assert cs.entries[DOF].error == fit_dof(long_task, limit=20, screen=False).error
+    assert cs.search["screen"] is False
+
+
+def test_the_paper_search_never_screens(long_task):
+    r = fit_dof(long_task, search="paper", limit=20)
+    assert r.windows == 0 and r.drive == "staircase"
