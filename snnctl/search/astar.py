@@ -165,7 +165,7 @@ def _clip_log(x: float, lo: float, hi: float) -> float:
 
 def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params, backend: str = "reference",
                error: Callable | None = None, should_stop: Callable[[], bool] | None = None,
-               rounds: int = _TUNE_ROUNDS, _cut: list | None = None
+               rounds: int = _TUNE_ROUNDS, _cut: list | None = None, _seen: dict | None = None
                ) -> tuple[tuple, float, float, float, np.ndarray | None, int]:
     """Tune the continuous genes (gain, speed) of the best ``genomes``: a shrinking log2 grid, one batch a round.
 
@@ -177,7 +177,7 @@ def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params
     """
     best = {g: (1.0, 1.0) for g in genomes}
     cut = _cut if _cut is not None else [False]
-    seen: dict[tuple, float] = {}
+    seen: dict[tuple, float] = _seen if _seen is not None else {}
     top: tuple = (None, math.inf, None)
     n = 0
     for k in range(rounds):
@@ -341,15 +341,17 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         top = [finalists[i] for i in order[:_TUNE_TOP]]
     if opts["tune"] and stopped != "cancelled" and best_err > eps:
         cut = [False]
+        seen: dict = {}
         g, a, s, e, row, n_tuned = tune_genes(task, top, seed=seed, params=params, backend=backend, error=error,
-                                              should_stop=should_stop, _cut=cut)
+                                              should_stop=should_stop, _cut=cut, _seen=seen)
         if cut[0]:  # stopped while tuning: the best so far, like a discrete phase that was cancelled
             stopped = "cancelled"
-        if screened and row is not None:  # the tuned candidate on the whole clip
-            fe, fr = evaluate([(g, a, s)], full, seed=seed, params=params, backend=backend, batched=batched,
-                              error=error)
-            e, row = float(fe[0]), fr[0]
-            n_full += 1
+        if screened and row is not None:  # the best tuned candidates on the whole clip: the choice is exact
+            tuned = sorted(seen, key=lambda c: (seen[c], c))[:FINALISTS]
+            fe, fr = evaluate(tuned, full, seed=seed, params=params, backend=backend, batched=batched, error=error)
+            i = int(np.argmin(fe))
+            (g, a, s), e, row = tuned[i], float(fe[i]), fr[i]
+            n_full += len(tuned)
         if e < best_err and row is not None:  # (row is None only when nothing was tuned, e = inf)
             best, gain, speed, best_err, theta = g, a, s, e, row
         generations += 1

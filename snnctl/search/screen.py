@@ -33,18 +33,20 @@ import numpy as np
 
 from snnctl.motion.triggers import Triggers
 
-__all__ = ["WindowedTask", "screen_task", "screen_plan", "SCREEN_MIN_S", "WINDOW_S", "MIN_FRACTION", "BURN_IN_S",
-           "FINALISTS"]
+__all__ = ["WindowedTask", "screen_task", "screen_plan", "SCREEN_MIN_S", "WINDOW_S", "MIN_FRACTION", "MIN_WINDOWS",
+           "BURN_IN_S", "FINALISTS"]
 
 #: Clips at least this long (s) are screened by default.
-SCREEN_MIN_S = 6.0
+SCREEN_MIN_S = 12.0
 #: Length (s) of one screening window.
 WINDOW_S = 1.5
 #: The windows cover at least this fraction of the clip.
-MIN_FRACTION = 0.2
+MIN_FRACTION = 0.25
+#: At least this many windows.
+MIN_WINDOWS = 4
 #: Simulated, unscored lead-in of each window (s).
 BURN_IN_S = 0.1
-#: Genomes of the discrete phase scored on the whole clip.
+#: Candidates of each phase (discrete, tuning) scored on the whole clip.
 FINALISTS = 6
 
 
@@ -86,12 +88,12 @@ class WindowedTask:
 def screen_plan(duration: float, *, seconds: float = WINDOW_S, fraction: float = MIN_FRACTION) -> int:
     """How many windows of ``seconds`` cover ``fraction`` of a clip of ``duration`` s (0: do not screen).
 
-    >>> screen_plan(4.0), screen_plan(37.6), screen_plan(60.0)
-    (0, 6, 8)
+    >>> screen_plan(4.0), screen_plan(12.0), screen_plan(37.6), screen_plan(60.0)
+    (0, 4, 7, 10)
     """
     if duration < SCREEN_MIN_S:
         return 0
-    return max(2, int(math.ceil(fraction * duration / seconds)))
+    return max(MIN_WINDOWS, int(math.ceil(fraction * duration / seconds)))
 
 
 def _slice(task: Any, lo: int, hi: int) -> Any:
