@@ -4,7 +4,8 @@ A DOF's search costs (candidates × steps): every candidate runs over the whole 
 38 times a 1-s one. Most of those candidates are only compared with each other, and a ranking needs far less
 of the clip than a final score. :func:`screen_task` makes a :class:`WindowedTask`: ``n`` windows of ``seconds``
 each, evenly spread over the clip, each simulated from ``burn_in`` seconds before it (a controller starting at
-rest needs a few tens of milliseconds to settle; the burn-in is simulated, not scored). The windows cover at
+rest needs time to settle, and facilitation builds up with a time constant of 333 ms; the burn-in is
+simulated, not scored). The windows cover at
 least :data:`MIN_FRACTION` of the clip. The search ranks on the windows and then scores its finalists on the
 whole clip (successive halving in two rungs; :func:`snnctl.search.fit_dof`), so the chosen controller's error
 is always the exact whole-clip ERR.
@@ -45,7 +46,7 @@ MIN_FRACTION = 0.25
 #: At least this many windows.
 MIN_WINDOWS = 4
 #: Simulated, unscored lead-in of each window (s).
-BURN_IN_S = 0.1
+BURN_IN_S = 0.5
 #: Candidates of each phase (discrete, tuning) scored on the whole clip.
 FINALISTS = 6
 
