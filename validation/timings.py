@@ -32,7 +32,7 @@ from _figures import plt
 from snnctl.motion import load_bundled
 from snnctl.network import genome_graph
 from snnctl.search import evaluate_genomes, fit_character, fit_dof, make_task
-from snnctl.search.evaluate import candidate_template
+from snnctl.search.evaluate import candidate_batch, candidate_template
 from snnctl.sim import DEFAULT_PARAMS, simulate
 
 NAME = "timings"
@@ -151,6 +151,7 @@ def main(argv=None):
     whole = {}
     for w in (1, 2):
         candidate_template.cache_clear()  # both runs start without this process's warm compiled candidates
+        candidate_batch.cache_clear()
         s, cs = timed(fit_character, walk, dofs=P.clip_dofs("walk", q), workers=w, progress=False, **opts)
         whole[w] = {"seconds": s, "n_dofs": len(cs.entries)}
     whole_speedup = whole[1]["seconds"] / whole[2]["seconds"]

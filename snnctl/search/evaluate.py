@@ -25,9 +25,9 @@ import numpy as np
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.network import genome_graph, word_to_graph
 from snnctl.sim import DEFAULT_PARAMS, Params, simulate
-from snnctl.sim.reference import Template, assemble, graph_template
+from snnctl.sim.reference import Batch, Template, assemble, graph_template
 
-__all__ = ["Candidate", "candidate_template", "evaluate", "evaluate_genomes", "simulate_controller"]
+__all__ = ["Candidate", "candidate_template", "candidate_batch", "evaluate", "evaluate_genomes", "simulate_controller"]
 
 #: A candidate controller: ``(genome, gain, speed)``.
 Candidate = tuple
@@ -40,8 +40,18 @@ def candidate_template(genome: tuple, seed: int, gain: float, speed: float, scal
     return graph_template(genome_graph(genome, seed=seed, gain=gain, speed=speed, scale=scale), params)
 
 
-def _run(templates: Sequence[Template], target: np.ndarray, theta0: Any, params: Params, backend: str) -> np.ndarray:
-    net = assemble(templates, params)
+@functools.lru_cache(maxsize=8)
+def candidate_batch(keys: tuple) -> Batch:
+    """The assembled batch of the candidates ``keys`` (each the arguments of :func:`candidate_template`).
+
+    Cached on those values: the first generations of a search are the same for every DOF (the same start and
+    the same offspring), so a character's fit assembles them once.
+    """
+    return assemble([candidate_template(*k) for k in keys], keys[0][-1])
+
+
+def _run(keys: Sequence[tuple], target: np.ndarray, theta0: Any, params: Params, backend: str) -> np.ndarray:
+    net = candidate_batch(tuple(keys))
     return simulate(net, target, params=params, backend=backend, theta0=theta0, spikes=False).theta
 
 
@@ -59,12 +69,12 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
         runs = [evaluate(cands, m, seed=seed, params=params, backend=backend, batched=batched, error=error)
                 for m in task.members]
         return np.mean([e for e, _ in runs], axis=0), runs[0][1]
-    tpls = [candidate_template(g, int(seed), a, s, float(task.scale), params) for g, a, s in cands]
+    keys = [(g, int(seed), a, s, float(task.scale), params) for g, a, s in cands]
     theta0 = float(task.reference[0])
     if batched:
-        theta = _run(tpls, task.target, theta0, params, backend)
+        theta = _run(keys, task.target, theta0, params, backend)
     else:
-        theta = np.vstack([_run([t], task.target, theta0, params, backend) for t in tpls])
+        theta = np.vstack([_run([k], task.target, theta0, params, backend) for k in keys])
     errs = np.asarray(SEARCH_ERROR(task.reference, theta) if error is None else error(task, theta), dtype=float)
     return errs, theta
 

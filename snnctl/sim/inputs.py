@@ -158,12 +158,13 @@ def check_theta_d(theta_d: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
     except (TypeError, ValueError):
         raise SimulationInputError(f"theta_d of type {type(theta_d).__name__} is not an array of numbers: "
                                    f"allowed shape (n_steps,) or (B, n_steps) in radians") from None
-    if arr.ndim == 1:
+    one = arr.ndim == 1  # one input for every controller: checked once, before it is repeated
+    if one:
         arr = np.broadcast_to(arr, (n_graphs, arr.shape[0]))
     if arr.ndim != 2 or arr.shape[0] != n_graphs or arr.shape[1] < 1:
         raise SimulationInputError(f"theta_d has shape {arr.shape}: allowed (n_steps,) or ({n_graphs}, n_steps) "
                                    f"for {n_graphs} controller(s), n_steps >= 1")
-    bad = ~np.isfinite(arr)
+    bad = ~np.isfinite(arr[:1] if one else arr)
     if bad.any():
         b, k = (int(x) for x in np.argwhere(bad)[0])
         raise SimulationInputError(f"theta_d contains NaN or infinity at controller {b}, step {k}: allowed finite "

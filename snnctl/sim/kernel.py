@@ -1,12 +1,24 @@
-"""The compiled engine: :func:`snnctl.sim.reference.step`'s arithmetic as one numba loop over a whole run.
+"""The compiled engine: :func:`snnctl.sim.reference.step`'s arithmetic as numba loops over a whole run.
 
 :func:`snnctl.sim.reference.step` (the specification) costs a few hundred microseconds of Python and NumPy
 overhead per step; this module runs the very same operations, in the same order, per element and compiled.
 numba does not reorder or contract floating-point operations unless asked to (``fastmath`` is off), so the
 results are bit-identical to the specification and to Brian2: ``tests/sim/test_parity.py`` runs all three.
 The loop reads the batch's :class:`~snnctl.sim.reference.KernelArrays`, built once by
-:func:`snnctl.sim.reference.assemble`. Silent synapses are skipped: their terms are exactly zero in the
-specification, so skipping them changes no value.
+:func:`snnctl.sim.reference.assemble`.
+
+How it is fast without changing a value:
+
+* **one controller at a time.** Controllers never interact, so each one runs its whole input before the next
+  starts, on a copy of its own few dozen neurons and synapses (a few kB: they stay in the L1 cache);
+* **event-driven synapses.** A silent synapse's term is exactly zero in the specification, so only the
+  outgoing synapses of neurons that spiked are visited: the spiking presynaptic neurons in increasing order,
+  each adding to its posts, which keeps every neuron's sum in increasing presynaptic order (0 + c_first +
+  c_second ...); isyn is cleared only where the last step added;
+* **one facilitation per presynaptic neuron.** All fac synapses of one eN follow the same f(n) (the same
+  operations on the same values), so f is updated once per group, not once per synapse;
+* **a vectorised MN update.** The motor neurons are a branch-free loop over contiguous arrays (element-wise
+  IEEE operations: the same in SIMD lanes), and the joint's count is summed in integers, exact in any order.
 
 The compiled code is cached on disk (numba's ``cache=True``; ``NUMBA_CACHE_DIR`` chooses where), so a machine
 compiles it once; :func:`ensure_compiled` compiles (or loads) it explicitly, e.g. to tell the user.
@@ -29,75 +41,222 @@ import numpy as np  # noqa: E402
 __all__ = ["simulate_compiled", "ensure_compiled", "is_compiled"]
 
 
-def _loop(td: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool) -> tuple[np.ndarray, np.ndarray]:
-    n_steps, B = td.shape
-    N = k.du.shape[0]
-    S = k.syn_W.shape[0]
-    H = k.psi_src.shape[0]
-    n_en, n_dn, mn_lo = k.n_en, k.n_dn, k.mn_lo
-    u = np.zeros(N)
-    v = np.zeros(N)
-    isyn = np.zeros(N)
-    s = np.zeros(N, dtype=np.bool_)
-    f = k.f_init.copy()
-    h = np.zeros(H)
-    th = theta0.copy()
-    thp = theta0.copy()
-    cnt = np.zeros(B)
-    theta = np.empty((n_steps, B))
-    spk = np.zeros((n_steps if want_spikes else 1, N), dtype=np.bool_)
-    for n in range(n_steps):
-        for b in range(B):
-            theta[n, b] = th[b]
+def _mn_update(u: np.ndarray, v: np.ndarray, isyn: np.ndarray, s: np.ndarray, du: float, dv: float,
+               vth: float) -> int:
+    """One step of MNs (Eq. 1 without a drive); returns how many spiked. No branch and indices from 0 (no
+    negative-index wrap-around), so the compiler vectorises it: element-wise IEEE operations, the same in SIMD
+    lanes, and an integer count, exact in any order."""
+    n = 0
+    for i in range(u.shape[0]):
+        x = u[i] * du
+        x = x + isyn[i]
+        u[i] = x
+        y = v[i] * dv
+        y = y + x
+        fired = y >= vth
+        s[i] = fired
+        v[i] = 0.0 if fired else y
+        n += fired
+    return n
+
+
+_mn_update_c = numba.njit(cache=True, fastmath=False, nogil=True, inline="always")(_mn_update)
+
+
+def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a: np.ndarray,
+                n_plus: int, optr: np.ndarray, spost: np.ndarray, sW: np.ndarray, sfg: np.ndarray,
+                sh: np.ndarray, ssrc: np.ndarray, fpre: np.ndarray, fd: np.ndarray, fU: np.ndarray, fm: np.ndarray,
+                f: np.ndarray, hsrc: np.ndarray, h: np.ndarray, d_PSI: float, U_PSI: float, g_max: float,
+                jstep: float, u: np.ndarray, v: np.ndarray, isyn: np.ndarray, s: np.ndarray,
+                touched: np.ndarray, theta: np.ndarray, spk: np.ndarray, glob: np.ndarray,
+                want_spikes: bool) -> None:
+    """One controller's whole run on its own arrays: its eN, dN, PSI, then its MNs, ``n_plus`` MNs of sign +1
+    first (an MN's place changes none of its operations, and the count is an exact integer)."""
+    ne, nd, npsi, nm = sizes[0], sizes[1], sizes[2], sizes[3]
+    d0 = ne
+    p0 = ne + nd
+    m0 = p0 + npsi
+    nn = m0 + nm
+    ns = ssrc.shape[0]
+    nf = fpre.shape[0]
+    nh = hsrc.shape[0]
+    du_m, dv_m, vth_m = kt[3, 0], kt[3, 1], kt[3, 2]
+    on = U_PSI * 1.0
+    off = U_PSI * 0.0
+    th = th0
+    thp = th0
+    nt = 0
+    # the MNs as arrays of their own (+ then -), for _mn_update
+    up, vp, ip, sp = u[m0:m0 + n_plus], v[m0:m0 + n_plus], isyn[m0:m0 + n_plus], s[m0:m0 + n_plus]
+    un, vn, i_n, sn = u[m0 + n_plus:nn], v[m0 + n_plus:nn], isyn[m0 + n_plus:nn], s[m0 + n_plus:nn]
+    # eN, dN and PSI: a few neurons, one scalar loop with their kinds' constants
+    ldu = np.empty(m0)
+    ldv = np.empty(m0)
+    lvth = np.empty(m0)
+    for i in range(m0):
+        kk = 0 if i < d0 else (1 if i < p0 else 2)
+        ldu[i], ldv[i], lvth[i] = kt[kk, 0], kt[kk, 1], kt[kk, 2]
+    for n in range(td.shape[0]):
+        theta[n] = th
         # 1. neurons: u = u*d_u; u = u + isyn; u = u + I; v = v*d_v; v = v + u; spike; reset
-        for i in range(N):
-            x = u[i] * k.du[i]
+        e = td[n] - th
+        dth = th - thp
+        for i in range(m0):
+            x = u[i] * ldu[i]
             x = x + isyn[i]
-            if i < n_en:
-                c = k.en_ctrl[i]
-                x = x + (td[n, c] - th[c]) * k.a_in[i]
-            elif i < n_en + n_dn:
-                c = k.dn_ctrl[i - n_en]
-                x = x + (th[c] - thp[c]) * k.a_d[i]
+            if i < d0:
+                x = x + e * a[i]
+            elif i < p0:
+                x = x + dth * a[i]
             u[i] = x
-            y = v[i] * k.dv[i]
+            y = v[i] * ldv[i]
             y = y + x
-            fired = y >= k.vth[i]
+            fired = y >= lvth[i]
             s[i] = fired
             v[i] = 0.0 if fired else y
+        # MNs; 3.'s count = spiking + MNs - spiking - MNs, in integers
+        cnt = _mn_update_c(up, vp, ip, sp, du_m, dv_m, vth_m) - _mn_update_c(un, vn, i_n, sn, du_m, dv_m, vth_m)
         if want_spikes:
-            for i in range(N):
-                spk[n, i] = s[i]
-        # 2. synapses: h = h*d_PSI + U_PSI*s_PSI; f; isyn(n+1) = sum of (W*f)*g over spiking synapses, in
-        #    increasing presynaptic order per neuron (synapses are sorted by (post, pre))
-        for j in range(H):
-            hj = h[j] * k.d_PSI
-            h[j] = hj + (k.U_PSI * 1.0 if s[k.psi_src[j]] else k.U_PSI * 0.0)
-        for i in range(N):
+            for i in range(nn):
+                spk[n, glob[i]] = s[i]
+        # 2. synapses: h = h*d_PSI + U_PSI*s_PSI; f per group; isyn(n+1) = sum of (W*f)*g over spiking
+        #    synapses, in increasing presynaptic order per neuron: the spiking presynaptic neurons in
+        #    increasing order, each adding to its posts. isyn is 0 except where the last step added.
+        for t in range(nt):
+            isyn[touched[t]] = 0.0
+        nt = 0
+        for j in range(nh):
+            h[j] = h[j] * d_PSI + (on if s[hsrc[j]] else off)
+        for g in range(nf):
+            fq = f[g] * fd[g]
+            if s[fpre[g]]:
+                fq = min(fq + fU[g], fm[g])
+            f[g] = fq
+        for jj in range(ns):
+            if s[ssrc[jj]]:
+                for q in range(optr[jj], optr[jj + 1]):
+                    fg = sfg[q]
+                    wq = sW[q] * f[fg] if fg >= 0 else sW[q]
+                    hq = sh[q]
+                    if hq >= 0:
+                        wq = wq * max(g_max - h[hq], 0.0)
+                    i = spost[q]
+                    isyn[i] += wq
+                    touched[nt] = i
+                    nt += 1
+        # 3. joint: θ_prev = θ; θ = θ + Δ*count
+        thp = th
+        th = th + jstep * float(cnt)
+
+
+_controller_c = numba.njit(cache=True, fastmath=False, nogil=True)(_controller)
+
+
+def _loop(td: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool) -> tuple[np.ndarray, np.ndarray]:
+    B, n_steps = td.shape
+    N = k.du.shape[0]
+    kp = k.kptr
+    theta = np.empty((B, n_steps))
+    spk = np.zeros((n_steps if want_spikes else 1, N), dtype=np.bool_)
+    # scratch for the largest controller
+    nmax, smax, gmax, hmax, smx = 1, 1, 1, 1, 1
+    for b in range(B):
+        nn = 0
+        for kk in range(4):
+            nn += kp[kk, b + 1] - kp[kk, b]
+        nmax = max(nmax, nn)
+        ns = 0
+        for ii in range(k.src_ptr[b], k.src_ptr[b + 1]):
+            i = k.src[ii]
+            ns += k.out_ptr[i + 1] - k.out_ptr[i]
+        smax = max(smax, ns)
+        smx = max(smx, k.src_ptr[b + 1] - k.src_ptr[b])
+        gmax = max(gmax, k.fg_ptr[b + 1] - k.fg_ptr[b])
+        hmax = max(hmax, k.h_ptr[b + 1] - k.h_ptr[b])
+    sizes = np.zeros(4, dtype=np.int64)
+    glob = np.zeros(nmax, dtype=np.int64)
+    a = np.zeros(nmax)
+    g2l = np.zeros(N, dtype=np.int64)
+    optr = np.zeros(smx + 1, dtype=np.int64)
+    ssrc = np.zeros(smx, dtype=np.int64)
+    spost = np.zeros(smax, dtype=np.int64)
+    sW = np.zeros(smax)
+    sfg = np.zeros(smax, dtype=np.int64)
+    sh = np.zeros(smax, dtype=np.int64)
+    fpre = np.zeros(gmax, dtype=np.int64)
+    fd, fU, fm, f = np.zeros(gmax), np.zeros(gmax), np.zeros(gmax), np.zeros(gmax)
+    hsrc = np.zeros(hmax, dtype=np.int64)
+    h = np.zeros(hmax)
+    hmap = np.full(k.psi_src.shape[0], -1, dtype=np.int64)
+    u, v, isyn = np.zeros(nmax), np.zeros(nmax), np.zeros(nmax)
+    s = np.zeros(nmax, dtype=np.bool_)
+    touched = np.zeros(smax, dtype=np.int64)
+    for b in range(B):
+        # the controller's own layout: its eN, dN and PSI ranges, then its MNs of sign +1, then the others
+        m = 0
+        for kk in range(3):
+            sizes[kk] = kp[kk, b + 1] - kp[kk, b]
+            for gi in range(kp[kk, b], kp[kk, b + 1]):
+                glob[m] = gi
+                m += 1
+        sizes[3] = kp[3, b + 1] - kp[3, b]
+        n_plus = 0
+        for gi in range(kp[3, b], kp[3, b + 1]):
+            if k.mn_isign[gi - k.mn_lo] > 0:
+                glob[m] = gi
+                m += 1
+                n_plus += 1
+        for gi in range(kp[3, b], kp[3, b + 1]):
+            if k.mn_isign[gi - k.mn_lo] <= 0:
+                glob[m] = gi
+                m += 1
+        nn = m
+        for i in range(nn):
+            g2l[glob[i]] = i
+        for i in range(sizes[0]):
+            a[i] = k.a_in[glob[i]]
+        for i in range(sizes[0], sizes[0] + sizes[1]):
+            a[i] = k.a_d[glob[i]]
+        g_lo, g_hi = k.fg_ptr[b], k.fg_ptr[b + 1]
+        h_lo, h_hi = k.h_ptr[b], k.h_ptr[b + 1]
+        for jj in range(h_lo, h_hi):
+            hmap[k.h_list[jj]] = jj - h_lo
+        ns = k.src_ptr[b + 1] - k.src_ptr[b]
+        qn = 0
+        for jj in range(ns):
+            i = k.src[k.src_ptr[b] + jj]
+            ssrc[jj] = g2l[i]
+            optr[jj] = qn
+            for qq in range(k.out_ptr[i], k.out_ptr[i + 1]):
+                q = k.out_syn[qq]
+                spost[qn] = g2l[k.syn_post[q]]
+                sW[qn] = k.syn_W[q]
+                sfg[qn] = k.syn_fg[q] - g_lo if k.syn_fg[q] >= 0 else -1
+                sh[qn] = hmap[k.syn_h[q]] if k.syn_h[q] >= 0 else -1
+                qn += 1
+        optr[ns] = qn
+        for g in range(g_lo, g_hi):
+            fpre[g - g_lo] = g2l[k.fg_pre[g]]
+            fd[g - g_lo] = k.fg_dfac[g]
+            fU[g - g_lo] = k.fg_Ufac[g]
+            fm[g - g_lo] = k.fg_fmax[g]
+            f[g - g_lo] = k.fg_init[g]
+        for jj in range(h_lo, h_hi):
+            hsrc[jj - h_lo] = g2l[k.psi_src[k.h_list[jj]]]
+            h[jj - h_lo] = 0.0
+        for i in range(nn):
+            u[i] = 0.0
+            v[i] = 0.0
             isyn[i] = 0.0
-        for q in range(S):
-            sp = s[k.syn_pre[q]]
-            if k.syn_fac[q]:
-                fq = f[q] * k.dfac[q]
-                if sp:
-                    fq = min(fq + k.Ufac[q], k.fmax[q])
-                f[q] = fq
-            if sp:
-                wq = k.syn_W[q] * f[q] if k.has_f else k.syn_W[q]
-                hq = k.syn_h[q]
-                if hq >= 0:
-                    wq = wq * max(k.g_max - h[hq], 0.0)
-                isyn[k.syn_post[q]] += wq
-        # 3. joint: count = Σ sign*s (exact integers); θ_prev = θ; θ = θ + Δ*count
-        for b in range(B):
-            cnt[b] = 0.0
-        for i in range(mn_lo, N):
-            if s[i]:
-                cnt[k.mn_ctrl[i - mn_lo]] += k.mn_sign[i - mn_lo]
-        for b in range(B):
-            thp[b] = th[b]
-            th[b] = th[b] + k.jstep[b] * cnt[b]
+            s[i] = False
+        _controller_c(td[b], theta0[b], sizes, k.kind_table, a[:nn], n_plus, optr[:ns + 1],
+                      spost[:qn], sW[:qn], sfg[:qn], sh[:qn], ssrc[:ns], fpre[:g_hi - g_lo], fd[:g_hi - g_lo],
+                      fU[:g_hi - g_lo], fm[:g_hi - g_lo], f[:g_hi - g_lo], hsrc[:h_hi - h_lo], h[:h_hi - h_lo],
+                      k.d_PSI, k.U_PSI, k.g_max, k.jstep[b], u[:nn], v[:nn], isyn[:nn], s[:nn], touched,
+                      theta[b], spk, glob[:nn], want_spikes)
     return theta, spk
+
+
 
 
 _compiled = numba.njit(cache=True, fastmath=False, nogil=True)(_loop)
@@ -127,8 +286,8 @@ def simulate_compiled(net: Any, theta_d: Any, *, theta0: Any = None, spikes: boo
     """
     theta_d = np.asarray(theta_d, dtype=np.float64)
     B, n_steps = theta_d.shape
-    td = np.ascontiguousarray(theta_d.T)
+    td = np.ascontiguousarray(theta_d)
     th0 = np.array(np.broadcast_to(np.asarray(theta_d[:, 0] if theta0 is None else theta0, dtype=np.float64),
                                    (B,)))
     theta, spk = _compiled(td, th0, net.kernel, bool(spikes))
-    return {"theta": np.ascontiguousarray(theta.T), "spikes": spk if spikes else None}
+    return {"theta": theta, "spikes": spk if spikes else None}

@@ -127,6 +127,23 @@ class KernelArrays(NamedTuple):
     U_PSI: float
     g_max: float
     jstep: np.ndarray
+    # the layout controller by controller, for a loop that runs one controller's whole run at a time
+    kind_table: np.ndarray   # (4, 3): d_u, d_v, v_th of each kind (du, dv, vth hold these per neuron)
+    kptr: np.ndarray         # (4, B+1): controller b's neurons of kind k are [kptr[k, b], kptr[k, b+1])
+    mn_isign: np.ndarray     # (n_MN,) mn_sign as integers (+1 / -1)
+    out_ptr: np.ndarray      # (N+1,) neuron i's outgoing synapses are out_syn[out_ptr[i]:out_ptr[i+1]]
+    out_syn: np.ndarray      # (S,) synapse indices by presynaptic neuron, each pre's in increasing post order
+    src_ptr: np.ndarray      # (B+1,) controller b's neurons with outgoing synapses: src[src_ptr[b]:src_ptr[b+1]]
+    src: np.ndarray          # increasing per controller
+    syn_fg: np.ndarray       # (S,) facilitation group of each fac synapse, or -1
+    fg_pre: np.ndarray       # (G,) presynaptic neuron of each group, grouped by controller
+    fg_ptr: np.ndarray       # (B+1,) controller b's groups are [fg_ptr[b], fg_ptr[b+1])
+    fg_dfac: np.ndarray      # (G,) the group's d_fac, U_fac, f_max, f0 (those of its synapses)
+    fg_Ufac: np.ndarray
+    fg_fmax: np.ndarray
+    fg_init: np.ndarray
+    h_ptr: np.ndarray        # (B+1,) controller b's inhibitions are h_list[h_ptr[b]:h_ptr[b+1]]
+    h_list: np.ndarray
 
 
 class Batch(NamedTuple):
@@ -362,8 +379,7 @@ def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> 
     sizes = np.array([len(t.kind) for t in tpl], dtype=np.int64)
     kind_l = np.concatenate([t.kind for t in tpl])
     b_l = np.repeat(np.arange(B), sizes)
-    counts = np.zeros((B, K), dtype=np.int64)
-    np.add.at(counts, (b_l, kind_l), 1)
+    counts = np.bincount(b_l * K + kind_l, minlength=B * K).reshape(B, K).astype(np.int64)
     kind_start = np.concatenate([[0], np.cumsum(counts.sum(axis=0))[:-1]])
     off = np.cumsum(counts, axis=0) - counts
     first = np.concatenate([[0], np.cumsum(sizes)[:-1]])
@@ -384,12 +400,12 @@ def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> 
     du, dv, vth = table[kind, 0], table[kind, 1], table[kind, 2]
     local = tuple(glob[first[b]:first[b] + sizes[b]] for b in range(B))
 
-    def gpos(b: int, x: np.ndarray) -> np.ndarray:
-        return np.where(x >= 0, local[b][np.maximum(x, 0)], -1)
-
-    syn_post = np.concatenate([local[b][t.post] for b, t in enumerate(tpl)]).astype(np.int64)
-    syn_pre = np.concatenate([local[b][t.pre] for b, t in enumerate(tpl)]).astype(np.int64)
-    psi_node = np.concatenate([gpos(b, t.psi) for b, t in enumerate(tpl)]).astype(np.int64)
+    # a template's local neuron x is glob[first[b] + x]
+    syn_first = np.repeat(first, np.array([len(t.post) for t in tpl], dtype=np.int64))
+    syn_post = glob[np.concatenate([t.post for t in tpl]).astype(np.int64) + syn_first]
+    syn_pre = glob[np.concatenate([t.pre for t in tpl]).astype(np.int64) + syn_first]
+    psi_l = np.concatenate([t.psi for t in tpl]).astype(np.int64)
+    psi_node = np.where(psi_l >= 0, glob[np.maximum(psi_l, 0) + syn_first], -1).astype(np.int64)
     syn_W = np.concatenate([t.W for t in tpl]).astype(np.float64)
     syn_kind = np.concatenate([t.skind for t in tpl]).astype(np.int64)
     syn_fac = np.concatenate([t.fac for t in tpl]).astype(bool)
@@ -409,7 +425,9 @@ def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> 
         m[syn_post[sel]] = sel
         slots.append(m)
     has_psi = psi_node >= 0
-    pairs = np.unique(np.stack([syn_pre[has_psi], psi_node[has_psi]], axis=1), axis=0).reshape(-1, 2)
+    # the distinct (eN, PSI) pairs in increasing order (a pair as one integer: eN * N + PSI)
+    codes = np.unique(syn_pre[has_psi] * N + psi_node[has_psi])
+    pairs = np.stack([codes // N, codes % N], axis=1).reshape(-1, 2)
     syn_h = np.where(has_psi, np.searchsorted(pairs[:, 0], syn_pre), -1).astype(np.int64)
     gsyn = np.flatnonzero(syn_h >= 0)
     n_en = int(np.sum(kind == _KIND_CODE["eN"]))
@@ -418,17 +436,21 @@ def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> 
     mn_ctrl = np.ascontiguousarray(ctrl[mn_lo:])
     en_ctrl, dn_ctrl = ctrl[:n_en].copy(), ctrl[n_en:n_en + n_dn].copy()
     mn_sign = act[mn_lo:].copy()
+    if not np.all(np.abs(mn_sign) == 1.0):  # graph_template gives +1 / -1; the compiled count relies on it
+        raise GraphError("an MN's actuation sign is not +1 or -1")
     dfac = np.where(syn_fac, p.d_fac, 1.0)
     Ufac = np.where(syn_fac, p.U_fac, 0.0)
     fmax = np.where(syn_fac, p.f_max, 1.0)
     f_init = np.where(syn_fac, p.f0, 1.0)
     psi_en, psi_src = np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1])
     jstep = np.array([t.jstep for t in tpl], dtype=np.float64)
+    lay = _controller_layout(B, N, counts, kind_start, ctrl, syn_pre, syn_fac, dfac, Ufac, fmax, f_init, psi_en)
     kernel = KernelArrays(du=du, dv=dv, vth=vth, a_in=a_in, a_d=a_d, n_en=n_en, n_dn=n_dn, en_ctrl=en_ctrl,
                           dn_ctrl=dn_ctrl, mn_lo=mn_lo, mn_ctrl=mn_ctrl, mn_sign=mn_sign, syn_pre=syn_pre,
                           syn_post=syn_post, syn_W=syn_W, syn_fac=syn_fac, syn_h=syn_h, dfac=dfac, Ufac=Ufac,
                           fmax=fmax, f_init=f_init, has_f=bool(np.any(syn_fac)), psi_src=psi_src,
-                          d_PSI=float(p.d_PSI), U_PSI=float(p.U_PSI), g_max=float(p.g_max), jstep=jstep)
+                          d_PSI=float(p.d_PSI), U_PSI=float(p.U_PSI), g_max=float(p.g_max), jstep=jstep,
+                          mn_isign=mn_sign.astype(np.int64), kind_table=table, **lay)
     return Batch(
         n_ctrl=B, node_ids=tuple(t.ids for t in tpl), local=local, ctrl=ctrl, kind=kind,
         du=du, dv=dv, vth=vth, a_in=a_in, a_d=a_d, n_en=n_en, n_dn=n_dn, mn_lo=mn_lo,
@@ -437,6 +459,53 @@ def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> 
         slots=tuple(slots), dfac=dfac, Ufac=Ufac, fmax=fmax, f_init=f_init, psi_en=psi_en, psi_src=psi_src,
         gsyn=gsyn, gsyn_h=syn_h[gsyn], d_PSI=p.d_PSI, U_PSI=p.U_PSI, g_max=p.g_max, joint_step=jstep,
         dt=p.dt, kernel=kernel)
+
+
+def _controller_layout(B: int, N: int, counts: np.ndarray, kind_start: np.ndarray, ctrl: np.ndarray,
+                       syn_pre: np.ndarray, syn_fac: np.ndarray, dfac: np.ndarray, Ufac: np.ndarray,
+                       fmax: np.ndarray, f_init: np.ndarray, psi_en: np.ndarray) -> dict[str, np.ndarray]:
+    """The index arrays of :class:`KernelArrays` that walk the batch one controller at a time.
+
+    Facilitation groups: every fac synapse of one presynaptic neuron (with the same d_fac, U_fac, f_max, f0,
+    which :func:`assemble` gives all of them) follows the same f(n) -- the same operations on the same
+    values -- so the loop updates one f per group instead of one per synapse.
+    """
+    K = counts.shape[1]
+    kptr = np.empty((K, B + 1), dtype=np.int64)
+    for k in range(K):
+        kptr[k, 0] = kind_start[k]
+        kptr[k, 1:] = kind_start[k] + np.cumsum(counts[:, k])
+    S = len(syn_pre)
+    out_syn = np.argsort(syn_pre, kind="stable").astype(np.int64)  # by pre, then (post, pre) order
+    out_ptr = np.zeros(N + 1, dtype=np.int64)
+    np.cumsum(np.bincount(syn_pre, minlength=N), out=out_ptr[1:])
+    has_out = np.flatnonzero(out_ptr[1:] > out_ptr[:-1])
+    src = has_out[np.lexsort((has_out, ctrl[has_out]))].astype(np.int64)
+    src_ptr = np.searchsorted(ctrl[src], np.arange(B + 1)).astype(np.int64)
+    fac = np.flatnonzero(syn_fac)
+    consts = np.stack([dfac[fac], Ufac[fac], fmax[fac], f_init[fac]], axis=1)
+    if len(fac) and not np.all(consts.view(np.int64) == consts[:1].view(np.int64)):
+        key = np.concatenate([syn_pre[fac, None], consts.view(np.int64)], axis=1)
+        groups, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+        gpre = groups[:, 0]
+    else:  # one set of constants (as assemble makes them): a group is a presynaptic neuron
+        gpre, first, inverse = np.unique(syn_pre[fac], return_index=True, return_inverse=True)
+    rep = fac[first]  # a synapse of each group
+    by_ctrl = np.lexsort((gpre, ctrl[gpre])) if len(rep) else np.zeros(0, dtype=np.int64)
+    rank = np.empty(len(rep), dtype=np.int64)
+    rank[by_ctrl] = np.arange(len(rep))
+    syn_fg = np.full(S, -1, dtype=np.int64)
+    syn_fg[fac] = rank[inverse.reshape(-1)]
+    rep = rep[by_ctrl]
+    fg_pre = np.ascontiguousarray(syn_pre[rep], dtype=np.int64)
+    fg_ptr = np.searchsorted(ctrl[fg_pre], np.arange(B + 1)).astype(np.int64)
+    h_ctrl = ctrl[psi_en]
+    h_list = np.argsort(h_ctrl, kind="stable").astype(np.int64)
+    h_ptr = np.searchsorted(h_ctrl[h_list], np.arange(B + 1)).astype(np.int64)
+    return {"kptr": kptr, "out_ptr": out_ptr, "out_syn": out_syn, "src_ptr": src_ptr, "src": src,
+            "syn_fg": syn_fg, "fg_pre": fg_pre, "fg_ptr": fg_ptr, "fg_dfac": dfac[rep].copy(),
+            "fg_Ufac": Ufac[rep].copy(), "fg_fmax": fmax[rep].copy(), "fg_init": f_init[rep].copy(),
+            "h_ptr": h_ptr, "h_list": h_list}
 
 
 def init_state(net: Batch, theta0: Any) -> State:
