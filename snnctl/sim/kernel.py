@@ -18,7 +18,9 @@ How it is fast without changing a value:
 * **one facilitation per presynaptic neuron.** All fac synapses of one eN follow the same f(n) (the same
   operations on the same values), so f is updated once per group, not once per synapse;
 * **a vectorised MN update.** The motor neurons are a branch-free loop over contiguous arrays (element-wise
-  IEEE operations: the same in SIMD lanes), and the joint's count is summed in integers, exact in any order.
+  IEEE operations: the same in SIMD lanes), the + MNs then the - MNs, so the joint's count is two integer sums
+  (exact in any order); their spikes are stored only when something reads them (the record, or an MN that is
+  presynaptic).
 
 The compiled code is cached on disk (numba's ``cache=True``; ``NUMBA_CACHE_DIR`` chooses where), so a machine
 compiles it once; :func:`ensure_compiled` compiles (or loads) it explicitly, e.g. to tell the user.
@@ -42,10 +44,10 @@ __all__ = ["simulate_compiled", "ensure_compiled", "is_compiled"]
 
 
 def _mn_update(u: np.ndarray, v: np.ndarray, isyn: np.ndarray, s: np.ndarray, du: float, dv: float,
-               vth: float) -> int:
-    """One step of MNs (Eq. 1 without a drive); returns how many spiked. No branch and indices from 0 (no
-    negative-index wrap-around), so the compiler vectorises it: element-wise IEEE operations, the same in SIMD
-    lanes, and an integer count, exact in any order."""
+               vth: float, store: bool) -> int:
+    """One step of MNs (Eq. 1 without a drive); returns how many spiked, and stores their spikes in ``s`` if
+    ``store``. No branch and indices from 0 (no negative-index wrap-around), so the compiler vectorises it:
+    element-wise IEEE operations, the same in SIMD lanes, and an integer count, exact in any order."""
     n = 0
     for i in range(u.shape[0]):
         x = u[i] * du
@@ -54,7 +56,8 @@ def _mn_update(u: np.ndarray, v: np.ndarray, isyn: np.ndarray, s: np.ndarray, du
         y = v[i] * dv
         y = y + x
         fired = y >= vth
-        s[i] = fired
+        if store:
+            s[i] = fired
         v[i] = 0.0 if fired else y
         n += fired
     return n
@@ -86,7 +89,15 @@ def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a
     th = th0
     thp = th0
     nt = 0
-    # the MNs as arrays of their own (+ then -), for _mn_update
+    # the MNs as arrays of their own (+ then -), for _mn_update; their spikes are stored only when something
+    # reads them (the record, or an MN that is presynaptic)
+    need_s = want_spikes
+    for j in range(ns):
+        need_s = need_s or ssrc[j] >= m0
+    for j in range(nf):
+        need_s = need_s or fpre[j] >= m0
+    for j in range(nh):
+        need_s = need_s or hsrc[j] >= m0
     up, vp, ip, sp = u[m0:m0 + n_plus], v[m0:m0 + n_plus], isyn[m0:m0 + n_plus], s[m0:m0 + n_plus]
     un, vn, i_n, sn = u[m0 + n_plus:nn], v[m0 + n_plus:nn], isyn[m0 + n_plus:nn], s[m0 + n_plus:nn]
     # eN, dN and PSI: a few neurons, one scalar loop with their kinds' constants
@@ -115,7 +126,8 @@ def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a
             s[i] = fired
             v[i] = 0.0 if fired else y
         # MNs; 3.'s count = spiking + MNs - spiking - MNs, in integers
-        cnt = _mn_update_c(up, vp, ip, sp, du_m, dv_m, vth_m) - _mn_update_c(un, vn, i_n, sn, du_m, dv_m, vth_m)
+        cnt = (_mn_update_c(up, vp, ip, sp, du_m, dv_m, vth_m, need_s)
+               - _mn_update_c(un, vn, i_n, sn, du_m, dv_m, vth_m, need_s))
         if want_spikes:
             for i in range(nn):
                 spk[n, glob[i]] = s[i]
