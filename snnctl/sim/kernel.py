@@ -73,8 +73,9 @@ def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a
                 jstep: float, u: np.ndarray, v: np.ndarray, isyn: np.ndarray, s: np.ndarray,
                 touched: np.ndarray, theta: np.ndarray, spk: np.ndarray, glob: np.ndarray,
                 want_spikes: bool) -> None:
-    """One controller's whole run on its own arrays: its eN, dN, PSI, then its MNs, ``n_plus`` MNs of sign +1
-    first (an MN's place changes none of its operations, and the count is an exact integer)."""
+    """One controller's whole run on its own arrays: its eN, dN, PSI, then its MNs, the ``n_plus`` first of sign
+    +1 (an MN's place changes none of its operations, and the count is an exact integer); ``glob`` is -1 at the
+    pools' padding."""
     ne, nd, npsi, nm = sizes[0], sizes[1], sizes[2], sizes[3]
     d0 = ne
     p0 = ne + nd
@@ -130,7 +131,8 @@ def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a
                - _mn_update_c(un, vn, i_n, sn, du_m, dv_m, vth_m, need_s))
         if want_spikes:
             for i in range(nn):
-                spk[n, glob[i]] = s[i]
+                if glob[i] >= 0:
+                    spk[n, glob[i]] = s[i]
         # 2. synapses: h = h*d_PSI + U_PSI*s_PSI; f per group; isyn(n+1) = sum of (W*f)*g over spiking
         #    synapses, in increasing presynaptic order per neuron: the spiking presynaptic neurons in
         #    increasing order, each adding to its posts. isyn is 0 except where the last step added.
@@ -163,6 +165,9 @@ def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a
 
 _controller_c = numba.njit(cache=True, fastmath=False, nogil=True)(_controller)
 
+#: MNs per vector-loop iteration of _mn_update (4 doubles a vector, unrolled 4 times): each pool is padded to it.
+PAD = 16
+
 
 def _loop(td: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool) -> tuple[np.ndarray, np.ndarray]:
     B, n_steps = td.shape
@@ -186,6 +191,8 @@ def _loop(td: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool) -> tupl
         gmax = max(gmax, k.fg_ptr[b + 1] - k.fg_ptr[b])
         hmax = max(hmax, k.h_ptr[b + 1] - k.h_ptr[b])
     sizes = np.zeros(4, dtype=np.int64)
+    pad = PAD if k.kind_table[3, 2] > 0.0 else 1
+    nmax += 2 * pad
     glob = np.zeros(nmax, dtype=np.int64)
     a = np.zeros(nmax)
     g2l = np.zeros(N, dtype=np.int64)
@@ -211,20 +218,29 @@ def _loop(td: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool) -> tupl
             for gi in range(kp[kk, b], kp[kk, b + 1]):
                 glob[m] = gi
                 m += 1
-        sizes[3] = kp[3, b + 1] - kp[3, b]
-        n_plus = 0
+        # each pool padded to a whole number of vector iterations with neurons that stay at rest (u = v = 0
+        # and nothing adds to them, so they never reach v_th > 0): no scalar remainder loop
+        m0 = m
         for gi in range(kp[3, b], kp[3, b + 1]):
             if k.mn_isign[gi - k.mn_lo] > 0:
                 glob[m] = gi
                 m += 1
-                n_plus += 1
+        while (m - m0) % pad:
+            glob[m] = -1
+            m += 1
+        n_plus = m - m0
         for gi in range(kp[3, b], kp[3, b + 1]):
             if k.mn_isign[gi - k.mn_lo] <= 0:
                 glob[m] = gi
                 m += 1
+        while (m - m0 - n_plus) % pad:
+            glob[m] = -1
+            m += 1
+        sizes[3] = m - m0
         nn = m
         for i in range(nn):
-            g2l[glob[i]] = i
+            if glob[i] >= 0:
+                g2l[glob[i]] = i
         for i in range(sizes[0]):
             a[i] = k.a_in[glob[i]]
         for i in range(sizes[0], sizes[0] + sizes[1]):
