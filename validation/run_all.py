@@ -238,6 +238,12 @@ def rows_timings(d):
          f"{1e3 * inf['brian2_sequential_all_dofs']['median']:.0f} ms", "—"),
         ("target: search < 0.1 s", "(project target) one DOF's search < 0.1 s median, one core, reference",
          f"{tg['search_median_below_0.1s']['value_s']:.3f} s", _yes(tg["search_median_below_0.1s"]["reached"])),
+        *([("target: default search ≤ 0.25 s", "(project target) the default search of one DOF, 1 s of motion, "
+            "one core, median", f"{tg['default_search_median_below_0.25s']['value_s']:.3f} s (paper's search "
+            f"{rr['median']:.3f} s, one Brian2 run per candidate "
+            f"{tr['brian2_sequential_extrapolated']['median']:.0f} s, same run)",
+            _yes(tg["default_search_median_below_0.25s"]["reached"]))]
+          if "default_search_median_below_0.25s" in tg else []),
         ("target: inference < 50 ms", "(project target) all DOFs of a character, 1 s, < 50 ms",
          f"{1e3 * tg['inference_all_dofs_below_50ms']['value_s']:.1f} ms ({n} DOFs)",
          _yes(tg["inference_all_dofs_below_50ms"]["reached"])),

@@ -27,9 +27,9 @@ from snnctl.motion.drive import drive_signal
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.network import genome_graph, word_to_graph
 from snnctl.sim import DEFAULT_PARAMS, Params, simulate
-from snnctl.sim.reference import Template, assemble, graph_template
+from snnctl.sim.reference import Batch, Template, assemble, graph_template
 
-__all__ = ["Candidate", "candidate_template", "evaluate", "evaluate_genomes", "simulate_controller"]
+__all__ = ["Candidate", "candidate_template", "candidate_batch", "evaluate", "evaluate_genomes", "simulate_controller"]
 
 #: A candidate controller: ``(genome, gain, speed)`` or ``(genome, gain, speed, lead)`` (its own drive lead, s).
 Candidate = tuple
@@ -42,8 +42,18 @@ def candidate_template(genome: tuple, seed: int, gain: float, speed: float, scal
     return graph_template(genome_graph(genome, seed=seed, gain=gain, speed=speed, scale=scale), params)
 
 
-def _run(templates: Sequence[Template], target: np.ndarray, theta0: Any, params: Params, backend: str) -> np.ndarray:
-    net = assemble(templates, params)
+@functools.lru_cache(maxsize=8)
+def candidate_batch(keys: tuple) -> Batch:
+    """The assembled batch of the candidates ``keys`` (each the arguments of :func:`candidate_template`).
+
+    Cached on those values: the first generations of a search are the same for every DOF (the same start and
+    the same offspring), so a character's fit assembles them once.
+    """
+    return assemble([candidate_template(*k) for k in keys], keys[0][-1])
+
+
+def _run(keys: Sequence[tuple], target: np.ndarray, theta0: Any, params: Params, backend: str) -> np.ndarray:
+    net = candidate_batch(tuple(keys))
     return simulate(net, target, params=params, backend=backend, theta0=theta0, spikes=False).theta
 
 
@@ -65,7 +75,7 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
     if hasattr(task, "windows"):  # screening windows: pooled over their scored samples (snnctl.search.screen)
         return _evaluate_windows(cands, task, seed=seed, params=params, backend=backend, batched=batched,
                                  error=error)
-    tpls = [candidate_template(c[0], int(seed), c[1], c[2], float(task.scale), params) for c in cands]
+    keys = [(c[0], int(seed), c[1], c[2], float(task.scale), params) for c in cands]
     theta0 = float(task.reference[0])
     target = task.target
     if any(len(c) > 3 and c[3] != task.lead for c in cands):  # a lead of its own: the drive read further ahead
@@ -73,10 +83,10 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
         rows = {x: drive_signal(task.triggers, task.t, task.drive, x) for x in dict.fromkeys(leads)}
         target = np.vstack([rows[x] for x in leads])
     if batched:
-        theta = _run(tpls, target, theta0, params, backend)
+        theta = _run(keys, target, theta0, params, backend)
     else:
-        theta = np.vstack([_run([t], target if target.ndim == 1 else target[i:i + 1], theta0, params, backend)
-                           for i, t in enumerate(tpls)])
+        theta = np.vstack([_run([k], target if target.ndim == 1 else target[i:i + 1], theta0, params, backend)
+                           for i, k in enumerate(keys)])
     errs = np.asarray(SEARCH_ERROR(task.reference, theta) if error is None else error(task, theta), dtype=float)
     return errs, theta
 
