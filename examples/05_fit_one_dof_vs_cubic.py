@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 
 from snnctl.motion import cubic, linear, load_bundled, pchip
 from snnctl.motion.error import err_mean
-from snnctl.search import fit_dof, make_task
+from snnctl.search import fit_dof, make_task, with_drive
 
 task = make_task(load_bundled("walk"), "RightKnee.z")
 result = fit_dof(task)  # eps 0.08, at most 270 genomes
@@ -27,7 +27,8 @@ print(result.word)
 spline = cubic(task.triggers, task.t)
 fig, ax = plt.subplots(figsize=(8, 3.5))
 ax.plot(task.t, task.reference, "k", lw=2, label="reference")
-ax.plot(task.t, task.target, color="goldenrod", lw=1, label="target staircase")
+drive = with_drive(task, result.drive, result.lead).target  # the lead the search chose for this DOF
+ax.plot(task.t, drive, color="goldenrod", lw=1, label=f"drive θd ({result.drive}, {1e3 * result.lead:.0f} ms ahead)")
 ax.plot(task.t, spline, "b--", label=f"cubic, ERR {float(err_mean(task.reference, spline)):.3f}")
 ax.plot(task.t, result.theta, color="tab:red", label=f"SNN {list(result.genome)}, ERR {result.error:.3f}")
 ax.plot(task.triggers.times, task.triggers.values, "o", color="red", ms=4, label="trigger points")

@@ -3,8 +3,9 @@ Synthesize a motion from six keyframes
 ======================================
 
 What an animator does first: pose a few joints at a few times and let the controllers make the in-betweens.
-Each keyed DOF's keyframes are its trigger points; its fitted controller follows Algorithm 1's staircase
-through them (between two keyframes, the value of the next one), with its own scale, gain and speed. DOFs
+Each keyed DOF's keyframes are its trigger points; its fitted controller follows its own drive through them
+(by default the PCHIP interpolant, read a few tens of milliseconds ahead; for a controller fitted with
+Algorithm 1's staircase, between two keyframes the value of the next one), with its own scale, gain and speed. DOFs
 without keyframes keep the rest pose. The same runs on the command line as
 ``snnctl synthesize walk.json keys.csv -o keys.bvh --report report/``.
 """
@@ -47,10 +48,10 @@ for dof, row in report["dofs"].items():
 print(f"wrote {out / 'keys.bvh'}: {motion.n_frames} frames, {len(report['rest'])} DOFs at rest")
 
 # %%
-# The in-betweens: each keyed DOF's target staircase, the controller's θ and the keyframes.
+# The in-betweens: each keyed DOF's drive, the controller's θ and the keyframes.
 fig, axes = plt.subplots(len(keys), 1, figsize=(8, 6), sharex=True)
 for ax, (dof, tr) in zip(axes, sorted(report["tracks"].items())):
-    ax.plot(tr["t"], np.degrees(tr["target"]), color="0.6", drawstyle="steps-post", label="target staircase")
+    ax.plot(tr["t"], np.degrees(tr["target"]), color="0.6", label="drive θd")
     ax.plot(tr["t"], np.degrees(tr["snn"]), color="tab:red", lw=1.5, label="SNN controller")
     ax.plot(tr["key_times"], np.degrees(tr["key_values"]), "o", color="k", ms=5, label="keyframes")
     ax.set_ylabel(f"{dof}\n(°)", fontsize=9)

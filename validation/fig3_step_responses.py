@@ -46,7 +46,8 @@ def knee_case(name):
     from snnctl.motion import cubic, load_bundled
     from snnctl.search import make_task
 
-    task = make_task(load_bundled(name), "RightKnee.z", params=_params())
+    # Fig. 3 drives the knee with Algorithm 1's staircase, as the paper
+    task = make_task(load_bundled(name), "RightKnee.z", params=_params(), drive="staircase", lead=0.0)
     task = replace(task, scale=1.0)  # absolute units, as the paper's search
     return {"task": task, "t": task.t, "truth": task.reference, "cubic": cubic(task.triggers, task.t),
             "stair": task.target, "trig_t": task.triggers.times, "trig_y": task.triggers.values}

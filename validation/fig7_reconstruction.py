@@ -47,7 +47,7 @@ def exhaustive_best(motion, dof, chunk=256):
     from snnctl.sim import ABSOLUTE_PARAMS
 
     # the same model as the paper's search the figure's controllers come from: absolute units, its parameters
-    task = replace(make_task(motion, dof, params=ABSOLUTE_PARAMS), scale=1.0)
+    task = replace(make_task(motion, dof, params=ABSOLUTE_PARAMS, drive="staircase", lead=0.0), scale=1.0)
     genomes = list(all_genomes())
     errs = np.concatenate([evaluate_genomes(genomes[i:i + chunk], task, seed=P.SEED, params=ABSOLUTE_PARAMS)[0]
                            for i in range(0, len(genomes), chunk)])

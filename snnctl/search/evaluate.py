@@ -35,11 +35,29 @@ __all__ = ["Candidate", "candidate_template", "candidate_batch", "evaluate", "ev
 Candidate = tuple
 
 
+@functools.lru_cache(maxsize=4096)
+def _neutral_template(genome: tuple, seed: int, params: Params) -> Template:
+    """The template of a genome with the neutral genes (gain 1, speed 1, scale 1): built from its graph once."""
+    return graph_template(genome_graph(genome, seed=seed), params)
+
+
 @functools.lru_cache(maxsize=8192)
 def candidate_template(genome: tuple, seed: int, gain: float, speed: float, scale: float,
                        params: Params) -> Template:
-    """The compiled template of one candidate (cached on its values)."""
-    return graph_template(genome_graph(genome, seed=seed, gain=gain, speed=speed, scale=scale), params)
+    """The compiled template of one candidate (cached on its values).
+
+    The continuous genes and the scale reach only three fields of a template: the eN drive gains ``a_in``, the
+    dN gains ``a_d`` and the joint step ``jstep``. They are computed here from the genome's neutral template
+    with the very expressions (and order of operations) of :func:`snnctl.sim.reference.graph_template`, so the
+    result is bit for bit the template of ``genome_graph(genome, seed=seed, gain=gain, speed=speed,
+    scale=scale)`` (a test checks it) without building a networkx graph per candidate.
+    """
+    base = _neutral_template(genome, seed, params)
+    p = params
+    s_in, s_d = np.sign(base.a_in), np.sign(base.a_d)
+    a_in = np.where(s_in != 0, ((p.k_in * float(gain)) * s_in) / float(scale), 0.0)
+    a_d = np.where(s_d != 0, (s_d * p.k_d) / (p.dt * float(scale)), 0.0)
+    return base._replace(a_in=a_in, a_d=a_d, jstep=float((p.step * float(speed)) * float(scale)))
 
 
 @functools.lru_cache(maxsize=8)

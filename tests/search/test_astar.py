@@ -145,3 +145,22 @@ def test_paper_search_works_in_radians_with_its_own_parameters(knee):
     assert r.drive == "staircase" and r.lead == 0.0
     errs, _ = evaluate([(r.genome, 1.0, 1.0)], paper_task, params=astar.ABSOLUTE_PARAMS)
     assert errs[0] == r.error
+
+
+@pytest.mark.parametrize("genome", [(0, 0, 0, 0, 0, 1, 1), (1, 1, 1, 1, 1, 50, 35), (1, 0, 1, 1, 0, 15, 15),
+                                    (0, 1, 0, 0, 1, 10, 20)])
+@pytest.mark.parametrize("gain, speed, scale", [(1.0, 1.0, 1.0), (0.917004043205, 3.084421650816, 1.2982965874234977),
+                                                (4.0, 0.25, 0.0241), (1.5, 0.8, 0.3)])
+def test_candidate_templates_are_the_graphs_templates_bit_for_bit(genome, gain, speed, scale):
+    from snnctl.network import genome_graph
+    from snnctl.search.evaluate import candidate_template
+    from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS
+    from snnctl.sim.reference import graph_template
+
+    for params in (DEFAULT_PARAMS, ABSOLUTE_PARAMS):
+        fast = candidate_template(genome, 3, gain, speed, scale, params)
+        slow = graph_template(genome_graph(genome, seed=3, gain=gain, speed=speed, scale=scale), params)
+        for name in slow._fields:
+            a, b = getattr(fast, name), getattr(slow, name)
+            assert (np.array_equal(a, b) and np.asarray(a).tobytes() == np.asarray(b).tobytes()
+                    if isinstance(b, np.ndarray) else a == b), name
