@@ -78,8 +78,8 @@ SPEED_RANGE = (0.25, 4.0)
 _GRID_STEPS = (-1.0, -0.5, 0.0, 0.5, 1.0)
 _TUNE_ROUNDS = 3
 _TUNE_TOP = 3
-#: The leads tried last, around the drive's own (s): one batch on the whole clip.
-_LEAD_STEPS = (-0.02, -0.01, 0.01, 0.02, 0.035, 0.05)
+#: The leads tried last, around the drive's own (s): one batch on the whole clip (0 to 150 ms with the default).
+_LEAD_STEPS = (-0.03, -0.02, -0.01, 0.01, 0.02, 0.035, 0.05, 0.08, 0.12)
 
 
 @dataclass(frozen=True, eq=False)
