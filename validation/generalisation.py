@@ -65,7 +65,11 @@ def pooled(rows):
     for m in METHODS:
         e = np.array([r[m] for r in rows])
         out[f"mean_{m}"], out[f"median_{m}"] = float(e.mean()), float(np.median(e))
-        out[f"mean_lag_{m}_s"] = float(np.mean([r[f"lag_{m}"] for r in rows]))
+        lags = np.array([r[f"lag_{m}"] for r in rows])
+        out[f"mean_lag_{m}_s"] = float(lags.mean())
+        out[f"median_lag_{m}_s"] = float(np.median(lags))
+        # DOFs whose cross-correlation peak sits at the edge of the ±0.3 s search: a lag that is not defined
+        out[f"n_lag_at_bound_{m}"] = int(np.sum(np.abs(lags) >= 0.3 - 1e-9))
         if m != "snn":
             out[f"snn_beats_{m}"] = float(np.mean(snn < e))
     return out

@@ -203,7 +203,10 @@ def rows_generalisation(d):
              f"({c['n_dofs']} DOFs): {wins(c)}",
              " / ".join(f"{b} {_yes(d['holds'][f'beats_{b}'])}" for b in ("pchip", "linear", "cubic"))),
             ("Default search: lag", "(ours) lag within ±5 ms of PCHIP's",
-             f"held out: SNN {1e3 * h['mean_lag_snn_s']:+.1f} ms, PCHIP {1e3 * h['mean_lag_pchip_s']:+.1f} ms",
+             f"held out: SNN {1e3 * h['mean_lag_snn_s']:+.1f} ms, PCHIP {1e3 * h['mean_lag_pchip_s']:+.1f} ms"
+             + (f" (medians {1e3 * h['median_lag_snn_s']:+.1f} / {1e3 * h['median_lag_pchip_s']:+.1f} ms; "
+                f"{h['n_lag_at_bound_snn']} SNN and {h['n_lag_at_bound_pchip']} PCHIP DOFs at the ±0.3 s edge of "
+                "the lag search, where no lag is defined)" if "median_lag_snn_s" in h else ""),
              _yes(d["holds"]["lag"]))]
     tr = d["transfer"]
     rows.append(("Transfer to similar unseen motion", "(ours) held-out member of a family fit (walker clips, "
