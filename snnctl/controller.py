@@ -191,16 +191,12 @@ class Controller:
         none). With ``path``, the script is also written there.
         """
         from snnctl._io import atomic_write_text
+        from snnctl.export import script_drive
         from snnctl.export.brian2_script import brian2_script
 
         times, values = self.triggers if self.triggers else ((0.0, 1.0), (0.0, 0.5))
-        drive = None
-        if (self.drive, self.lead) != ("staircase", 0.0):
-            span = float(times[-1]) - float(times[0])
-            t = np.arange(int(round(span / self.params.dt)) + 1) * self.params.dt
-            drive = self.drive_signal(np.asarray(times, dtype=float) - float(times[0]), values, t)
         text = brian2_script(self.graph, params=self.params, trigger_times=times, trigger_values=values,
-                             meta=self._meta(), drive=drive)
+                             meta=self._meta(), drive=script_drive(self.to_entry(), self.params.dt))
         if path is not None:
             atomic_write_text(Path(path), text)
         return text

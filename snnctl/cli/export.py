@@ -42,7 +42,7 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
     Every controller is converted before the first file is written, so a controller that the format refuses
     leaves nothing behind. Returns the paths written.
     """
-    from snnctl.export import entry_graph, entry_target, safe_name
+    from snnctl.export import entry_graph, safe_name, script_drive
     from snnctl.export.brian2_script import brian2_script
     from snnctl.export.nir import controller_to_nir, write_nir
     from snnctl.network import graph_to_json
@@ -65,9 +65,9 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
         if fmt == "nir":
             items.append((dof, controller_to_nir(g, params, name=dof, extensions=extensions, metadata=meta)))
         elif fmt == "brian2":
-            drive = None if e.drive == "staircase" and e.lead == 0.0 else entry_target(e, params.dt)[0]
             items.append((dof, brian2_script(g, params=params, trigger_times=e.trigger_times,
-                                             trigger_values=e.trigger_values, meta=meta, drive=drive)))
+                                             trigger_values=e.trigger_values, meta=meta,
+                                             drive=script_drive(e, params.dt))))
         else:
             items.append((dof, graph_to_json(g, indent=1) + "\n"))
     folder = make_output_folder(out, not_a_folder="is a file; -o names a folder to write one file per DOF in")

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["entry_graph", "entry_target", "safe_name"]
+__all__ = ["entry_graph", "entry_target", "script_drive", "safe_name"]
 
 
 def entry_graph(entry: Any) -> Any:
@@ -46,6 +46,21 @@ def entry_target(entry: Any, dt: float, duration: float | None = None) -> tuple[
     t = np.arange(n) * dt
     tr = Triggers(times - times[0], values, np.full(len(times), -1))
     return np.asarray(drive_signal(tr, t, entry.drive, entry.lead), dtype=float), float(values[0])
+
+
+def script_drive(entry: Any, dt: float) -> np.ndarray | None:
+    """The drive a standalone script embeds: :func:`entry_target`'s samples, or ``None`` for Algorithm 1's
+    staircase (lead 0), which the script computes from the triggers itself.
+
+    >>> from snnctl.search import ControllerEntry
+    >>> e = ControllerEntry("Knee.z", "w", None, None, (0.0, 0.002), (0.1, 0.2))
+    >>> script_drive(e, 0.001) is None, script_drive(ControllerEntry("Knee.z", "w", None, None, (0.0, 0.002),
+    ...                                                             (0.1, 0.2), drive="linear"), 0.001).tolist()
+    (True, [0.1, 0.15000000000000002, 0.2])
+    """
+    if entry.drive == "staircase" and entry.lead == 0.0:
+        return None
+    return entry_target(entry, dt)[0]
 
 
 def safe_name(dof: str) -> str:

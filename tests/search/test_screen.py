@@ -1,31 +1,25 @@
 """Screening windows (snnctl.search.screen): long clips rank candidates on windows, the finalists on the whole clip."""
 
-from dataclasses import replace
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from snnctl.motion import load_bundled, load_motion
+from snnctl.motion import load_bundled
 from snnctl.search import evaluate, fit_dof, make_task
 from snnctl.search.screen import BURN_IN_S, MIN_FRACTION, SCREEN_MIN_S, screen_plan, screen_task
 
-VALIDATION_DATA = Path(__file__).resolve().parents[2] / "validation" / "data"
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "validation"))
+
+import params as P  # noqa: E402  (validation/params.py: the long clip the benchmarks use)
 
 DOF = "RightUpLeg.z"
 
 
 def _long(seconds):
     """The held-out CMU excerpt played forwards and backwards (no jump) up to ``seconds``."""
-    m = load_motion(VALIDATION_DATA / "cmu_01_01_test.bvh")
-    n = int(round(seconds * m.fps)) + 1
-    parts, k = [], 0
-    while sum(len(p) for p in parts) < n:
-        a = m.angles if k % 2 == 0 else m.angles[::-1]
-        parts.append(a if k == 0 else a[1:])
-        k += 1
-    return replace(m, angles=np.concatenate(parts)[:n], times=np.arange(n) / m.fps,
-                   root_positions=np.repeat(m.root_positions[:1], n, axis=0), joint_positions=None)
+    return P.long_clip(seconds)
 
 
 @pytest.fixture(scope="module")
