@@ -70,6 +70,12 @@ def pooled(rows):
         out[f"median_lag_{m}_s"] = float(np.median(lags))
         # DOFs whose cross-correlation peak sits at the edge of the ±0.3 s search: a lag that is not defined
         out[f"n_lag_at_bound_{m}"] = int(np.sum(np.abs(lags) >= 0.3 - 1e-9))
+        out[f"mean_abs_lag_{m}_s"] = float(np.abs(lags).mean())
+        # the same of the velocities: when the movements happen, whatever the offsets and slow trends
+        vl = np.array([r[f"velocity_lag_{m}"] for r in rows])
+        out[f"mean_velocity_lag_{m}_s"] = float(vl.mean())
+        out[f"median_velocity_lag_{m}_s"] = float(np.median(vl))
+        out[f"n_velocity_lag_at_bound_{m}"] = int(np.sum(np.abs(vl) >= 0.3 - 1e-9))
         if m != "snn":
             out[f"snn_beats_{m}"] = float(np.mean(snn < e))
     return out
@@ -142,6 +148,9 @@ def main(argv=None):
     held = pooled_rows["held_out"]
     holds = {f"beats_{b}": held[f"snn_beats_{b}"] >= v for b, v in TARGETS.items()}
     holds["lag"] = abs(held["mean_lag_snn_s"] - held["mean_lag_pchip_s"]) <= LAG_TOLERANCE_S
+    # reported next to the criterion, not instead of it: the lag of the velocities
+    holds["velocity_lag"] = (abs(held["mean_velocity_lag_snn_s"] - held["mean_velocity_lag_pchip_s"])
+                             <= LAG_TOLERANCE_S)
     holds["transfer_ratio"] = all(v["ratio"] <= TRANSFER_RATIO for v in transfer.values())
     holds["transfer_beats_pchip"] = all(v["transfer_beats_pchip"] >= TRANSFER_BEATS_PCHIP for v in transfer.values())
 
@@ -178,7 +187,9 @@ def main(argv=None):
     P.save_results(args.out, NAME, fig, data, args)
     print(f"{NAME}: held-out {held['n_dofs']} DOFs: SNN beats cubic {held['snn_beats_cubic']:.0%}, PCHIP "
           f"{held['snn_beats_pchip']:.0%}, linear {held['snn_beats_linear']:.0%}; lag SNN "
-          f"{1e3 * held['mean_lag_snn_s']:+.1f} ms vs PCHIP {1e3 * held['mean_lag_pchip_s']:+.1f} ms; transfer ratio "
+          f"{1e3 * held['mean_lag_snn_s']:+.1f} ms vs PCHIP {1e3 * held['mean_lag_pchip_s']:+.1f} ms (velocities "
+          f"{1e3 * held['mean_velocity_lag_snn_s']:+.1f} vs {1e3 * held['mean_velocity_lag_pchip_s']:+.1f} ms); "
+          "transfer ratio "
           + ", ".join(f"{k} x{v['ratio']:.2f}" for k, v in transfer.items()) + f"; holds {holds}")
     return 0
 

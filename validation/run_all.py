@@ -206,7 +206,11 @@ def rows_generalisation(d):
              f"held out: SNN {1e3 * h['mean_lag_snn_s']:+.1f} ms, PCHIP {1e3 * h['mean_lag_pchip_s']:+.1f} ms"
              + (f" (medians {1e3 * h['median_lag_snn_s']:+.1f} / {1e3 * h['median_lag_pchip_s']:+.1f} ms; "
                 f"{h['n_lag_at_bound_snn']} SNN and {h['n_lag_at_bound_pchip']} PCHIP DOFs at the ±0.3 s edge of "
-                "the lag search, where no lag is defined)" if "median_lag_snn_s" in h else ""),
+                "the lag search, where no lag is defined)" if "median_lag_snn_s" in h else "")
+             + (f"; mean |lag| {1e3 * h['mean_abs_lag_snn_s']:.1f} vs {1e3 * h['mean_abs_lag_pchip_s']:.1f} ms; lag "
+                f"of the velocities SNN {1e3 * h['mean_velocity_lag_snn_s']:+.1f} ms, PCHIP "
+                f"{1e3 * h['mean_velocity_lag_pchip_s']:+.1f} ms (within ±5 ms: "
+                f"{'yes' if d['holds'].get('velocity_lag') else 'no'})" if "mean_velocity_lag_snn_s" in h else ""),
              _yes(d["holds"]["lag"]))]
     tr = d["transfer"]
     rows.append(("Transfer to similar unseen motion", "(ours) held-out member of a family fit (walker clips, "

@@ -4,7 +4,7 @@ from snnctl.search.astar import NEIGHBOURHOODS, SEARCH_PRESETS, SEARCHES, START,
 from snnctl.search.character import character_dofs, connect, fit_character
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
 from snnctl.search.evaluate import evaluate, evaluate_genomes, simulate_controller
-from snnctl.search.reconstruct import lag_seconds, reconstruct
+from snnctl.search.reconstruct import lag_seconds, reconstruct, velocity_lag_seconds
 from snnctl.search.report import format_table, summary_line, write_report
 from snnctl.search.task import DofTask, FamilyTask, make_family_task, make_task, task_from_track, with_drive
 
@@ -14,4 +14,5 @@ __all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_
            "START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "tune_genes", "evaluate", "evaluate_genomes",
            "simulate_controller",
            "ControllerEntry", "ControllerSet", "save_controllers", "load_controllers", "fit_character",
-           "connect", "character_dofs", "reconstruct", "lag_seconds", "write_report", "format_table", "summary_line"]
+           "connect", "character_dofs", "reconstruct", "lag_seconds", "velocity_lag_seconds", "write_report",
+           "format_table", "summary_line"]

@@ -52,6 +52,7 @@ from snnctl.lang import format_word, genome_to_word, validate_genome
 from snnctl.lang.genome import POOL_SIZES
 from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, MAX_LEAD, check_drive
 from snnctl.search.evaluate import evaluate
+from snnctl.search.reconstruct import lag_seconds
 from snnctl.search.screen import FINALISTS, screen_plan, screen_task
 from snnctl.search.task import with_drive
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
@@ -80,6 +81,10 @@ _TUNE_ROUNDS = 3
 _TUNE_TOP = 3
 #: The leads tried last, around the drive's own (s): one batch on the whole clip (0 to 150 ms with the default).
 _LEAD_STEPS = (-0.03, -0.02, -0.01, 0.01, 0.02, 0.035, 0.05, 0.08, 0.12)
+#: When the best lead is the largest tried, the round goes on upwards by these steps (up to MAX_LEAD).
+_LEAD_MORE = (0.05, 0.1, 0.2, 0.35)
+#: Leads whose whole-clip error is within this fraction of the best are told apart by their lag.
+_LAG_TIE = 0.01
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,7 +107,7 @@ class FitResult:
     search: str = "refine"
     drive: str = "staircase"
     lead: float = 0.0
-    windows: int = 0  # screening windows the discrete phase and tuning ranked on (0: the whole clip)
+    windows: int = 0  # screening windows the discrete phase ranked on (0: the whole clip)
 
 
 def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
@@ -165,7 +170,7 @@ def _clip_log(x: float, lo: float, hi: float) -> float:
 
 def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params, backend: str = "reference",
                error: Callable | None = None, should_stop: Callable[[], bool] | None = None,
-               rounds: int = _TUNE_ROUNDS, _cut: list | None = None, _seen: dict | None = None
+               rounds: int = _TUNE_ROUNDS, _cut: list | None = None
                ) -> tuple[tuple, float, float, float, np.ndarray | None, int]:
     """Tune the continuous genes (gain, speed) of the best ``genomes``: a shrinking log2 grid, one batch a round.
 
@@ -177,7 +182,7 @@ def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params
     """
     best = {g: (1.0, 1.0) for g in genomes}
     cut = _cut if _cut is not None else [False]
-    seen: dict[tuple, float] = _seen if _seen is not None else {}
+    seen: dict[tuple, float] = {}
     top: tuple = (None, math.inf, None)
     n = 0
     for k in range(rounds):
@@ -210,6 +215,46 @@ def tune_genes(task: Any, genomes: Sequence[tuple], *, seed: int, params: Params
     if c is None:  # stopped before the first round: nothing tuned
         return tuple(genomes[0]), 1.0, 1.0, math.inf, None, n
     return c[0], c[1], c[2], e, row, n
+
+
+def _lead_round(genome: tuple, gain: float, speed: float, lead: float, err: float, theta: Any, task: Any, *,
+                seed: int, params: Params, backend: str, batched: bool, error: Callable | None
+                ) -> tuple[float, float, Any, int]:
+    """The chosen controller at other leads of its drive, on the whole clip: ``(lead, error, theta, n_evaluated)``.
+
+    One batch tries :data:`_LEAD_STEPS` around ``lead``; while the best is the largest lead tried (and below
+    :data:`~snnctl.motion.drive.MAX_LEAD`), another batch goes on upwards by :data:`_LEAD_MORE`, so a slow
+    controller is not held at an arbitrary bound. Of the leads whose error is within :data:`_LAG_TIE` of the
+    best, the one whose θ lags the reference least (:func:`~snnctl.search.lag_seconds`, in absolute value;
+    a family: averaged over its members) is kept: ERR hardly tells those leads apart, timing does.
+    """
+    tried = {lead: (err, theta)}
+    leads = [x for x in dict.fromkeys(round(min(max(lead + d, 0.0), MAX_LEAD), 6) for d in _LEAD_STEPS)
+             if x not in tried]
+    n = 0
+    while leads:
+        le, lr = evaluate([(genome, gain, speed, x) for x in leads], task, seed=seed, params=params,
+                          backend=backend, batched=batched, error=error)
+        n += len(leads)
+        tried.update((x, (float(e), r)) for x, e, r in zip(leads, le, lr))
+        best = min(tried, key=lambda x: (tried[x][0], x))
+        top = max(tried)
+        leads = ([x for x in dict.fromkeys(round(min(top + d, MAX_LEAD), 6) for d in _LEAD_MORE) if x not in tried]
+                 if best == top else [])
+    best = min(tried, key=lambda x: (tried[x][0], x))
+    near = sorted(x for x, (e, _) in tried.items() if e <= tried[best][0] * (1.0 + _LAG_TIE))
+    if len(near) > 1:
+        members = _members(task)
+        if len(members) == 1:
+            rows: list = [[tried[x][1] for x in near]]
+        else:  # a family's θ is its first member's: each member's own, for its lag
+            rows = [evaluate([(genome, gain, speed, x) for x in near], m, seed=seed, params=params,
+                             backend=backend, batched=batched)[1] for m in members]
+            n += len(near) * len(members)
+        lag = [np.mean([abs(lag_seconds(m.reference, r[i], m.dt)) for m, r in zip(members, rows)])
+               for i in range(len(near))]
+        best = near[int(np.argmin(lag))]
+    return best, tried[best][0], tried[best][1], n
 
 
 def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", eps: float | None = None,
@@ -340,31 +385,21 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         best, best_err, theta = finalists[order[0]], float(ferr[order[0]]), fth[order[0]]
         top = [finalists[i] for i in order[:_TUNE_TOP]]
     if opts["tune"] and stopped != "cancelled" and best_err > eps:
+        # tuning is a fine choice between near neighbours: on the whole clip (windows rank only the genomes)
         cut = [False]
-        seen: dict = {}
-        g, a, s, e, row, n_tuned = tune_genes(task, top, seed=seed, params=params, backend=backend, error=error,
-                                              should_stop=should_stop, _cut=cut, _seen=seen)
+        g, a, s, e, row, n_tuned = tune_genes(full, top, seed=seed, params=params, backend=backend, error=error,
+                                              should_stop=should_stop, _cut=cut)
         if cut[0]:  # stopped while tuning: the best so far, like a discrete phase that was cancelled
             stopped = "cancelled"
-        if screened and row is not None:  # the best tuned candidates on the whole clip: the choice is exact
-            tuned = sorted(seen, key=lambda c: (seen[c], c))[:FINALISTS]
-            fe, fr = evaluate(tuned, full, seed=seed, params=params, backend=backend, batched=batched, error=error)
-            i = int(np.argmin(fe))
-            (g, a, s), e, row = tuned[i], float(fe[i]), fr[i]
-            n_full += len(tuned)
         if e < best_err and row is not None:  # (row is None only when nothing was tuned, e = inf)
             best, gain, speed, best_err, theta = g, a, s, e, row
         generations += 1
         if not cut[0] and not (should_stop is not None and should_stop()):
             # the drive's lead, on the whole clip: where the controller's own delay puts it on the triggers
-            leads = [x for x in dict.fromkeys(round(min(max(lead + d, 0.0), MAX_LEAD), 6) for d in _LEAD_STEPS)
-                     if x != lead]
-            le, lr = evaluate([(best, gain, speed, x) for x in leads], full, seed=seed, params=params,
-                              backend=backend, batched=batched, error=error)
-            n_full += len(leads)
-            i = int(np.argmin(le))
-            if float(le[i]) < best_err:
-                lead, best_err, theta = leads[i], float(le[i]), lr[i]
+            lead, best_err, theta, n_lead = _lead_round(best, gain, speed, lead, best_err, theta, full, seed=seed,
+                                                        params=params, backend=backend, batched=batched,
+                                                        error=error)
+            n_full += n_lead
             generations += 1
     assert theta is not None  # the best genome's θ is always kept
     return FitResult(dof=task.dof, genome=best, word=format_word(genome_to_word(best)), error=best_err,

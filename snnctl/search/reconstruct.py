@@ -16,6 +16,7 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from scipy.signal import correlate
 
 from snnctl.errors import MotionError, SearchError
 from snnctl.lang import parse_word
@@ -33,7 +34,7 @@ if TYPE_CHECKING:
     from snnctl.motion import Motion
     from snnctl.search.controllers import ControllerSet
 
-__all__ = ["reconstruct", "dof_row", "lag_seconds", "summarize", "METHODS", "REPORT_MEASURES"]
+__all__ = ["reconstruct", "dof_row", "lag_seconds", "velocity_lag_seconds", "summarize", "METHODS", "REPORT_MEASURES"]
 
 METHODS = ("snn", *BASELINES)
 """The methods a report compares: the SNN and every baseline."""
@@ -42,14 +43,55 @@ REPORT_MEASURES = ("err", *MEASURES)
 
 
 def lag_seconds(reference: np.ndarray, other: np.ndarray, dt: float, *, max_lag: float = 0.3) -> float:
-    """Lag of ``other`` behind ``reference`` (s) at the peak of their cross-correlation (positive = behind)."""
-    a = np.asarray(reference, float) - np.mean(reference)
-    b = np.asarray(other, float) - np.mean(other)
+    """Lag of ``other`` behind ``reference`` (s): the shift that correlates them best (positive = behind).
+
+    At each shift of up to ``max_lag`` the two tracks are compared where they overlap, by their correlation
+    coefficient there (each overlap's own means and norms), so a track never lags itself. (Dividing the raw
+    products by the overlap's length, as a first version did, let a short clip's peak move off zero: a 1.3-s
+    walk knee lagged itself by −6 ms.) A track that does not vary has no lag: 0.
+
+    >>> t = np.arange(0, 2, 1e-3)
+    >>> x = np.sin(2 * np.pi * t) * np.exp(-t)
+    >>> lag_seconds(x, x, 1e-3), round(lag_seconds(x, np.interp(t - 0.05, t, x), 1e-3), 3)
+    (0.0, 0.05)
+    """
+    a = np.asarray(reference, float)
+    b = np.asarray(other, float)
+    a, b = a - a.mean(), b - b.mean()
     n = len(a)
-    k = min(int(round(max_lag / dt)), n - 1)
-    lags = np.arange(-k, k + 1)
-    cc = [np.dot(a[max(0, -s): n - max(0, s)], b[max(0, s): n - max(0, -s)]) / (n - abs(s)) for s in lags.tolist()]
-    return float(lags[int(np.argmax(cc))] * dt)
+    s = np.arange(-min(int(round(max_lag / dt)), n - 2), min(int(round(max_lag / dt)), n - 2) + 1)
+    # every overlap's sums from cumulative sums, every shift's products from one correlation (FFT when long)
+    sxy = correlate(b, a, mode="full")[n - 1 + s]  # Σ_i a[i] b[i + s]
+    ca, ca2 = np.r_[0.0, np.cumsum(a)], np.r_[0.0, np.cumsum(a * a)]
+    cb, cb2 = np.r_[0.0, np.cumsum(b)], np.r_[0.0, np.cumsum(b * b)]
+    lo_a, hi_a = np.maximum(0, -s), n - np.maximum(0, s)
+    lo_b, hi_b = np.maximum(0, s), n - np.maximum(0, -s)
+    m = hi_a - lo_a
+    sa, sb = ca[hi_a] - ca[lo_a], cb[hi_b] - cb[lo_b]
+    va = np.clip(ca2[hi_a] - ca2[lo_a] - sa * sa / m, 0.0, None)
+    vb = np.clip(cb2[hi_b] - cb2[lo_b] - sb * sb / m, 0.0, None)
+    den = np.sqrt(va * vb)
+    ok = den > 1e-12 * max(1.0, float(np.dot(a, a) + np.dot(b, b)))
+    if not ok.any():
+        return 0.0
+    r = np.where(ok, (sxy - sa * sb / m) / np.where(ok, den, 1.0), -np.inf)
+    peak = s[r >= r.max()]
+    return float(peak[np.argmin(np.abs(peak))] * dt)
+
+
+def velocity_lag_seconds(reference: np.ndarray, other: np.ndarray, dt: float, *, max_lag: float = 0.3) -> float:
+    """:func:`lag_seconds` of the velocities: when the movements happen, whatever the offsets and slow trends.
+
+    On a track that barely moves but for one step, the angles' cross-correlation is nearly flat and its peak
+    can sit anywhere (often at ``max_lag``); the velocities' peaks where the step is.
+
+    >>> t = np.arange(0, 2, 1e-3)
+    >>> ref = np.tanh((t - 1.0) / 0.05)
+    >>> round(velocity_lag_seconds(ref, np.tanh((t - 1.02) / 0.05), 1e-3), 3)
+    0.02
+    """
+    return lag_seconds(np.gradient(np.asarray(reference, float)), np.gradient(np.asarray(other, float)), dt,
+                       max_lag=max_lag)
 
 
 def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference", dofs: Iterable[str] | None = None,
@@ -70,9 +112,10 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
     -------
     (Motion, dict)
         The reconstructed motion and a report:
-        ``{"dofs": {dof: {"snn": ERR, "cubic": ERR, "pchip": ERR, "linear": ERR, "lag_snn": s, "triggers": mode,
-        ..., "velocity_error_snn": ..., "peak_timing_error_snn": ..., "sparc_error_snn": ..., "sparc_snn": ...,
-        "sparc_reference": ..., ...}}, "joints": {joint: {"rotation_error_deg": mean geodesic error}},
+        ``{"dofs": {dof: {"snn": ERR, "cubic": ERR, "pchip": ERR, "linear": ERR, "lag_snn": s,
+        "velocity_lag_snn": s, "triggers": mode, ..., "velocity_error_snn": ..., "peak_timing_error_snn": ...,
+        "sparc_error_snn": ..., "sparc_snn": ..., "sparc_reference": ..., ...}},
+        "joints": {joint: {"rotation_error_deg": mean geodesic error}},
         "summary": {...}, "smoothing_s": σ}`` plus the tracks for plotting under ``"tracks"``; see
         :func:`summarize` for the summary.
     """
@@ -163,13 +206,15 @@ def dof_row(task: Any, theta: np.ndarray, *, smoothing: float) -> tuple[dict, di
     (0.0, 0.0, ['cubic', 'linear', 'pchip'])
     """
     theta = np.asarray(theta, dtype=float)
-    row = {"snn": float(SEARCH_ERROR(task.reference, theta)), "lag_snn": lag_seconds(task.reference, theta, task.dt)}
+    row = {"snn": float(SEARCH_ERROR(task.reference, theta)), "lag_snn": lag_seconds(task.reference, theta, task.dt),
+           "velocity_lag_snn": velocity_lag_seconds(task.reference, theta, task.dt)}
     base = {}
     for name, fn in BASELINES.items():
         b = fn(task.triggers, task.t)
         base[name] = b
         row[name] = float(SEARCH_ERROR(task.reference, b))
         row[f"lag_{name}"] = lag_seconds(task.reference, b, task.dt)
+        row[f"velocity_lag_{name}"] = velocity_lag_seconds(task.reference, b, task.dt)
     row["range_ratio"] = float(np.ptp(theta) / task.range)
     row["n_triggers"] = len(task.triggers)
     real = dof_measures(task.reference, {"snn": theta, **base}, task.triggers.times, task.dt, smoothing=smoothing)

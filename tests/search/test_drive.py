@@ -103,6 +103,49 @@ def test_the_pchip_drive_fits_the_walk_knee_better_than_the_staircase(walk):
     assert pc.error < st.error
 
 
+# ---------------------------------------------------------------- the lead round
+def _fake_lead_evaluate(err_of_lead, shift_of_lead, task):
+    """An evaluator whose error is ``err_of_lead(lead)`` and whose θ is the reference delayed by a shift."""
+    def evaluate(cands, _task, **_):
+        leads = [c[3] for c in cands]
+        rows = [np.interp(task.t - shift_of_lead(x), task.t, task.reference) for x in leads]
+        return np.array([err_of_lead(x) for x in leads]), np.array(rows)
+    return evaluate
+
+
+def test_the_lead_round_is_not_held_at_a_bound(walk, monkeypatch):
+    from snnctl.motion.drive import MAX_LEAD
+    from snnctl.search import astar
+
+    task = make_task(walk, DOF)
+    calls = []
+    fake = _fake_lead_evaluate(lambda x: 1.0 - x, lambda x: 0.0, task)
+    monkeypatch.setattr(astar, "evaluate", lambda c, t, **kw: calls.append(len(c)) or fake(c, t, **kw))
+    lead, err, theta, n = astar._lead_round((0,) * 7, 1.0, 1.0, 0.03, 0.97, task.reference, task, seed=0,
+                                            params=DEFAULT_PARAMS, backend="reference", batched=True, error=None)
+    # the error keeps falling with the lead: the round goes on upwards until MAX_LEAD
+    assert lead == MAX_LEAD and err == pytest.approx(1.0 - MAX_LEAD) and len(calls) > 1 and n == sum(calls)
+
+
+def test_near_equal_leads_are_told_apart_by_their_lag(walk, monkeypatch):
+    from snnctl.search import astar, lag_seconds
+
+    task = make_task(walk, DOF)
+    # every lead has the same error; the θ of lead x lags the reference by (0.08 - x) s
+    fake = _fake_lead_evaluate(lambda x: 0.5, lambda x: 0.08 - x, task)
+    monkeypatch.setattr(astar, "evaluate", fake)
+    start = fake([((0,) * 7, 1.0, 1.0, 0.03)], task)[1][0]  # the controller's θ at its own lead
+    lead, err, theta, _ = astar._lead_round((0,) * 7, 1.0, 1.0, 0.03, 0.5, start, task, seed=0,
+                                            params=DEFAULT_PARAMS, backend="reference", batched=True, error=None)
+    assert lead == pytest.approx(0.08) and abs(lag_seconds(task.reference, theta, task.dt)) < 0.002
+    # a lead that is more than 1 % worse is never taken for its lag
+    fake = _fake_lead_evaluate(lambda x: 0.5 if x < 0.06 else 0.51, lambda x: 0.08 - x, task)
+    monkeypatch.setattr(astar, "evaluate", fake)
+    lead, err, _, _ = astar._lead_round((0,) * 7, 1.0, 1.0, 0.03, 0.5, start, task, seed=0,
+                                        params=DEFAULT_PARAMS, backend="reference", batched=True, error=None)
+    assert lead == pytest.approx(0.05) and err == 0.5
+
+
 # ---------------------------------------------------------------- files, reconstruction, synthesis
 @pytest.fixture(scope="module")
 def linear_set(walk):

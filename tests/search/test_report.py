@@ -100,3 +100,31 @@ def test_plots_draw_every_baseline_and_the_legend_covers_no_data(report):
     box = fig.legends[0].get_window_extent(renderer)
     for ax in fig.axes:
         assert not box.overlaps(ax.get_window_extent(renderer))
+
+
+# ---------------------------------------------------------------- lag
+def test_a_track_never_lags_itself_and_a_delay_is_recovered():
+    from snnctl.search import lag_seconds, make_task, velocity_lag_seconds
+
+    task = make_task(load_bundled("walk"), "RightKnee.z")  # 1.27 s: short enough to bias a naive estimator
+    ref, t = task.reference, task.t
+    assert lag_seconds(ref, ref, task.dt) == 0.0 and velocity_lag_seconds(ref, ref, task.dt) == 0.0
+    for delay in (-0.04, 0.015, 0.1):
+        late = np.interp(t - delay, t, ref)
+        assert lag_seconds(ref, late, task.dt) == pytest.approx(delay, abs=2e-3)
+        assert velocity_lag_seconds(ref, late, task.dt) == pytest.approx(delay, abs=2e-3)
+    assert lag_seconds(ref, np.full_like(ref, 0.3), task.dt) == 0.0  # a track that does not vary has no lag
+
+
+def test_the_lag_is_the_best_correlation_over_the_overlap():
+    from snnctl.search import lag_seconds
+
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=400).cumsum(), rng.normal(size=400).cumsum()
+    best, arg = -np.inf, None  # the definition, one shift at a time
+    for s in range(-30, 31):
+        x, y = a[max(0, -s): 400 - max(0, s)], b[max(0, s): 400 - max(0, -s)]
+        r = np.corrcoef(x, y)[0, 1]
+        if r > best:
+            best, arg = r, s
+    assert lag_seconds(a, b, 0.01) == pytest.approx(arg * 0.01)

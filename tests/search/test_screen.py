@@ -59,6 +59,23 @@ def test_a_screened_fit_reports_the_exact_whole_clip_error(long_task):
     assert e[0] == r.error and np.array_equal(th[0], r.theta) and r.theta.size == long_task.t.size
 
 
+def test_windows_rank_only_the_genomes_tuning_and_the_lead_see_the_whole_clip(long_task, monkeypatch):
+    from snnctl.search import astar
+
+    seen = []
+    real = astar.evaluate
+
+    def spy(cands, task, **kw):
+        seen.append((len(cands[0]) > 3 or cands[0][1:3] != (1.0, 1.0), hasattr(task, "windows")))
+        return real(cands, task, **kw)
+
+    monkeypatch.setattr(astar, "evaluate", spy)
+    r = fit_dof(long_task, limit=30)
+    assert r.windows > 0 and any(w for _, w in seen)  # the discrete phase ran on the windows
+    assert any(tuned for tuned, _ in seen)
+    assert all(not w for tuned, w in seen if tuned)    # every tuned gene or lead on the whole clip
+
+
 def test_short_clips_are_not_screened():
     task = make_task(load_bundled("walk"), "RightKnee.z")
     assert task.t[-1] < SCREEN_MIN_S and screen_task(task) is task
