@@ -13,7 +13,7 @@ PACKAGE = ROOT / "snnctl"
 
 #: Public functions still without full annotations, as ``path:function``: the fit entry points, whose
 #: signatures are being reworked with the search core. Annotate them, then delete their names here.
-NOT_YET_TYPED = {"snnctl/search/character.py:fit_character", "snnctl/cli/fit.py:register"}
+NOT_YET_TYPED: set[str] = set()
 
 
 def _exported(tree):

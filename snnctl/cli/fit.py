@@ -10,6 +10,7 @@ from __future__ import annotations
 import glob
 import time
 from pathlib import Path
+from typing import Any
 
 from snnctl._io import check_writable_folder, make_output_folder
 from snnctl.cli._common import (
@@ -60,7 +61,7 @@ def _motion(args, name=None):
     return motion
 
 
-def register(sub):
+def register(sub: Any) -> None:
     f = sub.add_parser("fit", help="fit one controller per DOF of a motion (Algorithm 2)", **command_help(
         "Fit one controller per DOF of a motion: find its trigger points (Algorithm 1), then search the genome\n"
         "whose network best follows the DOF between them (Algorithm 2). The controller file is written after\n"

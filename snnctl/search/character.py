@@ -25,7 +25,7 @@ import signal
 import socket
 import sys
 import threading
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -36,7 +36,7 @@ from snnctl.motion.error import SEARCH_ERROR
 from snnctl.search.astar import fit_dof, search_settings
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, merge_controllers
 from snnctl.search.task import make_family_task, make_task
-from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS
+from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
 if TYPE_CHECKING:
     from snnctl.motion import Motion
@@ -228,10 +228,14 @@ def _new_set(motion, backend, params, settings):
                          params=asdict(params), backend=backend, search=dict(settings))
 
 
-def fit_character(motion, *, dofs=None, backend="reference", workers=None, scheduler=None, client=None,
-                  search="refine", eps=None, limit=None, neighbourhood=None, tune=None, seed=0, params=None,
-                  out=None, progress=True, trigger_mode="auto", scheduler_timeout=10.0, announce=None, error=None,
-                  drive=None, lead=None, screen=None):
+def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | None = None,
+                  backend: str = "reference", workers: int | None = None, scheduler: str | None = None,
+                  client: Any = None, search: str = "refine", eps: float | None = None, limit: int | None = None,
+                  neighbourhood: str | None = None, tune: bool | None = None, seed: int = 0,
+                  params: Params | None = None, out: str | os.PathLike[str] | None = None, progress: Any = True,
+                  trigger_mode: str = "auto", scheduler_timeout: float = 10.0, announce: bool | None = None,
+                  error: Callable[..., Any] | None = None, drive: str | None = None, lead: float | None = None,
+                  screen: bool | None = None) -> ControllerSet:
     """Fit one controller per DOF of ``motion`` — or of a family of motions at once.
 
     Parameters
@@ -297,7 +301,7 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
                                      "scheduler to go wider)")
     if scheduler is not None and client is None:
         _check_address(scheduler, scheduler_timeout)  # before anything is written
-    family = None
+    family: list[Motion] | None = None
     if isinstance(motion, (list, tuple)):  # one controller per DOF that serves every motion of the family
         family = list(motion)
         if not family:
@@ -306,27 +310,29 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
             if set(m.dof_names) != set(family[0].dof_names):
                 raise SearchError(f"the motions of a family must have the same DOFs: {m.name!r} differs from "
                                   f"{family[0].name!r}")
-        motion = family[0] if len(family) == 1 else _family_motion(family)
+        one = family[0] if len(family) == 1 else _family_motion(family)
         if len(family) == 1:
             family = None
-    names = character_dofs(motion, dofs)
+    else:
+        one = motion
+    names = character_dofs(one, dofs)
     cs = None
     if out is not None and Path(out).exists():
         cs = load_controllers(out)
-        if not cs.fitted_on(motion):
+        if not cs.fitted_on(one):
             raise SearchError(f"{out} holds controllers of motion {cs.motion!r} ({cs.duration:g} s), not of "
-                              f"{motion.name!r} ({motion.duration:g} s); choose another output file")
+                              f"{one.name!r} ({one.duration:g} s); choose another output file")
         _check_resumable(out, cs, dict(dt=params.dt, backend=backend, params=asdict(params), search=settings,
                                        seed=seed))
     if cs is None:
-        cs = _new_set(motion, backend, params, settings)
-    tasks = []
+        cs = _new_set(one, backend, params, settings)
+    tasks: list[Any] = []
     for d in names:
         if d in cs.entries or d in cs.skipped:
             continue
         try:
             if family is None:
-                tasks.append(make_task(motion, d, params=params, trigger_mode=trigger_mode,
+                tasks.append(make_task(one, d, params=params, trigger_mode=trigger_mode,
                                        drive=settings["drive"], lead=settings["lead"]))
             else:
                 tasks.append(make_family_task(family, d, params=params, trigger_mode=trigger_mode,
@@ -338,7 +344,8 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
                    error=error, drive=settings["drive"], lead=settings["lead"], screen=settings["screen"])
     if out is not None:
         cs = merge_controllers(out, cs)
-    bar, own_bar = None, False
+    bar: Any = None
+    own_bar = False
     if hasattr(progress, "update"):
         bar = progress
         bar.update(len(names) - len(tasks))
@@ -363,7 +370,7 @@ def fit_character(motion, *, dofs=None, backend="reference", workers=None, sched
         from tqdm import tqdm
 
         bar, own_bar = tqdm(total=len(names), initial=len(names) - len(tasks), unit="DOF",
-                            desc=f"fit {motion.name}", dynamic_ncols=True), True
+                            desc=f"fit {one.name}", dynamic_ncols=True), True
     best = min((e.error for e in cs.entries.values() if e.error is not None), default=None)
 
     def done(entry):
