@@ -363,12 +363,13 @@ def main(argv=None):
     td = np.ascontiguousarray(np.broadcast_to(task.target, (B, n_steps)))
     tdT = np.ascontiguousarray(td.T)
     th0 = np.full(B, float(task.reference[0]))
-    new = kernel._compiled(td, th0, net.kernel, True)
+    rows = np.arange(B, dtype=np.int64)
+    new = kernel._compiled(td, rows, th0, net.kernel, True)
     old = baseline_loop(tdT, th0, net.kernel, True)
     loop_identical = bool(np.array_equal(new[0], old[0].T) and np.array_equal(new[1], old[1]))
     loop_t = {"after": [], "before": []}
     for _ in range(3 if args.quick else 9):
-        for name, fn in (("after", lambda: kernel._compiled(td, th0, net.kernel, False)),
+        for name, fn in (("after", lambda: kernel._compiled(td, rows, th0, net.kernel, False)),
                          ("before", lambda: baseline_loop(tdT, th0, net.kernel, False))):
             t0 = time.perf_counter()
             fn()

@@ -48,7 +48,7 @@ def _abs_error(theta, theta_c, dof, flat_tolerance):
         raise MotionError(f"{what}: θ must be a non-empty 1-D track, got shape {theta.shape}")
     if theta_c.shape[-1:] != theta.shape:
         raise MotionError(f"{what}: θc must have {theta.size} samples in its last axis, got shape {theta_c.shape}")
-    if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(theta_c))):
+    if not np.all(np.isfinite(theta)):
         raise MotionError(f"{what}: θ and θc must be finite (no NaN or inf)")
     rng = float(theta.max() - theta.min())
     if rng <= FLAT_RANGE:
@@ -58,7 +58,16 @@ def _abs_error(theta, theta_c, dof, flat_tolerance):
         if not (np.isfinite(flat_tolerance) and flat_tolerance > 0):
             raise MotionError(f"{what}: flat_tolerance must be a positive number of radians, got {flat_tolerance!r}")
         rng = float(flat_tolerance)
-    return np.abs(theta - theta_c), rng
+    diff = np.subtract(theta_c, theta)  # |θc − θ| = |θ − θc| bit for bit; one array, not two
+    return np.abs(diff, out=diff), rng
+
+
+def _finite(out: np.ndarray, dof: str | None) -> float | np.ndarray:
+    # a NaN or infinity anywhere in θc reaches its track's sum: checked there, not sample by sample
+    if not np.all(np.isfinite(out)):
+        what = f"DOF {dof!r}" if dof is not None else "ERR"
+        raise MotionError(f"{what}: θ and θc must be finite (no NaN or inf)")
+    return float(out) if np.ndim(out) == 0 else out
 
 
 def err_sum(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
@@ -81,16 +90,14 @@ def err_sum(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
     float or ndarray
     """
     diff, rng = _abs_error(theta, theta_c, dof, flat_tolerance)
-    out = diff.sum(axis=-1) / rng
-    return float(out) if np.ndim(out) == 0 else out
+    return _finite(diff.sum(axis=-1) / rng, dof)
 
 
 def err_mean(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
              flat_tolerance: float | None = None) -> float | np.ndarray:
     """Per-sample mean of Eq. 5: ``mean|θ − θc| / (max θ − min θ)``; what the search uses."""
     diff, rng = _abs_error(theta, theta_c, dof, flat_tolerance)
-    out = diff.mean(axis=-1) / rng
-    return float(out) if np.ndim(out) == 0 else out
+    return _finite(diff.mean(axis=-1) / rng, dof)
 
 
 SEARCH_ERROR = err_mean

@@ -84,8 +84,7 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
     default: the per-sample ERR of the reference, :data:`SEARCH_ERROR`).
     ``batched=False`` runs one simulation per candidate in sequence (the paper's way; a baseline for timings).
     """
-    cands = [(tuple(int(x) for x in c[0]), float(c[1]), float(c[2])) + tuple(float(x) for x in c[3:4])
-             for c in candidates]
+    cands = [(tuple(map(int, c[0])), float(c[1]), float(c[2]), *map(float, c[3:4])) for c in candidates]
     if hasattr(task, "members"):  # a family: the mean error over its members, the first member's θ
         runs = [evaluate(cands, m, seed=seed, params=params, backend=backend, batched=batched, error=error)
                 for m in task.members]

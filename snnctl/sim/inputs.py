@@ -142,9 +142,10 @@ def _isnum(c: str) -> bool:
 
 
 def check_theta_d(theta_d: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
-    """Return ``theta_d`` as a float64 array of shape (B, n_steps), checked.
+    """Return ``theta_d`` as a float64 array of shape (B, n_steps), checked (read-only).
 
-    Accepts (n_steps,) (the same input for every controller) or (B, n_steps).
+    Accepts (n_steps,) (the same input for every controller, returned as a broadcast view of it) or
+    (B, n_steps).
 
     >>> check_theta_d([0.0, 1.0], 3).shape
     (3, 2)
@@ -169,4 +170,6 @@ def check_theta_d(theta_d: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
         b, k = (int(x) for x in np.argwhere(bad)[0])
         raise SimulationInputError(f"theta_d contains NaN or infinity at controller {b}, step {k}: allowed finite "
                                    f"angles in radians")
-    return np.ascontiguousarray(arr)
+    # one row for every controller stays a read-only broadcast view: no engine writes to it, and the compiled
+    # engine reads the one row instead of B copies
+    return arr if one else np.ascontiguousarray(arr)

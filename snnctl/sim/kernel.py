@@ -169,8 +169,10 @@ _controller_c = numba.njit(cache=True, fastmath=False, nogil=True)(_controller)
 PAD = 16
 
 
-def _loop(td: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool) -> tuple[np.ndarray, np.ndarray]:
-    B, n_steps = td.shape
+def _loop(td: np.ndarray, rows: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool
+          ) -> tuple[np.ndarray, np.ndarray]:
+    B = rows.shape[0]
+    n_steps = td.shape[1]
     N = k.du.shape[0]
     kp = k.kptr
     theta = np.empty((B, n_steps))
@@ -277,7 +279,7 @@ def _loop(td: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool) -> tupl
             v[i] = 0.0
             isyn[i] = 0.0
             s[i] = False
-        _controller_c(td[b], theta0[b], sizes, k.kind_table, a[:nn], n_plus, optr[:ns + 1],
+        _controller_c(td[rows[b]], theta0[b], sizes, k.kind_table, a[:nn], n_plus, optr[:ns + 1],
                       spost[:qn], sW[:qn], sfg[:qn], sh[:qn], ssrc[:ns], fpre[:g_hi - g_lo], fd[:g_hi - g_lo],
                       fU[:g_hi - g_lo], fm[:g_hi - g_lo], f[:g_hi - g_lo], hsrc[:h_hi - h_lo], h[:h_hi - h_lo],
                       k.d_PSI, k.U_PSI, k.g_max, k.jstep[b], u[:nn], v[:nn], isyn[:nn], s[:nn], touched,
@@ -314,8 +316,11 @@ def simulate_compiled(net: Any, theta_d: Any, *, theta0: Any = None, spikes: boo
     """
     theta_d = np.asarray(theta_d, dtype=np.float64)
     B, n_steps = theta_d.shape
-    td = np.ascontiguousarray(theta_d)
+    if B > 1 and theta_d.strides[0] == 0:  # one input repeated for every controller: read, not copied B times
+        td, rows = np.ascontiguousarray(theta_d[:1]), np.zeros(B, dtype=np.int64)
+    else:
+        td, rows = np.ascontiguousarray(theta_d), np.arange(B, dtype=np.int64)
     th0 = np.array(np.broadcast_to(np.asarray(theta_d[:, 0] if theta0 is None else theta0, dtype=np.float64),
                                    (B,)))
-    theta, spk = _compiled(td, th0, net.kernel, bool(spikes))
+    theta, spk = _compiled(td, rows, th0, net.kernel, bool(spikes))
     return {"theta": theta, "spikes": spk if spikes else None}

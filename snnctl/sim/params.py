@@ -128,6 +128,11 @@ class Params:
                 raise ParameterError(f"Params.{fl.name} = {value!r} is out of range: allowed "
                                      f"{_range_text(fl.name, m)}")
             object.__setattr__(self, fl.name, value)
+        # a key of every candidate-template cache: hashed once, not at each of thousands of lookups
+        object.__setattr__(self, "_hash", hash(tuple(getattr(self, fl.name) for fl in dataclasses.fields(self))))
+
+    def __hash__(self) -> int:
+        return int(self.__dict__["_hash"])
 
     def replace(self, **changes: float) -> Params:
         """Return a copy with ``changes`` applied (validated again)."""

@@ -37,6 +37,19 @@ def test_err_flat_dof():
         err_sum(np.arange(3.0), np.array([0, np.nan, 1]))
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("fn", [err_sum, err_mean])
+def test_a_non_finite_sample_anywhere_is_refused(fn, bad):
+    theta = np.arange(4.0)
+    batch = np.vstack([theta, theta + 0.1, theta - 0.2])
+    batch[2, 3] = bad  # one sample of the last track
+    with pytest.raises(MotionError, match="'Knee.z'.*finite"):
+        fn(theta, batch, dof="Knee.z")
+    with pytest.raises(MotionError, match="finite"):
+        fn(np.r_[theta[:3], bad], theta)
+    np.testing.assert_array_equal(fn(theta, batch[:2]), [0.0, fn(theta, theta + 0.1)])
+
+
 def test_baselines_pass_through_triggers():
     t = np.linspace(0, 2 * np.pi, 200)
     tr = find_triggers(t, np.sin(t))

@@ -158,6 +158,18 @@ def test_inputs_and_errors(tmp_path):
         simulate(graph_from_genome([0, 0, 0, 0, 0, 1, 1]), [0.0, np.nan])
 
 
+def test_one_input_for_every_controller_is_not_copied_and_gives_the_same_run():
+    one = np.sin(np.linspace(0, 3, 400)) * 0.8
+    td = check_theta_d(one, 2)
+    assert td.shape == (2, 400) and td.strides[0] == 0 and not td.flags.writeable  # a view of the one row
+    net = compile_batch([graph_from_genome(g) for g in ([1, 0, 1, 1, 0, 10, 15], [0, 1, 0, 1, 1, 5, 20])], P)
+    for engine in ("numba", "numpy"):
+        a = ref_simulate(net, td, engine=engine)
+        b = ref_simulate(net, np.vstack([one, one]), engine=engine)
+        assert np.ptp(a["theta"]) > 0 and a["spikes"].any()
+        assert np.array_equal(a["theta"], b["theta"]) and np.array_equal(a["spikes"], b["spikes"])
+
+
 def test_bad_graph():
     import networkx as nx
 
