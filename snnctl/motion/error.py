@@ -40,8 +40,16 @@ SEARCH_THRESHOLD = 0.08
 """ε of §4.7, applied to :data:`SEARCH_ERROR`."""
 
 
+def _what(dof: str | None) -> str:
+    return f"DOF {dof!r}" if dof is not None else "ERR"
+
+
+def _not_finite(dof: str | None) -> MotionError:
+    return MotionError(f"{_what(dof)}: θ and θc must be finite (no NaN or inf)")
+
+
 def _abs_error(theta, theta_c, dof, flat_tolerance):
-    what = f"DOF {dof!r}" if dof is not None else "ERR"
+    what = _what(dof)
     theta = np.asarray(theta, dtype=float)
     theta_c = np.asarray(theta_c, dtype=float)
     if theta.ndim != 1 or theta.size == 0:
@@ -49,7 +57,7 @@ def _abs_error(theta, theta_c, dof, flat_tolerance):
     if theta_c.shape[-1:] != theta.shape:
         raise MotionError(f"{what}: θc must have {theta.size} samples in its last axis, got shape {theta_c.shape}")
     if not np.all(np.isfinite(theta)):
-        raise MotionError(f"{what}: θ and θc must be finite (no NaN or inf)")
+        raise _not_finite(dof)
     rng = float(theta.max() - theta.min())
     if rng <= FLAT_RANGE:
         if flat_tolerance is None:
@@ -65,8 +73,7 @@ def _abs_error(theta, theta_c, dof, flat_tolerance):
 def _finite(out: np.ndarray, dof: str | None) -> float | np.ndarray:
     # a NaN or infinity anywhere in θc reaches its track's sum: checked there, not sample by sample
     if not np.all(np.isfinite(out)):
-        what = f"DOF {dof!r}" if dof is not None else "ERR"
-        raise MotionError(f"{what}: θ and θc must be finite (no NaN or inf)")
+        raise _not_finite(dof)
     return float(out) if np.ndim(out) == 0 else out
 
 

@@ -229,19 +229,19 @@ def _lead_round(genome: tuple, gain: float, speed: float, lead: float, err: floa
     a family: averaged over its members) is kept: ERR hardly tells those leads apart, timing does.
     """
     tried = {lead: (err, theta)}
-    leads = [x for x in dict.fromkeys(round(min(max(lead + d, 0.0), MAX_LEAD), 6) for d in _LEAD_STEPS)
-             if x not in tried]
-    n = 0
+
+    def untried(base: float, steps: tuple) -> list:
+        return [x for x in dict.fromkeys(round(min(max(base + d, 0.0), MAX_LEAD), 6) for d in steps)
+                if x not in tried]
+
+    leads, best, n = untried(lead, _LEAD_STEPS), lead, 0
     while leads:
         le, lr = evaluate([(genome, gain, speed, x) for x in leads], task, seed=seed, params=params,
                           backend=backend, batched=batched, error=error)
         n += len(leads)
         tried.update((x, (float(e), r)) for x, e, r in zip(leads, le, lr))
         best = min(tried, key=lambda x: (tried[x][0], x))
-        top = max(tried)
-        leads = ([x for x in dict.fromkeys(round(min(top + d, MAX_LEAD), 6) for d in _LEAD_MORE) if x not in tried]
-                 if best == top else [])
-    best = min(tried, key=lambda x: (tried[x][0], x))
+        leads = untried(best, _LEAD_MORE) if best == max(tried) else []
     near = sorted(x for x, (e, _) in tried.items() if e <= tried[best][0] * (1.0 + _LAG_TIE))
     if len(near) > 1:
         members = _members(task)

@@ -59,7 +59,8 @@ def lag_seconds(reference: np.ndarray, other: np.ndarray, dt: float, *, max_lag:
     b = np.asarray(other, float)
     a, b = a - a.mean(), b - b.mean()
     n = len(a)
-    s = np.arange(-min(int(round(max_lag / dt)), n - 2), min(int(round(max_lag / dt)), n - 2) + 1)
+    k = min(int(round(max_lag / dt)), n - 2)
+    s = np.arange(-k, k + 1)
     # every overlap's sums from cumulative sums, every shift's products from one correlation (FFT when long)
     sxy = correlate(b, a, mode="full")[n - 1 + s]  # Σ_i a[i] b[i + s]
     ca, ca2 = np.r_[0.0, np.cumsum(a)], np.r_[0.0, np.cumsum(a * a)]
