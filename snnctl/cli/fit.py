@@ -103,8 +103,8 @@ def register(sub: Any) -> None:
     f.add_argument("--lead", type=finite_float_arg, default=None, metavar="S",
                    help="read the drive S seconds ahead, 0 to 0.5 (default: refine 0.03, paper 0)")
     f.add_argument("--no-screen", dest="screen", action="store_false", default=None,
-                   help="score every candidate on the whole clip (default: clips of 6 s or more rank candidates on "
-                        "short windows first and score the finalists on the whole clip)")
+                   help="score every candidate on the whole clip (default: clips of 12 s or more rank the genomes on "
+                        "short windows first, then tune the finalists on the whole clip)")
     f.add_argument("--no-tune", dest="tune", action="store_false", default=None,
                    help="keep the continuous genes neutral (gain 1, speed 1)")
     f.add_argument("--velocity-weight", type=finite_float_arg, default=0.0, metavar="W",

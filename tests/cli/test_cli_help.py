@@ -78,3 +78,11 @@ def test_choices_and_positions_are_documented():
     assert "IN " in convert and "OUT " in convert and ".bvh" in convert
     motion = " ".join(COMMANDS[("motion",)].format_help().split())
     assert all(f in motion for f in (".bvh", "DeepMimic", ".csv"))
+
+
+def test_fit_help_states_the_screening_threshold_in_force():
+    # the help is a literal (the CLI does not import the search to start); it must follow the constant
+    from snnctl.search.screen import SCREEN_MIN_S
+
+    text = " ".join(COMMANDS[("fit",)].format_help().split())
+    assert f"clips of {SCREEN_MIN_S:g} s or more rank the genomes on short windows" in text
