@@ -6,16 +6,19 @@ genomes, reference backend, one untimed warm-up fit of the first DOF, then every
 
 * **after**: the engine as it is (:mod:`snnctl.sim.kernel`: one controller at a time, event-driven synapses,
   one facilitation per presynaptic neuron, a vectorised MN update that stores spikes only when they are read;
-  :func:`snnctl.search.evaluate.candidate_batch` assembles a generation once);
+  :func:`snnctl.search.evaluate.candidate_batch` assembles a generation once) and the search as it is: the
+  paper search prunes (``fit_dof(prune=...)``: a candidate's run stops once its summed distance shows it cannot
+  rank among the parents and the next 8 genomes, with the same result);
 * **before (baseline)**: the loop it replaced, kept below as :func:`baseline_loop` (every controller at each
   step, every synapse at each step), with one :func:`~snnctl.sim.reference.assemble` per generation — plugged
-  into the same search for the same DOFs, interleaved DOF by DOF with *after*; both must find the same genome
-  with the same error.
+  into the same search without pruning (every candidate on the whole clip, as before), for the same DOFs,
+  interleaved DOF by DOF with *after*; both must find the same genome with the same error.
 
 For every DOF: the wall time of ``fit_dof`` (median over ``--repeats`` rounds; round 1 is the one
 ``timings.py`` reports: candidates met for the first time compile their graphs there) and where it goes
 (the compiled loop, graph building, assembling, the error, the rest). Then the loop alone on the batch of one
-270-genome search's candidates: time per candidate-step against an estimate of the arithmetic and memory limit
+270-genome search's candidates (whole runs, and the share of candidate-steps pruning leaves in that search):
+time per candidate-step against an estimate of the arithmetic and memory limit
 from the operations and bytes one candidate-step needs (counted on that batch, with its spike rates), and
 against the same MN update run alone on data in the L1 cache (a measured floor).
 
@@ -161,17 +164,21 @@ def engine(name, timers):
     ev.candidate_template = timers.wrap("templates", saved["ev.candidate_template"])
     ev.assemble = timers.wrap("assemble", saved["ev.assemble"])
     ev.SEARCH_ERROR = timers.wrap("error", saved["ev.SEARCH_ERROR"])
-    sim = saved["ev.simulate"]
 
-    def simulate_timed(*a, **kw):  # the whole simulate() call; the loop's share is subtracted below
-        t0 = time.perf_counter()
-        loop0 = timers.t["loop"]
-        try:
-            return sim(*a, **kw)
-        finally:
-            timers.t["simulate_other"] += time.perf_counter() - t0 - (timers.t["loop"] - loop0)
+    def around_loop(fn):  # a whole simulate() call (or the pruned one) less the loop's share inside it
+        def timed(*a, **kw):
+            t0 = time.perf_counter()
+            loop0 = timers.t["loop"]
+            try:
+                return fn(*a, **kw)
+            finally:
+                timers.t["simulate_other"] += time.perf_counter() - t0 - (timers.t["loop"] - loop0)
 
-    ev.simulate = simulate_timed
+        return timed
+
+    ev.simulate = around_loop(saved["ev.simulate"])
+    saved["kernel.simulate_pruned"] = kernel.simulate_pruned
+    kernel.simulate_pruned = around_loop(saved["kernel.simulate_pruned"])
     if name == "after":
         kernel._compiled = timers.wrap("loop", saved["kernel._compiled"])
     else:
@@ -189,6 +196,7 @@ def engine(name, timers):
     finally:
         kernel._compiled = saved["kernel._compiled"]
         kernel.simulate_compiled = saved["kernel.simulate_compiled"]
+        kernel.simulate_pruned = saved["kernel.simulate_pruned"]
         ev.candidate_template = saved["ev.candidate_template"]
         ev.assemble = saved["ev.assemble"]
         ev.SEARCH_ERROR = saved["ev.SEARCH_ERROR"]
@@ -284,7 +292,7 @@ _mn_alone_c = numba.njit(fastmath=False, nogil=True)(_mn_alone)
 
 def measured_mn_floor(reps, params):
     """ns per MN lane when the loop's MN update runs alone on L1-resident data (no step, no synapses)."""
-    n = 3 * kernel.PAD
+    n = 48  # a pool's worth of lanes (not tied to the padding: too few lanes would time the loop's latency)
     rng = np.random.default_rng(0)
     u, v, isyn = rng.uniform(0, 0.1, n), rng.uniform(0, 0.1, n), np.zeros(n)
     s = np.zeros(n, dtype=np.bool_)
@@ -308,6 +316,7 @@ def main(argv=None):
     dofs = P.moving_dofs(clip, P.clip_dofs("walk", args.quick))
     tasks = {d: make_task(clip, d) for d in dofs}
     opts = dict(search="paper", eps=P.EPS, limit=P.LIMIT, seed=P.SEED)
+    engine_opts = {"after": opts, "before": dict(opts, prune=False)}  # the old search simulated every candidate whole
     print(f"{NAME}: {len(dofs)} DOFs of the first {clip.duration:.2f} s of walk, {reps} round(s)")
 
     timers = Timers()
@@ -316,7 +325,7 @@ def main(argv=None):
     ev.candidate_batch.cache_clear()
     for name in ("after", "before"):  # warm-up (as timings.py): compiles the loops, builds the first graphs
         with engine(name, timers):
-            fit_dof(tasks[dofs[0]], **opts)
+            fit_dof(tasks[dofs[0]], **engine_opts[name])
     timers.take()
     runs = {name: {d: [] for d in dofs} for name in ("after", "before")}
     parts = {name: {d: None for d in dofs} for name in ("after", "before")}
@@ -328,7 +337,7 @@ def main(argv=None):
             for name in ("after", "before") if (r + dofs.index(d)) % 2 == 0 or r == 0 else ("before", "after"):
                 with engine(name, timers):
                     t0 = time.perf_counter()
-                    res = fit_dof(tasks[d], **opts)
+                    res = fit_dof(tasks[d], **engine_opts[name])
                     dt = time.perf_counter() - t0
                 split = timers.take()
                 runs[name][d].append(dt)
@@ -364,12 +373,16 @@ def main(argv=None):
     tdT = np.ascontiguousarray(td.T)
     th0 = np.full(B, float(task.reference[0]))
     rows = np.arange(B, dtype=np.int64)
-    new = kernel._compiled(td, rows, th0, net.kernel, True)
+    none = kernel._NO_REF  # no reference: whole runs
+    new = kernel._compiled(td, rows, th0, net.kernel, True, none, 0, none)[:2]
     old = baseline_loop(tdT, th0, net.kernel, True)
+    # the same candidates as the search meets them, pruned: the share of candidate-steps that still run
+    _, _, steps = kernel.simulate_pruned(net, task.target, task.reference, keep=8, theta0=float(task.reference[0]))
+    steps_share = float(steps.sum() / (len(steps) * task.target.size))
     loop_identical = bool(np.array_equal(new[0], old[0].T) and np.array_equal(new[1], old[1]))
     loop_t = {"after": [], "before": []}
     for _ in range(3 if args.quick else 9):
-        for name, fn in (("after", lambda: kernel._compiled(td, rows, th0, net.kernel, False)),
+        for name, fn in (("after", lambda: kernel._compiled(td, rows, th0, net.kernel, False, none, 0, none)),
                          ("before", lambda: baseline_loop(tdT, th0, net.kernel, False))):
             t0 = time.perf_counter()
             fn()
@@ -397,7 +410,8 @@ def main(argv=None):
                                                  for p in (*PARTS, "other")))
     lines += [f"the loop alone on {B} candidates x {n_steps} steps ({big}'s search; identical: {loop_identical}):",
               f"  after {ns['after']:.1f} ns per candidate-step, before {ns['before']:.1f} ns "
-              f"({ns['before'] / ns['after']:.2f}x)",
+              f"({ns['before'] / ns['after']:.2f}x); pruned as in the search, {100 * steps_share:.0f}% of its "
+              "candidate-steps run",
               f"one candidate-step: {c['neurons_total']:.1f} neurons (" +
               ", ".join(f"{k} {v:.2f}" for k, v in c["neurons"].items()) + f"), {c['synapses']:.1f} synapses "
               f"({c['active_synapses']:.2f} active), {c['facilitation_groups']:.2f} facilitation groups, "
@@ -419,7 +433,7 @@ def main(argv=None):
                                "same_results": same, "found": found["after"],
                                "target_ms": TARGET_MS, "reached": after["median_s"] * 1e3 <= TARGET_MS},
             "loop": {"ns_per_candidate_step": ns, "ratio": ns["before"] / ns["after"], "identical": loop_identical,
-                     "times_s": loop_t},
+                     "times_s": loop_t, "pruned_steps_share": steps_share},
             "per_candidate_step": c, "limit_estimate": lim, "cpu_mhz": mhz,
             "mn_update_alone_ns_per_mn": floor_mn, "mn_update_alone_ns_per_candidate_step": floor_ns,
             "table": table}

@@ -51,7 +51,7 @@ from snnctl.errors import SearchError
 from snnctl.lang import format_word, genome_to_word, validate_genome
 from snnctl.lang.genome import POOL_SIZES
 from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, MAX_LEAD, check_drive
-from snnctl.search.evaluate import evaluate
+from snnctl.search.evaluate import evaluate, evaluate_pruned
 from snnctl.search.reconstruct import lag_seconds
 from snnctl.search.screen import FINALISTS, screen_plan, screen_task
 from snnctl.search.task import with_drive
@@ -67,9 +67,9 @@ SEARCHES = ("refine", "paper")
 #: The settings each search implies (``fit_dof`` options left as ``None`` take these).
 SEARCH_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"eps": 0.08, "limit": 270, "neighbourhood": "paper", "units": "absolute", "tune": False,
-              "drive": "staircase", "lead": 0.0, "screen": False},
+              "drive": "staircase", "lead": 0.0, "screen": False, "prune": True},
     "refine": {"eps": 0.0, "limit": 270, "neighbourhood": "refine", "units": "range", "tune": True,
-               "drive": DEFAULT_DRIVE, "lead": DEFAULT_LEAD, "screen": None},
+               "drive": DEFAULT_DRIVE, "lead": DEFAULT_LEAD, "screen": None, "prune": False},
 }
 
 #: Bounds of the continuous genes (factors of the model's k_in and step).
@@ -85,6 +85,8 @@ _LEAD_STEPS = (-0.03, -0.02, -0.01, 0.01, 0.02, 0.035, 0.05, 0.08, 0.12)
 _LEAD_MORE = (0.05, 0.1, 0.2, 0.35)
 #: Leads whose whole-clip error is within this fraction of the best are told apart by their lag.
 _LAG_TIE = 0.01
+#: Pruning keeps this many genomes beyond the parents exact (see fit_dof's ``prune``).
+_PRUNE_KEEP = 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -262,7 +264,7 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
             params: Params | None = None, start: Sequence[int] = START,
             should_stop: Callable[[], bool] | None = None, batched: bool = True,
             error: Callable | None = None, drive: str | None = None, lead: float | None = None,
-            screen: bool | None = None) -> FitResult:
+            screen: bool | None = None, prune: bool | None = None) -> FitResult:
     """Search the controller that best reproduces one DOF.
 
     Parameters
@@ -300,6 +302,14 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         least :data:`~snnctl.search.screen.SCREEN_MIN_S`; ``paper``: never, Algorithm 2 as printed),
         ``True`` always (at least two windows), ``False`` never.
         The returned error and θ are always the whole clip's; ``trace`` holds the windows' errors.
+    prune : bool, optional
+        Cut a candidate's simulation in the discrete phase as soon as its error so far shows it cannot rank
+        among the parents and the next :data:`_PRUNE_KEEP` genomes (one clip, the reference backend, the default
+        error, batched). The search's choices, result and ``n_evaluated`` are exactly those without pruning (a
+        genome that is needed as a parent after all is simulated whole first); only a cut genome's ``trace``
+        error is a lower bound of its ERR. ``None`` takes the search's: ``paper`` prunes (its staircase-driven
+        candidates differ widely, most are cut early: 1.3× faster per DOF), ``refine`` does not (its candidates'
+        errors are close, so few are cut early: no faster, measured).
 
     Returns
     -------
@@ -309,6 +319,8 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
                            lead=lead)
     if screen is None:
         screen = opts["screen"]
+    if prune is None:
+        prune = opts["prune"]
     eps, limit, nb = opts["eps"], opts["limit"], opts["neighbourhood"]
     if params is None:
         params = ABSOLUTE_PARAMS if opts["units"] == "absolute" else DEFAULT_PARAMS
@@ -336,18 +348,46 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
     trace: list = []
     record: list = []  # (error, order, genome) sorted ascending
     parents: set = set()
+    # pruned candidates: their errors are lower bounds, all above the best len(parents) + _PRUNE_KEEP exact ones
+    pruning = (prune and not screened and error is None and batched and backend == "reference"
+               and not hasattr(task, "members"))
+    pruned: dict[tuple, int] = {}  # genome -> its place in trace, while its error is a lower bound
 
     def run(generation: list) -> None:
-        errs, th = evaluate([(g, 1.0, 1.0) for g in generation], task, seed=seed, params=params,
-                            backend=backend, batched=batched, error=error)
-        for g, e, row in zip(generation, errs, th):
+        if pruning:
+            keep = len(parents) + _PRUNE_KEEP
+            best = [e for e, _, g in record if g not in pruned][:keep]  # exact errors only
+            errs, th, whole = evaluate_pruned(generation, task, keep=keep, best=best, seed=seed, params=params)
+        else:
+            errs, th = evaluate([(g, 1.0, 1.0) for g in generation], task, seed=seed, params=params,
+                                backend=backend, batched=batched, error=error)
+            whole = np.ones(len(generation), dtype=bool)
+        for g, e, row, ok in zip(generation, errs, th, whole):
             e = float(e)
             errors[g] = e
             trace.append((g, e))
+            if not ok:
+                pruned[g] = len(trace) - 1
             bisect.insort(record, (e, len(trace), g))
             if g == record[0][2]:
                 thetas.clear()
                 thetas[g] = row
+
+    def next_parent() -> tuple | None:
+        """The best genome not yet a parent, by its exact error: pruned genomes ahead of it are simulated whole
+        first (lowest bound first, a few at a time), until the first non-parent in the record is exact."""
+        while True:
+            g = next((g for _, _, g in record if g not in parents), None)
+            if g not in pruned:
+                return g
+            todo = [c for _, _, c in record if c in pruned][:_PRUNE_KEEP]
+            errs, _ = evaluate([(c, 1.0, 1.0) for c in todo], task, seed=seed, params=params, backend=backend)
+            for c, e in zip(todo, errs):
+                i = pruned.pop(c)
+                record.remove((errors[c], i + 1, c))
+                errors[c] = float(e)
+                trace[i] = (c, float(e))
+                bisect.insort(record, (float(e), i + 1, c))
 
     run([start])
     generations = 1
@@ -362,7 +402,7 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         if should_stop is not None and should_stop():
             stopped = "cancelled"
             break
-        parent = next((g for _, _, g in record if g not in parents), None)
+        parent = next_parent()
         if parent is None:
             stopped = "exhausted"
             break

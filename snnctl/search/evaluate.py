@@ -29,7 +29,8 @@ from snnctl.network import genome_graph, word_to_graph
 from snnctl.sim import DEFAULT_PARAMS, Params, simulate
 from snnctl.sim.reference import Batch, Template, assemble, graph_template
 
-__all__ = ["Candidate", "candidate_template", "candidate_batch", "evaluate", "evaluate_genomes", "simulate_controller"]
+__all__ = ["Candidate", "candidate_template", "candidate_batch", "evaluate", "evaluate_pruned", "evaluate_genomes",
+           "simulate_controller"]
 
 #: A candidate controller: ``(genome, gain, speed)`` or ``(genome, gain, speed, lead)`` (its own drive lead, s).
 Candidate = tuple
@@ -106,6 +107,43 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
                            for i, k in enumerate(keys)])
     errs = np.asarray(SEARCH_ERROR(task.reference, theta) if error is None else error(task, theta), dtype=float)
     return errs, theta
+
+
+def evaluate_pruned(genomes: Sequence[Sequence[int]], task: Any, *, keep: int, best: Sequence[float] = (),
+                    seed: int = 0, params: Params = DEFAULT_PARAMS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`evaluate_genomes` on the compiled engine, cutting every run that cannot rank among the ``keep`` best.
+
+    A run stops as soon as its summed distance to the reference exceeds that of the ``keep``-th best whole
+    run known — of the errors ``best`` (earlier exact ERRs on this task) and of this batch's genomes before it
+    (:func:`snnctl.sim.kernel.simulate_pruned`) — so at least ``keep`` exact errors are below every cut one.
+    Returns ``(errors, theta, whole)``: where ``whole`` is true the error and θ are exactly
+    :func:`evaluate_genomes`'s (default ERR); where false the error is a lower bound of the true one (θ is NaN
+    after the cut). ``task`` is one clip (no family, no screening windows).
+
+    >>> from snnctl.motion import load_bundled
+    >>> from snnctl.search.task import make_task
+    >>> task = make_task(load_bundled("walk"), "RightKnee.z")
+    >>> gs = [(0, 0, 0, 0, 0, n, n) for n in (1, 50, 10, 35)]
+    >>> err, _, whole = evaluate_pruned(gs, task, keep=1)
+    >>> full, _ = evaluate_genomes(gs, task)
+    >>> bool(np.all(err[whole] == full[whole]) and np.all(err[~whole] < full[~whole]))
+    True
+    """
+    from snnctl.sim.kernel import simulate_pruned
+
+    if hasattr(task, "members") or hasattr(task, "windows"):
+        raise SearchError("evaluate_pruned takes one clip's task (not a family or screening windows)")
+    keys = [(tuple(map(int, g)), int(seed), 1.0, 1.0, float(task.scale), params) for g in genomes]
+    ref = np.asarray(task.reference, dtype=float)
+    n, rng = ref.size, float(ref.max() - ref.min())
+    net = candidate_batch(tuple(keys))
+    theta, sums, steps = simulate_pruned(net, task.target, ref, keep=keep,
+                                         best=[float(e) * rng * n for e in best], theta0=float(ref[0]))
+    whole = steps == n
+    errs = sums / n / rng  # a lower bound where cut
+    if whole.any():
+        errs[whole] = SEARCH_ERROR(ref, theta[whole])
+    return errs, theta, whole
 
 
 def _evaluate_windows(cands, task, *, seed, params, backend, batched, error):

@@ -20,7 +20,17 @@ How it is fast without changing a value:
 * **a vectorised MN update.** The motor neurons are a branch-free loop over contiguous arrays (element-wise
   IEEE operations: the same in SIMD lanes), the + MNs then the - MNs, so the joint's count is two integer sums
   (exact in any order); their spikes are stored only when something reads them (the record, or an MN that is
-  presynaptic).
+  presynaptic). Each pool is padded with MNs at rest to a whole number of the loop's iterations (:data:`PAD`:
+  8 MNs, two 4-double AVX2 vectors, as the compiler unrolls it), so there is no scalar remainder and few idle
+  lanes (52 lanes for 43 MNs on a search's candidates, against 63 with 16 a pool).
+
+The loop is bound by the number of operations per step, not by the step's chain of dependent operations
+(MN count -> θ -> eN -> synapses -> MN): running two controllers side by side in one step loop, so the CPU
+could overlap their chains, measured no faster. The MN update is about half of a step.
+
+:func:`simulate_pruned` runs the same loop with a reference: each run also sums its distance to it and stops
+once that sum shows it cannot rank among the ``keep`` closest (the search's pruning, see
+:func:`snnctl.search.astar.fit_dof`); a run that is not cut is bit for bit the same.
 
 The compiled code is cached on disk (numba's ``cache=True``; ``NUMBA_CACHE_DIR`` chooses where), so a machine
 compiles it once; :func:`ensure_compiled` compiles (or loads) it explicitly, e.g. to tell the user.
@@ -40,7 +50,7 @@ os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(os.environ.get("XDG_CACHE_
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["simulate_compiled", "ensure_compiled", "is_compiled"]
+__all__ = ["simulate_compiled", "simulate_pruned", "ensure_compiled", "is_compiled"]
 
 
 def _mn_update(u: np.ndarray, v: np.ndarray, isyn: np.ndarray, s: np.ndarray, du: float, dv: float,
@@ -72,10 +82,13 @@ def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a
                 f: np.ndarray, hsrc: np.ndarray, h: np.ndarray, d_PSI: float, U_PSI: float, g_max: float,
                 jstep: float, u: np.ndarray, v: np.ndarray, isyn: np.ndarray, s: np.ndarray,
                 touched: np.ndarray, theta: np.ndarray, spk: np.ndarray, glob: np.ndarray,
-                want_spikes: bool) -> None:
+                want_spikes: bool, ref: np.ndarray, bound: float) -> tuple[int, float]:
     """One controller's whole run on its own arrays: its eN, dN, PSI, then its MNs, the ``n_plus`` first of sign
     +1 (an MN's place changes none of its operations, and the count is an exact integer); ``glob`` is -1 at the
-    pools' padding."""
+    pools' padding.
+
+    With a reference ``ref`` (one value per step; empty: none) the run also sums ``|θ[n] - ref[n]|`` and stops
+    as soon as the sum exceeds ``bound``; returns ``(steps run, sum)`` (the whole run and 0 without ``ref``)."""
     ne, nd, npsi, nm = sizes[0], sizes[1], sizes[2], sizes[3]
     d0 = ne
     p0 = ne + nd
@@ -108,8 +121,14 @@ def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a
     for i in range(m0):
         kk = 0 if i < d0 else (1 if i < p0 else 2)
         ldu[i], ldv[i], lvth[i] = kt[kk, 0], kt[kk, 1], kt[kk, 2]
+    prune = ref.shape[0] > 0
+    acc = 0.0
     for n in range(td.shape[0]):
         theta[n] = th
+        if prune:
+            acc += abs(th - ref[n])
+            if acc > bound:
+                return n + 1, acc
         # 1. neurons: u = u*d_u; u = u + isyn; u = u + I; v = v*d_v; v = v + u; spike; reset
         e = td[n] - th
         dth = th - thp
@@ -161,16 +180,35 @@ def _controller(td: np.ndarray, th0: float, sizes: np.ndarray, kt: np.ndarray, a
         # 3. joint: θ_prev = θ; θ = θ + Δ*count
         thp = th
         th = th + jstep * float(cnt)
+    return td.shape[0], acc
 
 
 _controller_c = numba.njit(cache=True, fastmath=False, nogil=True)(_controller)
 
-#: MNs per vector-loop iteration of _mn_update (4 doubles a vector, unrolled 4 times): each pool is padded to it.
-PAD = 16
+#: A run is cut when its sum exceeds the keep-th best by this relative margin: far above the rounding of a
+#: sequential sum against NumPy's pairwise one (about n_steps · 1e-16), so a cut run is truly worse.
+PRUNE_MARGIN = 1e-9
 
 
-def _loop(td: np.ndarray, rows: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool
-          ) -> tuple[np.ndarray, np.ndarray]:
+def _insert(kbest: np.ndarray, x: float) -> None:
+    """Insert ``x`` into the ascending ``kbest`` (dropping its largest value) if it is smaller than that."""
+    i = kbest.shape[0] - 1
+    if not x < kbest[i]:
+        return
+    while i > 0 and kbest[i - 1] > x:
+        kbest[i] = kbest[i - 1]
+        i -= 1
+    kbest[i] = x
+
+
+_insert_c = numba.njit(cache=True, fastmath=False, nogil=True)(_insert)
+
+#: MNs per vector-loop iteration of _mn_update (4 doubles a vector, unrolled twice): each pool is padded to it.
+PAD = 8
+
+
+def _loop(td: np.ndarray, rows: np.ndarray, theta0: np.ndarray, k: Any, want_spikes: bool, ref: np.ndarray,
+          keep: int, best: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     B = rows.shape[0]
     n_steps = td.shape[1]
     N = k.du.shape[0]
@@ -212,6 +250,12 @@ def _loop(td: np.ndarray, rows: np.ndarray, theta0: np.ndarray, k: Any, want_spi
     u, v, isyn = np.zeros(nmax), np.zeros(nmax), np.zeros(nmax)
     s = np.zeros(nmax, dtype=np.bool_)
     touched = np.zeros(smax, dtype=np.int64)
+    # pruning: the `keep` smallest whole-run sums so far (the caller's `best`, then this batch's), ascending
+    sums = np.zeros(B)
+    done = np.full(B, n_steps, dtype=np.int64)
+    kbest = np.full(max(keep, 1), np.inf)
+    for x in best:
+        _insert_c(kbest, x)
     for b in range(B):
         # the controller's own layout: its eN, dN and PSI ranges, then its MNs of sign +1, then the others
         m = 0
@@ -279,12 +323,18 @@ def _loop(td: np.ndarray, rows: np.ndarray, theta0: np.ndarray, k: Any, want_spi
             v[i] = 0.0
             isyn[i] = 0.0
             s[i] = False
-        _controller_c(td[rows[b]], theta0[b], sizes, k.kind_table, a[:nn], n_plus, optr[:ns + 1],
+        bound = kbest[-1] * (1.0 + PRUNE_MARGIN) if keep > 0 else np.inf
+        done[b], sums[b] = _controller_c(
+                      td[rows[b]], theta0[b], sizes, k.kind_table, a[:nn], n_plus, optr[:ns + 1],
                       spost[:qn], sW[:qn], sfg[:qn], sh[:qn], ssrc[:ns], fpre[:g_hi - g_lo], fd[:g_hi - g_lo],
                       fU[:g_hi - g_lo], fm[:g_hi - g_lo], f[:g_hi - g_lo], hsrc[:h_hi - h_lo], h[:h_hi - h_lo],
                       k.d_PSI, k.U_PSI, k.g_max, k.jstep[b], u[:nn], v[:nn], isyn[:nn], s[:nn], touched,
-                      theta[b], spk, glob[:nn], want_spikes)
-    return theta, spk
+                      theta[b], spk, glob[:nn], want_spikes, ref, bound)
+        if done[b] < n_steps:
+            theta[b, done[b]:] = np.nan
+        elif keep > 0:
+            _insert_c(kbest, sums[b])
+    return theta, spk, sums, done
 
 
 
@@ -322,5 +372,48 @@ def simulate_compiled(net: Any, theta_d: Any, *, theta0: Any = None, spikes: boo
         td, rows = np.ascontiguousarray(theta_d), np.arange(B, dtype=np.int64)
     th0 = np.array(np.broadcast_to(np.asarray(theta_d[:, 0] if theta0 is None else theta0, dtype=np.float64),
                                    (B,)))
-    theta, spk = _compiled(td, rows, th0, net.kernel, bool(spikes))
+    theta, spk, _, _ = _compiled(td, rows, th0, net.kernel, bool(spikes), _NO_REF, 0, _NO_REF)
     return {"theta": theta, "spikes": spk if spikes else None}
+
+
+_NO_REF = np.zeros(0)
+
+
+def simulate_pruned(net: Any, theta_d: Any, reference: Any, *, keep: int, best: Any = (), theta0: Any = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run ``net`` like :func:`simulate_compiled`, cutting every run that cannot be among the ``keep`` closest.
+
+    Each controller's run sums ``|θ[n] - reference[n]|`` as it goes; it stops as soon as the sum exceeds the
+    ``keep``-th smallest whole-run sum known — of ``best`` (sums of earlier runs, e.g. an earlier generation's)
+    and of this batch's controllers before it — by more than :data:`PRUNE_MARGIN`. The θ of a run that was
+    not cut is bit for bit :func:`simulate_compiled`'s; a cut run's θ is NaN from the step after the cut.
+
+    Returns ``(theta (B, n_steps), sums (B,), steps (B,))``: a run with ``steps == n_steps`` is whole (its sum
+    is the sequential sum of its distances); a cut run's sum is a lower bound of its whole-run sum.
+
+    >>> from snnctl.lang import genome_to_word
+    >>> from snnctl.network import word_to_graph
+    >>> from snnctl.sim.reference import compile_batch
+    >>> net = compile_batch([word_to_graph(genome_to_word([0, 0, 0, 0, 0, n, n])) for n in (1, 50, 5)])
+    >>> ref = np.linspace(0.0, 0.3, 500)
+    >>> theta, sums, steps = simulate_pruned(net, np.full(500, 0.3), ref, keep=1, theta0=0.0)
+    >>> steps.tolist(), bool(np.isnan(theta[1, -1]))  # the second is cut once it is worse than the first
+    ([500, 248, 500], True)
+    >>> full = simulate_compiled(net, np.full((3, 500), 0.3), theta0=0.0, spikes=False)["theta"]
+    >>> bool(np.array_equal(theta[[0, 2]], full[[0, 2]])), bool(sums[1] > sums[0])
+    (True, True)
+    """
+    theta_d = np.asarray(theta_d, dtype=np.float64)
+    B, n_steps = theta_d.shape if theta_d.ndim == 2 else (net.n_ctrl, theta_d.shape[0])
+    if theta_d.ndim == 1 or (B > 1 and theta_d.strides[0] == 0):
+        td, rows = np.ascontiguousarray(theta_d.reshape(-1, n_steps)[:1]), np.zeros(B, dtype=np.int64)
+    else:
+        td, rows = np.ascontiguousarray(theta_d), np.arange(B, dtype=np.int64)
+    ref = np.ascontiguousarray(reference, dtype=np.float64)
+    if ref.shape != (n_steps,) or int(keep) < 1:
+        raise ValueError(f"simulate_pruned: reference must have shape ({n_steps},) and keep >= 1; got "
+                         f"{ref.shape} and {keep!r}")
+    th0 = np.array(np.broadcast_to(np.asarray(td[rows, 0] if theta0 is None else theta0, dtype=np.float64), (B,)))
+    theta, _, sums, steps = _compiled(td, rows, th0, net.kernel, False, ref, int(keep),
+                                      np.asarray(best, dtype=np.float64).reshape(-1))
+    return theta, sums, steps

@@ -69,10 +69,11 @@ def test_best_first_logic_on_a_known_landscape(monkeypatch, knee):
 
 def test_limit_is_exact_and_eps_stops(monkeypatch, knee):
     monkeypatch.setattr(astar, "evaluate", _Fake((1, 1, 1, 1, 1, 50, 50)))
-    r = fit_dof(knee, search="paper", eps=0.0, limit=270)
+    # (a fake error landscape has no simulation to cut: prune=False sends every generation to it)
+    r = fit_dof(knee, search="paper", eps=0.0, limit=270, prune=False)
     assert r.n_evaluated == 270 and r.stopped == "limit" and r.n_generations == 3
     monkeypatch.setattr(astar, "evaluate", _Fake(START))
-    r = fit_dof(knee, search="paper", eps=0.05, limit=270)
+    r = fit_dof(knee, search="paper", eps=0.05, limit=270, prune=False)
     assert r.n_evaluated == 1 and r.stopped == "eps"
 
 
@@ -84,7 +85,7 @@ def test_refine_expands_wide_once_then_by_single_value_changes(monkeypatch, knee
     assert all(len(c) <= 17 for c in fake.calls[2:]) and r.n_evaluated == 270
     # the paper's neighbourhood never changes a pool size alone, so only refinement reaches the optimum
     assert r.genome == (1, 0, 1, 0, 0, 35, 20) and r.error == pytest.approx(0.01)
-    p = fit_dof(knee, search="paper", eps=0.0)
+    p = fit_dof(knee, search="paper", eps=0.0, prune=False)
     assert p.error > r.error
 
 
