@@ -16,6 +16,13 @@ medians, lag). Then transfer to similar unseen motion:
 * CMU: controllers fitted on the bundled 4-s excerpt of 01_01 drive the held-out 8-s excerpt (the same subject
   and trial — no second trial is available here).
 
+Each transfer row also carries a yardstick that is not an SNN: the **learned segment shape**, the
+least-squares mean shape ``h(τ)`` of one DOF's motion between consecutive triggers in normalised segment time
+(``θ(t) = θ_k + (θ_{k+1} - θ_k) h((t - t_k) / (t_{k+1} - t_k))``, :data:`SHAPE_BINS` bins), fitted on the same
+clips as the controllers and applied to the same target triggers. It is the simplest in-betweener that learns
+from the fitted clips, so its own-fit/transfer ratio says how much of the transfer criterion any per-DOF,
+trigger-driven method can meet on these clips.
+
 Run: ``python validation/generalisation.py [--out DIR] [--quick]``
 """
 
@@ -81,6 +88,73 @@ def pooled(rows):
     return out
 
 
+#: Bins of the learned segment shape (the transfer yardstick, see the module docstring).
+SHAPE_BINS = 20
+
+
+def _segments(triggers, t):
+    k = np.clip(np.searchsorted(triggers.times, t, side="right") - 1, 0, len(triggers.times) - 2)
+    tau = np.clip((t - triggers.times[k]) / np.diff(triggers.times)[k], 0.0, 1.0)
+    return k, tau
+
+
+def segment_shape_fit(tasks, bins=SHAPE_BINS):
+    """The least-squares shape ``h`` (one value per bin of τ) of the tasks' motion between their triggers.
+
+    >>> from snnctl.search.task import task_from_track
+    >>> t = np.arange(0, 1.001, 1e-3)
+    >>> task = task_from_track("x", t, np.sin(np.pi * t) ** 2)
+    >>> h = segment_shape_fit([task], bins=4)
+    >>> bool(np.all(np.diff(h[:2]) > 0))
+    True
+    """
+    num, den = np.zeros(bins), np.zeros(bins)
+    for task in tasks:
+        k, tau = _segments(task.triggers, task.t)
+        b = np.minimum((tau * bins).astype(int), bins - 1)
+        a = np.diff(task.triggers.values)[k]
+        np.add.at(num, b, a * (task.reference - task.triggers.values[k]))
+        np.add.at(den, b, a * a)
+    return num / np.maximum(den, 1e-300)
+
+
+def segment_shape(triggers, t, h):
+    """The in-betweener of ``h`` through ``triggers`` at times ``t`` (``h`` read linearly between bin centres)."""
+    k, tau = _segments(triggers, np.clip(t, triggers.times[0], triggers.times[-1]))
+    n = len(h)
+    hh = np.interp(tau, np.r_[0.0, (np.arange(n) + 0.5) / n, 1.0], np.r_[0.0, h, 1.0])
+    return triggers.values[k] + np.diff(triggers.values)[k] * hh
+
+
+def shape_yardstick(sources, target, dofs):
+    """The learned segment shape fitted on ``sources`` (motions) and on ``target`` itself, scored on ``target``."""
+    from snnctl.errors import MotionError
+    from snnctl.motion.drive import drive_signal
+    from snnctl.motion.error import SEARCH_ERROR
+    from snnctl.search.task import make_task
+
+    own, moved, pchip = [], [], []
+    for d in dofs:
+        tt = make_task(target, d)
+        fitted = []
+        for m in sources:
+            try:
+                fitted.append(make_task(m, d))
+            except MotionError:  # the DOF does not move in this source
+                pass
+
+        def err(x):
+            return float(SEARCH_ERROR(tt.reference, x[None, :])[0])
+        own.append(err(segment_shape(tt.triggers, tt.t, segment_shape_fit([tt]))))
+        moved.append(err(segment_shape(tt.triggers, tt.t, segment_shape_fit(fitted))) if fitted else np.nan)
+        pchip.append(err(drive_signal(tt.triggers, tt.t, "pchip", 0.0)))
+    own, moved, pchip = map(np.array, (own, moved, pchip))
+    ok = np.isfinite(moved)
+    return {"bins": SHAPE_BINS, "mean_own": float(own[ok].mean()), "mean_transfer": float(moved[ok].mean()),
+            "ratio": float(moved[ok].mean() / own[ok].mean()),
+            "transfer_beats_pchip": float(np.mean(moved[ok] < pchip[ok])), "n_dofs": int(ok.sum())}
+
+
 def own_fit(name, motion, args, dofs=None):
     cs = fit_character(motion, dofs=dofs if dofs is not None else dofs_of(motion, args.quick),
                        workers=args.workers, progress=False, seed=P.SEED)
@@ -126,9 +200,12 @@ def main(argv=None):
         p = np.array([rt["dofs"][d]["pchip"] for d in common])
         transfer[held] = {"fitted_on": fam.motion, "n_dofs": len(common), "mean_transfer": float(t.mean()),
                           "mean_own": float(o.mean()), "ratio": float(t.mean() / o.mean()),
-                          "transfer_beats_pchip": float(np.mean(t < p)), "own_beats_pchip": float(np.mean(o < p))}
+                          "transfer_beats_pchip": float(np.mean(t < p)), "own_beats_pchip": float(np.mean(o < p)),
+                          "segment_shape": shape_yardstick(family, target, common)}
+        ys = transfer[held]["segment_shape"]
         print(f"  transfer -> {held}: ERR {t.mean():.4f} vs own {o.mean():.4f} (x{t.mean() / o.mean():.2f}); "
-              f"beats PCHIP on {np.mean(t < p):.0%}", flush=True)
+              f"beats PCHIP on {np.mean(t < p):.0%}; learned segment shape x{ys['ratio']:.2f}, "
+              f"beats PCHIP on {ys['transfer_beats_pchip']:.0%}", flush=True)
     src, dst = load("cmu_01_01"), load("cmu_01_01_test")
     dofs = dofs_of(dst, args.quick)
     cs_src, _ = own_fit("cmu_01_01", src, args, dofs)
@@ -141,9 +218,12 @@ def main(argv=None):
     transfer["cmu_01_01_test"] = {"fitted_on": "cmu_01_01", "n_dofs": len(common), "mean_transfer": float(t.mean()),
                                   "mean_own": float(o.mean()), "ratio": float(t.mean() / o.mean()),
                                   "transfer_beats_pchip": float(np.mean(t < p)),
-                                  "own_beats_pchip": float(np.mean(o < p))}
+                                  "own_beats_pchip": float(np.mean(o < p)),
+                                  "segment_shape": shape_yardstick([src], dst, common)}
+    ys = transfer["cmu_01_01_test"]["segment_shape"]
     print(f"  transfer cmu_01_01 -> cmu_01_01_test: ERR {t.mean():.4f} vs own {o.mean():.4f}; beats PCHIP on "
-          f"{np.mean(t < p):.0%}", flush=True)
+          f"{np.mean(t < p):.0%}; learned segment shape x{ys['ratio']:.2f}, beats PCHIP on "
+          f"{ys['transfer_beats_pchip']:.0%}", flush=True)
 
     held = pooled_rows["held_out"]
     holds = {f"beats_{b}": held[f"snn_beats_{b}"] >= v for b, v in TARGETS.items()}
@@ -169,8 +249,10 @@ def main(argv=None):
     ax.legend(fontsize=8, loc="upper right")
     ax = axes[1]
     names = list(transfer)
-    ax.bar(np.arange(len(names)) - 0.2, [transfer[n]["mean_own"] for n in names], 0.4, label="own fit")
-    ax.bar(np.arange(len(names)) + 0.2, [transfer[n]["mean_transfer"] for n in names], 0.4, label="transfer")
+    ax.bar(np.arange(len(names)) - 0.27, [transfer[n]["mean_own"] for n in names], 0.27, label="own fit")
+    ax.bar(np.arange(len(names)), [transfer[n]["mean_transfer"] for n in names], 0.27, label="transfer")
+    ax.bar(np.arange(len(names)) + 0.27, [transfer[n]["segment_shape"]["mean_transfer"] for n in names], 0.27,
+           label="learned segment shape, transferred (not an SNN)")
     ax.set_xticks(np.arange(len(names)), names, rotation=20, fontsize=8)
     ax.set_ylabel("mean per-sample ERR")
     ax.set_title("transfer to similar unseen motion (held-out member of a family fit)", fontsize=9)

@@ -216,7 +216,11 @@ def rows_generalisation(d):
     rows.append(("Transfer to similar unseen motion", "(ours) held-out member of a family fit (walker clips, "
                  "leave one out) and a second CMU excerpt: ≤ 1.25× own fit and beats PCHIP on ≥ 50 %",
                  "; ".join(f"{k}: ×{v['ratio']:.2f}, beats PCHIP {v['transfer_beats_pchip']:.0%}"
-                           for k, v in tr.items()),
+                           for k, v in tr.items())
+                 + ("" if not all("segment_shape" in v for v in tr.values()) else
+                    ". Yardstick, not an SNN: the learned segment shape (least squares on the same clips) "
+                    "transfers at " + ", ".join(f"×{v['segment_shape']['ratio']:.2f}" for v in tr.values())
+                    + " of its own fit"),
                  _yes(d["holds"]["transfer_ratio"] and d["holds"]["transfer_beats_pchip"])))
     return rows
 
