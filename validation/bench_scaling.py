@@ -4,7 +4,7 @@ Rows, all measured in this run on this machine (medians where repeated; the mach
 
 * **clip length** 1–60 s (a long capture: the held-out CMU 01_01 excerpt played forwards and backwards,
   :func:`params.long_clip`), three DOFs, one core: the default search (screening windows on clips of
-  6 s or more, :mod:`snnctl.search.screen`), the same search evaluating every candidate on the whole clip
+  12 s or more, :mod:`snnctl.search.screen`), the same search evaluating every candidate on the whole clip
   (``screen=False``; up to 20 s) with the ERR of both choices, the paper's search (Algorithm 2 as printed),
   and the paper's way of running it, one Brian2 run per candidate, **extrapolated** from the time of one run
   times the candidates the paper search evaluated;
