@@ -67,9 +67,9 @@ SEARCHES = ("refine", "paper")
 #: The settings each search implies (``fit_dof`` options left as ``None`` take these).
 SEARCH_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"eps": 0.08, "limit": 270, "neighbourhood": "paper", "units": "absolute", "tune": False,
-              "drive": "staircase", "lead": 0.0, "screen": False, "prune": True},
+              "drive": "staircase", "lead": 0.0, "screen": False},
     "refine": {"eps": 0.0, "limit": 270, "neighbourhood": "refine", "units": "range", "tune": True,
-               "drive": DEFAULT_DRIVE, "lead": DEFAULT_LEAD, "screen": None, "prune": False},
+               "drive": DEFAULT_DRIVE, "lead": DEFAULT_LEAD, "screen": None},
 }
 
 #: Bounds of the continuous genes (factors of the model's k_in and step).
@@ -87,6 +87,9 @@ _LEAD_MORE = (0.05, 0.1, 0.2, 0.35)
 _LAG_TIE = 0.01
 #: Pruning keeps this many genomes beyond the parents exact (see fit_dof's ``prune``).
 _PRUNE_KEEP = 8
+#: Whether each search prunes by default. Not a setting of the fit (the result is the same either way), so it is
+#: not among SEARCH_PRESETS, which controller files record.
+_PRUNES = {"paper": True, "refine": False}
 
 
 @dataclass(frozen=True, eq=False)
@@ -320,7 +323,7 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
     if screen is None:
         screen = opts["screen"]
     if prune is None:
-        prune = opts["prune"]
+        prune = _PRUNES[search]
     eps, limit, nb = opts["eps"], opts["limit"], opts["neighbourhood"]
     if params is None:
         params = ABSOLUTE_PARAMS if opts["units"] == "absolute" else DEFAULT_PARAMS
