@@ -71,6 +71,11 @@ def candidate_batch(keys: tuple) -> Batch:
     return assemble([candidate_template(*k) for k in keys], keys[0][-1])
 
 
+def _keys(cands: Sequence[tuple], task: Any, seed: int, params: Params) -> list[tuple]:
+    """The :func:`candidate_template` arguments of normalised candidates on ``task``."""
+    return [(c[0], int(seed), c[1], c[2], float(task.scale), params) for c in cands]
+
+
 def _run(keys: Sequence[tuple], target: np.ndarray, theta0: Any, params: Params, backend: str) -> np.ndarray:
     net = candidate_batch(tuple(keys))
     return simulate(net, target, params=params, backend=backend, theta0=theta0, spikes=False).theta
@@ -93,7 +98,7 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
     if hasattr(task, "windows"):  # screening windows: pooled over their scored samples (snnctl.search.screen)
         return _evaluate_windows(cands, task, seed=seed, params=params, backend=backend, batched=batched,
                                  error=error)
-    keys = [(c[0], int(seed), c[1], c[2], float(task.scale), params) for c in cands]
+    keys = _keys(cands, task, seed, params)
     theta0 = float(task.reference[0])
     target = task.target
     if any(len(c) > 3 and c[3] != task.lead for c in cands):  # a lead of its own: the drive read further ahead
@@ -133,7 +138,7 @@ def evaluate_pruned(genomes: Sequence[Sequence[int]], task: Any, *, keep: int, b
 
     if hasattr(task, "members") or hasattr(task, "windows"):
         raise SearchError("evaluate_pruned takes one clip's task (not a family or screening windows)")
-    keys = [(tuple(map(int, g)), int(seed), 1.0, 1.0, float(task.scale), params) for g in genomes]
+    keys = _keys([(tuple(map(int, g)), 1.0, 1.0) for g in genomes], task, seed, params)
     ref = np.asarray(task.reference, dtype=float)
     n, rng = ref.size, float(ref.max() - ref.min())
     net = candidate_batch(tuple(keys))

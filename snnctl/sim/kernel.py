@@ -364,19 +364,25 @@ def simulate_compiled(net: Any, theta_d: Any, *, theta0: Any = None, spikes: boo
 
     Returns the same dict (``theta`` (B, n_steps), ``spikes`` (n_steps, N) or ``None``); records no state.
     """
-    theta_d = np.asarray(theta_d, dtype=np.float64)
-    B, n_steps = theta_d.shape
-    if B > 1 and theta_d.strides[0] == 0:  # one input repeated for every controller: read, not copied B times
-        td, rows = np.ascontiguousarray(theta_d[:1]), np.zeros(B, dtype=np.int64)
-    else:
-        td, rows = np.ascontiguousarray(theta_d), np.arange(B, dtype=np.int64)
-    th0 = np.array(np.broadcast_to(np.asarray(theta_d[:, 0] if theta0 is None else theta0, dtype=np.float64),
-                                   (B,)))
+    td, rows, th0 = _inputs(theta_d, net.n_ctrl, theta0)
     theta, spk, _, _ = _compiled(td, rows, th0, net.kernel, bool(spikes), _NO_REF, 0, _NO_REF)
     return {"theta": theta, "spikes": spk if spikes else None}
 
 
 _NO_REF = np.zeros(0)
+
+
+def _inputs(theta_d: Any, n_ctrl: int, theta0: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The loop's inputs: the drive's rows, each controller's row index, and θ0 (default: its first desired
+    angle). One row for every controller ((n_steps,), or a broadcast view) is read, not copied B times."""
+    theta_d = np.asarray(theta_d, dtype=np.float64)
+    if theta_d.ndim == 1 or (n_ctrl > 1 and theta_d.strides[0] == 0):
+        td, rows = np.ascontiguousarray(theta_d.reshape(-1, theta_d.shape[-1])[:1]), np.zeros(n_ctrl, dtype=np.int64)
+    else:
+        td, rows = np.ascontiguousarray(theta_d), np.arange(n_ctrl, dtype=np.int64)
+    th0 = np.array(np.broadcast_to(np.asarray(td[rows, 0] if theta0 is None else theta0, dtype=np.float64),
+                                   (n_ctrl,)))
+    return td, rows, th0
 
 
 def simulate_pruned(net: Any, theta_d: Any, reference: Any, *, keep: int, best: Any = (), theta0: Any = None
@@ -403,17 +409,14 @@ def simulate_pruned(net: Any, theta_d: Any, reference: Any, *, keep: int, best: 
     >>> bool(np.array_equal(theta[[0, 2]], full[[0, 2]])), bool(sums[1] > sums[0])
     (True, True)
     """
-    theta_d = np.asarray(theta_d, dtype=np.float64)
-    B, n_steps = theta_d.shape if theta_d.ndim == 2 else (net.n_ctrl, theta_d.shape[0])
-    if theta_d.ndim == 1 or (B > 1 and theta_d.strides[0] == 0):
-        td, rows = np.ascontiguousarray(theta_d.reshape(-1, n_steps)[:1]), np.zeros(B, dtype=np.int64)
-    else:
-        td, rows = np.ascontiguousarray(theta_d), np.arange(B, dtype=np.int64)
+    td, rows, th0 = _inputs(theta_d, net.n_ctrl, theta0)
+    n_steps = td.shape[1]
     ref = np.ascontiguousarray(reference, dtype=np.float64)
     if ref.shape != (n_steps,) or int(keep) < 1:
-        raise ValueError(f"simulate_pruned: reference must have shape ({n_steps},) and keep >= 1; got "
-                         f"{ref.shape} and {keep!r}")
-    th0 = np.array(np.broadcast_to(np.asarray(td[rows, 0] if theta0 is None else theta0, dtype=np.float64), (B,)))
+        from snnctl.errors import ParameterError
+
+        raise ParameterError(f"simulate_pruned: reference must have shape ({n_steps},) and keep >= 1; got "
+                             f"{ref.shape} and {keep!r}")
     theta, _, sums, steps = _compiled(td, rows, th0, net.kernel, False, ref, int(keep),
                                       np.asarray(best, dtype=np.float64).reshape(-1))
     return theta, sums, steps
