@@ -4,8 +4,9 @@ Synthesize a motion from six keyframes
 
 What an animator does first: pose a few joints at a few times and let the controllers make the in-betweens.
 Each keyed DOF's keyframes are its trigger points; its fitted controller follows its own drive through them
-(by default the PCHIP interpolant, read a few tens of milliseconds ahead; for a controller fitted with
-Algorithm 1's staircase, between two keyframes the value of the next one), with its own scale, gain and speed. DOFs
+(by default the eased interpolant with the controller's own two tangents, read a few tens of milliseconds ahead;
+for a controller fitted with Algorithm 1's staircase, between two keyframes the value of the next one), with its
+own scale, gain and speed. DOFs
 without keyframes keep the rest pose. The same runs on the command line as
 ``snnctl synthesize walk.json keys.csv -o keys.bvh --report report/``.
 """

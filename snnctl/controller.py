@@ -48,16 +48,17 @@ class Controller:
         Its trigger points (s, radians), e.g. from a fit: the default drive of :meth:`to_brian2_script`.
     error : float, optional
         Its per-sample ERR on the motion it was fitted on.
-    drive, lead : str, float
-        The signal θd it was fitted with (:mod:`snnctl.motion.drive`): what :meth:`drive_signal` makes from
-        trigger points. Calling the controller takes θd samples directly, whatever they are.
+    drive, lead, ease : str, float, (float, float) or None
+        The signal θd it was fitted with (:mod:`snnctl.motion.drive`; ``ease`` for the ``"ease"`` drive only):
+        what :meth:`drive_signal` makes from trigger points. Calling the controller takes θd samples directly,
+        whatever they are.
     """
 
     def __init__(self, word: Any, *, seed: int = 0, gain: float = 1.0, speed: float = 1.0, scale: float = 1.0,
                  params: Params = DEFAULT_PARAMS, dof: str | None = None, triggers: Any = None,
-                 error: float | None = None, drive: str = "staircase", lead: float = 0.0) -> None:
+                 error: float | None = None, drive: str = "staircase", lead: float = 0.0, ease: Any = None) -> None:
         from snnctl.lang import format_word, parse_word
-        from snnctl.motion.drive import check_drive
+        from snnctl.motion.drive import check_drive, check_ease
 
         w = parse_word(word, source=f"controller {dof!r}" if dof else "<word>") if isinstance(word, str) else word
         self._word_obj = w
@@ -65,6 +66,7 @@ class Controller:
         self.seed, self.gain, self.speed, self.scale = int(seed), float(gain), float(speed), float(scale)
         self.params, self.dof, self.error = params, dof, error
         self.drive, self.lead = check_drive(drive, lead)
+        self.ease = check_ease(self.drive, ease)
         self.triggers = None if triggers is None else (tuple(map(float, triggers[0])), tuple(map(float, triggers[1])))
         self.graph = self.to_graph()  # checks the genes
 
@@ -107,7 +109,8 @@ class Controller:
         task = make_task(motion, dof, params=params, trigger_mode=trigger_mode)
         r = fit_dof(task, **search_options)
         return cls(r.word, seed=r.seed, gain=r.gain, speed=r.speed, scale=r.scale, params=params, dof=dof,
-                   triggers=(task.triggers.times, task.triggers.values), error=r.error, drive=r.drive, lead=r.lead)
+                   triggers=(task.triggers.times, task.triggers.values), error=r.error, drive=r.drive, lead=r.lead,
+                   ease=r.ease)
 
     @classmethod
     def from_file(cls, path: Any, dof: str) -> "Controller":
@@ -126,7 +129,7 @@ class Controller:
         """The controller of a :class:`~snnctl.search.ControllerEntry`."""
         return cls(entry.word, seed=entry.seed, gain=entry.gain, speed=entry.speed, scale=entry.scale,
                    params=params, dof=entry.dof, triggers=(entry.trigger_times, entry.trigger_values),
-                   error=entry.error, drive=entry.drive, lead=entry.lead)
+                   error=entry.error, drive=entry.drive, lead=entry.lead, ease=entry.ease)
 
     def to_entry(self) -> Any:
         """Its :class:`~snnctl.search.ControllerEntry` (for a :class:`~snnctl.search.ControllerSet` and its file).
@@ -140,7 +143,8 @@ class Controller:
         times, values = self.triggers if self.triggers else ((0.0, 1.0), (0.0, 0.5))
         return ControllerEntry(dof=self.dof or "controller", word=self.word, genome=self.genome, error=self.error,
                                trigger_times=tuple(times), trigger_values=tuple(values), seed=self.seed,
-                               gain=self.gain, speed=self.speed, scale=self.scale, drive=self.drive, lead=self.lead)
+                               gain=self.gain, speed=self.speed, scale=self.scale, drive=self.drive, lead=self.lead,
+                               ease=self.ease)
 
     # ------------------------------------------------------------------ use
     def drive_signal(self, times: Any, values: Any, t: Any) -> np.ndarray:
@@ -153,7 +157,7 @@ class Controller:
         from snnctl.motion import Triggers, drive_signal
 
         times, values = np.asarray(times, dtype=float), np.asarray(values, dtype=float)
-        return drive_signal(Triggers(times, values, np.full(len(times), -1)), t, self.drive, self.lead)
+        return drive_signal(Triggers(times, values, np.full(len(times), -1)), t, self.drive, self.lead, self.ease)
 
     def __call__(self, targets: Any, theta0: float | None = None, *, backend: str = "reference") -> np.ndarray:
         """θ (radians) on the grid of ``targets`` (desired angles, one per step of ``params.dt``).
@@ -175,7 +179,8 @@ class Controller:
 
     def _meta(self) -> dict:
         return {"dof": self.dof or "", "word": self.word, "genome": list(self.genome or []), "gain": self.gain,
-                "speed": self.speed, "scale": self.scale, "seed": self.seed, "drive": self.drive, "lead": self.lead}
+                "speed": self.speed, "scale": self.scale, "seed": self.seed, "drive": self.drive, "lead": self.lead,
+                **({} if self.ease is None else {"ease": list(self.ease)})}
 
     def to_nir(self, *, extensions: bool = False) -> Any:
         """Its :class:`nir.NIRGraph` (:func:`snnctl.export.nir.controller_to_nir`)."""

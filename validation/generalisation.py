@@ -16,7 +16,10 @@ medians, lag). Then transfer to similar unseen motion:
 * CMU: controllers fitted on the bundled 4-s excerpt of 01_01 drive the held-out 8-s excerpt (the same subject
   and trial — no second trial is available here).
 
-Each transfer row also carries a yardstick that is not an SNN: the **learned segment shape**, the
+Every own-fit row also carries the SNN's own drive alone: the eased interpolant through the same triggers with
+the ease fitted on the clip (lead 0), so the pooled rows say how often the SNN beats the signal it follows
+(``snn_beats_ease``). Each transfer row carries two yardsticks that are not an SNN: that drive alone (the ease
+fitted on the same clips as the controllers), and the **learned segment shape**, the
 least-squares mean shape ``h(τ)`` of one DOF's motion between consecutive triggers in normalised segment time
 (``θ(t) = θ_k + (θ_{k+1} - θ_k) h((t - t_k) / (t_{k+1} - t_k))``, :data:`SHAPE_BINS` bins), fitted on the same
 clips as the controllers and applied to the same target triggers. It is the simplest in-betweener that learns
@@ -69,6 +72,10 @@ def dofs_of(motion, quick):
 def pooled(rows):
     out = {"n_dofs": len(rows)}
     snn = np.array([r["snn"] for r in rows])
+    if all("ease" in r for r in rows):  # the SNN's own drive alone (see the module docstring)
+        ease = np.array([r["ease"] for r in rows])
+        out["mean_ease"], out["median_ease"] = float(ease.mean()), float(np.median(ease))
+        out["snn_beats_ease"] = float(np.mean(snn < ease))
     for m in METHODS:
         e = np.array([r[m] for r in rows])
         out[f"mean_{m}"], out[f"median_{m}"] = float(e.mean()), float(np.median(e))
@@ -126,8 +133,27 @@ def segment_shape(triggers, t, h):
     return triggers.values[k] + np.diff(triggers.values)[k] * hh
 
 
-def shape_yardstick(sources, target, dofs):
-    """The learned segment shape fitted on ``sources`` (motions) and on ``target`` itself, scored on ``target``."""
+def shape_alone(tasks_from, target_task):
+    """ERR on ``target_task`` of the learned segment shape alone, fitted on ``tasks_from``."""
+    from snnctl.motion.error import SEARCH_ERROR
+
+    x = segment_shape(target_task.triggers, target_task.t, segment_shape_fit(tasks_from))
+    return float(SEARCH_ERROR(target_task.reference, x[None, :])[0])
+
+
+def ease_alone(tasks_from, target_task):
+    """ERR on ``target_task`` of the eased interpolant alone (lead 0), its ease fitted on ``tasks_from``."""
+    from snnctl.motion.drive import drive_signal, fit_ease
+    from snnctl.motion.error import SEARCH_ERROR
+
+    ease = fit_ease([(t.triggers, t.t, t.reference) for t in tasks_from])
+    x = drive_signal(target_task.triggers, target_task.t, "ease", 0.0, ease)
+    return float(SEARCH_ERROR(target_task.reference, x[None, :])[0])
+
+
+def yardstick(method, sources, target, dofs):
+    """An in-betweener that learns from clips (``method(tasks_from, target_task) -> ERR``), fitted on ``sources``
+    (motions) and on ``target`` itself, scored on ``target``: own and transferred ERR, their ratio, PCHIP wins."""
     from snnctl.errors import MotionError
     from snnctl.motion.drive import drive_signal
     from snnctl.motion.error import SEARCH_ERROR
@@ -142,17 +168,24 @@ def shape_yardstick(sources, target, dofs):
                 fitted.append(make_task(m, d))
             except MotionError:  # the DOF does not move in this source
                 pass
-
-        def err(x):
-            return float(SEARCH_ERROR(tt.reference, x[None, :])[0])
-        own.append(err(segment_shape(tt.triggers, tt.t, segment_shape_fit([tt]))))
-        moved.append(err(segment_shape(tt.triggers, tt.t, segment_shape_fit(fitted))) if fitted else np.nan)
-        pchip.append(err(drive_signal(tt.triggers, tt.t, "pchip", 0.0)))
+        own.append(method([tt], tt))
+        moved.append(method(fitted, tt) if fitted else np.nan)
+        pchip.append(float(SEARCH_ERROR(tt.reference, drive_signal(tt.triggers, tt.t, "pchip", 0.0)[None, :])[0]))
     own, moved, pchip = map(np.array, (own, moved, pchip))
     ok = np.isfinite(moved)
-    return {"bins": SHAPE_BINS, "mean_own": float(own[ok].mean()), "mean_transfer": float(moved[ok].mean()),
+    return {"mean_own": float(own[ok].mean()), "mean_transfer": float(moved[ok].mean()),
             "ratio": float(moved[ok].mean() / own[ok].mean()),
             "transfer_beats_pchip": float(np.mean(moved[ok] < pchip[ok])), "n_dofs": int(ok.sum())}
+
+
+def shape_yardstick(sources, target, dofs):
+    """The learned segment shape fitted on ``sources`` (motions) and on ``target`` itself, scored on ``target``."""
+    return {"bins": SHAPE_BINS, **yardstick(shape_alone, sources, target, dofs)}
+
+
+def ease_yardstick(sources, target, dofs):
+    """The SNN's drive alone: the ease fitted on ``sources`` (motions) and on ``target`` itself, scored on it."""
+    return yardstick(ease_alone, sources, target, dofs)
 
 
 def own_fit(name, motion, args, dofs=None):
@@ -173,7 +206,12 @@ def main(argv=None):
         for clip in clips:
             motion = load(clip)
             _, rep = own_fit(clip, motion, args)
-            r = [dict(v, clip=clip, dof=d) for d, v in rep["dofs"].items()]
+            from snnctl.search.task import make_task
+
+            r = []
+            for d, v in rep["dofs"].items():
+                tt = make_task(motion, d)
+                r.append(dict(v, clip=clip, dof=d, ease=ease_alone([tt], tt)))
             per_clip[clip] = {"set": label, **pooled(r), "triggers": {d: v.get("triggers") for d, v in
                                                                       rep["dofs"].items()}}
             rows += r
@@ -201,11 +239,13 @@ def main(argv=None):
         transfer[held] = {"fitted_on": fam.motion, "n_dofs": len(common), "mean_transfer": float(t.mean()),
                           "mean_own": float(o.mean()), "ratio": float(t.mean() / o.mean()),
                           "transfer_beats_pchip": float(np.mean(t < p)), "own_beats_pchip": float(np.mean(o < p)),
-                          "segment_shape": shape_yardstick(family, target, common)}
-        ys = transfer[held]["segment_shape"]
+                          "segment_shape": shape_yardstick(family, target, common),
+                          "ease_alone": ease_yardstick(family, target, common)}
+        ys, ye = transfer[held]["segment_shape"], transfer[held]["ease_alone"]
         print(f"  transfer -> {held}: ERR {t.mean():.4f} vs own {o.mean():.4f} (x{t.mean() / o.mean():.2f}); "
               f"beats PCHIP on {np.mean(t < p):.0%}; learned segment shape x{ys['ratio']:.2f}, "
-              f"beats PCHIP on {ys['transfer_beats_pchip']:.0%}", flush=True)
+              f"beats PCHIP on {ys['transfer_beats_pchip']:.0%}; the drive alone {ye['mean_own']:.4f} -> "
+              f"{ye['mean_transfer']:.4f}", flush=True)
     src, dst = load("cmu_01_01"), load("cmu_01_01_test")
     dofs = dofs_of(dst, args.quick)
     cs_src, _ = own_fit("cmu_01_01", src, args, dofs)
@@ -219,7 +259,8 @@ def main(argv=None):
                                   "mean_own": float(o.mean()), "ratio": float(t.mean() / o.mean()),
                                   "transfer_beats_pchip": float(np.mean(t < p)),
                                   "own_beats_pchip": float(np.mean(o < p)),
-                                  "segment_shape": shape_yardstick([src], dst, common)}
+                                  "segment_shape": shape_yardstick([src], dst, common),
+                                  "ease_alone": ease_yardstick([src], dst, common)}
     ys = transfer["cmu_01_01_test"]["segment_shape"]
     print(f"  transfer cmu_01_01 -> cmu_01_01_test: ERR {t.mean():.4f} vs own {o.mean():.4f}; beats PCHIP on "
           f"{np.mean(t < p):.0%}; learned segment shape x{ys['ratio']:.2f}, beats PCHIP on "
@@ -249,9 +290,12 @@ def main(argv=None):
     ax.legend(fontsize=8, loc="upper right")
     ax = axes[1]
     names = list(transfer)
-    ax.bar(np.arange(len(names)) - 0.27, [transfer[n]["mean_own"] for n in names], 0.27, label="own fit")
-    ax.bar(np.arange(len(names)), [transfer[n]["mean_transfer"] for n in names], 0.27, label="transfer")
-    ax.bar(np.arange(len(names)) + 0.27, [transfer[n]["segment_shape"]["mean_transfer"] for n in names], 0.27,
+    x = np.arange(len(names))
+    ax.bar(x - 0.3, [transfer[n]["mean_own"] for n in names], 0.2, label="SNN, own fit")
+    ax.bar(x - 0.1, [transfer[n]["mean_transfer"] for n in names], 0.2, label="SNN, transfer")
+    ax.bar(x + 0.1, [transfer[n]["ease_alone"]["mean_transfer"] for n in names], 0.2,
+           label="its drive alone (eased interpolant), transferred")
+    ax.bar(x + 0.3, [transfer[n]["segment_shape"]["mean_transfer"] for n in names], 0.2,
            label="learned segment shape, transferred (not an SNN)")
     ax.set_xticks(np.arange(len(names)), names, rotation=20, fontsize=8)
     ax.set_ylabel("mean per-sample ERR")

@@ -200,7 +200,9 @@ def rows_generalisation(d):
              f"on motion never used for calibration (targets: PCHIP ≥ {t['pchip']:.0%}, linear ≥ {t['linear']:.0%}, "
              f"cubic ≥ {t['cubic']:.0%})",
              f"{h['n_dofs']} DOFs of {', '.join(d['held_out_clips'])}: {wins(h)}; calibration clips "
-             f"({c['n_dofs']} DOFs): {wins(c)}",
+             f"({c['n_dofs']} DOFs): {wins(c)}"
+             + (f". The SNN beats its own drive alone (the eased interpolant, lead 0) on {h['snn_beats_ease']:.0%} "
+                f"of the held-out DOFs (mean ERR of the drive {h['mean_ease']:.3f})" if "snn_beats_ease" in h else ""),
              " / ".join(f"{b} {_yes(d['holds'][f'beats_{b}'])}" for b in ("pchip", "linear", "cubic"))),
             ("Default search: lag", "(ours) lag within ±5 ms of PCHIP's",
              f"held out: SNN {1e3 * h['mean_lag_snn_s']:+.1f} ms, PCHIP {1e3 * h['mean_lag_pchip_s']:+.1f} ms"
@@ -220,7 +222,15 @@ def rows_generalisation(d):
                  + ("" if not all("segment_shape" in v for v in tr.values()) else
                     ". Yardstick, not an SNN: the learned segment shape (least squares on the same clips) "
                     "transfers at " + ", ".join(f"×{v['segment_shape']['ratio']:.2f}" for v in tr.values())
-                    + " of its own fit"),
+                    + " of its own fit")
+                 + ("" if not all("ease_alone" in v for v in tr.values()) else
+                    "; the SNN's drive alone (its ease fitted on the same clips) at "
+                    + ", ".join(f"×{v['ease_alone']['ratio']:.2f}" for v in tr.values())
+                    + "; the SNN's own fit is " + ", ".join(
+                        f"{1 - v['mean_own'] / v['ease_alone']['mean_own']:.0%}" for v in tr.values())
+                    + " below its drive's own, its transfer " + ", ".join(
+                        f"{v['mean_transfer'] / v['ease_alone']['mean_transfer'] - 1:+.0%}" for v in tr.values())
+                    + " against the drive's"),
                  _yes(d["holds"]["transfer_ratio"] and d["holds"]["transfer_beats_pchip"])))
     return rows
 

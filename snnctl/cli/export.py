@@ -61,7 +61,7 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
         g = entry_graph(e)
         meta = {"dof": dof, "word": e.word, "genome": list(e.genome) if e.genome else [], "gain": e.gain,
                 "speed": e.speed, "scale": e.scale, "seed": e.seed, "motion": cs.motion, "drive": e.drive,
-                "lead": e.lead}
+                "lead": e.lead, **({} if e.ease is None else {"ease": list(e.ease)})}
         if fmt == "nir":
             items.append((dof, controller_to_nir(g, params, name=dof, extensions=extensions, metadata=meta)))
         elif fmt == "brian2":

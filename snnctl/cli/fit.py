@@ -96,10 +96,10 @@ def register(sub: Any) -> None:
     f.add_argument("--neighbourhood", default=None,
                    help="offspring of a genome: paper (180, the paper's count), single (17, one gene changed at a "
                         "time) or refine (paper first, single after; the refine search's default)")
-    f.add_argument("--drive", choices=("pchip", "linear", "staircase"), default=None,
-                   help="the signal the controllers follow, made from the trigger points: pchip (the refine "
-                        "search's default) or linear interpolant, or staircase (Algorithm 1 as printed; the "
-                        "paper search's)")
+    f.add_argument("--drive", choices=("ease", "pchip", "linear", "staircase"), default=None,
+                   help="the signal the controllers follow, made from the trigger points: ease (the refine "
+                        "search's default: an interpolant whose two tangents are fitted on each DOF's motion), "
+                        "pchip or linear interpolant, or staircase (Algorithm 1 as printed; the paper search's)")
     f.add_argument("--lead", type=finite_float_arg, default=None, metavar="S",
                    help="read the drive S seconds ahead, 0 to 0.5 (default: refine 0.03, paper 0)")
     f.add_argument("--no-screen", dest="screen", action="store_false", default=None,

@@ -45,7 +45,8 @@ def entry_target(entry: Any, dt: float, duration: float | None = None) -> tuple[
     n = int(round(span / dt)) + 1
     t = np.arange(n) * dt
     tr = Triggers(times - times[0], values, np.full(len(times), -1))
-    return np.asarray(drive_signal(tr, t, entry.drive, entry.lead), dtype=float), float(values[0])
+    return (np.asarray(drive_signal(tr, t, entry.drive, entry.lead, getattr(entry, "ease", None)), dtype=float),
+            float(values[0]))
 
 
 def script_drive(entry: Any, dt: float) -> np.ndarray | None:

@@ -10,17 +10,35 @@ on the very clip it is scored on, each segment starting exactly at its trigger �
 257 held-out DOFs and linear on 22 %; with a free shape per amplitude quartile, 55 % and 45 %. The same free
 shape of the *fraction* of the segment, h(τ / T), beats them on 90 % and 97 %.
 
-So snnctl's default drive gives the network the same information as the interpolators: θd is the **PCHIP**
+So the interpolant drives give the network the same information as the interpolators: θd is the PCHIP
 interpolant through the trigger points (``"pchip"``; ``"linear"`` is the piecewise-linear one), read
 ``lead`` seconds ahead, so that the controller's own delay (a few tens of milliseconds of spikes and pool
-integration) lands it on the trigger at the trigger's time. The SNN still makes the motion: θ is the integral
-of motor-neuron spikes, driven by the error θd − θ through facilitating, range-adapting synapses, so its
-velocity is smooth where the interpolant's has corners (linear at every trigger, PCHIP at the knots) and it
-deviates from the interpolant exactly as the fitted dynamics make it. ``"staircase"`` with lead 0 is
-Algorithm 1 as printed; the paper's search (``--search paper``) uses it.
+integration) lands it on the trigger at the trigger's time. ``"staircase"`` with lead 0 is Algorithm 1 as
+printed; the paper's search (``--search paper``) uses it.
+
+**The default drive, ``"ease"``, learns how the DOF moves between its keys.** Between triggers k and k + 1
+(times t_k, t_{k+1}, angles θ_k, θ_{k+1}) it is the cubic Hermite segment
+
+    θd = θ_k + (θ_{k+1} - θ_k) h(τ),  τ = (t - t_k) / (t_{k+1} - t_k),
+    h(τ) = (3τ² - 2τ³) + m_out (τ³ - 2τ² + τ) + m_in (τ³ - τ²),
+
+whose two numbers ``ease = (m_out, m_in)`` are the segment's speed as it leaves key k and as it arrives at key
+k + 1, in units of the segment's mean speed: (1, 1) is linear, (0, 0) smoothstep, (0, 1) eases out of the key
+only. They are an animator's two tangent handles, learned per DOF: the least-squares fit of the DOF's own
+motion between all its triggers (:func:`fit_ease`, pooled over the members of a family), bounded to
+0 ≤ m ≤ 3, where every segment is monotone (Fritsch & Carlson 1980), as the motion between turning points
+is. The controller file keeps them (``ease``), and a controller that drives another motion keeps its own, as
+it keeps its scale: transfer never refits them to the new clip. Why two numbers and no more: a learned
+in-between shape with more freedom fits its own clip better and transfers worse, and the SNN's own dynamics
+do the rest (``docs/model.md``, "The drive", measured).
+
+The SNN still makes the motion: θ is the integral of motor-neuron spikes, driven by the error θd − θ through
+facilitating, range-adapting synapses, so its velocity is smooth where the drive's has corners (every
+trigger for linear and ease, the knots for PCHIP), and it deviates from the drive exactly as the fitted
+dynamics make it.
 
 The lead of 0.03 s was chosen on the calibration clips (walk and jump: 0, 0.015, 0.03 and 0.05 s measured;
-``docs/model.md``).
+``docs/model.md``); the search then tunes each controller's lead.
 
 Examples
 --------
@@ -34,6 +52,8 @@ Examples
 [0.0, 0.5, 1.0, 0.5]
 >>> drive_signal(tr, t, "linear", lead=0.5).tolist()
 [0.5, 1.0, 0.5, 0.0]
+>>> drive_signal(tr, t, "ease", ease=(0.0, 0.0)).tolist()  # smoothstep: half-way at mid-segment
+[0.0, 0.5, 1.0, 0.5]
 """
 
 from __future__ import annotations
@@ -49,12 +69,17 @@ from snnctl.errors import ParameterError
 if TYPE_CHECKING:
     from snnctl.motion.triggers import Triggers
 
-__all__ = ["DRIVES", "DEFAULT_DRIVE", "DEFAULT_LEAD", "MAX_LEAD", "drive_signal", "check_drive"]
+__all__ = ["DRIVES", "DEFAULT_DRIVE", "DEFAULT_LEAD", "MAX_LEAD", "EASE_LINEAR", "EASE_RANGE", "drive_signal",
+           "check_drive", "check_ease", "fit_ease", "ease_interpolant"]
 
 #: The drive signals, by name: Algorithm 1's staircase, or an interpolant through the same trigger points.
-DRIVES = ("staircase", "pchip", "linear")
+DRIVES = ("staircase", "pchip", "linear", "ease")
 #: The default drive (the ``refine`` search's).
-DEFAULT_DRIVE = "pchip"
+DEFAULT_DRIVE = "ease"
+#: The ease of a straight line: leave and reach every key at the segment's mean speed.
+EASE_LINEAR = (1.0, 1.0)
+#: The bounds of each ease tangent: every segment of the interpolant is monotone inside them.
+EASE_RANGE = (0.0, 3.0)
 #: The default lead (s): how far ahead the interpolant is read.
 DEFAULT_LEAD = 0.03
 #: The largest lead allowed (s).
@@ -75,17 +100,116 @@ def check_drive(drive: Any, lead: Any) -> tuple[str, float]:
     return str(drive), float(lead)
 
 
-def drive_signal(triggers: Triggers, t: ArrayLike, drive: str = "staircase", lead: float = 0.0) -> np.ndarray:
+def check_ease(drive: str, ease: Any) -> tuple[float, float] | None:
+    """``ease`` checked for ``drive``: two numbers in :data:`EASE_RANGE` for ``"ease"``, ``None`` otherwise.
+
+    >>> check_ease("ease", [0.5, 1])
+    (0.5, 1.0)
+    >>> check_ease("pchip", None) is None
+    True
+    """
+    if drive != "ease":
+        if ease is not None:
+            raise ParameterError(f"an ease ({ease!r}) belongs to the 'ease' drive only, not to {drive!r}")
+        return None
+    lo, hi = EASE_RANGE
+    if (not isinstance(ease, (tuple, list)) or len(ease) != 2
+            or not all(isinstance(m, (int, float)) and not isinstance(m, bool) and math.isfinite(m) for m in ease)
+            or not all(lo <= m <= hi for m in ease)):
+        raise ParameterError(f"ease {ease!r} is not allowed; allowed: two numbers (leaving, arriving tangent) "
+                             f"from {lo:g} to {hi:g}")
+    return float(ease[0]), float(ease[1])
+
+
+def _segments(triggers: Triggers, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each time's segment index k (clipped to the triggers' span) and its fraction τ of that segment."""
+    times = np.asarray(triggers.times, dtype=float)
+    t = np.clip(t, times[0], times[-1])
+    k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+    return k, (t - times[k]) / np.diff(times)[k]
+
+
+def ease_interpolant(triggers: Triggers, t: ArrayLike, ease: Any) -> np.ndarray:
+    """The ``"ease"`` interpolant through ``triggers`` at times ``t`` (the end values hold outside them).
+
+    A piecewise cubic (:class:`scipy.interpolate.PPoly`) whose segment k leaves θ_k at ``m_out`` times and
+    reaches θ_{k+1} at ``m_in`` times the segment's mean speed.
+
+    >>> import numpy as np
+    >>> from snnctl.motion import Triggers
+    >>> tr = Triggers(np.array([0.0, 2.0]), np.array([0.0, 1.0]), np.array([0, 2]))
+    >>> ease_interpolant(tr, [0.0, 0.5, 1.0, 2.0], (1.0, 1.0)).tolist()
+    [0.0, 0.25, 0.5, 1.0]
+    """
+    from scipy.interpolate import PPoly
+
+    m_out, m_in = check_ease("ease", ease)  # type: ignore[misc]
+    times = np.asarray(triggers.times, dtype=float)
+    values = np.asarray(triggers.values, dtype=float)
+    t = np.asarray(t, dtype=float)
+    if len(times) < 2:
+        return np.full(t.shape, values[0] if len(values) else np.nan)
+    span, rise = np.diff(times), np.diff(values)
+    # h(τ) = a τ³ + b τ² + m_out τ in the local variable s = t - t_k = τ T
+    coef = np.vstack([rise * (m_out + m_in - 2.0) / span ** 3, rise * (3.0 - 2.0 * m_out - m_in) / span ** 2,
+                      rise * m_out / span, values[:-1]])
+    return PPoly(coef, times, extrapolate=True)(np.clip(t, times[0], times[-1]))
+
+
+def fit_ease(tracks: Any) -> tuple[float, float]:
+    """The ease ``(m_out, m_in)`` that fits ``tracks`` best: least squares, bounded to :data:`EASE_RANGE`.
+
+    ``tracks``: ``(triggers, t, reference)`` triples (one per motion; a family pools them), with ``t`` on the
+    triggers' clock. Every sample between the first and last trigger counts once. A track whose triggers do
+    not move gets the linear ease.
+
+    >>> import numpy as np
+    >>> from snnctl.motion import Triggers
+    >>> tr = Triggers(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 0.0]), np.array([0, 10, 20]))
+    >>> t = np.linspace(0.0, 2.0, 201)
+    >>> [round(m, 6) for m in fit_ease([(tr, t, ease_interpolant(tr, t, (0.4, 2.0)))])]
+    [0.4, 2.0]
+    """
+    from scipy.optimize import lsq_linear
+
+    rows, rhs = [], []
+    for triggers, t, reference in tracks:
+        t = np.asarray(t, dtype=float)
+        ref = np.asarray(reference, dtype=float)
+        times = np.asarray(triggers.times, dtype=float)
+        if len(times) < 2:
+            continue
+        inside = (t >= times[0]) & (t <= times[-1])
+        k, tau = _segments(triggers, t[inside])
+        start = np.asarray(triggers.values, dtype=float)[k]
+        rise = np.diff(np.asarray(triggers.values, dtype=float))[k]
+        rows.append(np.column_stack([rise * (tau ** 3 - 2 * tau ** 2 + tau), rise * (tau ** 3 - tau ** 2)]))
+        rhs.append(ref[inside] - start - rise * (3 * tau ** 2 - 2 * tau ** 3))
+    if not rows:
+        return EASE_LINEAR
+    a, b = np.vstack(rows), np.concatenate(rhs)
+    if not np.any(a):
+        return EASE_LINEAR
+    m = lsq_linear(a, b, bounds=EASE_RANGE, method="bvls").x
+    return float(np.clip(m[0], *EASE_RANGE)), float(np.clip(m[1], *EASE_RANGE))
+
+
+def drive_signal(triggers: Triggers, t: ArrayLike, drive: str = "staircase", lead: float = 0.0,
+                 ease: Any = None) -> np.ndarray:
     """The desired angle θd at times ``t`` (same clock as ``triggers``), read ``lead`` seconds ahead.
 
     ``"staircase"``: the angle at the next trigger (Algorithm 1); ``"pchip"`` / ``"linear"``: the
-    interpolant through the triggers. Before the first trigger and after the last, the end values hold.
+    interpolant through the triggers; ``"ease"``: the eased interpolant of ``ease`` (:func:`ease_interpolant`;
+    required for it, refused for the others). Before the first trigger and after the last, the end values hold.
     """
     from snnctl.motion.baselines import linear, pchip
     from snnctl.motion.triggers import target_staircase
 
     drive, lead = check_drive(drive, lead)
+    ease = check_ease(drive, ease)
     t = np.asarray(t, dtype=float) + lead
     if drive == "staircase":
         return target_staircase(triggers, t)
+    if drive == "ease":
+        return ease_interpolant(triggers, t, ease)
     return pchip(triggers, t) if drive == "pchip" else linear(triggers, t)

@@ -19,8 +19,9 @@ Searches (``search=``)
     look), every later one the paper's own definition of a mutation, "a single allowed value change" (17
     offspring), so the search can refine; no early stop (ε = 0) within the same budget of 270 genomes.
     Then the continuous genes — the drive ``gain`` and the pool ``speed`` — are tuned for the best genomes on
-    a log grid, one batch per round (:func:`tune_genes`). The controller is driven by the PCHIP interpolant
-    through the trigger points, read 30 ms ahead (:mod:`snnctl.motion.drive` says why).
+    a log grid, one batch per round (:func:`tune_genes`). The controller is driven by the eased interpolant
+    through the trigger points (two tangents fitted on the DOF's own motion, a family's on all its members),
+    read 30 ms ahead, its lead tuned last (:mod:`snnctl.motion.drive` says why).
 
 Neighbourhoods
 --------------
@@ -113,6 +114,7 @@ class FitResult:
     drive: str = "staircase"
     lead: float = 0.0
     windows: int = 0  # screening windows the discrete phase ranked on (0: the whole clip)
+    ease: tuple[float, float] | None = None  # the "ease" drive's tangents (snnctl.motion.drive)
 
 
 def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
@@ -297,8 +299,9 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
     error : callable, optional
         ``error(task, theta) -> (B,)`` to minimise (default: the per-sample ERR).
     drive, lead : optional
-        The signal θd the controller is fitted with (:mod:`snnctl.motion.drive`; ``refine``: PCHIP 30 ms
-        ahead, ``paper``: the staircase); the task's target is remade from its triggers when it differs.
+        The signal θd the controller is fitted with (:mod:`snnctl.motion.drive`; ``refine``: the eased
+        interpolant 30 ms ahead, with the task's ease, ``paper``: the staircase); the task's target is remade
+        from its triggers when it differs (an ``"ease"`` drive's ease then fitted on the task's reference).
     screen : bool, optional
         Rank candidates on short windows of the clip and score only the finalists on the whole clip
         (:mod:`snnctl.search.screen`): ``None`` (default) takes the search's (``refine``: for clips of at
@@ -449,4 +452,4 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
                      n_evaluated=len(trace) + n_tuned + n_full, trace=tuple(trace), theta=theta, seed=seed,
                      n_generations=generations, stopped=stopped, gain=gain, speed=speed, scale=scale,
                      search=search, drive=opts["drive"], lead=lead,
-                     windows=n_windows)
+                     windows=n_windows, ease=full.ease)

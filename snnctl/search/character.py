@@ -61,7 +61,7 @@ def _fit_one(task, options):
                            trigger_times=tuple(map(float, task.triggers.times)),
                            trigger_values=tuple(map(float, task.triggers.values)),
                            seed=r.seed, n_evaluated=r.n_evaluated, gain=r.gain, speed=r.speed, scale=r.scale,
-                           drive=r.drive, lead=r.lead)
+                           drive=r.drive, lead=r.lead, ease=r.ease)
 
 
 _ADDRESS = re.compile(r"(?:(?P<proto>tcp|tls|ws|wss|inproc|ucx)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+)"

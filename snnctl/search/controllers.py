@@ -1,10 +1,10 @@
 """The controller file: fitted controllers of a character, as versioned JSON.
 
-Schema 3 (``"format": "snnctl-controllers"``)::
+Schema 4 (``"format": "snnctl-controllers"``)::
 
     {
       "format": "snnctl-controllers",
-      "schema": 3,
+      "schema": 4,
       "snnctl_version": "0.1.0",
       "motion": "walk",                 # name of the motion the controllers were fitted on
       "duration": 1.27,                 # its duration (s), to recognise it again
@@ -18,7 +18,8 @@ Schema 3 (``"format": "snnctl-controllers"``)::
           "word": "net theta_d -> theta {...}",
           "gain": 1.19, "speed": 0.84,         # the continuous genes (eN drive gain, MN pool strength)
           "scale": 2.09,                       # radians per controller unit (the DOF's range when fitted)
-          "drive": "pchip", "lead": 0.03,      # the signal θd it was fitted with (snnctl.motion.drive)
+          "drive": "ease", "lead": 0.03,       # the signal θd it was fitted with (snnctl.motion.drive)
+          "ease": [0.42, 1.37],                # the "ease" drive's tangents (null for the other drives)
           "error": 0.043,                      # per-sample mean ERR on the fitted motion (or null)
           "triggers": {"times": [...], "values": [...]},   # seconds from the clip's start, radians
           "seed": 0,
@@ -28,7 +29,8 @@ Schema 3 (``"format": "snnctl-controllers"``)::
       "skipped": {"Hips.Xposition": "never moves"}
     }
 
-Older files still load as the model they were fitted with, never re-interpreted in today's: schema 2 files
+Older files still load as the model they were fitted with, never re-interpreted in today's: schema 3 files
+(before the eased drive) keep their drive (``pchip``, ``linear`` or ``staircase``); schema 2 files
 (before the drive) are driven by Algorithm 1's staircase (``drive`` "staircase", ``lead`` 0); schema 1 files
 (before the continuous genes and range-normalised units) also work in radians (``scale`` 1, gains 1) with the
 model parameters stored in the file.
@@ -53,7 +55,7 @@ from snnctl._types import StrPath
 from snnctl._version import __version__
 from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, SnnctlError
 from snnctl.lang import parse_word, validate_genome, word_to_genome
-from snnctl.motion.drive import check_drive
+from snnctl.motion.drive import check_drive, check_ease
 from snnctl.sim import DEFAULT_PARAMS, Params
 
 if TYPE_CHECKING:
@@ -63,7 +65,7 @@ __all__ = ["FORMAT", "SCHEMA", "ControllerEntry", "ControllerSet", "save_control
            "controllers_to_data", "controllers_from_data", "merge_controllers"]
 
 FORMAT = "snnctl-controllers"
-SCHEMA = 3
+SCHEMA = 4
 
 
 @dataclass(frozen=True)
@@ -83,6 +85,11 @@ class ControllerEntry:
     scale: float = 1.0
     drive: str = "staircase"
     lead: float = 0.0
+    ease: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        # the "ease" drive needs its two tangents, the other drives have none (ParameterError otherwise)
+        object.__setattr__(self, "ease", check_ease(self.drive, self.ease))
 
 
 @dataclass(frozen=True)
@@ -124,7 +131,8 @@ def controllers_to_data(cs: ControllerSet) -> dict[str, Any]:
                          "error": e.error,
                          "triggers": {"times": list(e.trigger_times), "values": list(e.trigger_values)},
                          "seed": e.seed, "n_evaluated": e.n_evaluated, "gain": e.gain, "speed": e.speed,
-                         "scale": e.scale, "drive": e.drive, "lead": e.lead}
+                         "scale": e.scale, "drive": e.drive, "lead": e.lead,
+                         "ease": None if e.ease is None else list(e.ease)}
                  for e in (cs.entries[d] for d in sorted(cs.entries))},
         "skipped": {d: cs.skipped[d] for d in sorted(cs.skipped)},
     }
@@ -321,10 +329,23 @@ def controllers_from_data(data: Any, *, source: str = "<data>") -> ControllerSet
                 drive, lead = check_drive(drive, lead)
             except SnnctlError as exc:
                 raise ControllerFileError(f"{source}: {where}: {exc}") from None
+        ease = None
+        if schema >= 4:
+            if "ease" not in d:
+                raise ControllerFileError(f"{source}: {where}: missing field 'ease' (null, or the 'ease' drive's "
+                                          "two tangents)")
+            ease = d["ease"]
+        elif drive == "ease":
+            raise ControllerFileError(f"{source}: {where}: drive 'ease' needs schema 4 (this file is schema "
+                                      f"{schema})")
+        try:
+            ease = check_ease(drive, ease)
+        except SnnctlError as exc:
+            raise ControllerFileError(f"{source}: {where}.ease: {exc}") from None
         entries[dof] = ControllerEntry(dof=dof, word=word, genome=genome, error=error, **genes,
                                        trigger_times=tuple(float(x) for x in times),
                                        trigger_values=tuple(float(x) for x in values),
-                                       seed=seed, n_evaluated=n_evaluated, drive=drive, lead=lead)
+                                       seed=seed, n_evaluated=n_evaluated, drive=drive, lead=lead, ease=ease)
     return ControllerSet(entries=entries, motion=motion, duration=float(duration), dt=float(dt), params=params,
                          backend=backend, search=dict(search), skipped=dict(skipped), snnctl_version=version)
 

@@ -103,7 +103,7 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
     target = task.target
     if any(len(c) > 3 and c[3] != task.lead for c in cands):  # a lead of its own: the drive read further ahead
         leads = [float(c[3]) if len(c) > 3 else float(task.lead) for c in cands]  # type: ignore[arg-type]
-        rows = {x: drive_signal(task.triggers, task.t, task.drive, x) for x in dict.fromkeys(leads)}
+        rows = {x: drive_signal(task.triggers, task.t, task.drive, x, task.ease) for x in dict.fromkeys(leads)}
         target = np.vstack([rows[x] for x in leads])
     if batched:
         theta = _run(keys, target, theta0, params, backend)

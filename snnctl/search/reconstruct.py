@@ -144,10 +144,11 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
         if own:
             tr = Triggers(np.array(e.trigger_times) + motion.times[0], np.array(e.trigger_values),
                           np.full(len(e.trigger_times), -1))
-        # the controller keeps its own scale (units) on any motion: transfer never re-scales to the new clip
+        # the controller keeps its own scale (units) and ease on any motion: transfer never refits them to the
+        # new clip
         try:
             tasks.append(make_task(motion, d, params=params, triggers=tr, trigger_mode=trigger_mode, scale=e.scale,
-                                   drive=e.drive, lead=e.lead))
+                                   drive=e.drive, lead=e.lead, ease=e.ease))
         except MotionError as exc:
             skipped[d] = str(exc)
             continue

@@ -77,6 +77,10 @@ class WindowedTask:
         return float(self.full.lead)
 
     @property
+    def ease(self) -> Any:
+        return self.full.ease
+
+    @property
     def dt(self) -> float:
         return float(self.full.dt)
 

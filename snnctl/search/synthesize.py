@@ -1,10 +1,10 @@
 """Synthesis: new motion from a handful of keyframes, the controllers producing the in-betweens.
 
 Each keyed DOF's keyframes are its trigger points: the target is the controller's own drive through them
-(:func:`snnctl.motion.drive_signal`: by default the PCHIP interpolant read 30 ms ahead; for a controller fitted
-with Algorithm 1's staircase, between keyframe k and k+1 the value of keyframe k+1) and the DOF's
-fitted controller follows it with its own scale, gain and speed, from the first keyframe's value. A DOF
-whose first keyframe is after 0 s starts at the rest pose (0) at 0 s. DOFs without keyframes keep the rest
+(:func:`snnctl.motion.drive_signal`: by default the eased interpolant with the controller's own ease, read 30 ms
+ahead; for a controller fitted with Algorithm 1's staircase, between keyframe k and k+1 the value of keyframe
+k+1) and the DOF's fitted controller follows it with its own scale, gain and speed, from the first keyframe's
+value. A DOF whose first keyframe is after 0 s starts at the rest pose (0) at 0 s. DOFs without keyframes keep the rest
 pose (angle 0); the root and any joint positions keep the skeleton motion's first frame.
 
 Keyframe tables
@@ -201,7 +201,7 @@ def synthesize(cs: Any, keyframes: dict, skeleton: Any, *, duration: float | Non
         tr = Triggers(times, values, np.full(len(times), -1))
         trig[d] = tr
         e = cs.entries[d]
-        targets.append(drive_signal(tr, t, e.drive, e.lead))
+        targets.append(drive_signal(tr, t, e.drive, e.lead, e.ease))
         theta0.append(values[0])
         graphs.append(word_to_graph(parse_word(e.word, source=f"controller {d!r}"), seed=e.seed, gain=e.gain,
                                     speed=e.speed, scale=e.scale))

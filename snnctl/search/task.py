@@ -5,8 +5,9 @@ search, the studio and resampling) from the clip's start. The reference angle is
 interpolation between frames), the trigger points of Algorithm 1 are found on the frames (``trigger_mode``:
 exact, robust, or by default ``auto``, which picks the robust variant for a track whose measured noise would
 otherwise put a trigger every few frames; see :func:`snnctl.motion.choose_trigger_mode`), and the target is
-the controller's drive on the grid (``drive``, ``lead``; see :mod:`snnctl.motion.drive`): by default the PCHIP
-interpolant through the triggers read 30 ms ahead, or Algorithm 1's staircase as printed (``"staircase"``).
+the controller's drive on the grid (``drive``, ``lead``, ``ease``; see :mod:`snnctl.motion.drive`): by default
+the eased interpolant through the triggers read 30 ms ahead, its ease fitted on this reference (a family: on
+all its members) unless given, or Algorithm 1's staircase as printed (``"staircase"``).
 
 ``scale`` is the DOF's range (max - min of the reference, radians): a controller fitted on this task works
 in units of it (see ``docs/model.md``, "Range-normalised units"), and keeps it when it drives another motion.
@@ -18,7 +19,9 @@ Examples
 >>> float(task.t[1] - task.t[0]), task.t.shape == task.reference.shape == task.target.shape
 (0.001, True)
 >>> round(task.scale, 3) == round(task.range, 3), task.trigger_mode, task.drive
-(True, 'exact', 'pchip')
+(True, 'exact', 'ease')
+>>> task.ease == fit_ease([(task.triggers, task.t, task.reference)])
+True
 >>> paper = with_drive(task, "staircase", 0.0)
 >>> bool(paper.target[0] == task.triggers.values[1])
 True
@@ -34,7 +37,7 @@ import numpy as np
 from snnctl.errors import MotionError, ParameterError
 from snnctl.motion import Motion, Triggers, resample
 from snnctl.motion.clean import still_tolerance
-from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, check_drive, drive_signal
+from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, check_drive, check_ease, drive_signal, fit_ease
 from snnctl.motion.error import FLAT_RANGE
 from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_triggers
 from snnctl.sim import DEFAULT_PARAMS, Params
@@ -56,6 +59,7 @@ class DofTask:
     trigger_mode: str = "given"
     drive: str = DEFAULT_DRIVE
     lead: float = DEFAULT_LEAD
+    ease: tuple[float, float] | None = None  # the "ease" drive's tangents (None for the other drives)
 
     @property
     def range(self) -> float:
@@ -65,15 +69,19 @@ class DofTask:
 
 def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAULT_PARAMS,
                     triggers: Triggers | None = None, trigger_mode: str = "auto", still: float = FLAT_RANGE,
-                    scale: float | None = None, drive: str = DEFAULT_DRIVE, lead: float = DEFAULT_LEAD) -> DofTask:
+                    scale: float | None = None, drive: str = DEFAULT_DRIVE, lead: float = DEFAULT_LEAD,
+                    ease: Any = None) -> DofTask:
     """Build a :class:`DofTask` from one angle track (frame ``times`` and ``values`` in radians).
 
     ``still`` (radians): a track whose range is at or below it does not move and raises :class:`MotionError`.
     ``scale`` defaults to the track's range; pass a controller's own scale to drive it on another track.
-    ``drive`` and ``lead``: the signal θd (:func:`snnctl.motion.drive_signal`).
+    ``drive``, ``lead`` and ``ease``: the signal θd (:func:`snnctl.motion.drive_signal`); the ``"ease"``
+    drive's ``ease`` defaults to the one fitted on this track (:func:`snnctl.motion.drive.fit_ease`): pass a
+    controller's own to drive it on another track.
     """
     dt = params.dt
     drive, lead = check_drive(drive, lead)
+    ease = None if drive == "ease" and ease is None else check_ease(drive, ease)
     if trigger_mode not in TRIGGER_MODES:
         raise ParameterError(f"trigger mode {trigger_mode!r} is unknown; allowed: {', '.join(TRIGGER_MODES)}")
     times = np.asarray(times, dtype=float)
@@ -91,27 +99,44 @@ def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAU
     t_grid, ref = resample(times, values, dt)
     t0 = times[0]
     shifted = Triggers(triggers.times - t0, triggers.values, triggers.indices)
-    target = drive_signal(shifted, t_grid - t_grid[0], drive, lead)
+    if drive == "ease" and ease is None:
+        ease = fit_ease([(shifted, t_grid - t_grid[0], ref)])
+    target = drive_signal(shifted, t_grid - t_grid[0], drive, lead, ease)
     scale = float(np.ptp(ref)) if scale is None else float(scale)
     if not (np.isfinite(scale) and scale > 0):
         raise MotionError(f"DOF {dof!r}: scale {scale!r} is not a positive number of radians")
     return DofTask(dof=dof, t=t_grid - t_grid[0], reference=ref, triggers=shifted, target=target, dt=dt,
-                   scale=scale, trigger_mode=trigger_mode, drive=drive, lead=lead)
+                   scale=scale, trigger_mode=trigger_mode, drive=drive, lead=lead, ease=ease)
 
 
-def with_drive(task: Any, drive: str, lead: float) -> Any:
-    """``task`` (a :class:`DofTask` or :class:`FamilyTask`) with its target remade from the drive ``drive``."""
+def _fit_ease_of(tasks: Any) -> tuple[float, float]:
+    return fit_ease([(m.triggers, m.t, m.reference) for m in tasks])
+
+
+def with_drive(task: Any, drive: str, lead: float, ease: Any = None) -> Any:
+    """``task`` (a :class:`DofTask` or :class:`FamilyTask`) with its target remade from the drive ``drive``.
+
+    For the ``"ease"`` drive, ``ease`` defaults to the task's own when it has one, else to the one fitted on
+    its reference (a family: pooled over its members, one ease for all).
+    """
     drive, lead = check_drive(drive, lead)
+    ease = None if drive == "ease" and ease is None else check_ease(drive, ease)
+    if drive == "ease" and ease is None:
+        tasks = task.members if hasattr(task, "members") else (task,)
+        own = {m.ease for m in tasks if m.drive == "ease"}
+        ease = own.pop() if len(own) == 1 and None not in own and all(m.drive == "ease" for m in tasks) \
+            else _fit_ease_of(tasks)
     if hasattr(task, "members"):
-        return replace(task, members=tuple(with_drive(m, drive, lead) for m in task.members))
-    if task.drive == drive and task.lead == lead:
+        return replace(task, members=tuple(with_drive(m, drive, lead, ease) for m in task.members))
+    if task.drive == drive and task.lead == lead and task.ease == ease:
         return task
-    return replace(task, drive=drive, lead=lead, target=drive_signal(task.triggers, task.t, drive, lead))
+    return replace(task, drive=drive, lead=lead, ease=ease,
+                   target=drive_signal(task.triggers, task.t, drive, lead, ease))
 
 
 def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, triggers: Triggers | None = None,
               trigger_mode: str = "auto", scale: float | None = None, drive: str = DEFAULT_DRIVE,
-              lead: float = DEFAULT_LEAD) -> DofTask:
+              lead: float = DEFAULT_LEAD, ease: Any = None) -> DofTask:
     """Build the :class:`DofTask` of DOF ``dof`` of ``motion``.
 
     Parameters
@@ -127,10 +152,13 @@ def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, trig
         Trigger detector when ``triggers`` is omitted (``task.trigger_mode`` tells which one ``auto`` chose).
     scale : float, optional
         The controller's unit in radians (default: the DOF's range on this motion).
-    drive : {"pchip", "linear", "staircase"}
+    drive : {"ease", "pchip", "linear", "staircase"}
         The signal θd the controller receives (:mod:`snnctl.motion.drive`).
     lead : float
         How far ahead (s) the drive is read.
+    ease : (float, float), optional
+        The ``"ease"`` drive's tangents (default: fitted on this DOF of ``motion``); a controller's own when it
+        drives another motion.
 
     Raises
     ------
@@ -139,7 +167,7 @@ def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, trig
     """
     values = motion.dof(dof)
     return task_from_track(dof, motion.times, values, params=params, triggers=triggers, trigger_mode=trigger_mode,
-                           still=still_tolerance(motion), scale=scale, drive=drive, lead=lead)
+                           still=still_tolerance(motion), scale=scale, drive=drive, lead=lead, ease=ease)
 
 
 @dataclass(frozen=True, eq=False)
@@ -147,7 +175,8 @@ class FamilyTask:
     """One DOF over several motions at once: a controller that serves every member.
 
     Its error is the mean of the members' errors (each member's ERR is relative to its own range, so every
-    member counts alike); ``scale`` is the median of the members' ranges. The attributes of a single task
+    member counts alike); ``scale`` is the median of the members' ranges; the ``"ease"`` drive's ease is fitted
+    on all members at once (one ease for all). The attributes of a single task
     (``t``, ``reference``, ``triggers``, ``target``) are those of the first member, so a :class:`FitResult`'s
     ``theta`` is the first member's reconstruction.
     """
@@ -189,6 +218,10 @@ class FamilyTask:
         return self.members[0].lead
 
     @property
+    def ease(self) -> tuple[float, float] | None:
+        return self.members[0].ease
+
+    @property
     def range(self) -> float:
         """The first member's range (radians)."""
         return self.members[0].range
@@ -215,4 +248,7 @@ def make_family_task(motions: Any, dof: str, *, params: Params = DEFAULT_PARAMS,
     if not members:
         raise MotionError(f"DOF {dof!r} does not move in any motion of the family ({'; '.join(reasons)})")
     scale = float(np.median([t.range for t in members]))
-    return FamilyTask(dof=dof, members=tuple(replace(t, scale=scale) for t in members), scale=scale)
+    family = FamilyTask(dof=dof, members=tuple(replace(t, scale=scale) for t in members), scale=scale)
+    if family.drive == "ease":  # one ease for all: remade from the members pooled
+        family = with_drive(family, "ease", family.lead, _fit_ease_of(family.members))
+    return family

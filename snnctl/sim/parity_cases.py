@@ -2,7 +2,7 @@
 
 >>> xs = make_inputs(100, seed=0)
 >>> len(xs), xs[0].shape
-(8, (100,))
+(9, (100,))
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["make_inputs", "knee_angle", "compare"]
+__all__ = ["make_inputs", "knee_angle", "eased_knee_drive", "compare"]
 
 
 def knee_angle(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
@@ -24,8 +24,22 @@ def knee_angle(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
     return np.asarray(np.interp(tt, t, m.dof("RightKnee.z")), dtype=np.float64)
 
 
+def eased_knee_drive(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
+    """The default drive of the bundled walk's right knee (the eased interpolant through its triggers, its ease
+    fitted on the knee, read 30 ms ahead), on ``n_steps`` steps (wrapping)."""
+    from snnctl.motion import DEFAULT_LEAD, detect_triggers, drive_signal, load_bundled
+    from snnctl.motion.drive import fit_ease
+
+    m = load_bundled("walk")
+    t, x = m.times - m.times[0], m.dof("RightKnee.z")
+    tr = detect_triggers(t, x)
+    tt = (np.arange(n_steps) * dt) % t[-1]
+    return np.asarray(drive_signal(tr, tt, "ease", DEFAULT_LEAD, fit_ease([(tr, t, x)])), dtype=np.float64)
+
+
 def make_inputs(n_steps: int, *, seed: int = 0, dt: float = 1e-3) -> list[np.ndarray]:
-    """Seeded desired angles: steps (up, down, small), ramps, sinusoids, a random walk and a recorded knee."""
+    """Seeded desired angles: steps (up, down, small), ramps, sinusoids, a random walk, a recorded knee and the
+    default (eased) drive of that knee."""
     rng = np.random.default_rng(seed)
     t = np.arange(n_steps) * dt
     t0 = int(rng.integers(5, max(6, n_steps // 5)))
@@ -40,6 +54,7 @@ def make_inputs(n_steps: int, *, seed: int = 0, dt: float = 1e-3) -> list[np.nda
     out.append(rng.uniform(0.1, 0.5) * np.sin(2 * np.pi * rng.uniform(4, 8) * t))
     out.append(np.cumsum(rng.normal(0, 0.02, n_steps)))
     out.append(knee_angle(n_steps, dt=dt))
+    out.append(eased_knee_drive(n_steps, dt=dt))
     return out
 
 

@@ -7,7 +7,7 @@ layer's functions take the motion's own frame times. These adapters convert.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -79,11 +79,20 @@ def target_staircase(trigger_times: ArrayLike, trigger_values: ArrayLike, t: Arr
 
 
 def drive_target(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLike, drive: str,
-                 lead: float) -> np.ndarray:
-    """The controller's drive at clip times ``t`` (``snnctl.motion.drive_signal``)."""
-    from snnctl.motion import drive_signal
+                 lead: float, ease: Any = None, reference: ArrayLike | None = None) -> np.ndarray:
+    """The controller's drive at clip times ``t`` (``snnctl.motion.drive_signal``).
 
-    return drive_signal(as_triggers(trigger_times, trigger_values), np.asarray(t, dtype=float), drive, lead)
+    The ``"ease"`` drive without an ``ease`` (a DOF with no controller yet) takes the one fitted on
+    ``reference`` (the DOF's angles at ``t``) through these triggers, as a fit would.
+    """
+    from snnctl.motion import drive_signal
+    from snnctl.motion.drive import fit_ease
+
+    tr = as_triggers(trigger_times, trigger_values)
+    t = np.asarray(t, dtype=float)
+    if drive == "ease" and ease is None:
+        ease = fit_ease([(tr, t, np.asarray(reference, dtype=float))])
+    return drive_signal(tr, t, drive, lead, ease)
 
 
 def format_bvh(motion: Motion) -> str:

@@ -69,6 +69,7 @@ class Outcome:
     measures: dict | None = None  # per method (snn, cubic, pchip, linear): ERR and the realism measures
     drive: str = "staircase"  # the signal θd the controller was driven with (snnctl.motion.drive)
     lead: float = 0.0
+    ease: tuple | None = None  # the "ease" drive's tangents
 
 
 @dataclass(frozen=True)
@@ -96,10 +97,12 @@ def drive_of(search_name: str, drive: str | None = None, lead: float | None = No
     return (preset["drive"] if drive is None else drive), float(preset["lead"] if lead is None else lead)
 
 
-def _task(motion, dof, times, values, params, drive):
+def _task(motion, dof, times, values, params, drive, ease=None):
     # the search layer takes triggers on the motion's own clock and shifts them to the clip clock itself
+    # (an "ease" drive without its ease: fitted on this DOF through these triggers)
     tr = _motion.as_triggers(times, values, t0=float(motion.times[0]))
-    return search.make_task(motion, dof, params=params, triggers=tr, drive=drive[0], lead=drive[1])
+    return search.make_task(motion, dof, params=params, triggers=tr, drive=drive[0], lead=drive[1],
+                            ease=ease if drive[0] == "ease" else None)
 
 
 def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started, stopped="", gain=1.0,
@@ -115,7 +118,7 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
                    error=None if error is None else float(error), theta=theta, plot_t=t[idx],
                    plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started,
                    stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale), measures=measures,
-                   drive=task.drive, lead=float(task.lead if lead is None else lead))
+                   drive=task.drive, lead=float(task.lead if lead is None else lead), ease=task.ease)
 
 
 def dof_panel_measures(motion: Motion, task: Any, theta_grid: np.ndarray) -> dict[str, Any]:
@@ -159,18 +162,20 @@ def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: Arra
 def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, trigger_values: ArrayLike, *,
              params: Params, seed: int,
              gain: float = 1.0, speed: float = 1.0, scale: float | None = None,
-             search_name: str = "refine", drive: str | None = None, lead: float | None = None) -> Outcome:
+             search_name: str = "refine", drive: str | None = None, lead: float | None = None,
+             ease: Any = None) -> Outcome:
     """Run the controller ``word`` (a :class:`snnctl.lang.Word`) on the target of the given triggers.
 
     ``scale`` (radians per controller unit) defaults to the DOF's range for the range-normalised search and to
-    1 for the paper's (absolute) one.
+    1 for the paper's (absolute) one; the ``"ease"`` drive's ``ease`` to the one fitted on the DOF through these
+    triggers.
     """
     from snnctl.errors import NotRepresentableError
     from snnctl.lang import format_word, word_to_genome
     from snnctl.motion.error import SEARCH_ERROR
 
     started = time.perf_counter()
-    task = _task(motion, dof, trigger_times, trigger_values, params, drive_of(search_name, drive, lead))
+    task = _task(motion, dof, trigger_times, trigger_values, params, drive_of(search_name, drive, lead), ease)
     if scale is None:
         scale = task.scale if search.SEARCH_PRESETS[search_name]["units"] == "range" else 1.0
     theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed, params=params,
@@ -186,10 +191,21 @@ def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, tri
 
 def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params,
                  search_name: str = "refine", drive: str | None = None, lead: float | None = None) -> None:
-    """Write the studio's controllers as a controller file of the search layer's format (atomically)."""
+    """Write the studio's controllers as a controller file of the search layer's format (atomically).
+
+    An entry of the ``"ease"`` drive without its ``ease`` gets the one fitted on its DOF through its triggers.
+    """
     from dataclasses import asdict
 
     dr = drive_of(search_name, drive, lead)
+
+    def ease_of(e):
+        if dr[0] != "ease":
+            return None
+        if e.get("ease") is not None:
+            return float(e["ease"][0]), float(e["ease"][1])
+        return _task(motion, e["dof"], e["trigger_times"], e["trigger_values"], params, dr).ease
+
     cs = search.ControllerSet(
         entries={e["dof"]: search.ControllerEntry(
             dof=e["dof"], word=e["word"], genome=None if e["genome"] is None else tuple(e["genome"]),
@@ -197,7 +213,7 @@ def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]
             trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
             n_evaluated=int(e["n_evaluated"]), gain=float(e.get("gain", 1.0)), speed=float(e.get("speed", 1.0)),
             scale=float(e.get("scale", 1.0)), drive=dr[0],
-            lead=float(dr[1] if e.get("lead") is None else e["lead"])) for e in entries},
+            lead=float(dr[1] if e.get("lead") is None else e["lead"]), ease=ease_of(e)) for e in entries},
         motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
         search={"tool": "snnctl studio", "search": search_name})
     search.save_controllers(path, cs)
@@ -217,7 +233,8 @@ def load_session(path: StrPath, motion: Motion) -> LoadedSession:
     entries = [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
                     trigger_times=list(e.trigger_times) if own else None,
                     trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated,
-                    gain=e.gain, speed=e.speed, scale=e.scale, lead=e.lead)
+                    gain=e.gain, speed=e.speed, scale=e.scale, lead=e.lead,
+                    ease=None if e.ease is None else list(e.ease))
                for e in cs.entries.values()]
     name = cs.search.get("search")
     if name not in search.SEARCH_PRESETS:  # files from before the refine search: absolute controllers

@@ -37,7 +37,7 @@ from snnctl.errors import (
     UnknownDOFError,
     WordSyntaxError,
 )
-from snnctl.motion.drive import MAX_LEAD
+from snnctl.motion.drive import MAX_LEAD, check_ease
 from snnctl.sim import DEFAULT_PARAMS, Params
 from snnctl.studio import _motion
 from snnctl.studio.models import (
@@ -95,6 +95,7 @@ class DofState:
     speed: float = 1.0
     scale: float | None = None
     lead: float | None = None             # the drive's lead (s) of its controller (None: the search's own)
+    ease: tuple | None = None             # the "ease" drive's tangents of its controller (None: fitted)
     measures: dict | None = None          # ERR and realism of the SNN and the baselines (the DOF panel)
 
     def with_outcome(self, out: Any, *, seed: int) -> "DofState":
@@ -103,7 +104,8 @@ class DofState:
                        n_evaluated=out.n_evaluated, seed=seed, stale=False, seconds=out.seconds,
                        stopped=out.stopped, gain=float(getattr(out, "gain", 1.0)),
                        speed=float(getattr(out, "speed", 1.0)), scale=getattr(out, "scale", None),
-                       lead=getattr(out, "lead", None), measures=getattr(out, "measures", None))
+                       lead=getattr(out, "lead", None), ease=getattr(out, "ease", None),
+                       measures=getattr(out, "measures", None))
 
 
 def _loaded_drive(loaded: Any) -> str | None:
@@ -263,6 +265,12 @@ class StudioState:
     def _drive_kw(self, st: DofState | None = None, lead: float | None = None) -> dict:
         return {"drive": self.drive_signal(), "lead": self.lead_of(st) if st is not None else lead}
 
+    def _ease_kw(self, st: DofState | None = None, ease: Any = None) -> dict:
+        """The controller's own ease for a simulation (``None``: fitted through the DOF's triggers)."""
+        if self.drive_signal() != "ease":
+            return {}
+        return {"ease": st.ease if st is not None else ease}
+
     def check_dof(self, dof: str) -> str:
         """``dof`` if the motion has it, else :class:`~snnctl.errors.UnknownDOFError` with close matches."""
         self.motion.dof_index(dof)
@@ -330,14 +338,17 @@ class StudioState:
             dof=dof, revision=rev, generation=gen, times=_floats(t), reference=_floats(m.dof(dof)),
             trigger_times=list(s.trigger_times), trigger_values=list(s.trigger_values),
             target=_floats(_motion.drive_target(s.trigger_times, s.trigger_values, t, self.drive_signal(),
-                                                self.lead_of(s))),
+                                                self.lead_of(s), s.ease if self.drive_signal() == "ease" else None,
+                                                m.dof(dof))),
             has_controller=s.word is not None, stale=s.stale, word=s.word,
             genome=None if s.genome is None else list(s.genome), error=s.error, n_evaluated=s.n_evaluated,
             theta=None if s.theta is None else _floats(s.theta),
             plot_t=None if s.plot_t is None else _floats(s.plot_t),
             plot_theta=None if s.plot_theta is None else _floats(s.plot_theta), seconds=s.seconds,
             stopped=s.stopped, can_undo=can_undo, gain=s.gain, speed=s.speed, scale=s.scale,
-            drive=self.drive_signal(), lead=self.lead_of(s), measures=None if s.stale else s.measures)
+            drive=self.drive_signal(), lead=self.lead_of(s),
+            ease=None if s.ease is None or self.drive_signal() != "ease" else list(s.ease),
+            measures=None if s.stale else s.measures)
 
     def reconstruction(self) -> tuple[np.ndarray, list[str]]:
         """The reconstructed clip: fitted DOFs from their controllers, the others from the reference."""
@@ -415,7 +426,8 @@ class StudioState:
                 st = self.dofs[dof]
             out = self.engine.simulate(self.motion, dof, word, st.trigger_times, st.trigger_values,
                                        params=self.params, seed=st.seed, gain=st.gain, speed=st.speed,
-                                       scale=st.scale, search_name=self.search, **self._drive_kw(st))
+                                       scale=st.scale, search_name=self.search, **self._drive_kw(st),
+                                       **self._ease_kw(st))
         finally:
             self.sim_slots.release()
         try:
@@ -540,7 +552,8 @@ class StudioState:
         with self.lock:
             return [dict(dof=d, genome=s.genome, word=s.word, error=s.error, trigger_times=list(s.trigger_times),
                          trigger_values=list(s.trigger_values), seed=s.seed, n_evaluated=s.n_evaluated,
-                         gain=s.gain, speed=s.speed, scale=1.0 if s.scale is None else s.scale, lead=s.lead)
+                         gain=s.gain, speed=s.speed, scale=1.0 if s.scale is None else s.scale, lead=s.lead,
+                         ease=None if s.ease is None else list(s.ease))
                     for d, s in self.dofs.items() if s.word is not None]
 
     def _refuse_other_motion(self, path: Path) -> None:
@@ -659,11 +672,17 @@ class StudioState:
             if lead is not None and (isinstance(lead, bool) or not isinstance(lead, (int, float))
                                      or not 0.0 <= lead <= MAX_LEAD):
                 raise ControllerFileError(f"controller for {dof}: 'lead' must be 0 to {MAX_LEAD} s, got {lead!r}")
-            prepared.append((dof, times, values, word, seed, genes, lead))
+            ease = e.get("ease")
+            try:
+                ease = check_ease(self.drive_signal(), ease) if ease is not None else None
+            except ParameterError as exc:
+                raise ControllerFileError(f"controller for {dof}: {exc}") from None
+            prepared.append((dof, times, values, word, seed, genes, lead, ease))
         results = []
-        for dof, times, values, word, seed, genes, lead in prepared:
+        for dof, times, values, word, seed, genes, lead, ease in prepared:
             out = self.engine.simulate(self.motion, dof, word, times, values, params=self.params, seed=seed,
-                                       search_name=self.search, **self._drive_kw(lead=lead), **genes)
+                                       search_name=self.search, **self._drive_kw(lead=lead),
+                                       **self._ease_kw(ease=ease), **genes)
             results.append((dof, DofState(times, values).with_outcome(out, seed=seed)))
         for dof, st in results:
             self.commit(dof, st, undoable=undoable)

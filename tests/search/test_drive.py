@@ -11,6 +11,7 @@ from snnctl.errors import ParameterError
 from snnctl.lang import parse_word
 from snnctl.motion import Triggers, drive_signal, load_bundled, target_staircase
 from snnctl.motion.baselines import pchip
+from snnctl.motion.drive import fit_ease
 from snnctl.search import (
     SEARCH_PRESETS,
     fit_character,
@@ -78,25 +79,32 @@ def walk():
 def test_task_target_is_its_drive(walk):
     task = make_task(walk, DOF)
     assert (task.drive, task.lead) == (SEARCH_PRESETS["refine"]["drive"], SEARCH_PRESETS["refine"]["lead"])
-    np.testing.assert_array_equal(task.target, drive_signal(task.triggers, task.t, task.drive, task.lead))
+    assert task.ease == fit_ease([(task.triggers, task.t, task.reference)])
+    np.testing.assert_array_equal(task.target, drive_signal(task.triggers, task.t, task.drive, task.lead, task.ease))
     st = with_drive(task, "staircase", 0.0)
+    assert st.ease is None
     np.testing.assert_array_equal(st.target, target_staircase(task.triggers, task.t))
-    assert with_drive(st, "pchip", task.lead).target.tobytes() == task.target.tobytes()
+    # back to the eased drive: its ease fitted on the task's reference again, the same target
+    assert with_drive(st, "ease", task.lead).target.tobytes() == task.target.tobytes()
+    # a given ease is kept, not refitted
+    other = with_drive(task, "ease", task.lead, (0.0, 0.0))
+    assert other.ease == (0.0, 0.0) and not np.array_equal(other.target, task.target)
 
 
 def test_each_search_fits_with_its_own_drive_and_the_result_replays(walk):
     task = make_task(walk, DOF)
-    for search, drive in (("paper", "staircase"), ("refine", "pchip")):
+    for search, drive in (("paper", "staircase"), ("refine", "ease")):
         r = fit_dof(task, search=search, limit=20, tune=False)
-        assert r.drive == drive
+        assert r.drive == drive and (r.ease is None) == (drive != "ease")
         # the fitted θ is the controller driven by its own drive, from the task's triggers
-        replay = simulate_controller(parse_word(r.word), drive_signal(task.triggers, task.t, r.drive, r.lead),
+        replay = simulate_controller(parse_word(r.word),
+                                     drive_signal(task.triggers, task.t, r.drive, r.lead, r.ease),
                                      theta0=float(task.reference[0]), gain=r.gain, speed=r.speed, scale=r.scale,
                                      params=ABSOLUTE_PARAMS if search == "paper" else DEFAULT_PARAMS)
         assert np.array_equal(replay, r.theta)
 
 
-def test_the_pchip_drive_fits_the_walk_knee_better_than_the_staircase(walk):
+def test_the_default_drive_fits_the_walk_knee_better_than_the_staircase(walk):
     task = make_task(walk, DOF)
     pc = fit_dof(task, limit=60, tune=False)
     st = fit_dof(task, limit=60, tune=False, drive="staircase", lead=0.0)
@@ -158,7 +166,8 @@ def test_the_file_keeps_the_drive_and_reconstruction_uses_it(linear_set, walk, t
     assert (e.drive, e.lead) == ("linear", 0.02)
     save_controllers(tmp_path / "c.json", linear_set)
     data = json.loads((tmp_path / "c.json").read_text())
-    assert data["schema"] == 3 and data["dofs"][DOF]["drive"] == "linear" and data["dofs"][DOF]["lead"] == 0.02
+    assert data["schema"] == 4 and data["dofs"][DOF]["drive"] == "linear" and data["dofs"][DOF]["lead"] == 0.02
+    assert data["dofs"][DOF]["ease"] is None
     cs = load_controllers(tmp_path / "c.json")
     _, rep = reconstruct(cs, walk)
     assert rep["dofs"][DOF]["snn"] == pytest.approx(e.error, abs=0.0)

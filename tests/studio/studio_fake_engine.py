@@ -101,7 +101,7 @@ def _fit(motion, dof, trigger_times, trigger_values, *, params, limit, should_st
 
 
 def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed, gain=1.0, speed=1.0, scale=None,
-             search_name="refine", drive=None, lead=None):
+             search_name="refine", drive=None, lead=None, ease=None):
     t0 = time.perf_counter()
     try:
         genome = word_to_genome(word)

@@ -241,3 +241,34 @@ def test_dof_panel_shows_err_and_realism_of_the_snn_and_every_baseline(client):
     # editing the triggers makes the numbers stale: the panel hides them until the next retrain
     put = client.put("/api/dofs/RightKnee.z/triggers", json={"times": d["trigger_times"][:1] + d["trigger_times"][-1:]})
     assert put.status_code == 200 and put.json()["measures"] is None
+
+
+def _drive_of(d, ease):
+    from snnctl.motion import Triggers, drive_signal
+
+    tr = Triggers(np.array(d["trigger_times"]), np.array(d["trigger_values"]), np.full(len(d["trigger_times"]), -1))
+    return drive_signal(tr, np.array(d["times"]), "ease", d["lead"], ease)
+
+
+def test_the_eased_drive_keeps_the_controllers_own_ease_through_edits(client, walk):
+    from snnctl.motion import Triggers
+    from snnctl.motion.drive import fit_ease
+
+    d = client.post(f"/api/dofs/{DOF}/retrain", json={}).json()
+    assert d["drive"] == "ease" and len(d["ease"]) == 2
+    # the retrain fitted the ease on this DOF through its triggers, and the plot's target is that drive
+    tr = Triggers(np.array(d["trigger_times"]), np.array(d["trigger_values"]), np.full(len(d["trigger_times"]), -1))
+    t = np.array(d["times"])
+    fitted = fit_ease([(tr, t, np.array(d["reference"]))])
+    assert d["ease"] == pytest.approx(fitted, abs=0.02)
+    np.testing.assert_allclose(d["target"], _drive_of(d, d["ease"]), atol=1e-12)
+    # edited triggers: the controller keeps its ease, its target moves with the triggers
+    e = client.put(f"/api/dofs/{DOF}/triggers", json={"times": sorted(d["trigger_times"] + [0.3])}).json()
+    assert e["stale"] and e["ease"] == d["ease"]
+    np.testing.assert_allclose(e["target"], _drive_of(e, d["ease"]), atol=1e-12)
+    # the saved file keeps it; an upload with an ease out of bounds is refused with the DOF and the bounds
+    doc = client.get("/api/session/controllers.json").json()
+    assert doc["dofs"][DOF]["drive"] == "ease" and doc["dofs"][DOF]["ease"] == d["ease"]
+    doc["dofs"][DOF]["ease"] = [0.5, 7.0]
+    r = client.post("/api/session/load", json=doc)
+    assert 400 <= r.status_code < 500 and DOF in r.json()["detail"] and "0 to 3" in r.json()["detail"]

@@ -55,3 +55,15 @@ def test_fitting_on_two_tracks_is_their_least_squares_compromise():
     # the same triggers in both: the least-squares shape is the mean of the two shapes, bin by bin
     assert h == pytest.approx((ha + hb) / 2, abs=1e-9)
     assert np.all(np.minimum(ha, hb) <= h + 1e-12) and np.all(h <= np.maximum(ha, hb) + 1e-12)
+
+
+def test_the_drive_alone_yardstick_is_the_eased_interpolant_fitted_on_other_tracks():
+    def smooth(tau):
+        return 3 * tau**2 - 2 * tau**3
+
+    eased, straight = _task(smooth), _task(lambda tau: tau)
+    # fitted on the track itself: its ease (0, 0) reproduces it exactly
+    assert G.ease_alone([eased], eased) == pytest.approx(0.0, abs=1e-12)
+    # fitted on a straight track, it is linear interpolation on the eased one, and worse
+    err = np.mean(np.abs(linear(eased.triggers, eased.t) - eased.reference)) / np.ptp(eased.reference)
+    assert G.ease_alone([straight], eased) == pytest.approx(err, rel=1e-9) and err > 0.01

@@ -19,11 +19,13 @@ export function niceTicks(lo, hi, count = 5) {
   return { ticks, step, decimals: Math.max(0, -Math.floor(Math.log10(step) + 1e-9)) };
 }
 
-function interp(ts, vs, t) {
+// linear between the triggers, or with `ease` = [m_out, m_in] the eased drive's cubic segments (snnctl.motion.drive)
+function interp(ts, vs, t, ease = null) {
   if (t <= ts[0]) return vs[0];
   for (let i = 1; i < ts.length; i++) if (t <= ts[i]) {
     const u = (t - ts[i - 1]) / (ts[i] - ts[i - 1] || 1);
-    return vs[i - 1] + u * (vs[i] - vs[i - 1]);
+    const h = ease ? (3 - 2 * u) * u * u + ease[0] * u * (1 - u) * (1 - u) - ease[1] * u * u * (1 - u) : u;
+    return vs[i - 1] + h * (vs[i] - vs[i - 1]);
   }
   return vs[vs.length - 1];
 }
@@ -87,13 +89,14 @@ export function createPlot(canvas, { onTriggers }) {
     };
     if (d.drive && d.drive !== 'staircase') {
       // the controller's drive (an interpolant through the triggers, read `lead` s ahead): the server's
-      // samples; while triggers are being edited, a dashed linear preview through them
+      // samples; while triggers are being edited, a dashed preview through them (eased with the DOF's ease)
       const same = trig.length === d.trigger_times.length &&
         trig.every((p, i) => p.t === d.trigger_times[i] && p.v === d.trigger_values[i]);
       if (same) line(d.times, d.target, COLORS.tgt, 2);
       else {
         const ts = trig.map(p => p.t), vs = trig.map(p => p.v);
-        line(d.times, d.times.map(t => interp(ts, vs, t + (d.lead || 0))), COLORS.tgt, 2, [4, 3]);
+        const ease = d.drive === 'ease' ? d.ease : null;
+        line(d.times, d.times.map(t => interp(ts, vs, t + (d.lead || 0), ease)), COLORS.tgt, 2, [4, 3]);
       }
     } else {
       // target staircase: constant at the next trigger's value on (s_k, s_k+1]

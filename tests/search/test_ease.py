@@ -1,0 +1,190 @@
+"""The eased drive (snnctl.motion.drive, "ease"): exact tiny cases of the interpolant and its fit, then how the
+ease travels: task, family, controller file (schema 4 and the schemas before it), transfer and export."""
+
+import json
+
+import numpy as np
+import pytest
+
+from snnctl.errors import ControllerFileError, ParameterError
+from snnctl.lang import parse_word
+from snnctl.motion import Triggers, drive_signal, load_bundled
+from snnctl.motion.drive import EASE_LINEAR, EASE_RANGE, check_ease, ease_interpolant, fit_ease
+from snnctl.search import (
+    ControllerEntry,
+    fit_character,
+    load_controllers,
+    make_family_task,
+    make_task,
+    reconstruct,
+    save_controllers,
+    simulate_controller,
+)
+from snnctl.search.controllers import controllers_from_data, controllers_to_data
+
+TR = Triggers(np.array([0.0, 0.2, 0.5, 1.0]), np.array([0.0, 1.0, -0.5, 0.25]), np.array([0, 2, 5, 10]))
+T = np.linspace(0.0, 1.0, 1001)
+
+
+# ---------------------------------------------------------------- the interpolant, exactly
+def test_linear_and_smoothstep_are_the_two_corners():
+    np.testing.assert_allclose(ease_interpolant(TR, T, EASE_LINEAR), np.interp(T, TR.times, TR.values), atol=1e-12)
+    k = np.clip(np.searchsorted(TR.times, T, side="right") - 1, 0, 2)
+    tau = (T - TR.times[k]) / np.diff(TR.times)[k]
+    smooth = TR.values[k] + np.diff(TR.values)[k] * (3 * tau ** 2 - 2 * tau ** 3)
+    np.testing.assert_allclose(ease_interpolant(TR, T, (0.0, 0.0)), smooth, atol=1e-12)
+
+
+@pytest.mark.parametrize("ease", [(0.0, 3.0), (2.5, 0.4), (1.0, 1.0)])
+def test_the_tangents_are_the_speeds_at_the_keys_in_units_of_the_mean_speed(ease):
+    h = 1e-7
+    for k in range(len(TR.times) - 1):
+        t0, t1 = TR.times[k], TR.times[k + 1]
+        mean = (TR.values[k + 1] - TR.values[k]) / (t1 - t0)
+        leave = (ease_interpolant(TR, [t0 + h], ease)[0] - TR.values[k]) / h
+        arrive = (TR.values[k + 1] - ease_interpolant(TR, [t1 - h], ease)[0]) / h
+        assert leave == pytest.approx(ease[0] * mean, rel=1e-5, abs=1e-5)
+        assert arrive == pytest.approx(ease[1] * mean, rel=1e-5, abs=1e-5)
+
+
+def test_it_passes_through_the_keys_holds_the_ends_and_every_segment_is_monotone():
+    rng = np.random.default_rng(3)
+    for ease in rng.uniform(*EASE_RANGE, size=(50, 2)):
+        x = ease_interpolant(TR, T, tuple(ease))
+        np.testing.assert_allclose(ease_interpolant(TR, TR.times, tuple(ease)), TR.values, atol=1e-12)
+        for k in range(3):
+            seg = x[(T >= TR.times[k]) & (T <= TR.times[k + 1])]
+            d = np.diff(seg) * np.sign(TR.values[k + 1] - TR.values[k])
+            assert d.min() >= -1e-12
+    assert ease_interpolant(TR, [-1.0, 2.0], (0.5, 0.5)).tolist() == [TR.values[0], TR.values[-1]]
+    # the drive reads it lead seconds ahead
+    np.testing.assert_array_equal(drive_signal(TR, T, "ease", 0.05, (0.5, 2.0)),
+                                  ease_interpolant(TR, T + 0.05, (0.5, 2.0)))
+
+
+# ---------------------------------------------------------------- the fit, exactly
+def test_the_fit_recovers_the_tangents_of_an_eased_track():
+    for ease in [(0.0, 0.0), (0.3, 2.2), (3.0, 1.0), EASE_LINEAR]:
+        m = fit_ease([(TR, T, ease_interpolant(TR, T, ease))])
+        assert m == pytest.approx(ease, abs=1e-9)
+
+
+def test_the_fit_pools_tracks_and_stays_inside_the_monotone_bounds():
+    tr2 = Triggers(np.array([0.0, 0.4, 1.0]), np.array([0.2, -0.3, 0.6]), np.array([0, 4, 10]))
+    both = fit_ease([(TR, T, ease_interpolant(TR, T, (0.5, 1.5))), (tr2, T, ease_interpolant(tr2, T, (0.5, 1.5)))])
+    assert both == pytest.approx((0.5, 1.5), abs=1e-9)
+    # two tracks with different eases: the pooled one lies between them
+    mixed = fit_ease([(TR, T, ease_interpolant(TR, T, (0.2, 0.2))), (TR, T, ease_interpolant(TR, T, (1.8, 1.8)))])
+    assert 0.2 < mixed[0] < 1.8 and 0.2 < mixed[1] < 1.8
+    # a track that leaves every key backwards (an overshoot the bounds exclude) gets the nearest allowed ease
+    k = np.clip(np.searchsorted(TR.times, T, side="right") - 1, 0, 2)
+    tau = (T - TR.times[k]) / np.diff(TR.times)[k]
+    back = TR.values[k] + np.diff(TR.values)[k] * (tau - 2.0 * tau * (1 - tau) ** 2)
+    m = fit_ease([(TR, T, back)])
+    assert m[0] == EASE_RANGE[0] and EASE_RANGE[0] <= m[1] <= EASE_RANGE[1]
+
+
+def test_a_track_whose_keys_do_not_move_gets_the_linear_ease():
+    flat = Triggers(np.array([0.0, 1.0]), np.array([0.3, 0.3]), np.array([0, 10]))
+    assert fit_ease([(flat, T, np.full(T.shape, 0.3))]) == EASE_LINEAR
+    assert fit_ease([]) == EASE_LINEAR
+
+
+@pytest.mark.parametrize("drive, ease, words", [
+    ("ease", None, ["ease None", "0 to 3"]),
+    ("ease", (0.5,), ["two numbers"]),
+    ("ease", (0.5, float("nan")), ["two numbers"]),
+    ("ease", (0.5, 3.5), ["0 to 3"]),
+    ("ease", (True, 1.0), ["two numbers"]),
+    ("pchip", (1.0, 1.0), ["'ease' drive only", "pchip"]),
+])
+def test_bad_eases_are_refused(drive, ease, words):
+    with pytest.raises(ParameterError) as exc:
+        drive_signal(TR, [0.0], drive, 0.0, ease)
+    assert all(w in str(exc.value) for w in words), str(exc.value)
+    with pytest.raises(ParameterError):
+        check_ease(drive, ease)
+
+
+# ---------------------------------------------------------------- how the ease travels
+@pytest.fixture(scope="module")
+def walkers():
+    return [load_bundled(n) for n in ("turn_left0", "turn_right0", "0walk_forward")]
+
+
+def test_a_family_has_one_ease_fitted_on_all_its_members(walkers):
+    fam = make_family_task(walkers[:2], "RightKnee.z")
+    assert {m.ease for m in fam.members} == {fam.ease}
+    assert fam.ease == fit_ease([(m.triggers, m.t, m.reference) for m in fam.members])
+    for m in fam.members:
+        np.testing.assert_array_equal(m.target, drive_signal(m.triggers, m.t, "ease", m.lead, fam.ease))
+    own = [make_task(w, "RightKnee.z").ease for w in walkers[:2]]
+    assert fam.ease not in own  # pooled, not any one member's
+
+
+@pytest.fixture(scope="module")
+def family_set(walkers):
+    return fit_character(walkers[:2], dofs=["RightKnee.z", "LeftHip.z"], workers=1, progress=False, limit=20)
+
+
+def test_transfer_keeps_the_controllers_own_ease(family_set, walkers):
+    target = walkers[2]
+    _, rep = reconstruct(family_set, target)
+    for dof, e in family_set.entries.items():
+        assert e.drive == "ease" and e.ease is not None
+        task = make_task(target, dof, scale=e.scale, lead=e.lead, ease=e.ease)
+        theta = simulate_controller(parse_word(e.word), task.target, theta0=float(task.reference[0]), seed=e.seed,
+                                    gain=e.gain, speed=e.speed, scale=e.scale)
+        err = float(np.mean(np.abs(theta - task.reference)) / task.range)
+        assert rep["dofs"][dof]["snn"] == pytest.approx(err, rel=1e-12)
+        # refitting the ease to the new clip would be another reconstruction
+        assert make_task(target, dof).ease != e.ease
+
+
+def test_the_file_keeps_the_ease_and_older_schemas_keep_their_own_drive(family_set, tmp_path):
+    save_controllers(tmp_path / "c.json", family_set)
+    data = json.loads((tmp_path / "c.json").read_text())
+    assert data["schema"] == 4
+    for dof, e in family_set.entries.items():
+        assert data["dofs"][dof]["ease"] == list(e.ease)
+    assert load_controllers(tmp_path / "c.json").entries == family_set.entries
+    # a schema-3 file (before the eased drive) is the PCHIP-driven model it was fitted as
+    old = controllers_to_data(family_set)
+    old["schema"] = 3
+    for d in old["dofs"].values():
+        d["drive"] = "pchip"
+        del d["ease"]
+    cs = controllers_from_data(old)
+    assert {(e.drive, e.ease) for e in cs.entries.values()} == {("pchip", None)}
+    # a schema-3 file cannot hold the eased drive; a schema-4 one must say its ease
+    bad = controllers_to_data(family_set)
+    bad["schema"] = 3
+    with pytest.raises(ControllerFileError, match="needs schema 4"):
+        controllers_from_data(bad)
+    bad = controllers_to_data(family_set)
+    del bad["dofs"]["RightKnee.z"]["ease"]
+    with pytest.raises(ControllerFileError, match=r"RightKnee.z.*missing field 'ease'"):
+        controllers_from_data(bad)
+    bad = controllers_to_data(family_set)
+    bad["dofs"]["RightKnee.z"]["ease"] = [1.0, 9.0]
+    with pytest.raises(ControllerFileError, match=r"RightKnee.z.*ease.*0 to 3"):
+        controllers_from_data(bad)
+
+
+def test_an_entry_checks_its_ease_where_it_is_made():
+    with pytest.raises(ParameterError, match="ease"):
+        ControllerEntry("Knee.z", "w", None, None, (0.0, 1.0), (0.0, 1.0), drive="ease")
+    with pytest.raises(ParameterError, match="'ease' drive only"):
+        ControllerEntry("Knee.z", "w", None, None, (0.0, 1.0), (0.0, 1.0), drive="pchip", ease=(1.0, 1.0))
+    e = ControllerEntry("Knee.z", "w", None, None, (0.0, 1.0), (0.0, 1.0), drive="ease", ease=[0.5, 1])
+    assert e.ease == (0.5, 1.0)
+
+
+def test_exports_drive_the_script_with_the_ease(family_set):
+    from snnctl.export import entry_target
+
+    e = family_set.entries["RightKnee.z"]
+    target, theta0 = entry_target(e, 0.001)
+    tr = Triggers(np.array(e.trigger_times) - e.trigger_times[0], np.array(e.trigger_values), np.full(
+        len(e.trigger_times), -1))
+    np.testing.assert_array_equal(target, drive_signal(tr, np.arange(len(target)) * 0.001, "ease", e.lead, e.ease))
