@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from snnctl.motion import Motion, Triggers
 
 __all__ = ["load_motion", "load_default_motion", "DEFAULT_MOTION", "clip_time", "reference_at", "find_triggers",
-           "as_triggers", "target_staircase", "drive_target", "format_bvh"]
+           "as_triggers", "target_staircase", "drive_target", "fitted_ease", "format_bvh"]
 
 DEFAULT_MOTION = "walk"
 """The bundled clip the studio opens when no motion file is named."""
@@ -79,20 +79,20 @@ def target_staircase(trigger_times: ArrayLike, trigger_values: ArrayLike, t: Arr
 
 
 def drive_target(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLike, drive: str,
-                 lead: float, ease: Any = None, reference: ArrayLike | None = None) -> np.ndarray:
-    """The controller's drive at clip times ``t`` (``snnctl.motion.drive_signal``).
-
-    The ``"ease"`` drive without an ``ease`` (a DOF with no controller yet) takes the one fitted on
-    ``reference`` (the DOF's angles at ``t``) through these triggers, as a fit would.
-    """
+                 lead: float, ease: Any = None) -> np.ndarray:
+    """The controller's drive at clip times ``t`` (``snnctl.motion.drive_signal``; ``ease`` for ``"ease"``)."""
     from snnctl.motion import drive_signal
+
+    return drive_signal(as_triggers(trigger_times, trigger_values), np.asarray(t, dtype=float), drive, lead, ease)
+
+
+def fitted_ease(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLike,
+                reference: ArrayLike) -> tuple[float, float]:
+    """The ease a fit would give a DOF (its angles ``reference`` at clip times ``t``) through these triggers."""
     from snnctl.motion.drive import fit_ease
 
-    tr = as_triggers(trigger_times, trigger_values)
-    t = np.asarray(t, dtype=float)
-    if drive == "ease" and ease is None:
-        ease = fit_ease([(tr, t, np.asarray(reference, dtype=float))])
-    return drive_signal(tr, t, drive, lead, ease)
+    return fit_ease([(as_triggers(trigger_times, trigger_values), np.asarray(t, dtype=float),
+                      np.asarray(reference, dtype=float))])
 
 
 def format_bvh(motion: Motion) -> str:

@@ -334,12 +334,15 @@ class StudioState:
             rev = self.revision
             can_undo = bool(self.undo_stack)
         t = _motion.clip_time(m)
+        ease = None
+        if self.drive_signal() == "ease":  # the controller's own, or (no controller yet) the one a fit would give
+            ease = s.ease if s.ease is not None else _motion.fitted_ease(s.trigger_times, s.trigger_values, t,
+                                                                         m.dof(dof))
         return DofDetail(
             dof=dof, revision=rev, generation=gen, times=_floats(t), reference=_floats(m.dof(dof)),
             trigger_times=list(s.trigger_times), trigger_values=list(s.trigger_values),
             target=_floats(_motion.drive_target(s.trigger_times, s.trigger_values, t, self.drive_signal(),
-                                                self.lead_of(s), s.ease if self.drive_signal() == "ease" else None,
-                                                m.dof(dof))),
+                                                self.lead_of(s), ease)),
             has_controller=s.word is not None, stale=s.stale, word=s.word,
             genome=None if s.genome is None else list(s.genome), error=s.error, n_evaluated=s.n_evaluated,
             theta=None if s.theta is None else _floats(s.theta),
@@ -347,7 +350,7 @@ class StudioState:
             plot_theta=None if s.plot_theta is None else _floats(s.plot_theta), seconds=s.seconds,
             stopped=s.stopped, can_undo=can_undo, gain=s.gain, speed=s.speed, scale=s.scale,
             drive=self.drive_signal(), lead=self.lead_of(s),
-            ease=None if s.ease is None or self.drive_signal() != "ease" else list(s.ease),
+            ease=None if ease is None else list(ease),
             measures=None if s.stale else s.measures)
 
     def reconstruction(self) -> tuple[np.ndarray, list[str]]:

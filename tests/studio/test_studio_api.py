@@ -254,6 +254,12 @@ def test_the_eased_drive_keeps_the_controllers_own_ease_through_edits(client, wa
     from snnctl.motion import Triggers
     from snnctl.motion.drive import fit_ease
 
+    # before any fit: the ease a fit would give, and the target it makes
+    u = client.get(f"/api/dofs/{DOF}").json()
+    tr = Triggers(np.array(u["trigger_times"]), np.array(u["trigger_values"]), np.full(len(u["trigger_times"]), -1))
+    assert not u["has_controller"] and u["ease"] == list(fit_ease([(tr, np.array(u["times"]),
+                                                                    np.array(u["reference"]))]))
+    np.testing.assert_allclose(u["target"], _drive_of(u, u["ease"]), atol=1e-12)
     d = client.post(f"/api/dofs/{DOF}/retrain", json={}).json()
     assert d["drive"] == "ease" and len(d["ease"]) == 2
     # the retrain fitted the ease on this DOF through its triggers, and the plot's target is that drive
