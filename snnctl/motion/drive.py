@@ -28,9 +28,9 @@ only. They are an animator's two tangent handles, learned per DOF: the least-squ
 motion between all its triggers (:func:`fit_ease`, pooled over the members of a family), bounded to
 0 ≤ m ≤ 3, where every segment is monotone (Fritsch & Carlson 1980), as the motion between turning points
 is. The controller file keeps them (``ease``), and a controller that drives another motion keeps its own, as
-it keeps its scale: transfer never refits them to the new clip. Why two numbers and no more: a learned
-in-between shape with more freedom fits its own clip better and transfers worse, and the SNN's own dynamics
-do the rest (``docs/model.md``, "The drive", measured).
+it keeps its scale: transfer never refits them to the new clip. Why two numbers: a learned in-between shape
+with more freedom fits its own clip better and transfers worse, and on the calibration clips two numbers beat
+one (``docs/model.md``, "The drive", measured).
 
 The SNN still makes the motion: θ is the integral of motor-neuron spikes, driven by the error θd − θ through
 facilitating, range-adapting synapses, so its velocity is smooth where the drive's has corners (every
