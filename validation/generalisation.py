@@ -38,7 +38,7 @@ import numpy as np
 import params as P
 from _figures import plt
 from snnctl.motion import load_bundled, load_motion
-from snnctl.search import fit_character, reconstruct
+from snnctl.search import fit_character, make_task, reconstruct
 
 NAME = "generalisation"
 DATA = Path(__file__).resolve().parent / "data"
@@ -157,7 +157,6 @@ def yardstick(method, sources, target, dofs):
     from snnctl.errors import MotionError
     from snnctl.motion.drive import drive_signal
     from snnctl.motion.error import SEARCH_ERROR
-    from snnctl.search.task import make_task
 
     own, moved, pchip = [], [], []
     for d in dofs:
@@ -206,8 +205,6 @@ def main(argv=None):
         for clip in clips:
             motion = load(clip)
             _, rep = own_fit(clip, motion, args)
-            from snnctl.search.task import make_task
-
             r = []
             for d, v in rep["dofs"].items():
                 tt = make_task(motion, d)

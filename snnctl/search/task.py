@@ -121,11 +121,10 @@ def with_drive(task: Any, drive: str, lead: float, ease: Any = None) -> Any:
     """
     drive, lead = check_drive(drive, lead)
     ease = None if drive == "ease" and ease is None else check_ease(drive, ease)
-    if drive == "ease" and ease is None:
+    if drive == "ease" and ease is None:  # keep the one ease all members share (only "ease" tasks have one)
         tasks = task.members if hasattr(task, "members") else (task,)
-        own = {m.ease for m in tasks if m.drive == "ease"}
-        ease = own.pop() if len(own) == 1 and None not in own and all(m.drive == "ease" for m in tasks) \
-            else _fit_ease_of(tasks)
+        own = {m.ease for m in tasks}
+        ease = own.pop() if len(own) == 1 and None not in own else _fit_ease_of(tasks)
     if hasattr(task, "members"):
         return replace(task, members=tuple(with_drive(m, drive, lead, ease) for m in task.members))
     if task.drive == drive and task.lead == lead and task.ease == ease:

@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -14,27 +15,33 @@ import numpy as np
 __all__ = ["make_inputs", "knee_angle", "eased_knee_drive", "compare"]
 
 
-def knee_angle(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
-    """The right-knee angle of the bundled walk, linearly resampled to ``n_steps`` steps (wrapping)."""
-    from snnctl.motion import load_bundled
-
-    m = load_bundled("walk")
-    t = m.times - m.times[0]
-    tt = (np.arange(n_steps) * dt) % t[-1]
-    return np.asarray(np.interp(tt, t, m.dof("RightKnee.z")), dtype=np.float64)
-
-
-def eased_knee_drive(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
-    """The default drive of the bundled walk's right knee (the eased interpolant through its triggers, its ease
-    fitted on the knee, read 30 ms ahead), on ``n_steps`` steps (wrapping)."""
-    from snnctl.motion import DEFAULT_LEAD, detect_triggers, drive_signal, load_bundled
+@functools.lru_cache(maxsize=1)
+def _walk_knee() -> tuple[np.ndarray, np.ndarray, Any, tuple[float, float]]:
+    """The bundled walk's right knee, read once: clip times, angles, its triggers and its fitted ease."""
+    from snnctl.motion import detect_triggers, load_bundled
     from snnctl.motion.drive import fit_ease
 
     m = load_bundled("walk")
     t, x = m.times - m.times[0], m.dof("RightKnee.z")
     tr = detect_triggers(t, x)
+    return t, x, tr, fit_ease([(tr, t, x)])
+
+
+def knee_angle(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
+    """The right-knee angle of the bundled walk, linearly resampled to ``n_steps`` steps (wrapping)."""
+    t, x, _, _ = _walk_knee()
     tt = (np.arange(n_steps) * dt) % t[-1]
-    return np.asarray(drive_signal(tr, tt, "ease", DEFAULT_LEAD, fit_ease([(tr, t, x)])), dtype=np.float64)
+    return np.asarray(np.interp(tt, t, x), dtype=np.float64)
+
+
+def eased_knee_drive(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
+    """The default drive of the bundled walk's right knee (the eased interpolant through its triggers, its ease
+    fitted on the knee, read 30 ms ahead), on ``n_steps`` steps (wrapping)."""
+    from snnctl.motion import DEFAULT_LEAD, drive_signal
+
+    t, _, tr, ease = _walk_knee()
+    tt = (np.arange(n_steps) * dt) % t[-1]
+    return np.asarray(drive_signal(tr, tt, "ease", DEFAULT_LEAD, ease), dtype=np.float64)
 
 
 def make_inputs(n_steps: int, *, seed: int = 0, dt: float = 1e-3) -> list[np.ndarray]:
