@@ -187,6 +187,20 @@ def ease_yardstick(sources, target, dofs):
     return yardstick(ease_alone, sources, target, dofs)
 
 
+def transfer_row(fitted, own, target):
+    """``target`` driven by the controllers ``fitted`` on other clips and by its ``own``: their mean ERRs over
+    the DOFs both have, the ratio and how often each beats PCHIP; and those DOFs."""
+    _, rt = reconstruct(fitted, target)
+    _, ro = reconstruct(own, target)
+    common = sorted(set(rt["dofs"]) & set(ro["dofs"]))
+    t = np.array([rt["dofs"][d]["snn"] for d in common])
+    o = np.array([ro["dofs"][d]["snn"] for d in common])
+    p = np.array([rt["dofs"][d]["pchip"] for d in common])
+    return {"n_dofs": len(common), "mean_transfer": float(t.mean()), "mean_own": float(o.mean()),
+            "ratio": float(t.mean() / o.mean()), "transfer_beats_pchip": float(np.mean(t < p)),
+            "own_beats_pchip": float(np.mean(o < p)), "mean_pchip": float(p.mean())}, common
+
+
 def own_fit(name, motion, args, dofs=None):
     cs = fit_character(motion, dofs=dofs if dofs is not None else dofs_of(motion, args.quick),
                        workers=args.workers, progress=False, seed=P.SEED)
@@ -227,40 +241,25 @@ def main(argv=None):
         dofs = dofs_of(target, args.quick)
         fam = fit_character(family, dofs=dofs, workers=args.workers, progress=False, seed=P.SEED)
         own, _ = own_fit(held, target, args, dofs)
-        _, rt = reconstruct(fam, target)
-        _, ro = reconstruct(own, target)
-        common = sorted(set(rt["dofs"]) & set(ro["dofs"]))
-        t = np.array([rt["dofs"][d]["snn"] for d in common])
-        o = np.array([ro["dofs"][d]["snn"] for d in common])
-        p = np.array([rt["dofs"][d]["pchip"] for d in common])
-        transfer[held] = {"fitted_on": fam.motion, "n_dofs": len(common), "mean_transfer": float(t.mean()),
-                          "mean_own": float(o.mean()), "ratio": float(t.mean() / o.mean()),
-                          "transfer_beats_pchip": float(np.mean(t < p)), "own_beats_pchip": float(np.mean(o < p)),
-                          "segment_shape": shape_yardstick(family, target, common),
+        row, common = transfer_row(fam, own, target)
+        transfer[held] = {"fitted_on": fam.motion, **row, "segment_shape": shape_yardstick(family, target, common),
                           "ease_alone": ease_yardstick(family, target, common)}
         ys, ye = transfer[held]["segment_shape"], transfer[held]["ease_alone"]
-        print(f"  transfer -> {held}: ERR {t.mean():.4f} vs own {o.mean():.4f} (x{t.mean() / o.mean():.2f}); "
-              f"beats PCHIP on {np.mean(t < p):.0%}; learned segment shape x{ys['ratio']:.2f}, "
+        print(f"  transfer -> {held}: ERR {row['mean_transfer']:.4f} vs own {row['mean_own']:.4f} "
+              f"(x{row['ratio']:.2f}); beats PCHIP on {row['transfer_beats_pchip']:.0%}; learned segment shape "
+              f"x{ys['ratio']:.2f}, "
               f"beats PCHIP on {ys['transfer_beats_pchip']:.0%}; the drive alone {ye['mean_own']:.4f} -> "
               f"{ye['mean_transfer']:.4f}", flush=True)
     src, dst = load("cmu_01_01"), load("cmu_01_01_test")
     dofs = dofs_of(dst, args.quick)
     cs_src, _ = own_fit("cmu_01_01", src, args, dofs)
-    cs_dst, ro = own_fit("cmu_01_01_test", dst, args, dofs)
-    _, rt = reconstruct(cs_src, dst)
-    common = sorted(set(rt["dofs"]) & set(ro["dofs"]))
-    t = np.array([rt["dofs"][d]["snn"] for d in common])
-    o = np.array([ro["dofs"][d]["snn"] for d in common])
-    p = np.array([rt["dofs"][d]["pchip"] for d in common])
-    transfer["cmu_01_01_test"] = {"fitted_on": "cmu_01_01", "n_dofs": len(common), "mean_transfer": float(t.mean()),
-                                  "mean_own": float(o.mean()), "ratio": float(t.mean() / o.mean()),
-                                  "transfer_beats_pchip": float(np.mean(t < p)),
-                                  "own_beats_pchip": float(np.mean(o < p)),
-                                  "segment_shape": shape_yardstick([src], dst, common),
+    cs_dst, _ = own_fit("cmu_01_01_test", dst, args, dofs)
+    row, common = transfer_row(cs_src, cs_dst, dst)
+    transfer["cmu_01_01_test"] = {"fitted_on": "cmu_01_01", **row, "segment_shape": shape_yardstick([src], dst, common),
                                   "ease_alone": ease_yardstick([src], dst, common)}
     ys = transfer["cmu_01_01_test"]["segment_shape"]
-    print(f"  transfer cmu_01_01 -> cmu_01_01_test: ERR {t.mean():.4f} vs own {o.mean():.4f}; beats PCHIP on "
-          f"{np.mean(t < p):.0%}; learned segment shape x{ys['ratio']:.2f}, beats PCHIP on "
+    print(f"  transfer cmu_01_01 -> cmu_01_01_test: ERR {row['mean_transfer']:.4f} vs own {row['mean_own']:.4f}; "
+          f"beats PCHIP on {row['transfer_beats_pchip']:.0%}; learned segment shape x{ys['ratio']:.2f}, beats PCHIP on "
           f"{ys['transfer_beats_pchip']:.0%}", flush=True)
 
     held = pooled_rows["held_out"]

@@ -33,6 +33,7 @@ SCRIPTS = (
     ("parity", [], ["--words", "3"], False),
     ("timings", [], [], True),
     ("generalisation", [], [], True),
+    ("transfer_bound", [], [], True),
 )
 TIMEOUT_S = 1200
 
@@ -235,6 +236,21 @@ def rows_generalisation(d):
     return rows
 
 
+def rows_transfer_bound(d):
+    sh, ln = d["ease_sharing"], d["fitting_length"]
+    names = {"own": "each DOF's own ease", "shared": "one per character",
+             "calibration": "the calibration clips' one"}
+    return [("Transfer: the drive's gene shared across DOFs", "(ours, a diagnosis of the transfer ratio) the own "
+             "fit and the transfer with each DOF's ease, one ease per character, one for everything",
+             "; ".join(f"{k}: " + ", ".join(f"{names[p]} {v[p]['mean_own']:.4f} → {v[p]['mean_transfer']:.4f} "
+                                            f"(×{v[p]['ratio']:.2f}, beats PCHIP {v[p]['transfer_beats_pchip']:.0%})"
+                                            for p in names) for k, v in sh.items()), "—"),
+            ("Transfer: more fitting data", "(ours, a diagnosis) CMU 01_01 fitted on 4 s or 8 s of the same trial, "
+             "driving the held-out 8 s",
+             "; ".join(f"{k}: {v['mean_transfer']:.4f} against its own fit {v['mean_own']:.4f} (×{v['ratio']:.2f})"
+                       for k, v in ln.items()), "—")]
+
+
 def rows_parity(d):
     parts, ok = [], True
     for target, v in d["targets"].items():
@@ -284,7 +300,7 @@ def rows_timings(d):
 
 ROWS = {"fig3_step_responses": rows_fig3, "fig6_interpolation": rows_fig6, "fig7_reconstruction": rows_fig7,
         "fig8_transfer_similar": rows_fig8, "fig9_transfer_different": rows_fig9, "fig12_mocap_hand": rows_fig12,
-        "realism": rows_realism, "generalisation": rows_generalisation,
+        "realism": rows_realism, "generalisation": rows_generalisation, "transfer_bound": rows_transfer_bound,
         "parity": rows_parity, "timings": rows_timings}
 
 

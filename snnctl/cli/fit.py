@@ -7,6 +7,7 @@ of motion files and writes one controller file per clip into the ``-o`` folder (
 
 from __future__ import annotations
 
+import argparse
 import glob
 import time
 from pathlib import Path
@@ -100,6 +101,9 @@ def register(sub: Any) -> None:
                    help="the signal the controllers follow, made from the trigger points: ease (the refine "
                         "search's default: an interpolant whose two tangents are fitted on each DOF's motion), "
                         "pchip or linear interpolant, or staircase (Algorithm 1 as printed; the paper search's)")
+    f.add_argument("--ease", type=_ease_arg, default=None, metavar="EASE",
+                   help="the ease drive's tangents: own (default: each DOF's, fitted on its motion), shared (one for "
+                        "the whole character) or M_OUT,M_IN (two numbers from 0 to 3, e.g. 0,0 for smoothstep)")
     f.add_argument("--lead", type=finite_float_arg, default=None, metavar="S",
                    help="read the drive S seconds ahead, 0 to 0.5 (default: refine 0.03, paper 0)")
     f.add_argument("--no-screen", dest="screen", action="store_false", default=None,
@@ -168,11 +172,21 @@ def _batch_files(pattern):
     return sorted(files)
 
 
+def _ease_arg(text: str) -> str | tuple[float, ...]:
+    """argparse type of --ease: own, shared or two numbers M_OUT,M_IN (their range is checked by the fit)."""
+    if text in ("own", "shared"):
+        return text
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"{text[:24]!r}: allowed own, shared or two numbers M_OUT,M_IN")
+    return tuple(finite_float_arg(x.strip()) for x in parts)
+
+
 def _fit_options(args, objective=None):
     return dict(dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers, scheduler=args.scheduler,
                 search=args.search, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood, tune=args.tune,
                 seed=args.seed, trigger_mode=args.triggers, drive=args.drive, lead=args.lead, screen=args.screen,
-                error=objective if objective is not None and objective.velocity_weight > 0 else None)
+                ease=args.ease, error=objective if objective is not None and objective.velocity_weight > 0 else None)
 
 
 def _fit(args):

@@ -35,7 +35,7 @@ from snnctl.limits import cpu_count
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.search.astar import fit_dof, search_settings
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, merge_controllers
-from snnctl.search.task import make_family_task, make_task
+from snnctl.search.task import check_ease_policy, make_family_task, make_task, shared_ease, with_drive
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
 if TYPE_CHECKING:
@@ -235,7 +235,7 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
                   params: Params | None = None, out: str | os.PathLike[str] | None = None, progress: Any = True,
                   trigger_mode: str = "auto", scheduler_timeout: float = 10.0, announce: bool | None = None,
                   error: Callable[..., Any] | None = None, drive: str | None = None, lead: float | None = None,
-                  screen: bool | None = None) -> ControllerSet:
+                  screen: bool | None = None, ease: Any = None) -> ControllerSet:
     """Fit one controller per DOF of ``motion`` — or of a family of motions at once.
 
     Parameters
@@ -276,6 +276,13 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
         The signal θd the controllers are fitted with (:mod:`snnctl.motion.drive`; ``None`` keeps the search's).
     screen : bool, optional
         Screening windows for long clips (see :func:`fit_dof`; ``None`` keeps the search's).
+    ease : {"own", "shared"} or (m_out, m_in), optional
+        The eased drive's two tangents (``drive="ease"`` only). ``"own"`` (default): each DOF's, fitted on its
+        motion (a family's pooled over its members). ``"shared"``: one for the whole character, fitted on every
+        DOF being fitted (:func:`snnctl.search.task.shared_ease`; a resumed or extended fit keeps the one already
+        in ``out``), a gene shared across DOFs: the own fits are worse, the transfers no better (docs/model.md,
+        "Transfer: what bounds it"). Two numbers from 0 to 3 set it, e.g. ``(0, 0)`` for smoothstep. The file's
+        search settings record a choice other than ``"own"``.
 
     Returns
     -------
@@ -286,6 +293,9 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
     if screen is not None:
         settings["screen"] = bool(screen)
     settings["search"] = search
+    ease = check_ease_policy(ease, settings["drive"])
+    if ease != "own":
+        settings["ease"] = ease if isinstance(ease, str) else list(ease)
     if error is not None:
         settings["error"] = repr(error)
     if params is None:
@@ -339,6 +349,13 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
                                               drive=settings["drive"], lead=settings["lead"]))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
+    if ease != "own" and tasks:
+        if ease == "shared":  # a resumed or extended fit keeps the one the file's DOFs share
+            kept = sorted((e.dof, e.ease) for e in cs.entries.values() if e.ease is not None)
+            pair = kept[0][1] if kept else shared_ease(tasks)
+        else:
+            pair = ease
+        tasks = [with_drive(t, "ease", t.lead, pair) for t in tasks]
     options = dict(search=search, backend=backend, eps=settings["eps"], limit=settings["limit"],
                    neighbourhood=settings["neighbourhood"], tune=settings["tune"], seed=seed, params=params,
                    error=error, drive=settings["drive"], lead=settings["lead"], screen=settings["screen"])

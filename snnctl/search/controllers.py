@@ -53,9 +53,10 @@ from typing import TYPE_CHECKING, Any
 from snnctl._io import atomic_write_text
 from snnctl._types import StrPath
 from snnctl._version import __version__
-from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, SnnctlError
+from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, ParameterError, SnnctlError
 from snnctl.lang import parse_word, validate_genome, word_to_genome
 from snnctl.motion.drive import check_drive, check_ease
+from snnctl.search.task import check_ease_policy
 from snnctl.sim import DEFAULT_PARAMS, Params
 
 if TYPE_CHECKING:
@@ -244,6 +245,11 @@ def _check_search(search, source):
     for key, value in search.items():
         if key in kinds:
             _need(search, key, kinds[key], "search", source)
+    if "ease" in search:  # how the fit chose the tangents (each entry carries its own)
+        try:
+            check_ease_policy(search["ease"], search.get("drive", "ease"))
+        except ParameterError as exc:
+            raise ControllerFileError(f"{source}: search.ease: {exc}") from None
 
 
 def controllers_from_data(data: Any, *, source: str = "<data>") -> ControllerSet:

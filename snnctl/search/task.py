@@ -42,7 +42,11 @@ from snnctl.motion.error import FLAT_RANGE
 from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_triggers
 from snnctl.sim import DEFAULT_PARAMS, Params
 
-__all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive"]
+__all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
+           "EASE_POLICIES", "check_ease_policy", "shared_ease"]
+
+#: How :func:`snnctl.search.fit_character` chooses the eased drive's tangents, besides two given numbers.
+EASE_POLICIES = ("own", "shared")
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,6 +115,48 @@ def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAU
 
 def _fit_ease_of(tasks: Any) -> tuple[float, float]:
     return fit_ease([(m.triggers, m.t, m.reference) for m in tasks])
+
+
+def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, float]:
+    """``ease`` checked for a fit with ``drive``: ``"own"`` (also for ``None``), ``"shared"`` or two numbers.
+
+    >>> check_ease_policy(None, "ease"), check_ease_policy("shared", "ease"), check_ease_policy([0, 1], "ease")
+    ('own', 'shared', (0.0, 1.0))
+    """
+    if ease is None or (isinstance(ease, str) and ease == "own"):
+        return "own"
+    if drive != "ease":
+        raise ParameterError(f"ease {ease!r} belongs to the 'ease' drive only; this fit's drive is {drive!r}")
+    if isinstance(ease, str):
+        if ease not in EASE_POLICIES:
+            raise ParameterError(f"ease {ease!r} is unknown; allowed: {', '.join(EASE_POLICIES)} or two numbers "
+                                 "(leaving, arriving tangent)")
+        return ease
+    pair = check_ease("ease", ease)
+    assert pair is not None  # the 'ease' drive's check returns the pair or raises
+    return pair
+
+
+def shared_ease(tasks: Any) -> tuple[float, float]:
+    """One ease for many DOFs: the least-squares fit pooled over every task (a family: every member).
+
+    Each track counts in units of its own range, as the ERR does, so a small DOF weighs as much as a large
+    one (in radians the hips and the root would decide for the fingers).
+
+    >>> from snnctl.motion import load_bundled
+    >>> walk = load_bundled("walk")
+    >>> tasks = [make_task(walk, d) for d in ("RightKnee.z", "RightHip.z")]
+    >>> m_out, m_in = shared_ease(tasks)
+    >>> 0 <= m_out <= 3 and 0 <= m_in <= 3
+    True
+    """
+    tracks = []
+    for task in tasks:
+        for m in getattr(task, "members", (task,)):
+            r = float(np.ptp(m.reference)) or 1.0
+            tracks.append((Triggers(m.triggers.times, np.asarray(m.triggers.values) / r, m.triggers.indices),
+                           m.t, np.asarray(m.reference) / r))
+    return fit_ease(tracks)
 
 
 def with_drive(task: Any, drive: str, lead: float, ease: Any = None) -> Any:

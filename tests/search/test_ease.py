@@ -188,3 +188,99 @@ def test_exports_drive_the_script_with_the_ease(family_set):
     tr = Triggers(np.array(e.trigger_times) - e.trigger_times[0], np.array(e.trigger_values), np.full(
         len(e.trigger_times), -1))
     np.testing.assert_array_equal(target, drive_signal(tr, np.arange(len(target)) * 0.001, "ease", e.lead, e.ease))
+
+
+# ---------------------------------------------------------------- one ease for the whole character
+def test_the_shared_ease_weighs_each_dof_by_its_range_not_its_radians():
+    t = np.linspace(0.0, 1.0, 501)
+    tr = Triggers(np.array([0.0, 0.5, 1.0]), np.array([0.0, 1.0, 0.0]), np.array([0, 250, 500]))
+    small = make_task_from(tr, t, (0.0, 0.0), 0.01)  # smoothstep, 0.01 rad
+    large = make_task_from(tr, t, (2.0, 2.0), 1.0)  # fast at the keys, 1 rad
+    from snnctl.search.task import shared_ease
+
+    m = shared_ease([small, large])
+    assert m[0] == pytest.approx(m[1], abs=1e-9) and m[0] == pytest.approx(1.0, abs=1e-6)  # halfway, by ERR
+    assert fit_ease([(small.triggers, small.t, small.reference), (large.triggers, large.t, large.reference)])[0] > 1.9
+
+
+def make_task_from(tr, t, ease, amplitude):
+    from snnctl.search import task_from_track
+
+    scaled = Triggers(tr.times, tr.values * amplitude, tr.indices)
+    return task_from_track("X.z", t, ease_interpolant(scaled, t, ease), triggers=scaled)
+
+
+@pytest.fixture(scope="module")
+def shared_set():
+    walk = load_bundled("walk")
+    return walk, fit_character(walk, dofs=["RightKnee.z", "RightHip.z", "LeftShoulder.z"], workers=1,
+                               progress=False, limit=20, ease="shared")
+
+
+def test_a_shared_ease_is_one_ease_for_every_dof_and_the_file_says_so(shared_set, tmp_path):
+    from snnctl.search.task import shared_ease
+
+    walk, cs = shared_set
+    eases = {e.ease for e in cs.entries.values()}
+    assert len(eases) == 1 and cs.search["ease"] == "shared"
+    assert eases.pop() == shared_ease([make_task(walk, d) for d in cs.entries])
+    save_controllers(tmp_path / "s.json", cs)
+    assert load_controllers(tmp_path / "s.json").search["ease"] == "shared"
+
+
+def test_an_extended_shared_fit_keeps_the_files_ease(shared_set, tmp_path):
+    walk, cs = shared_set
+    save_controllers(tmp_path / "s.json", cs)
+    more = fit_character(walk, dofs=[*cs.entries, "LeftKnee.z"], workers=1, progress=False, limit=20,
+                         ease="shared", out=tmp_path / "s.json")
+    assert {e.ease for e in more.entries.values()} == {cs.entries["RightKnee.z"].ease}
+    with pytest.raises(Exception, match="other settings"):  # an own-ease fit must not resume it
+        fit_character(walk, dofs=["LeftHip.z"], workers=1, progress=False, limit=20, out=tmp_path / "s.json")
+
+
+def test_a_given_ease_drives_every_dof_with_it():
+    walk = load_bundled("walk")
+    cs = fit_character(walk, dofs=["RightKnee.z"], workers=1, progress=False, limit=20, ease=(0, 0))
+    e = cs.entries["RightKnee.z"]
+    assert e.ease == (0.0, 0.0) and cs.search["ease"] == [0.0, 0.0]
+    task = make_task(walk, "RightKnee.z", lead=e.lead, ease=(0.0, 0.0))
+    theta = simulate_controller(parse_word(e.word), task.target, theta0=float(task.reference[0]), seed=e.seed,
+                                gain=e.gain, speed=e.speed, scale=e.scale)
+    assert float(np.mean(np.abs(theta - task.reference)) / task.range) == pytest.approx(e.error, rel=1e-12)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(ease="sharde"), ["'sharde' is unknown", "own, shared"]),
+    (dict(ease=(0.5, 4.0)), ["0 to 3"]),
+    (dict(ease="shared", drive="pchip"), ["'ease' drive only", "pchip"]),
+])
+def test_bad_ease_choices_are_refused_before_anything_is_fitted(kwargs, words, tmp_path):
+    with pytest.raises(ParameterError) as exc:
+        fit_character(load_bundled("walk"), dofs=["RightKnee.z"], workers=1, progress=False,
+                      out=tmp_path / "x.json", **kwargs)
+    assert all(w in str(exc.value) for w in words), str(exc.value)
+    assert not (tmp_path / "x.json").exists()
+
+
+def test_a_file_with_an_unknown_ease_choice_is_refused(shared_set):
+    data = controllers_to_data(shared_set[1])
+    data["search"]["ease"] = [0.5]
+    with pytest.raises(ControllerFileError, match="search.ease"):
+        controllers_from_data(data, source="s.json")
+
+
+def test_cli_fit_takes_an_ease_choice(tmp_path, capsys):
+    from snnctl.cli import main
+
+    out = tmp_path / "w.json"
+    assert main(["fit", "walk", "-o", str(out), "--dofs", "RightKnee.z,RightHip.z", "--workers", "1", "--limit",
+                 "5", "--ease", "0.2, 1.5", "--no-progress"]) == 0
+    data = json.loads(out.read_text())
+    assert data["search"]["ease"] == [0.2, 1.5] and {tuple(e["ease"]) for e in data["dofs"].values()} == {(0.2, 1.5)}
+    for bad, words in (("1", ["--ease", "own, shared or two numbers"]), ("0,4", ["0 to 3"]),
+                       ("0,x", ["--ease", "not a number"])):
+        capsys.readouterr()
+        assert main(["fit", "walk", "-o", str(tmp_path / "x.json"), "--dofs", "RightKnee.z", "--ease", bad]) == 2
+        err = capsys.readouterr().err
+        assert all(w in err for w in words) and "Traceback" not in err, err
+        assert not (tmp_path / "x.json").exists()

@@ -87,7 +87,7 @@ def test_run_all_quick(tmp_path):
     assert p.returncode == 0, p.stdout + p.stderr
     table = (tmp_path / "RESULTS.md").read_text()
     for name in ("fig6_interpolation", "fig7_reconstruction", "fig8_transfer_similar", "fig9_transfer_different",
-                 "fig12_mocap_hand", "timings"):
+                 "fig12_mocap_hand", "timings", "transfer_bound"):
         assert (tmp_path / f"{name}.png").exists() and (tmp_path / f"{name}.json").exists(), name
         assert f"({name}.png)" in table, name
     assert "not measured" not in table and "not understood" not in table
