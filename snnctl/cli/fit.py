@@ -99,11 +99,12 @@ def register(sub: Any) -> None:
                         "time) or refine (paper first, single after; the refine search's default)")
     f.add_argument("--drive", choices=("ease", "pchip", "linear", "staircase"), default=None,
                    help="the signal the controllers follow, made from the trigger points: ease (the refine "
-                        "search's default: an interpolant whose two tangents are fitted on each DOF's motion), "
+                        "search's default: an interpolant whose tangents are fitted on each DOF's motion), "
                         "pchip or linear interpolant, or staircase (Algorithm 1 as printed; the paper search's)")
     f.add_argument("--ease", type=_ease_arg, default=None, metavar="EASE",
                    help="the ease drive's tangents: own (default: each DOF's, fitted on its motion), shared (one for "
-                        "the whole character) or M_OUT,M_IN (two numbers from 0 to 3, e.g. 0,0 for smoothstep)")
+                        "the whole character), M_OUT,M_IN (two numbers from 0 to 3, e.g. 0,0 for smoothstep) or four "
+                        "(the rising segments' pair, then the falling segments')")
     f.add_argument("--lead", type=finite_float_arg, default=None, metavar="S",
                    help="read the drive S seconds ahead, 0 to 0.5 (default: refine 0.03, paper 0)")
     f.add_argument("--no-screen", dest="screen", action="store_false", default=None,
@@ -173,12 +174,13 @@ def _batch_files(pattern):
 
 
 def _ease_arg(text: str) -> str | tuple[float, ...]:
-    """argparse type of --ease: own, shared or two numbers M_OUT,M_IN (their range is checked by the fit)."""
+    """argparse type of --ease: own, shared, or two or four numbers (their range is checked by the fit)."""
     if text in ("own", "shared"):
         return text
     parts = text.split(",")
-    if len(parts) != 2:
-        raise argparse.ArgumentTypeError(f"{text[:24]!r}: allowed own, shared or two numbers M_OUT,M_IN")
+    if len(parts) not in (2, 4):
+        raise argparse.ArgumentTypeError(f"{text[:24]!r}: allowed own, shared, or two or four numbers "
+                                         "(M_OUT,M_IN for every segment, or the rising pair then the falling)")
     return tuple(finite_float_arg(x.strip()) for x in parts)
 
 

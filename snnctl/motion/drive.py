@@ -22,15 +22,19 @@ printed; the paper's search (``--search paper``) uses it.
     θd = θ_k + (θ_{k+1} - θ_k) h(τ),  τ = (t - t_k) / (t_{k+1} - t_k),
     h(τ) = (3τ² - 2τ³) + m_out (τ³ - 2τ² + τ) + m_in (τ³ - τ²),
 
-whose two numbers ``ease = (m_out, m_in)`` are the segment's speed as it leaves key k and as it arrives at key
+whose tangents ``m_out`` and ``m_in`` are the segment's speed as it leaves key k and as it arrives at key
 k + 1, in units of the segment's mean speed: (1, 1) is linear, (0, 0) smoothstep, (0, 1) eases out of the key
-only. They are an animator's two tangent handles, learned per DOF: the least-squares fit of the DOF's own
-motion between all its triggers (:func:`fit_ease`, pooled over the members of a family), bounded to
-0 ≤ m ≤ 3, where every segment is monotone (Fritsch & Carlson 1980), as the motion between turning points
-is. The controller file keeps them (``ease``), and a controller that drives another motion keeps its own, as
-it keeps its scale: transfer never refits them to the new clip. Why two numbers: a learned in-between shape
-with more freedom fits its own clip better and transfers worse, and on the calibration clips two numbers beat
-one (``docs/model.md``, "The drive", measured).
+only. ``ease`` holds one pair for every segment, ``(m_out, m_in)``, or one for the rising segments (the angle
+grows from key to key) and one for the falling ones, ``(m_out, m_in, m_out', m_in')``: a joint need not bend
+the way it straightens (gravity helps one and not the other). They are an animator's tangent handles, learned
+per DOF: the least-squares fit of the DOF's own motion between all its triggers (:func:`fit_ease`, four
+numbers, pooled over the members of a family), bounded to 0 ≤ m ≤ 3, where every segment is monotone
+(Fritsch & Carlson 1980), as the motion between turning points is. The controller file keeps them (``ease``),
+and a controller that drives another motion keeps its own, as it keeps its scale: transfer never refits them
+to the new clip. Why these numbers: on the calibration clips two tangents beat one, and a pair per direction
+beat one pair for both, on the clips' own fits and on the transferred ERR; the more freedom a learned
+in-between shape has, the larger the multiple of its own fit that it costs on another clip (``docs/model.md``,
+"The drive", measured).
 
 The SNN still makes the motion: θ is the integral of motor-neuron spikes, driven by the error θd − θ through
 facilitating, range-adapting synapses, so its velocity is smooth where the drive's has corners (every
@@ -100,11 +104,16 @@ def check_drive(drive: Any, lead: Any) -> tuple[str, float]:
     return str(drive), float(lead)
 
 
-def check_ease(drive: str, ease: Any) -> tuple[float, float] | None:
-    """``ease`` checked for ``drive``: two numbers in :data:`EASE_RANGE` for ``"ease"``, ``None`` otherwise.
+def check_ease(drive: str, ease: Any) -> tuple[float, ...] | None:
+    """``ease`` checked for ``drive``: two or four numbers in :data:`EASE_RANGE` for ``"ease"``, ``None`` otherwise.
+
+    Two numbers ``(m_out, m_in)`` ease every segment alike; four ``(m_out, m_in, m_out', m_in')`` ease the
+    rising segments (the angle grows from key to key) with the first pair and the falling ones with the second.
 
     >>> check_ease("ease", [0.5, 1])
     (0.5, 1.0)
+    >>> check_ease("ease", (0.5, 1, 0, 0.25))
+    (0.5, 1.0, 0.0, 0.25)
     >>> check_ease("pchip", None) is None
     True
     """
@@ -113,12 +122,12 @@ def check_ease(drive: str, ease: Any) -> tuple[float, float] | None:
             raise ParameterError(f"an ease ({ease!r}) belongs to the 'ease' drive only, not to {drive!r}")
         return None
     lo, hi = EASE_RANGE
-    if (not isinstance(ease, (tuple, list)) or len(ease) != 2
+    if (not isinstance(ease, (tuple, list)) or len(ease) not in (2, 4)
             or not all(isinstance(m, (int, float)) and not isinstance(m, bool) and math.isfinite(m) for m in ease)
             or not all(lo <= m <= hi for m in ease)):
-        raise ParameterError(f"ease {ease!r} is not allowed; allowed: two numbers (leaving, arriving tangent) "
-                             f"from {lo:g} to {hi:g}")
-    return float(ease[0]), float(ease[1])
+        raise ParameterError(f"ease {ease!r} is not allowed; allowed: two numbers (leaving, arriving tangent) or "
+                             f"four (rising segments' pair, falling segments' pair), each from {lo:g} to {hi:g}")
+    return tuple(float(m) for m in ease)
 
 
 def _segments(triggers: Triggers, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -143,32 +152,37 @@ def ease_interpolant(triggers: Triggers, t: ArrayLike, ease: Any) -> np.ndarray:
     """
     from scipy.interpolate import PPoly
 
-    m_out, m_in = check_ease("ease", ease)  # type: ignore[misc]
+    pairs = check_ease("ease", ease)
+    assert pairs is not None  # the 'ease' drive's check returns the numbers or raises
     times = np.asarray(triggers.times, dtype=float)
     values = np.asarray(triggers.values, dtype=float)
     t = np.asarray(t, dtype=float)
     if len(times) < 2:
         return np.full(t.shape, values[0] if len(values) else np.nan)
     span, rise = np.diff(times), np.diff(values)
+    falling = rise < 0
+    m_out = np.where(falling, pairs[2 % len(pairs)], pairs[0])
+    m_in = np.where(falling, pairs[3 % len(pairs)], pairs[1])
     # h(τ) = a τ³ + b τ² + m_out τ in the local variable s = t - t_k = τ T
     coef = np.vstack([rise * (m_out + m_in - 2.0) / span ** 3, rise * (3.0 - 2.0 * m_out - m_in) / span ** 2,
                       rise * m_out / span, values[:-1]])
     return PPoly(coef, times, extrapolate=True)(np.clip(t, times[0], times[-1]))
 
 
-def fit_ease(tracks: Any) -> tuple[float, float]:
-    """The ease ``(m_out, m_in)`` that fits ``tracks`` best: least squares, bounded to :data:`EASE_RANGE`.
+def fit_ease(tracks: Any) -> tuple[float, float, float, float]:
+    """The ease that fits ``tracks`` best: four numbers, least squares, bounded to :data:`EASE_RANGE`.
 
-    ``tracks``: ``(triggers, t, reference)`` triples (one per motion; a family pools them), with ``t`` on the
-    triggers' clock. Every sample between the first and last trigger counts once. A track whose triggers do
-    not move gets the linear ease.
+    ``(m_out, m_in)`` of the rising segments, then of the falling ones (:func:`check_ease`). ``tracks``:
+    ``(triggers, t, reference)`` triples (one per motion; a family pools them), with ``t`` on the triggers'
+    clock. Every sample between the first and last trigger counts once. A direction without a segment takes
+    the other's pair; tracks whose triggers do not move get the linear ease.
 
     >>> import numpy as np
     >>> from snnctl.motion import Triggers
     >>> tr = Triggers(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 0.0]), np.array([0, 10, 20]))
     >>> t = np.linspace(0.0, 2.0, 201)
-    >>> [round(m, 6) for m in fit_ease([(tr, t, ease_interpolant(tr, t, (0.4, 2.0)))])]
-    [0.4, 2.0]
+    >>> [round(m, 6) for m in fit_ease([(tr, t, ease_interpolant(tr, t, (0.4, 2.0, 0.0, 1.5)))])]
+    [0.4, 2.0, 0.0, 1.5]
     """
     from scipy.optimize import lsq_linear
 
@@ -183,15 +197,25 @@ def fit_ease(tracks: Any) -> tuple[float, float]:
         k, tau = _segments(triggers, t[inside])
         start = np.asarray(triggers.values, dtype=float)[k]
         rise = np.diff(np.asarray(triggers.values, dtype=float))[k]
-        rows.append(np.column_stack([rise * (tau ** 3 - 2 * tau ** 2 + tau), rise * (tau ** 3 - tau ** 2)]))
+        pair = np.column_stack([rise * (tau ** 3 - 2 * tau ** 2 + tau), rise * (tau ** 3 - tau ** 2)])
+        falling = (rise < 0)[:, None]
+        rows.append(np.hstack([pair * ~falling, pair * falling]))
         rhs.append(ref[inside] - start - rise * (3 * tau ** 2 - 2 * tau ** 3))
+    linear = (*EASE_LINEAR, *EASE_LINEAR)
     if not rows:
-        return EASE_LINEAR
+        return linear
     a, b = np.vstack(rows), np.concatenate(rhs)
-    if not np.any(a):
-        return EASE_LINEAR
-    m = lsq_linear(a, b, bounds=EASE_RANGE, method="bvls").x
-    return float(np.clip(m[0], *EASE_RANGE)), float(np.clip(m[1], *EASE_RANGE))
+    used = [bool(np.any(a[:, :2])), bool(np.any(a[:, 2:]))]
+    if not any(used):
+        return linear
+    cols = [c for c in range(4) if used[c // 2]]
+    m = np.empty(4)
+    m[cols] = np.clip(lsq_linear(a[:, cols], b, bounds=EASE_RANGE, method="bvls").x, *EASE_RANGE)
+    if not used[0]:
+        m[:2] = m[2:]
+    if not used[1]:
+        m[2:] = m[:2]
+    return float(m[0]), float(m[1]), float(m[2]), float(m[3])
 
 
 def drive_signal(triggers: Triggers, t: ArrayLike, drive: str = "staircase", lead: float = 0.0,

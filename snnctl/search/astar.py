@@ -20,7 +20,7 @@ Searches (``search=``)
     offspring), so the search can refine; no early stop (ε = 0) within the same budget of 270 genomes.
     Then the continuous genes — the drive ``gain`` and the pool ``speed`` — are tuned for the best genomes on
     a log grid, one batch per round (:func:`tune_genes`). The controller is driven by the eased interpolant
-    through the trigger points (two tangents fitted on the DOF's own motion, a family's on all its members),
+    through the trigger points (tangents fitted on the DOF's own motion, a family's on all its members),
     read 30 ms ahead, its lead tuned last (:mod:`snnctl.motion.drive` says why).
 
 Neighbourhoods
@@ -114,7 +114,7 @@ class FitResult:
     drive: str = "staircase"
     lead: float = 0.0
     windows: int = 0  # screening windows the discrete phase ranked on (0: the whole clip)
-    ease: tuple[float, float] | None = None  # the "ease" drive's tangents (snnctl.motion.drive)
+    ease: tuple[float, ...] | None = None  # the "ease" drive's tangents (snnctl.motion.drive)
 
 
 def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:

@@ -276,13 +276,14 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
         The signal θd the controllers are fitted with (:mod:`snnctl.motion.drive`; ``None`` keeps the search's).
     screen : bool, optional
         Screening windows for long clips (see :func:`fit_dof`; ``None`` keeps the search's).
-    ease : {"own", "shared"} or (m_out, m_in), optional
-        The eased drive's two tangents (``drive="ease"`` only). ``"own"`` (default): each DOF's, fitted on its
+    ease : {"own", "shared"} or numbers, optional
+        The eased drive's tangents (``drive="ease"`` only). ``"own"`` (default): each DOF's, fitted on its
         motion (a family's pooled over its members). ``"shared"``: one for the whole character, fitted on every
         DOF being fitted (:func:`snnctl.search.task.shared_ease`; a resumed or extended fit keeps the one already
         in ``out``), a gene shared across DOFs: the own fits are worse, the transfers no better (docs/model.md,
-        "Transfer: what bounds it"). Two numbers from 0 to 3 set it, e.g. ``(0, 0)`` for smoothstep. The file's
-        search settings record a choice other than ``"own"``.
+        "Transfer: what bounds it"). Two or four numbers from 0 to 3 set it
+        (:func:`snnctl.motion.drive.check_ease`), e.g. ``(0, 0)`` for smoothstep. The file's search settings
+        record a choice other than ``"own"``.
 
     Returns
     -------

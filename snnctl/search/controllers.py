@@ -1,10 +1,10 @@
 """The controller file: fitted controllers of a character, as versioned JSON.
 
-Schema 4 (``"format": "snnctl-controllers"``)::
+Schema 5 (``"format": "snnctl-controllers"``)::
 
     {
       "format": "snnctl-controllers",
-      "schema": 4,
+      "schema": 5,
       "snnctl_version": "0.1.0",
       "motion": "walk",                 # name of the motion the controllers were fitted on
       "duration": 1.27,                 # its duration (s), to recognise it again
@@ -19,7 +19,8 @@ Schema 4 (``"format": "snnctl-controllers"``)::
           "gain": 1.19, "speed": 0.84,         # the continuous genes (eN drive gain, MN pool strength)
           "scale": 2.09,                       # radians per controller unit (the DOF's range when fitted)
           "drive": "ease", "lead": 0.03,       # the signal θd it was fitted with (snnctl.motion.drive)
-          "ease": [0.42, 1.37],                # the "ease" drive's tangents (null for the other drives)
+          "ease": [0.42, 1.37, 0.3, 0.9],      # the "ease" drive's tangents: rising segments, falling ones
+                                               # (or one pair for both; null for the other drives)
           "error": 0.043,                      # per-sample mean ERR on the fitted motion (or null)
           "triggers": {"times": [...], "values": [...]},   # seconds from the clip's start, radians
           "seed": 0,
@@ -29,7 +30,8 @@ Schema 4 (``"format": "snnctl-controllers"``)::
       "skipped": {"Hips.Xposition": "never moves"}
     }
 
-Older files still load as the model they were fitted with, never re-interpreted in today's: schema 3 files
+Older files still load as the model they were fitted with, never re-interpreted in today's: schema 4 files
+(before the rising and falling segments had an ease each) keep their one pair of tangents; schema 3 files
 (before the eased drive) keep their drive (``pchip``, ``linear`` or ``staircase``); schema 2 files
 (before the drive) are driven by Algorithm 1's staircase (``drive`` "staircase", ``lead`` 0); schema 1 files
 (before the continuous genes and range-normalised units) also work in radians (``scale`` 1, gains 1) with the
@@ -66,7 +68,7 @@ __all__ = ["FORMAT", "SCHEMA", "ControllerEntry", "ControllerSet", "save_control
            "controllers_to_data", "controllers_from_data", "merge_controllers"]
 
 FORMAT = "snnctl-controllers"
-SCHEMA = 4
+SCHEMA = 5
 
 
 @dataclass(frozen=True)
@@ -86,10 +88,10 @@ class ControllerEntry:
     scale: float = 1.0
     drive: str = "staircase"
     lead: float = 0.0
-    ease: tuple[float, float] | None = None
+    ease: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        # the "ease" drive needs its two tangents, the other drives have none (ParameterError otherwise)
+        # the "ease" drive needs its tangents, the other drives have none (ParameterError otherwise)
         object.__setattr__(self, "ease", check_ease(self.drive, self.ease))
 
 
@@ -339,8 +341,11 @@ def controllers_from_data(data: Any, *, source: str = "<data>") -> ControllerSet
         if schema >= 4:
             if "ease" not in d:
                 raise ControllerFileError(f"{source}: {where}: missing field 'ease' (null, or the 'ease' drive's "
-                                          "two tangents)")
+                                          "tangents)")
             ease = d["ease"]
+            if schema == 4 and isinstance(ease, list) and len(ease) != 2:
+                raise ControllerFileError(f"{source}: {where}.ease has {len(ease)} numbers; a schema 4 file's "
+                                          "ease is one pair (four need schema 5)")
         elif drive == "ease":
             raise ControllerFileError(f"{source}: {where}: drive 'ease' needs schema 4 (this file is schema "
                                       f"{schema})")

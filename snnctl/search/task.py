@@ -63,7 +63,7 @@ class DofTask:
     trigger_mode: str = "given"
     drive: str = DEFAULT_DRIVE
     lead: float = DEFAULT_LEAD
-    ease: tuple[float, float] | None = None  # the "ease" drive's tangents (None for the other drives)
+    ease: tuple[float, ...] | None = None  # the "ease" drive's tangents (None for the other drives)
 
     @property
     def range(self) -> float:
@@ -113,12 +113,12 @@ def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAU
                    scale=scale, trigger_mode=trigger_mode, drive=drive, lead=lead, ease=ease)
 
 
-def _fit_ease_of(tasks: Any) -> tuple[float, float]:
+def _fit_ease_of(tasks: Any) -> tuple[float, ...]:
     return fit_ease([(m.triggers, m.t, m.reference) for m in tasks])
 
 
-def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, float]:
-    """``ease`` checked for a fit with ``drive``: ``"own"`` (also for ``None``), ``"shared"`` or two numbers.
+def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
+    """``ease`` checked for a fit with ``drive``: ``"own"`` (also for ``None``), ``"shared"`` or numbers.
 
     >>> check_ease_policy(None, "ease"), check_ease_policy("shared", "ease"), check_ease_policy([0, 1], "ease")
     ('own', 'shared', (0.0, 1.0))
@@ -129,15 +129,15 @@ def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, float]:
         raise ParameterError(f"ease {ease!r} belongs to the 'ease' drive only; this fit's drive is {drive!r}")
     if isinstance(ease, str):
         if ease not in EASE_POLICIES:
-            raise ParameterError(f"ease {ease!r} is unknown; allowed: {', '.join(EASE_POLICIES)} or two numbers "
-                                 "(leaving, arriving tangent)")
+            raise ParameterError(f"ease {ease!r} is unknown; allowed: {', '.join(EASE_POLICIES)} or two or four "
+                                 "numbers (snnctl.motion.drive.check_ease)")
         return ease
     pair = check_ease("ease", ease)
     assert pair is not None  # the 'ease' drive's check returns the pair or raises
     return pair
 
 
-def shared_ease(tasks: Any) -> tuple[float, float]:
+def shared_ease(tasks: Any) -> tuple[float, ...]:
     """One ease for many DOFs: the least-squares fit pooled over every task (a family: every member).
 
     Each track counts in units of its own range, as the ERR does, so a small DOF weighs as much as a large
@@ -146,9 +146,9 @@ def shared_ease(tasks: Any) -> tuple[float, float]:
     >>> from snnctl.motion import load_bundled
     >>> walk = load_bundled("walk")
     >>> tasks = [make_task(walk, d) for d in ("RightKnee.z", "RightHip.z")]
-    >>> m_out, m_in = shared_ease(tasks)
-    >>> 0 <= m_out <= 3 and 0 <= m_in <= 3
-    True
+    >>> ease = shared_ease(tasks)
+    >>> len(ease), all(0 <= m <= 3 for m in ease)
+    (4, True)
     """
     tracks = []
     for task in tasks:
@@ -263,7 +263,7 @@ class FamilyTask:
         return self.members[0].lead
 
     @property
-    def ease(self) -> tuple[float, float] | None:
+    def ease(self) -> tuple[float, ...] | None:
         return self.members[0].ease
 
     @property

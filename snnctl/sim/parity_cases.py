@@ -16,7 +16,7 @@ __all__ = ["make_inputs", "knee_angle", "eased_knee_drive", "compare"]
 
 
 @functools.lru_cache(maxsize=1)
-def _walk_knee() -> tuple[np.ndarray, np.ndarray, Any, tuple[float, float]]:
+def _walk_knee() -> tuple[np.ndarray, np.ndarray, Any, tuple[float, ...]]:
     """The bundled walk's right knee, read once: clip times, angles, its triggers and its fitted ease."""
     from snnctl.motion import detect_triggers, load_bundled
     from snnctl.motion.drive import fit_ease

@@ -87,7 +87,7 @@ def drive_target(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLi
 
 
 def fitted_ease(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLike,
-                reference: ArrayLike) -> tuple[float, float]:
+                reference: ArrayLike) -> tuple[float, ...]:
     """The ease a fit would give a DOF (its angles ``reference`` at clip times ``t``) through these triggers."""
     from snnctl.motion.drive import fit_ease
 

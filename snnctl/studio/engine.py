@@ -203,7 +203,7 @@ def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]
         if dr[0] != "ease":
             return None
         if e.get("ease") is not None:
-            return float(e["ease"][0]), float(e["ease"][1])
+            return tuple(float(m) for m in e["ease"])
         return _task(motion, e["dof"], e["trigger_times"], e["trigger_values"], params, dr).ease
 
     cs = search.ControllerSet(

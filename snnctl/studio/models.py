@@ -138,9 +138,11 @@ class DofDetail(BaseModel):
     scale: float | None = Field(default=None, description="radians per controller unit")
     drive: str = Field(default="staircase", description="the drive the target is: staircase, ease, pchip or linear")
     lead: float = Field(default=0.0, description="how far ahead (s) the drive reads its interpolant")
-    ease: list[float] | None = Field(default=None, description="the ease drive's two tangents (leaving a key, "
+    ease: list[float] | None = Field(default=None, description="the ease drive's tangents (leaving a key, "
                                                                 "reaching the next) in units of the segment's "
-                                                                "mean speed; null for the other drives")
+                                                                "mean speed: one pair for every segment, or the "
+                                                                "rising segments' pair then the falling ones'; "
+                                                                "null for the other drives")
     measures: dict[str, dict[str, float | None]] | None = Field(
         default=None, description="per method (snn, cubic, pchip, linear): per-sample ERR, velocity error, "
                                   "peak-speed timing error and SPARC distance (docs/motion.md, Realism)")

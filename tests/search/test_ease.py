@@ -64,35 +64,54 @@ def test_it_passes_through_the_keys_holds_the_ends_and_every_segment_is_monotone
 
 # ---------------------------------------------------------------- the fit, exactly
 def test_the_fit_recovers_the_tangents_of_an_eased_track():
-    for ease in [(0.0, 0.0), (0.3, 2.2), (3.0, 1.0), EASE_LINEAR]:
+    for ease in [(0.0, 0.0), (0.3, 2.2), (3.0, 1.0), EASE_LINEAR]:  # one pair: the same for both directions
         m = fit_ease([(TR, T, ease_interpolant(TR, T, ease))])
-        assert m == pytest.approx(ease, abs=1e-9)
+        assert m == pytest.approx((*ease, *ease), abs=1e-9)
+    for ease in [(0.3, 2.2, 1.0, 0.0), (3.0, 1.0, 0.0, 0.5)]:  # TR rises, falls, rises: both pairs are seen
+        assert fit_ease([(TR, T, ease_interpolant(TR, T, ease))]) == pytest.approx(ease, abs=1e-9)
+
+
+def test_four_numbers_ease_the_rising_segments_with_the_first_pair_and_the_falling_with_the_second():
+    four = ease_interpolant(TR, T, (0.3, 2.2, 1.0, 0.0))
+    rising = ease_interpolant(TR, T, (0.3, 2.2))
+    falling = ease_interpolant(TR, T, (1.0, 0.0))
+    up = ((T >= 0.0) & (T <= 0.2)) | (T >= 0.5)  # TR: 0 -> 1 (rises), 1 -> -0.5 (falls), -0.5 -> 0.25 (rises)
+    np.testing.assert_allclose(four[up], rising[up], atol=1e-12)
+    np.testing.assert_allclose(four[~up], falling[~up], atol=1e-12)
+    np.testing.assert_array_equal(ease_interpolant(TR, T, (0.3, 2.2, 0.3, 2.2)), rising)
+
+
+def test_a_direction_without_segments_takes_the_other_directions_pair():
+    up = Triggers(np.array([0.0, 0.4, 1.0]), np.array([0.0, 0.2, 1.0]), np.array([0, 4, 10]))
+    m = fit_ease([(up, T, ease_interpolant(up, T, (0.4, 1.7)))])
+    assert m == pytest.approx((0.4, 1.7, 0.4, 1.7), abs=1e-9)
 
 
 def test_the_fit_pools_tracks_and_stays_inside_the_monotone_bounds():
     tr2 = Triggers(np.array([0.0, 0.4, 1.0]), np.array([0.2, -0.3, 0.6]), np.array([0, 4, 10]))
     both = fit_ease([(TR, T, ease_interpolant(TR, T, (0.5, 1.5))), (tr2, T, ease_interpolant(tr2, T, (0.5, 1.5)))])
-    assert both == pytest.approx((0.5, 1.5), abs=1e-9)
+    assert both == pytest.approx((0.5, 1.5, 0.5, 1.5), abs=1e-9)
     # two tracks with different eases: the pooled one lies between them
     mixed = fit_ease([(TR, T, ease_interpolant(TR, T, (0.2, 0.2))), (TR, T, ease_interpolant(TR, T, (1.8, 1.8)))])
-    assert 0.2 < mixed[0] < 1.8 and 0.2 < mixed[1] < 1.8
+    assert all(0.2 < m < 1.8 for m in mixed)
     # a track that leaves every key backwards (an overshoot the bounds exclude) gets the nearest allowed ease
     k = np.clip(np.searchsorted(TR.times, T, side="right") - 1, 0, 2)
     tau = (T - TR.times[k]) / np.diff(TR.times)[k]
     back = TR.values[k] + np.diff(TR.values)[k] * (tau - 2.0 * tau * (1 - tau) ** 2)
     m = fit_ease([(TR, T, back)])
-    assert m[0] == EASE_RANGE[0] and EASE_RANGE[0] <= m[1] <= EASE_RANGE[1]
+    assert m[0] == m[2] == EASE_RANGE[0] and all(EASE_RANGE[0] <= x <= EASE_RANGE[1] for x in m)
 
 
 def test_a_track_whose_keys_do_not_move_gets_the_linear_ease():
     flat = Triggers(np.array([0.0, 1.0]), np.array([0.3, 0.3]), np.array([0, 10]))
-    assert fit_ease([(flat, T, np.full(T.shape, 0.3))]) == EASE_LINEAR
-    assert fit_ease([]) == EASE_LINEAR
+    assert fit_ease([(flat, T, np.full(T.shape, 0.3))]) == (*EASE_LINEAR, *EASE_LINEAR)
+    assert fit_ease([]) == (*EASE_LINEAR, *EASE_LINEAR)
 
 
 @pytest.mark.parametrize("drive, ease, words", [
     ("ease", None, ["ease None", "0 to 3"]),
     ("ease", (0.5,), ["two numbers"]),
+    ("ease", (0.5, 1.0, 1.0), ["two numbers", "or four"]),
     ("ease", (0.5, float("nan")), ["two numbers"]),
     ("ease", (0.5, 3.5), ["0 to 3"]),
     ("ease", (True, 1.0), ["two numbers"]),
@@ -144,8 +163,9 @@ def test_transfer_keeps_the_controllers_own_ease(family_set, walkers):
 def test_the_file_keeps_the_ease_and_older_schemas_keep_their_own_drive(family_set, tmp_path):
     save_controllers(tmp_path / "c.json", family_set)
     data = json.loads((tmp_path / "c.json").read_text())
-    assert data["schema"] == 4
+    assert data["schema"] == 5
     for dof, e in family_set.entries.items():
+        assert len(e.ease) == 4
         assert data["dofs"][dof]["ease"] == list(e.ease)
     assert load_controllers(tmp_path / "c.json").entries == family_set.entries
     # a schema-3 file (before the eased drive) is the PCHIP-driven model it was fitted as
@@ -165,6 +185,16 @@ def test_the_file_keeps_the_ease_and_older_schemas_keep_their_own_drive(family_s
     del bad["dofs"]["RightKnee.z"]["ease"]
     with pytest.raises(ControllerFileError, match=r"RightKnee.z.*missing field 'ease'"):
         controllers_from_data(bad)
+    # a schema-4 file (one pair of tangents for every segment) is that model, not re-interpreted
+    four = controllers_to_data(family_set)
+    four["schema"] = 4
+    for d in four["dofs"].values():
+        d["ease"] = d["ease"][:2]
+    cs = controllers_from_data(four)
+    assert {e.ease for e in cs.entries.values()} == {tuple(e.ease[:2]) for e in family_set.entries.values()}
+    four["dofs"]["RightKnee.z"]["ease"] = [0.5, 0.5, 0.5, 0.5]
+    with pytest.raises(ControllerFileError, match=r"RightKnee.z'\].ease has 4 numbers.*schema 5"):
+        controllers_from_data(four)
     bad = controllers_to_data(family_set)
     bad["dofs"]["RightKnee.z"]["ease"] = [1.0, 9.0]
     with pytest.raises(ControllerFileError, match=r"RightKnee.z.*ease.*0 to 3"):
@@ -277,7 +307,10 @@ def test_cli_fit_takes_an_ease_choice(tmp_path, capsys):
                  "5", "--ease", "0.2, 1.5", "--no-progress"]) == 0
     data = json.loads(out.read_text())
     assert data["search"]["ease"] == [0.2, 1.5] and {tuple(e["ease"]) for e in data["dofs"].values()} == {(0.2, 1.5)}
-    for bad, words in (("1", ["--ease", "own, shared or two numbers"]), ("0,4", ["0 to 3"]),
+    assert main(["fit", "walk", "-o", str(tmp_path / "w4.json"), "--dofs", "RightKnee.z", "--workers", "1", "--limit",
+                 "5", "--ease", "0.2,1.5,0,1", "--no-progress"]) == 0
+    assert json.loads((tmp_path / "w4.json").read_text())["dofs"]["RightKnee.z"]["ease"] == [0.2, 1.5, 0.0, 1.0]
+    for bad, words in (("1", ["--ease", "own, shared, or two or four numbers"]), ("0,4", ["0 to 3"]),
                        ("0,x", ["--ease", "not a number"])):
         capsys.readouterr()
         assert main(["fit", "walk", "-o", str(tmp_path / "x.json"), "--dofs", "RightKnee.z", "--ease", bad]) == 2

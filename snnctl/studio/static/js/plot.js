@@ -19,12 +19,14 @@ export function niceTicks(lo, hi, count = 5) {
   return { ticks, step, decimals: Math.max(0, -Math.floor(Math.log10(step) + 1e-9)) };
 }
 
-// linear between the triggers, or with `ease` = [m_out, m_in] the eased drive's cubic segments (snnctl.motion.drive)
+// linear between the triggers, or with `ease` the eased drive's cubic segments (snnctl.motion.drive): [m_out, m_in]
+// for every segment, or [m_out, m_in, m_out', m_in'] with the second pair for the falling segments
 function interp(ts, vs, t, ease = null) {
   if (t <= ts[0]) return vs[0];
   for (let i = 1; i < ts.length; i++) if (t <= ts[i]) {
     const u = (t - ts[i - 1]) / (ts[i] - ts[i - 1] || 1);
-    const h = ease ? (3 - 2 * u) * u * u + ease[0] * u * (1 - u) * (1 - u) - ease[1] * u * u * (1 - u) : u;
+    const k = ease && ease.length === 4 && vs[i] < vs[i - 1] ? 2 : 0;
+    const h = ease ? (3 - 2 * u) * u * u + ease[k] * u * (1 - u) * (1 - u) - ease[k + 1] * u * u * (1 - u) : u;
     return vs[i - 1] + h * (vs[i] - vs[i - 1]);
   }
   return vs[vs.length - 1];
