@@ -238,10 +238,11 @@ def rows_generalisation(d):
 
 def rows_transfer_bound(d):
     sh, ln = d["ease_sharing"], d["fitting_length"]
-    names = {"own": "each DOF's own ease", "shared": "one per character",
+    names = {"own": "each DOF's own ease", "directional": "a pair per direction", "shared": "one per character",
              "calibration": "the calibration clips' one"}
-    return [("Transfer: the drive's gene shared across DOFs", "(ours, a diagnosis of the transfer ratio) the own "
-             "fit and the transfer with each DOF's ease, one ease per character, one for everything",
+    return [("Transfer: the drive's gene freer or shared across DOFs",
+             "(ours, a diagnosis of the transfer ratio) the own fit and the transfer with each DOF's ease, a pair "
+             "per direction, one ease per character, one for everything",
              "; ".join(f"{k}: " + ", ".join(f"{names[p]} {v[p]['mean_own']:.4f} → {v[p]['mean_transfer']:.4f} "
                                             f"(×{v[p]['ratio']:.2f}, beats PCHIP {v[p]['transfer_beats_pchip']:.0%})"
                                             for p in names) for k, v in sh.items()), "—"),

@@ -4,13 +4,14 @@
 its target's own fit, against a criterion of ×1.25. This script asks two questions of the same rows and says
 what the answers are:
 
-1. **Would a gene shared across DOFs transfer better?** (the issue's "genes shared across DOFs or across
-   clips"). The eased drive's two tangents are the one gene of the drive that is fitted per DOF. Each row is
-   fitted three ways (:func:`snnctl.search.fit_character`'s ``ease``): each DOF's own ease (the default), one
-   ease shared by the whole character (``"shared"``, fitted on the clips the controllers are fitted on; the
-   target's own fit shares one fitted on the target), and one fixed ease for everything, the one shared by the
-   calibration clips (walk, run, jump, kick, punch; never the rows' clips). For each: the own fit, the transfer,
-   their ratio and how often each beats PCHIP.
+1. **Would a gene shared across DOFs transfer better, or a freer one?** (the issue's "genes shared across
+   DOFs or across clips"). The eased drive's tangents are the one gene of the drive that is fitted per DOF.
+   Each row is fitted four ways (:func:`snnctl.search.fit_character`'s ``ease``): each DOF's own pair (the
+   default), a pair per direction for each DOF (``"directional"``: more freedom), one pair shared by the whole
+   character (``"shared"``, fitted on the clips the controllers are fitted on; the target's own fit shares one
+   fitted on the target), and one fixed pair for everything, the one shared by the calibration clips (walk,
+   run, jump, kick, punch; never the rows' clips). For each: the own fit, the transfer, their ratio and how
+   often each beats PCHIP.
 2. **Is it for lack of fitting data?** CMU 01_01: controllers fitted on 4 s (the bundled excerpt, frames
    360–839) and on 8 s (``validation/data/cmu_01_01_train.bvh``, frames 480–1439) of the same trial drive the
    held-out 8 s (frames 1440–2399).
@@ -35,7 +36,7 @@ from snnctl.search import character_dofs, fit_character, make_task, shared_ease
 NAME = "transfer_bound"
 CALIBRATION = ("walk", "run", "jump", "kick", "punch")
 HELD_WALKERS = ("0walk_forward", "turn_right0")
-POLICIES = ("own", "shared", "calibration")
+POLICIES = ("own", "directional", "shared", "calibration")
 
 
 def calibration_ease():
@@ -99,8 +100,9 @@ def main(argv=None):
                color=f"C{i}", label=f"ease {policy}: transferred")
     ax.set_xticks(x, names, fontsize=8)
     ax.set_ylabel("mean per-sample ERR")
-    ax.set_title("one ease per DOF, per character, or the calibration clips' (pale: own fit)", fontsize=9)
-    ax.legend(fontsize=7, ncol=3)
+    ax.set_title("each DOF's ease, a pair per direction, one per character, the calibration clips' (pale: own fit)",
+                 fontsize=9)
+    ax.legend(fontsize=7, ncol=4)
     ax = axes[1]
     labels = list(length)
     ax.bar(np.arange(len(labels)), [length[k]["mean_transfer"] for k in labels], 0.5, label="transferred")
@@ -117,7 +119,8 @@ def main(argv=None):
             "calibration_clips": list(CALIBRATION), "calibration_ease": list(fixed),
             "ease_sharing": sharing, "fitting_length": length}
     P.save_results(args.out, NAME, fig, data, args)
-    print(f"{NAME}: transfer ratio with each DOF's own ease / one per character / the calibration clips': "
+    print(f"{NAME}: transfer ratio with each DOF's own ease / a pair per direction / one per character / the "
+          "calibration clips': "
           + "; ".join(f"{k} " + " / ".join(f"x{v[p]['ratio']:.2f}" for p in POLICIES) for k, v in sharing.items())
           + "; CMU fitted on 4 s / 8 s: " + " / ".join(f"x{v['ratio']:.2f}" for v in length.values()))
     return 0

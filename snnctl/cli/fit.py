@@ -102,7 +102,9 @@ def register(sub: Any) -> None:
                         "search's default: an interpolant whose tangents are fitted on each DOF's motion), "
                         "pchip or linear interpolant, or staircase (Algorithm 1 as printed; the paper search's)")
     f.add_argument("--ease", type=_ease_arg, default=None, metavar="EASE",
-                   help="the ease drive's tangents: own (default: each DOF's, fitted on its motion), shared (one for "
+                   help="the ease drive's tangents: own (default: each DOF's pair, fitted on its motion), directional "
+                        "(each DOF's pair for rising segments and one for falling: lower ERR, but the drive alone "
+                        "then does about as well as the SNN), shared (one pair for "
                         "the whole character), M_OUT,M_IN (two numbers from 0 to 3, e.g. 0,0 for smoothstep) or four "
                         "(the rising segments' pair, then the falling segments')")
     f.add_argument("--lead", type=finite_float_arg, default=None, metavar="S",
@@ -175,11 +177,11 @@ def _batch_files(pattern):
 
 def _ease_arg(text: str) -> str | tuple[float, ...]:
     """argparse type of --ease: own, shared, or two or four numbers (their range is checked by the fit)."""
-    if text in ("own", "shared"):
+    if text in ("own", "directional", "shared"):
         return text
     parts = text.split(",")
     if len(parts) not in (2, 4):
-        raise argparse.ArgumentTypeError(f"{text[:24]!r}: allowed own, shared, or two or four numbers "
+        raise argparse.ArgumentTypeError(f"{text[:24]!r}: allowed own, directional, shared, or two or four numbers "
                                          "(M_OUT,M_IN for every segment, or the rising pair then the falling)")
     return tuple(finite_float_arg(x.strip()) for x in parts)
 

@@ -27,14 +27,16 @@ k + 1, in units of the segment's mean speed: (1, 1) is linear, (0, 0) smoothstep
 only. ``ease`` holds one pair for every segment, ``(m_out, m_in)``, or one for the rising segments (the angle
 grows from key to key) and one for the falling ones, ``(m_out, m_in, m_out', m_in')``: a joint need not bend
 the way it straightens (gravity helps one and not the other). They are an animator's tangent handles, learned
-per DOF: the least-squares fit of the DOF's own motion between all its triggers (:func:`fit_ease`, four
-numbers, pooled over the members of a family), bounded to 0 ≤ m ≤ 3, where every segment is monotone
-(Fritsch & Carlson 1980), as the motion between turning points is. The controller file keeps them (``ease``),
-and a controller that drives another motion keeps its own, as it keeps its scale: transfer never refits them
-to the new clip. Why these numbers: on the calibration clips two tangents beat one, and a pair per direction
-beat one pair for both, on the clips' own fits and on the transferred ERR; the more freedom a learned
-in-between shape has, the larger the multiple of its own fit that it costs on another clip (``docs/model.md``,
-"The drive", measured).
+per DOF: the least-squares fit of the DOF's own motion between all its triggers (:func:`fit_ease`, pooled
+over the members of a family), bounded to 0 ≤ m ≤ 3, where every segment is monotone (Fritsch & Carlson
+1980), as the motion between turning points is. The controller file keeps them (``ease``), and a controller
+that drives another motion keeps its own, as it keeps its scale: transfer never refits them to the new clip.
+
+Why one pair by default (``docs/model.md``, "The drive", measured): on the calibration clips two tangents
+beat one; a pair per direction (``fit_ease(..., directional=True)``, ``snnctl fit --ease directional``) lowers
+the SNN's ERR by a further 10 % there, but the drive alone then does as well as the SNN (the SNN beats it on
+35 % of the DOFs, against 68 % with one pair): the direction asymmetry is what the network's two pools of
+opposite sign learn when the drive leaves it to them. The default keeps the network's part.
 
 The SNN still makes the motion: θ is the integral of motor-neuron spikes, driven by the error θd − θ through
 facilitating, range-adapting synapses, so its velocity is smooth where the drive's has corners (every
@@ -169,19 +171,23 @@ def ease_interpolant(triggers: Triggers, t: ArrayLike, ease: Any) -> np.ndarray:
     return PPoly(coef, times, extrapolate=True)(np.clip(t, times[0], times[-1]))
 
 
-def fit_ease(tracks: Any) -> tuple[float, float, float, float]:
-    """The ease that fits ``tracks`` best: four numbers, least squares, bounded to :data:`EASE_RANGE`.
+def fit_ease(tracks: Any, *, directional: bool = False) -> tuple[float, ...]:
+    """The ease that fits ``tracks`` best: least squares, bounded to :data:`EASE_RANGE`.
 
-    ``(m_out, m_in)`` of the rising segments, then of the falling ones (:func:`check_ease`). ``tracks``:
-    ``(triggers, t, reference)`` triples (one per motion; a family pools them), with ``t`` on the triggers'
-    clock. Every sample between the first and last trigger counts once. A direction without a segment takes
-    the other's pair; tracks whose triggers do not move get the linear ease.
+    One pair ``(m_out, m_in)`` for every segment, or with ``directional`` four numbers: the rising segments'
+    pair, then the falling ones' (:func:`check_ease`; a direction without a segment takes the other's pair).
+    ``tracks``: ``(triggers, t, reference)`` triples (one per motion; a family pools them), with ``t`` on the
+    triggers' clock. Every sample between the first and last trigger counts once. Tracks whose triggers do
+    not move get the linear ease.
 
     >>> import numpy as np
     >>> from snnctl.motion import Triggers
     >>> tr = Triggers(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 0.0]), np.array([0, 10, 20]))
     >>> t = np.linspace(0.0, 2.0, 201)
-    >>> [round(m, 6) for m in fit_ease([(tr, t, ease_interpolant(tr, t, (0.4, 2.0, 0.0, 1.5)))])]
+    >>> [round(m, 6) for m in fit_ease([(tr, t, ease_interpolant(tr, t, (0.4, 2.0)))])]
+    [0.4, 2.0]
+    >>> x = ease_interpolant(tr, t, (0.4, 2.0, 0.0, 1.5))
+    >>> [round(m, 6) for m in fit_ease([(tr, t, x)], directional=True)]
     [0.4, 2.0, 0.0, 1.5]
     """
     from scipy.optimize import lsq_linear
@@ -201,16 +207,20 @@ def fit_ease(tracks: Any) -> tuple[float, float, float, float]:
         falling = (rise < 0)[:, None]
         rows.append(np.hstack([pair * ~falling, pair * falling]))
         rhs.append(ref[inside] - start - rise * (3 * tau ** 2 - 2 * tau ** 3))
-    linear = (*EASE_LINEAR, *EASE_LINEAR)
+    linear = (*EASE_LINEAR, *EASE_LINEAR) if directional else EASE_LINEAR
     if not rows:
         return linear
     a, b = np.vstack(rows), np.concatenate(rhs)
-    used = [bool(np.any(a[:, :2])), bool(np.any(a[:, 2:]))]
+    if not directional:  # one pair: the rising and falling columns summed
+        a = a[:, :2] + a[:, 2:]
+    used = [bool(np.any(a[:, :2])), directional and bool(np.any(a[:, 2:]))]
     if not any(used):
         return linear
-    cols = [c for c in range(4) if used[c // 2]]
-    m = np.empty(4)
+    cols = [c for c in range(a.shape[1]) if used[c // 2]]
+    m = np.empty(a.shape[1])
     m[cols] = np.clip(lsq_linear(a[:, cols], b, bounds=EASE_RANGE, method="bvls").x, *EASE_RANGE)
+    if not directional:
+        return float(m[0]), float(m[1])
     if not used[0]:
         m[:2] = m[2:]
     if not used[1]:

@@ -10,6 +10,7 @@ from snnctl.search.task import (
     EASE_POLICIES,
     DofTask,
     FamilyTask,
+    directional_ease,
     make_family_task,
     make_task,
     shared_ease,
@@ -18,7 +19,7 @@ from snnctl.search.task import (
 )
 
 __all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
-           "shared_ease", "EASE_POLICIES",
+           "shared_ease", "directional_ease", "EASE_POLICIES",
            "fit_dof", "FitResult",
            "mutate",
            "START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "tune_genes", "evaluate", "evaluate_genomes",

@@ -35,7 +35,14 @@ from snnctl.limits import cpu_count
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.search.astar import fit_dof, search_settings
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, merge_controllers
-from snnctl.search.task import check_ease_policy, make_family_task, make_task, shared_ease, with_drive
+from snnctl.search.task import (
+    check_ease_policy,
+    directional_ease,
+    make_family_task,
+    make_task,
+    shared_ease,
+    with_drive,
+)
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
 if TYPE_CHECKING:
@@ -276,12 +283,14 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
         The signal θd the controllers are fitted with (:mod:`snnctl.motion.drive`; ``None`` keeps the search's).
     screen : bool, optional
         Screening windows for long clips (see :func:`fit_dof`; ``None`` keeps the search's).
-    ease : {"own", "shared"} or numbers, optional
-        The eased drive's tangents (``drive="ease"`` only). ``"own"`` (default): each DOF's, fitted on its
-        motion (a family's pooled over its members). ``"shared"``: one for the whole character, fitted on every
-        DOF being fitted (:func:`snnctl.search.task.shared_ease`; a resumed or extended fit keeps the one already
-        in ``out``), a gene shared across DOFs: the own fits are worse, the transfers no better (docs/model.md,
-        "Transfer: what bounds it"). Two or four numbers from 0 to 3 set it
+    ease : {"own", "directional", "shared"} or numbers, optional
+        The eased drive's tangents (``drive="ease"`` only). ``"own"`` (default): each DOF's pair, fitted on its
+        motion (a family's pooled over its members). ``"directional"``: each DOF's pair for its rising segments
+        and one for its falling ones (:func:`snnctl.search.task.directional_ease`): a lower ERR, but the drive
+        alone then does about as well as the SNN (docs/model.md, "The drive"). ``"shared"``: one pair for the
+        whole character, fitted on every DOF being fitted (:func:`snnctl.search.task.shared_ease`; a resumed or
+        extended fit keeps the one already in ``out``), a gene shared across DOFs: the own fits are worse, the
+        transfers no better (docs/model.md, "Transfer: what bounds it"). Two or four numbers from 0 to 3 set it
         (:func:`snnctl.motion.drive.check_ease`), e.g. ``(0, 0)`` for smoothstep. The file's search settings
         record a choice other than ``"own"``.
 
@@ -350,7 +359,9 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
                                               drive=settings["drive"], lead=settings["lead"]))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
-    if ease != "own" and tasks:
+    if ease == "directional":
+        tasks = [with_drive(t, "ease", t.lead, directional_ease(t)) for t in tasks]
+    elif ease != "own" and tasks:
         if ease == "shared":  # a resumed or extended fit keeps the one the file's DOFs share
             kept = sorted((e.dof, e.ease) for e in cs.entries.values() if e.ease is not None)
             pair = kept[0][1] if kept else shared_ease(tasks)

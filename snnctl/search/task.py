@@ -43,10 +43,10 @@ from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_tr
 from snnctl.sim import DEFAULT_PARAMS, Params
 
 __all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
-           "EASE_POLICIES", "check_ease_policy", "shared_ease"]
+           "EASE_POLICIES", "check_ease_policy", "shared_ease", "directional_ease"]
 
 #: How :func:`snnctl.search.fit_character` chooses the eased drive's tangents, besides two given numbers.
-EASE_POLICIES = ("own", "shared")
+EASE_POLICIES = ("own", "directional", "shared")
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,6 +137,12 @@ def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
     return pair
 
 
+def directional_ease(task: Any) -> tuple[float, ...]:
+    """A task's ease with a pair of tangents per direction (rising segments, falling ones), fitted on its motion
+    (a family's pooled over its members): :func:`snnctl.motion.drive.fit_ease` with ``directional=True``."""
+    return fit_ease([(m.triggers, m.t, m.reference) for m in getattr(task, "members", (task,))], directional=True)
+
+
 def shared_ease(tasks: Any) -> tuple[float, ...]:
     """One ease for many DOFs: the least-squares fit pooled over every task (a family: every member).
 
@@ -148,7 +154,7 @@ def shared_ease(tasks: Any) -> tuple[float, ...]:
     >>> tasks = [make_task(walk, d) for d in ("RightKnee.z", "RightHip.z")]
     >>> ease = shared_ease(tasks)
     >>> len(ease), all(0 <= m <= 3 for m in ease)
-    (4, True)
+    (2, True)
     """
     tracks = []
     for task in tasks:

@@ -64,11 +64,14 @@ def test_it_passes_through_the_keys_holds_the_ends_and_every_segment_is_monotone
 
 # ---------------------------------------------------------------- the fit, exactly
 def test_the_fit_recovers_the_tangents_of_an_eased_track():
-    for ease in [(0.0, 0.0), (0.3, 2.2), (3.0, 1.0), EASE_LINEAR]:  # one pair: the same for both directions
+    for ease in [(0.0, 0.0), (0.3, 2.2), (3.0, 1.0), EASE_LINEAR]:
         m = fit_ease([(TR, T, ease_interpolant(TR, T, ease))])
+        assert m == pytest.approx(ease, abs=1e-9)
+        # a pair per direction finds the same pair twice
+        m = fit_ease([(TR, T, ease_interpolant(TR, T, ease))], directional=True)
         assert m == pytest.approx((*ease, *ease), abs=1e-9)
     for ease in [(0.3, 2.2, 1.0, 0.0), (3.0, 1.0, 0.0, 0.5)]:  # TR rises, falls, rises: both pairs are seen
-        assert fit_ease([(TR, T, ease_interpolant(TR, T, ease))]) == pytest.approx(ease, abs=1e-9)
+        assert fit_ease([(TR, T, ease_interpolant(TR, T, ease))], directional=True) == pytest.approx(ease, abs=1e-9)
 
 
 def test_four_numbers_ease_the_rising_segments_with_the_first_pair_and_the_falling_with_the_second():
@@ -83,14 +86,14 @@ def test_four_numbers_ease_the_rising_segments_with_the_first_pair_and_the_falli
 
 def test_a_direction_without_segments_takes_the_other_directions_pair():
     up = Triggers(np.array([0.0, 0.4, 1.0]), np.array([0.0, 0.2, 1.0]), np.array([0, 4, 10]))
-    m = fit_ease([(up, T, ease_interpolant(up, T, (0.4, 1.7)))])
+    m = fit_ease([(up, T, ease_interpolant(up, T, (0.4, 1.7)))], directional=True)
     assert m == pytest.approx((0.4, 1.7, 0.4, 1.7), abs=1e-9)
 
 
 def test_the_fit_pools_tracks_and_stays_inside_the_monotone_bounds():
     tr2 = Triggers(np.array([0.0, 0.4, 1.0]), np.array([0.2, -0.3, 0.6]), np.array([0, 4, 10]))
     both = fit_ease([(TR, T, ease_interpolant(TR, T, (0.5, 1.5))), (tr2, T, ease_interpolant(tr2, T, (0.5, 1.5)))])
-    assert both == pytest.approx((0.5, 1.5, 0.5, 1.5), abs=1e-9)
+    assert both == pytest.approx((0.5, 1.5), abs=1e-9)
     # two tracks with different eases: the pooled one lies between them
     mixed = fit_ease([(TR, T, ease_interpolant(TR, T, (0.2, 0.2))), (TR, T, ease_interpolant(TR, T, (1.8, 1.8)))])
     assert all(0.2 < m < 1.8 for m in mixed)
@@ -99,13 +102,16 @@ def test_the_fit_pools_tracks_and_stays_inside_the_monotone_bounds():
     tau = (T - TR.times[k]) / np.diff(TR.times)[k]
     back = TR.values[k] + np.diff(TR.values)[k] * (tau - 2.0 * tau * (1 - tau) ** 2)
     m = fit_ease([(TR, T, back)])
+    assert m[0] == EASE_RANGE[0] and EASE_RANGE[0] <= m[1] <= EASE_RANGE[1]
+    m = fit_ease([(TR, T, back)], directional=True)
     assert m[0] == m[2] == EASE_RANGE[0] and all(EASE_RANGE[0] <= x <= EASE_RANGE[1] for x in m)
 
 
 def test_a_track_whose_keys_do_not_move_gets_the_linear_ease():
     flat = Triggers(np.array([0.0, 1.0]), np.array([0.3, 0.3]), np.array([0, 10]))
-    assert fit_ease([(flat, T, np.full(T.shape, 0.3))]) == (*EASE_LINEAR, *EASE_LINEAR)
-    assert fit_ease([]) == (*EASE_LINEAR, *EASE_LINEAR)
+    assert fit_ease([(flat, T, np.full(T.shape, 0.3))]) == EASE_LINEAR
+    assert fit_ease([]) == EASE_LINEAR
+    assert fit_ease([(flat, T, np.full(T.shape, 0.3))], directional=True) == (*EASE_LINEAR, *EASE_LINEAR)
 
 
 @pytest.mark.parametrize("drive, ease, words", [
@@ -165,7 +171,7 @@ def test_the_file_keeps_the_ease_and_older_schemas_keep_their_own_drive(family_s
     data = json.loads((tmp_path / "c.json").read_text())
     assert data["schema"] == 5
     for dof, e in family_set.entries.items():
-        assert len(e.ease) == 4
+        assert len(e.ease) == 2
         assert data["dofs"][dof]["ease"] == list(e.ease)
     assert load_controllers(tmp_path / "c.json").entries == family_set.entries
     # a schema-3 file (before the eased drive) is the PCHIP-driven model it was fitted as
@@ -279,8 +285,22 @@ def test_a_given_ease_drives_every_dof_with_it():
     assert float(np.mean(np.abs(theta - task.reference)) / task.range) == pytest.approx(e.error, rel=1e-12)
 
 
+def test_a_directional_fit_gives_each_dof_a_pair_per_direction(walkers, tmp_path):
+    from snnctl.search import directional_ease
+
+    cs = fit_character(walkers[:2], dofs=["RightKnee.z", "LeftHip.z"], workers=1, progress=False, limit=20,
+                       ease="directional")
+    assert cs.search["ease"] == "directional"
+    for dof, e in cs.entries.items():
+        assert len(e.ease) == 4 and e.ease == directional_ease(make_family_task(walkers[:2], dof))
+    save_controllers(tmp_path / "d.json", cs)
+    assert load_controllers(tmp_path / "d.json").entries == cs.entries
+    _, rep = reconstruct(cs, walkers[2])  # and it drives another motion with them
+    assert set(rep["dofs"]) == set(cs.entries)
+
+
 @pytest.mark.parametrize("kwargs, words", [
-    (dict(ease="sharde"), ["'sharde' is unknown", "own, shared"]),
+    (dict(ease="sharde"), ["'sharde' is unknown", "own, directional, shared"]),
     (dict(ease=(0.5, 4.0)), ["0 to 3"]),
     (dict(ease="shared", drive="pchip"), ["'ease' drive only", "pchip"]),
 ])
@@ -310,7 +330,7 @@ def test_cli_fit_takes_an_ease_choice(tmp_path, capsys):
     assert main(["fit", "walk", "-o", str(tmp_path / "w4.json"), "--dofs", "RightKnee.z", "--workers", "1", "--limit",
                  "5", "--ease", "0.2,1.5,0,1", "--no-progress"]) == 0
     assert json.loads((tmp_path / "w4.json").read_text())["dofs"]["RightKnee.z"]["ease"] == [0.2, 1.5, 0.0, 1.0]
-    for bad, words in (("1", ["--ease", "own, shared, or two or four numbers"]), ("0,4", ["0 to 3"]),
+    for bad, words in (("1", ["--ease", "own, directional, shared, or two or four numbers"]), ("0,4", ["0 to 3"]),
                        ("0,x", ["--ease", "not a number"])):
         capsys.readouterr()
         assert main(["fit", "walk", "-o", str(tmp_path / "x.json"), "--dofs", "RightKnee.z", "--ease", bad]) == 2

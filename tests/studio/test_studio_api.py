@@ -261,7 +261,7 @@ def test_the_eased_drive_keeps_the_controllers_own_ease_through_edits(client, wa
                                                                     np.array(u["reference"]))]))
     np.testing.assert_allclose(u["target"], _drive_of(u, u["ease"]), atol=1e-12)
     d = client.post(f"/api/dofs/{DOF}/retrain", json={}).json()
-    assert d["drive"] == "ease" and len(d["ease"]) == 4
+    assert d["drive"] == "ease" and len(d["ease"]) == 2
     # the retrain fitted the ease on this DOF through its triggers, and the plot's target is that drive
     tr = Triggers(np.array(d["trigger_times"]), np.array(d["trigger_values"]), np.full(len(d["trigger_times"]), -1))
     t = np.array(d["times"])
