@@ -93,16 +93,19 @@ def main(argv=None):
     ax = axes[0]
     names = list(sharing)
     x = np.arange(len(names))
+    step = 0.8 / len(POLICIES)  # each row's bars fill 80 % of its slot: own fit (pale) and transferred per choice
     for i, policy in enumerate(POLICIES):
-        ax.bar(x + (i - 1) * 0.27 - 0.065, [sharing[n][policy]["mean_own"] for n in names], 0.13,
+        at = x + (i - (len(POLICIES) - 1) / 2) * step
+        ax.bar(at - step / 4, [sharing[n][policy]["mean_own"] for n in names], step / 2,
                color=f"C{i}", alpha=0.5, label=f"ease {policy}: own fit")
-        ax.bar(x + (i - 1) * 0.27 + 0.065, [sharing[n][policy]["mean_transfer"] for n in names], 0.13,
+        ax.bar(at + step / 4, [sharing[n][policy]["mean_transfer"] for n in names], step / 2,
                color=f"C{i}", label=f"ease {policy}: transferred")
     ax.set_xticks(x, names, fontsize=8)
     ax.set_ylabel("mean per-sample ERR")
     ax.set_title("each DOF's ease, a pair per direction, one per character, the calibration clips' (pale: own fit)",
                  fontsize=9)
-    ax.legend(fontsize=7, ncol=4)
+    ax.set_ylim(0, 1.3 * max(sharing[n][p]["mean_transfer"] for n in names for p in POLICIES))
+    ax.legend(fontsize=7, ncol=4, loc="upper left")
     ax = axes[1]
     labels = list(length)
     ax.bar(np.arange(len(labels)), [length[k]["mean_transfer"] for k in labels], 0.5, label="transferred")
