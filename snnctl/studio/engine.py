@@ -89,6 +89,7 @@ class LoadedSession:
     same_motion: bool
     search: str = "refine"
     drive: str | None = None   # the controllers' drive (None: the search's own); each entry has its "lead"
+    ease_choice: Any = None    # how the fit chose the eased drive's tangents (its search settings' "ease"), if not own
 
 
 def drive_of(search_name: str, drive: str | None = None, lead: float | None = None) -> tuple[str, float]:
@@ -147,11 +148,18 @@ def dof_panel_measures(motion: Motion, task: Any, theta_grid: np.ndarray) -> dic
 def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: ArrayLike, *, params: Params, limit: int,
         eps: float | None,
         seed: int, should_stop: Callable[[], bool], search_name: str = "refine", drive: str | None = None,
-        lead: float | None = None) -> Outcome:
-    """The search for one DOF with the given triggers; ``should_stop()`` is polled between generations."""
+        lead: float | None = None, ease: Any = None) -> Outcome:
+    """The search for one DOF with the given triggers; ``should_stop()`` is polled between generations.
+
+    ``ease`` (the ``"ease"`` drive only): ``None`` fits the DOF's pair through these triggers, ``"directional"``
+    a pair per direction (:func:`snnctl.search.directional_ease`), numbers are used as they are.
+    """
     started = time.perf_counter()
     dr = drive_of(search_name, drive, lead)
     task = _task(motion, dof, trigger_times, trigger_values, params, dr)
+    if dr[0] == "ease" and ease is not None:
+        task = search.with_drive(task, "ease", task.lead, search.directional_ease(task) if ease == "directional"
+                                 else ease)
     res = search.fit_dof(task, search=search_name, eps=eps, limit=limit, seed=seed, params=params,
                          should_stop=should_stop, drive=dr[0], lead=dr[1])
     return _outcome(motion, task, res.theta, word=res.word, genome=res.genome, error=res.error,
@@ -190,7 +198,8 @@ def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, tri
 
 
 def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params,
-                 search_name: str = "refine", drive: str | None = None, lead: float | None = None) -> None:
+                 search_name: str = "refine", drive: str | None = None, lead: float | None = None,
+                 ease_choice: Any = None) -> None:
     """Write the studio's controllers as a controller file of the search layer's format (atomically).
 
     An entry of the ``"ease"`` drive without its ``ease`` gets the one fitted on its DOF through its triggers.
@@ -215,7 +224,8 @@ def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]
             scale=float(e.get("scale", 1.0)), drive=dr[0],
             lead=float(dr[1] if e.get("lead") is None else e["lead"]), ease=ease_of(e)) for e in entries},
         motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
-        search={"tool": "snnctl studio", "search": search_name})
+        search={"tool": "snnctl studio", "search": search_name,
+                **({} if ease_choice is None else {"ease": ease_choice})})
     search.save_controllers(path, cs)
 
 
@@ -245,7 +255,8 @@ def load_session(path: StrPath, motion: Motion) -> LoadedSession:
                                   f"({', '.join(drives)}); the studio drives a session's controllers alike: refit "
                                   "them with one drive, or split the file")
     return LoadedSession(entries=entries, params=cs.model_params(), motion=cs.motion, duration=float(cs.duration),
-                         same_motion=own, search=name, drive=drives[0] if drives else None)
+                         same_motion=own, search=name, drive=drives[0] if drives else None,
+                         ease_choice=cs.search.get("ease"))
 
 
 def warm_up(motion: Motion, params: Params) -> int:

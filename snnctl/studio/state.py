@@ -241,11 +241,14 @@ class StudioState:
                                        stopped="")
         self._fit_all_cancel = threading.Event()
         self.started_from: Path | None = None
+        # how the session's controllers chose their ease ("directional", "shared", numbers; None: each DOF's pair)
+        self.ease_choice: Any = None
         if controllers is not None:
             loaded = self.engine.load_session(Path(controllers), motion)
             self.params = loaded.params
             self.search = getattr(loaded, "search", "refine")
             self.drive = _loaded_drive(loaded)
+            self.ease_choice = getattr(loaded, "ease_choice", None)
             self.apply_entries(loaded.entries, undoable=False)
             self.started_from = Path(controllers)
 
@@ -264,6 +267,20 @@ class StudioState:
 
     def _drive_kw(self, st: DofState | None = None, lead: float | None = None) -> dict:
         return {"drive": self.drive_signal(), "lead": self.lead_of(st) if st is not None else lead}
+
+    def _fit_ease_kw(self) -> dict:
+        """How a retrain chooses the ease: as the session's controllers were fitted (``snnctl fit --ease``)."""
+        c = self.ease_choice
+        if self.drive_signal() != "ease" or c is None or c == "own":
+            return {}
+        if c == "shared":  # the one pair the controllers share
+            with self.lock:
+                pair = next((s.ease for s in self.dofs.values() if s.ease is not None), None)
+            return {} if pair is None else {"ease": tuple(pair)}
+        return {"ease": c if isinstance(c, str) else tuple(c)}
+
+    def _save_ease_kw(self) -> dict:
+        return {} if self.ease_choice is None else {"ease_choice": self.ease_choice}
 
     def _ease_kw(self, st: DofState | None = None, ease: Any = None) -> dict:
         """The controller's own ease for a simulation (``None``: fitted through the DOF's triggers)."""
@@ -450,6 +467,7 @@ class StudioState:
             with self.lock:
                 st = self.dofs[dof]
             seconds = req.seconds if req.seconds is not None else self.retrain_seconds
+            ease_kw = self._fit_ease_kw()
 
             def should_stop():
                 return self.closing or self.generation[dof] != gen or budget_box[0].spent()
@@ -459,7 +477,7 @@ class StudioState:
                 budget_box.append(TimeBudget(seconds))
                 return self.engine.fit(self.motion, dof, st.trigger_times, st.trigger_values, params=self.params,
                                        limit=req.limit, eps=req.eps, seed=req.seed, should_stop=should_stop,
-                                       search_name=self.search, **self._drive_kw())
+                                       search_name=self.search, **self._drive_kw(), **ease_kw)
 
             out = await asyncio.get_running_loop().run_in_executor(self.pool(), job)
         finally:
@@ -520,7 +538,7 @@ class StudioState:
                 try:
                     out = self.engine.fit(
                         self.motion, dof, st.trigger_times, st.trigger_values, params=self.params, limit=270,
-                        eps=None, seed=seed, search_name=self.search, **self._drive_kw(),
+                        eps=None, seed=seed, search_name=self.search, **self._drive_kw(), **self._fit_ease_kw(),
                         should_stop=lambda d=dof, g=gen: (self.closing or self._fit_all_cancel.is_set()
                                                           or self.generation[d] != g))
                     self.commit(dof, st.with_outcome(out, seed=seed), generation=gen)
@@ -577,7 +595,7 @@ class StudioState:
     def _write(self, path: Path) -> SessionResult:
         entries = self.entries()
         self.engine.save_session(path, self.motion, entries, params=self.params, search_name=self.search,
-                                 **self._drive_kw())
+                                 **self._drive_kw(), **self._save_ease_kw())
         return SessionResult(path=str(path), n_controllers=len(entries), revision=self.revision)
 
     def save(self) -> SessionResult:
@@ -606,7 +624,7 @@ class StudioState:
         with tempfile.TemporaryDirectory(prefix="snnctl-studio-") as tmp:
             p = Path(tmp) / "controllers.json"
             self.engine.save_session(p, self.motion, self.entries(), params=self.params, search_name=self.search,
-                                     **self._drive_kw())
+                                     **self._drive_kw(), **self._save_ease_kw())
             return p.read_bytes()
 
     def load(self, doc: dict) -> SessionResult:
@@ -630,6 +648,7 @@ class StudioState:
                 self.params = loaded.params
                 self.search = getattr(loaded, "search", "refine")
                 self.drive = _loaded_drive(loaded)
+                self.ease_choice = getattr(loaded, "ease_choice", None)
             elif _loaded_drive(loaded) not in (None, self.drive_signal()):
                 raise StudioConflict("the uploaded controllers were fitted with another drive than this "
                                      "session's; start a studio with that file (--controllers) to use them")

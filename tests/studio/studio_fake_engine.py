@@ -66,7 +66,7 @@ def _outcome(motion, t, theta, genome, err, n, t0):
 
 
 def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop, search_name="refine",
-        drive=None, lead=None):
+        drive=None, lead=None, ease=None):
     t0 = time.perf_counter()
     running.set()
     started.set()
@@ -114,7 +114,7 @@ def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed, 
     return Outcome(**{**out.__dict__, "word": format_word(word)})
 
 
-def save_session(path, motion, entries, *, params, search_name="refine", drive=None, lead=None):
+def save_session(path, motion, entries, *, params, search_name="refine", drive=None, lead=None, ease_choice=None):
     from snnctl._io import atomic_write_text
 
     atomic_write_text(path, json.dumps({"format": "fake-controllers", "motion": motion.name,

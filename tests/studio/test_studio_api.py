@@ -278,3 +278,22 @@ def test_the_eased_drive_keeps_the_controllers_own_ease_through_edits(client, wa
     doc["dofs"][DOF]["ease"] = [0.5, 7.0]
     r = client.post("/api/session/load", json=doc)
     assert 400 <= r.status_code < 500 and DOF in r.json()["detail"] and "0 to 3" in r.json()["detail"]
+
+
+@pytest.mark.parametrize("choice", ["directional", "shared"])
+def test_a_retrain_chooses_the_ease_as_the_sessions_controllers_were_fitted(walk, engine, tmp_path, choice):
+    from conftest import authed
+    from snnctl.search import directional_ease, fit_character, load_controllers, make_task, save_controllers
+    from snnctl.studio.app import create_app
+
+    path = tmp_path / "walk.controllers.json"
+    cs = fit_character(walk, dofs=[DOF, "LeftKnee.z"], workers=1, progress=False, limit=20, ease=choice)
+    save_controllers(path, cs)
+    with authed(create_app(walk, controllers=path, engine=engine, warm_up=False)) as c:
+        d = c.post("/api/dofs/LeftHip.z/retrain", json={"limit": 5}).json()
+        if choice == "directional":  # a pair per direction, fitted on the retrained DOF
+            assert d["ease"] == pytest.approx(directional_ease(make_task(walk, "LeftHip.z")), abs=1e-9)
+        else:  # the one pair the session's controllers share
+            assert d["ease"] == list(cs.entries[DOF].ease)
+        c.post("/api/session/save")
+    assert load_controllers(path).search["ease"] == choice
