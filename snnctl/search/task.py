@@ -45,7 +45,7 @@ from snnctl.sim import DEFAULT_PARAMS, Params
 __all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
            "EASE_POLICIES", "check_ease_policy", "shared_ease", "directional_ease"]
 
-#: How :func:`snnctl.search.fit_character` chooses the eased drive's tangents, besides two given numbers.
+#: How :func:`snnctl.search.fit_character` chooses the eased drive's tangents, besides given numbers.
 EASE_POLICIES = ("own", "directional", "shared")
 
 
@@ -118,7 +118,8 @@ def _fit_ease_of(tasks: Any) -> tuple[float, ...]:
 
 
 def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
-    """``ease`` checked for a fit with ``drive``: ``"own"`` (also for ``None``), ``"shared"`` or numbers.
+    """``ease`` checked for a fit with ``drive``: ``"own"`` (also for ``None``), ``"directional"``, ``"shared"``
+    or two or four numbers.
 
     >>> check_ease_policy(None, "ease"), check_ease_policy("shared", "ease"), check_ease_policy([0, 1], "ease")
     ('own', 'shared', (0.0, 1.0))
@@ -133,7 +134,7 @@ def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
                                  "numbers (snnctl.motion.drive.check_ease)")
         return ease
     pair = check_ease("ease", ease)
-    assert pair is not None  # the 'ease' drive's check returns the pair or raises
+    assert pair is not None  # the 'ease' drive's check returns the numbers or raises
     return pair
 
 
