@@ -35,8 +35,9 @@ that drives another motion keeps its own, as it keeps its scale: transfer never 
 Why one pair by default (``docs/model.md``, "The drive", measured): on the calibration clips two tangents
 beat one; a pair per direction (``fit_ease(..., directional=True)``, ``snnctl fit --ease directional``) lowers
 the SNN's ERR by a further 10 % there, but the drive alone then does as well as the SNN (the SNN beats it on
-35 % of the DOFs, against 68 % with one pair): the direction asymmetry is what the network's two pools of
-opposite sign learn when the drive leaves it to them. The default keeps the network's part.
+35 % of the DOFs, against 68 % with one pair). What the network adds to a one-pair drive is about what the
+second pair adds, the direction asymmetry its two motor pools of opposite sign can give it; the default leaves
+that part to the network.
 
 The SNN still makes the motion: θ is the integral of motor-neuron spikes, driven by the error θd − θ through
 facilitating, range-adapting synapses, so its velocity is smooth where the drive's has corners (every
