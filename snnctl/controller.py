@@ -48,7 +48,7 @@ class Controller:
         Its trigger points (s, radians), e.g. from a fit: the default drive of :meth:`to_brian2_script`.
     error : float, optional
         Its per-sample ERR on the motion it was fitted on.
-    drive, lead, ease : str, float, (float, float) or None
+    drive, lead, ease : str, float, two or four floats or None
         The signal θd it was fitted with (:mod:`snnctl.motion.drive`; ``ease`` for the ``"ease"`` drive only):
         what :meth:`drive_signal` makes from trigger points. Calling the controller takes θd samples directly,
         whatever they are.

@@ -55,7 +55,7 @@ from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, MAX_LEAD, check_dri
 from snnctl.search.evaluate import evaluate, evaluate_pruned
 from snnctl.search.reconstruct import lag_seconds
 from snnctl.search.screen import FINALISTS, screen_plan, screen_task
-from snnctl.search.task import with_drive
+from snnctl.search.task import _members, with_drive
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
 __all__ = ["START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "FitResult", "mutate", "fit_dof",
@@ -159,11 +159,6 @@ def check_search_options(eps: Any, limit: Any, neighbourhood: str = "paper") -> 
                           "(the number of genomes; default 270)")
     if neighbourhood not in NEIGHBOURHOODS:
         raise SearchError(f"neighbourhood {neighbourhood!r} is unknown; allowed: {', '.join(NEIGHBOURHOODS)}")
-
-
-def _members(task: Any) -> tuple:
-    """A family's members, or the task itself."""
-    return tuple(task.members) if hasattr(task, "members") else (task,)
 
 
 def _first(task: Any) -> Any:

@@ -113,8 +113,13 @@ def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAU
                    scale=scale, trigger_mode=trigger_mode, drive=drive, lead=lead, ease=ease)
 
 
-def _fit_ease_of(tasks: Any) -> tuple[float, ...]:
-    return fit_ease([(m.triggers, m.t, m.reference) for m in tasks])
+def _members(task: Any) -> tuple:
+    """A family's members, or the task itself."""
+    return tuple(task.members) if hasattr(task, "members") else (task,)
+
+
+def _fit_ease_of(tasks: Any, *, directional: bool = False) -> tuple[float, ...]:
+    return fit_ease([(m.triggers, m.t, m.reference) for m in tasks], directional=directional)
 
 
 def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
@@ -141,7 +146,7 @@ def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
 def directional_ease(task: Any) -> tuple[float, ...]:
     """A task's ease with a pair of tangents per direction (rising segments, falling ones), fitted on its motion
     (a family's pooled over its members): :func:`snnctl.motion.drive.fit_ease` with ``directional=True``."""
-    return fit_ease([(m.triggers, m.t, m.reference) for m in getattr(task, "members", (task,))], directional=True)
+    return _fit_ease_of(_members(task), directional=True)
 
 
 def shared_ease(tasks: Any) -> tuple[float, ...]:
@@ -159,7 +164,7 @@ def shared_ease(tasks: Any) -> tuple[float, ...]:
     """
     tracks = []
     for task in tasks:
-        for m in getattr(task, "members", (task,)):
+        for m in _members(task):
             r = float(np.ptp(m.reference)) or 1.0
             tracks.append((Triggers(m.triggers.times, np.asarray(m.triggers.values) / r, m.triggers.indices),
                            m.t, np.asarray(m.reference) / r))
@@ -175,7 +180,7 @@ def with_drive(task: Any, drive: str, lead: float, ease: Any = None) -> Any:
     drive, lead = check_drive(drive, lead)
     ease = None if drive == "ease" and ease is None else check_ease(drive, ease)
     if drive == "ease" and ease is None:  # keep the one ease all members share (only "ease" tasks have one)
-        tasks = task.members if hasattr(task, "members") else (task,)
+        tasks = _members(task)
         own = {m.ease for m in tasks}
         ease = own.pop() if len(own) == 1 and None not in own else _fit_ease_of(tasks)
     if hasattr(task, "members"):
@@ -208,7 +213,7 @@ def make_task(motion: Motion, dof: str, *, params: Params = DEFAULT_PARAMS, trig
         The signal θd the controller receives (:mod:`snnctl.motion.drive`).
     lead : float
         How far ahead (s) the drive is read.
-    ease : (float, float), optional
+    ease : two or four floats, optional
         The ``"ease"`` drive's tangents (default: fitted on this DOF of ``motion``); a controller's own when it
         drives another motion.
 

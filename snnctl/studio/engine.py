@@ -156,10 +156,9 @@ def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: Arra
     """
     started = time.perf_counter()
     dr = drive_of(search_name, drive, lead)
-    task = _task(motion, dof, trigger_times, trigger_values, params, dr)
-    if dr[0] == "ease" and ease is not None:
-        task = search.with_drive(task, "ease", task.lead, search.directional_ease(task) if ease == "directional"
-                                 else ease)
+    task = _task(motion, dof, trigger_times, trigger_values, params, dr, None if ease == "directional" else ease)
+    if dr[0] == "ease" and ease == "directional":
+        task = search.with_drive(task, "ease", task.lead, search.directional_ease(task))
     res = search.fit_dof(task, search=search_name, eps=eps, limit=limit, seed=seed, params=params,
                          should_stop=should_stop, drive=dr[0], lead=dr[1])
     return _outcome(motion, task, res.theta, word=res.word, genome=res.genome, error=res.error,
