@@ -238,7 +238,7 @@ def _fit_batch(args, files):
         raise OutputFileError(f"{out}: not a folder; fitting many clips writes one controller file per clip "
                               "into the -o folder")
     check_writable_folder(out)
-    names = {}
+    names: dict[str, Path] = {}
     for f in files:
         if f.stem in names:
             raise OutputFileError(f"{f} and {names[f.stem]} would both write {out / (f.stem + '.json')}; "
@@ -281,15 +281,14 @@ _REPORT_FILES = ("report.json", "report.md", "best.png", "worst.png")
 
 
 def _reconstruct(args):
-    from snnctl.motion.load import save_motion
+    from snnctl.motion.load import check_motion_output, save_motion
     from snnctl.search import format_table, load_controllers, reconstruct, summary_line, write_report
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
     inputs = [args.controllers] + ([args.motion] if Path(args.motion).is_file() else [])
     check_output(args.output, inputs=inputs)
-    if Path(args.output).suffix.lower() not in (".bvh", ".glb", ".gltf"):
-        save_motion(None, args.output)  # refuses the extension before any work
+    check_motion_output(args.output)
     if args.report:
         if Path(args.report).is_file():
             raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")

@@ -46,7 +46,7 @@ def register(sub: Any) -> None:
 
 
 def _run(args: Any) -> int:
-    from snnctl.motion.load import save_motion
+    from snnctl.motion.load import check_motion_output, save_motion
     from snnctl.search import load_controllers
     from snnctl.search.synthesize import read_keyframes, synthesize, write_synthesis_report
     from snnctl.sim import get_backend
@@ -54,8 +54,7 @@ def _run(args: Any) -> int:
     get_backend(args.backend)
     inputs = [args.controllers, args.keyframes] + ([args.skeleton] if args.skeleton else [])
     check_output(args.output, inputs=inputs)
-    if Path(args.output).suffix.lower() not in (".bvh", ".glb", ".gltf"):
-        save_motion(None, args.output)  # type: ignore[arg-type]  # refuses the extension before any work
+    check_motion_output(args.output)
     if args.report:
         if Path(args.report).is_file():
             raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")

@@ -101,7 +101,7 @@ def sample_text(*, seed: int | np.random.Generator | None = None, max_depth: int
             exp = expansions[0]
         else:
             # the shortest expansion, or with probability p_extend one of the longer ones
-            exp = expansions[0] if rng.random() >= p_extend else expansions[1 + rng.integers(len(expansions) - 1)]
+            exp = expansions[0] if rng.random() >= p_extend else expansions[1 + int(rng.integers(len(expansions) - 1))]
         for is_term, sym in exp:
             if is_term:
                 out.append(_terminal_text(sym, terminals[sym], rng, max_pool, p_genome_pool))

@@ -87,7 +87,7 @@ def rest_frames(motion: Motion) -> int:
     if k == 0 or k >= motion.n_frames - 1:
         return 0
     steps = np.linalg.norm(np.diff(motion.angles, axis=0), axis=1)
-    return k if steps[k - 1] > REST_JUMP * float(steps[k:].max()) else 0
+    return k if steps[k - 1] > REST_JUMP * float(np.max(steps[k:])) else 0
 
 
 def drop_rest_frames(motion: Motion) -> Motion:

@@ -31,6 +31,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -149,6 +150,29 @@ def write_gltf(motion: Motion, path: StrPath) -> None:
 
 def _err(source, msg):
     return MotionFormatError(f"{source}: {msg}")
+
+
+def _vector(value: object, n: int, default: tuple[float, ...], source: str, what: str) -> tuple[float, ...]:
+    """A node's ``translation`` (``n`` = 3) or ``rotation`` (4) as finite floats; ``default`` where it is absent.
+
+    pygltflib keeps whatever the JSON held, so a list of the wrong length, text or NaN is refused here.
+
+    >>> _vector([1, 2.5, 0], 3, (0.0, 0.0, 0.0), "a.gltf", "node 0's translation")
+    (1.0, 2.5, 0.0)
+    >>> _vector(None, 3, (0.0, 0.0, 0.0), "a.gltf", "node 0's translation")
+    (0.0, 0.0, 0.0)
+    >>> _vector([1, "x"], 3, (0.0, 0.0, 0.0), "a.gltf", "node 0's translation")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionFormatError: a.gltf: node 0's translation: expected 3 finite numbers, got [1, 'x']
+    """
+    if value is None:
+        return default
+    if (not isinstance(value, (list, tuple)) or len(value) != n
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value)):
+        shown = repr(value) if len(repr(value)) <= 80 else repr(value)[:77] + "..."
+        raise _err(source, f"{what}: expected {n} finite numbers, got {shown}")
+    return tuple(float(x) for x in value)
 
 
 def _accessor(doc, k, source, what):
@@ -272,13 +296,17 @@ def read_gltf(path: StrPath, *, name: str | None = None) -> Motion:
         nm = names[k]
         k_parent = parent.get(k)
         par = None if k_parent is None else names.get(k_parent)
-        offset = tuple(node.translation or (0.0, 0.0, 0.0))
+        tx, ty, tz = _vector(node.translation, 3, (0.0, 0.0, 0.0), source, f"node {k} ({nm!r}) translation")
+        offset = (tx, ty, tz)
         has_rot = (k, "rotation") in tracks
         has_pos = (k, "translation") in tracks
         if not kids[k] and not has_rot and not has_pos and par is not None:
             joints.append(Joint(nm, par, offset, (), end_site=True))
             continue
-        rest = Rotation.from_quat(node.rotation) if node.rotation else Rotation.identity()
+        quat = _vector(node.rotation, 4, (0.0, 0.0, 0.0, 1.0), source, f"node {k} ({nm!r}) rotation")
+        if math.fsum(q * q for q in quat) == 0:
+            raise _err(source, f"node {k} ({nm!r}) rotation: a zero quaternion is not a rotation")
+        rest = Rotation.from_quat(quat)
         rot = Rotation.from_quat(sampled((k, "rotation"))) if has_rot else Rotation.from_quat(
             np.tile(rest.as_quat(), (n, 1)))
         own = (node.extras or {}).get("snnctl_channels") if isinstance(node.extras, dict) else None

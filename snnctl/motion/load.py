@@ -36,7 +36,8 @@ from snnctl.motion.table import read_table
 if TYPE_CHECKING:
     from snnctl.motion.model import Motion
 
-__all__ = ["load_motion", "save_motion", "FORMATS", "OUTPUT_FORMATS", "format_for_path", "FBX_HINT"]
+__all__ = ["load_motion", "save_motion", "check_motion_output", "FORMATS", "OUTPUT_FORMATS", "format_for_path",
+           "FBX_HINT"]
 
 FORMATS = {"bvh": (".bvh",), "deepmimic": (".txt", ".json"), "table": (".csv",), "gltf": (".glb", ".gltf")}
 
@@ -104,14 +105,23 @@ def load_motion(path: StrPath, *, format: str | None = None, units: str | None =
 
 def save_motion(motion: Motion, path: StrPath) -> None:
     """Write ``motion`` as BVH (``.bvh``) or glTF 2.0 (``.glb``, ``.gltf``), chosen by the extension, atomically."""
-    suffix = Path(path).suffix.lower()
-    if suffix == ".bvh":
+    if check_motion_output(path) == ".bvh":
         from snnctl.motion.bvh import write_bvh
 
         return write_bvh(motion, path)
-    if suffix in (".glb", ".gltf"):
-        from snnctl.motion.gltf import write_gltf
+    from snnctl.motion.gltf import write_gltf
 
-        return write_gltf(motion, path)
-    raise MotionFormatError(f"{path}: can only write {', '.join(OUTPUT_FORMATS)}; give the output one of these "
-                            "extensions")
+    return write_gltf(motion, path)
+
+
+def check_motion_output(path: StrPath) -> str:
+    """The format :func:`save_motion` would write to ``path`` (its extension), or a clear error before any work.
+
+    >>> check_motion_output("walk.GLB")
+    '.glb'
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix not in OUTPUT_FORMATS:
+        raise MotionFormatError(f"{path}: can only write {', '.join(OUTPUT_FORMATS)}; give the output one of "
+                                "these extensions")
+    return suffix

@@ -101,14 +101,25 @@ def connect(scheduler: str, *, timeout: float = 10.0) -> Any:
                              "check the address (e.g. tcp://127.0.0.1:8786) and that the scheduler runs") from None
 
 
-def _simulator_compiled():
-    """Whether the compiled simulator is loaded here or waits in numba's cache (``None`` if unknown)."""
+def _simulator_compiled() -> bool | None:
+    """Whether the compiled simulator is loaded here or waits in numba's cache (``None`` if unknown).
+
+    The cache is looked for as numba lays it out (an index file ``kernel._loop-LINE.pyXY.nbi`` in the folder
+    its dispatcher's ``stats.cache_path`` names); a stale index still says "compiled", which only skips the
+    notice.
+    """
     try:
         from snnctl.sim import kernel
 
         disp = kernel._compiled
-        return bool(disp.signatures) or bool(disp._cache._cache_file._load_index())
-    except Exception:  # numba internals differ across versions: then say nothing rather than guess
+        if disp.signatures:
+            return True
+        folder = disp.stats.cache_path
+        if folder is None:  # caching off
+            return False
+        name = f"{Path(kernel.__file__).stem}.{disp.py_func.__name__}-*.nbi"
+        return any(Path(folder).glob(name))
+    except (AttributeError, OSError, TypeError):  # a numba without these attributes: say nothing, do not guess
         return None
 
 
@@ -336,16 +347,14 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
     else:
         one = motion
     names = character_dofs(one, dofs)
-    cs = None
-    if out is not None and Path(out).exists():
-        cs = load_controllers(out)
-        if not cs.fitted_on(one):
-            raise SearchError(f"{out} holds controllers of motion {cs.motion!r} ({cs.duration:g} s), not of "
-                              f"{one.name!r} ({one.duration:g} s); choose another output file")
-        _check_resumable(out, cs, dict(dt=params.dt, backend=backend, params=asdict(params), search=settings,
-                                       seed=seed))
-    if cs is None:
-        cs = _new_set(one, backend, params, settings)
+    existing = load_controllers(out) if out is not None and Path(out).exists() else None
+    if existing is not None:
+        if not existing.fitted_on(one):
+            raise SearchError(f"{out} holds controllers of motion {existing.motion!r} ({existing.duration:g} s), "
+                              f"not of {one.name!r} ({one.duration:g} s); choose another output file")
+        _check_resumable(out, existing, dict(dt=params.dt, backend=backend, params=asdict(params),
+                                             search=settings, seed=seed))
+    cs = existing if existing is not None else _new_set(one, backend, params, settings)
     tasks: list[Any] = []
     for d in names:
         if d in cs.entries or d in cs.skipped:

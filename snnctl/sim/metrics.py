@@ -19,7 +19,7 @@ def step_metrics(theta: ArrayLike, *, amp: float, t0: int, dt: float = 1e-3) -> 
     x = np.asarray(theta, dtype=np.float64)[t0:] / amp
     above10, above90 = np.flatnonzero(x >= 0.1), np.flatnonzero(x >= 0.9)
     rise = (above90[0] - above10[0]) * dt if len(above90) else float("inf")
-    return {"err": float(np.mean(np.abs(x - 1.0))), "overshoot": float(max(x.max() - 1.0, 0.0)),
+    return {"err": float(np.mean(np.abs(x - 1.0))), "overshoot": float(max(float(np.max(x)) - 1.0, 0.0)),
             "rise_time": float(rise), "t90": float(above90[0] * dt) if len(above90) else float("inf"),
             "final": float(np.mean(x[-50:]))}
 

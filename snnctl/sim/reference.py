@@ -419,7 +419,7 @@ def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> 
         start = np.maximum.accumulate(np.where(new, np.arange(S), 0))
         rank = np.arange(S) - start
     slots = []
-    for k in range(int(rank.max()) + 1 if S else 0):
+    for k in range(int(np.max(rank)) + 1 if S else 0):
         m = np.full(N, S, dtype=np.int64)
         sel = np.flatnonzero(rank == k)
         m[syn_post[sel]] = sel
