@@ -3,15 +3,28 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY      = $(VENV)/bin/python
 OUT    ?= out
+# Everything setup installs comes at the exact versions of constraints/pyX.Y.txt for this Python (written by
+# constraints/lock.sh), build tools included, so a fresh machine tomorrow gives today's verdict.
+PYVER       := $(shell $(PYTHON) -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null)
+CONSTRAINTS ?= constraints/py$(PYVER).txt
+PIP_PINNED   = $(PY) -m pip install --quiet -c $(CONSTRAINTS) --build-constraint $(CONSTRAINTS)
 
-.PHONY: setup demo test lint test-all validate bench studio wheel check-wheel docs clean
+.PHONY: setup demo test lint test-all validate bench studio wheel check-wheel docs clean lock
 
-$(VENV)/.installed: pyproject.toml package.json
+$(VENV)/.installed: pyproject.toml package.json package-lock.json $(CONSTRAINTS)
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --upgrade --quiet pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -c $(CONSTRAINTS) pip
+	$(PIP_PINNED) -e '.[test]'
 	npm ci --no-audit --no-fund --silent
 	touch $@
+
+constraints/py%.txt:
+	@echo "make: no pinned toolchain for Python $* ($@); snnctl's is for Python 3.11-3.13: give" \
+	      "PYTHON=python3.11 (or 3.12, 3.13), or write one with constraints/lock.sh" >&2; exit 2
+
+# re-resolve the pinned toolchain for the Pythons given (a bump: commit the result on its own)
+lock:
+	constraints/lock.sh $(or $(LOCK_PYTHONS),$(PYTHON))
 
 setup: $(VENV)/.installed
 
@@ -40,7 +53,7 @@ studio: setup
 
 # sdist and wheel in dist/; the wheel carries three.js (copied from node_modules by setup.py's build step)
 wheel: setup
-	$(PY) -m build --outdir dist .
+	PIP_CONSTRAINT=$(CURDIR)/$(CONSTRAINTS) $(PY) -m build --outdir dist .
 
 # build the wheel, install it into a fresh venv outside the checkout, run the demo and the studio from there
 check-wheel: setup
@@ -48,7 +61,7 @@ check-wheel: setup
 
 # the documentation site (Sphinx, warnings are errors) in docs/_build/html/index.html
 $(VENV)/.docs-installed: $(VENV)/.installed
-	$(PY) -m pip install --quiet -e '.[test,docs]'
+	$(PIP_PINNED) -e '.[test,docs]'
 	touch $@
 
 docs: $(VENV)/.docs-installed

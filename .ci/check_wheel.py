@@ -4,7 +4,8 @@ Run by ``.ci/run`` (``python .ci/check_wheel.py``) with the checkout's venv, whi
 
 1. ``python -m build`` makes the sdist and the wheel (the wheel from the sdist); its output must hold no
    deprecation or build-backend warning.
-2. A fresh venv in a temporary folder outside the repository gets the wheel (``pip install``).
+2. A fresh venv in a temporary folder outside the repository gets the wheel (``pip install``, its dependencies
+   at the versions of ``constraints/pyX.Y.txt``).
 3. From another temporary folder, with no node/npm on PATH and no ``SNNCTL_NODE_MODULES``:
    ``snnctl --version``, ``snnctl demo --out ...`` and ``snnctl studio --port 0``, whose printed address is
    used as printed: the page and the three.js module it imports must answer 200.
@@ -94,7 +95,10 @@ def main():
     t0 = time.time()
     with tempfile.TemporaryDirectory(prefix="snnctl-wheel-") as tmp:
         tmp = Path(tmp)
-        p = run([sys.executable, "-m", "build", "--outdir", str(tmp / "dist"), str(REPO)])
+        pins = REPO / "constraints" / f"py{sys.version_info[0]}.{sys.version_info[1]}.txt"
+        # the build's own isolated environment (setuptools) at the pinned versions too
+        p = run([sys.executable, "-m", "build", "--outdir", str(tmp / "dist"), str(REPO)],
+                env={**os.environ, "PIP_CONSTRAINT": str(pins)})
         log = p.stdout + p.stderr
         wheels = sorted((tmp / "dist").glob("snnctl-*.whl"))
         sdists = sorted((tmp / "dist").glob("snnctl-*.tar.gz"))
@@ -107,7 +111,9 @@ def main():
         venv = tmp / "venv"
         p = run([sys.executable, "-m", "venv", str(venv)])
         bin_ = venv / ("Scripts" if os.name == "nt" else "bin")
-        p = p if p.returncode else run([str(bin_ / "python"), "-m", "pip", "install", "--quiet", str(wheels[0])])
+        # at the pinned versions of the checkout's toolchain (constraints/), so tomorrow's verdict is today's
+        p = p if p.returncode else run([str(bin_ / "python"), "-m", "pip", "install", "--quiet", "-c", str(pins),
+                                        str(wheels[0])])
         if not check("pip install the wheel into a fresh venv", p.returncode == 0,
                      wheels[0].name if p.returncode == 0 else p.stderr[-3000:]):
             return 1
