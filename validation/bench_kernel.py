@@ -22,7 +22,7 @@ time per candidate-step against an estimate of the arithmetic and memory limit
 from the operations and bytes one candidate-step needs (counted on that batch, with its spike rates), and
 against the same MN update run alone on data in the L1 cache (a measured floor).
 
-Target (issue 14): median ≤ 20 ms per DOF on one core.
+Target (the project's): median ≤ 20 ms per DOF on one core.
 
 Run: ``python validation/bench_kernel.py [--out DIR] [--quick] [--repeats N]``
 """
@@ -51,7 +51,7 @@ NAME = "bench_kernel"
 TARGET_MS = 20.0
 
 
-# -- the baseline: the loop before issue 14, verbatim ---------------------------------------------------------
+# -- the baseline: the loop before the compiled engine, verbatim ---------------------------------------------------------
 def _baseline_loop(td, theta0, k, want_spikes):
     n_steps, B = td.shape
     N = k.du.shape[0]
