@@ -51,7 +51,7 @@ NAME = "bench_kernel"
 TARGET_MS = 20.0
 
 
-# -- the baseline: the loop before the compiled engine, verbatim ---------------------------------------------------------
+# -- the baseline: the loop before the compiled engine, verbatim ------------------------------------------------------
 def _baseline_loop(td, theta0, k, want_spikes):
     n_steps, B = td.shape
     N = k.du.shape[0]
