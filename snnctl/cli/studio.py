@@ -81,11 +81,13 @@ def run(args: argparse.Namespace) -> int:
                  and DEMO_CONTROLLERS.is_file())
     if from_demo:
         start_from = DEMO_CONTROLLERS
+    inputs = {"motion file": args.motion} if args.motion is not None and Path(args.motion).is_file() else {}
     if triggers is not None:  # the keyframe session saves beside the keyframes, never over the source controllers
         start_from = start
         save_to = Path(args.keyframes).with_suffix(".controllers.json")
+        inputs.update({"keyframes file": args.keyframes, "controller file": args.controllers})
     app = create_app(motion, controllers=start_from, controllers_path=save_to, max_retrains=args.max_retrains,
-                     triggers=triggers, retrain_seconds=args.retrain_seconds, node_modules=node_modules,
+                     triggers=triggers, retrain_seconds=args.retrain_seconds, node_modules=node_modules, inputs=inputs,
                      require_token=not args.no_token,
                      allowed_hosts=(set(LOOPBACK_HOSTS) | {args.host}) if loopback else None)
     token = app.state.token
@@ -101,8 +103,8 @@ def run(args: argparse.Namespace) -> int:
             for sock in s.sockets:
                 host, port = sock.getsockname()[:2]
                 shown = "127.0.0.1" if host in ("0.0.0.0", "::") else (f"[{host}]" if ":" in host else host)
-                query = f"?token={token}" if token else ""
-                print(f"snnctl studio: {motion.name} at http://{shown}:{port}/{query}  (Ctrl+C to stop)", flush=True)
+                fragment = f"#token={token}" if token else ""  # a fragment never reaches any server
+                print(f"snnctl studio: {motion.name} at http://{shown}:{port}/{fragment}  (Ctrl+C to stop)", flush=True)
                 if from_demo:
                     n = len(app.state.studio.entries())
                     print(f"snnctl studio: started from {DEMO_CONTROLLERS} (written by `make demo`): {n} controllers; "

@@ -4,7 +4,7 @@
 state and everything that changes it), wires the routers of
 :mod:`snnctl.studio.routes` to it, maps the package's errors to HTTP statuses,
 and wraps the app in the guards of :mod:`snnctl.studio.security` (Host
-allow-list, same-origin check for changes, launch token) and a body limit
+allow-list, same-origin check for changes, launch token in a header) and a body limit
 (:data:`~snnctl.studio.models.MAX_BODY_BYTES`, 413 before the body is read).
 At start-up (the app's lifespan) the engine is warmed up in the background, so
 the first retrain meets the same time budget as the second.
@@ -25,6 +25,7 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException
 
 from snnctl.errors import InputFileNotFoundError, SnnctlError, UnknownDOFError, WordSyntaxError
 from snnctl.studio import _motion
@@ -64,7 +65,8 @@ def _add_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(RequestValidationError)
     async def _validation_error(request, exc):
         # pydantic's own errors echo the input, which may be NaN and not JSON: keep location and message only
-        errors = [{"loc": [str(p) for p in e.get("loc", ())], "msg": str(e.get("msg", "")),
+        errors = [{"loc": [str(p) for p in e.get("loc", ())],
+                   "msg": str(e.get("msg", "")).removeprefix("Value error, "),  # a message of our own validators
                    "type": str(e.get("type", ""))} for e in exc.errors()]
         text = "; ".join(f"{'.'.join(e['loc'][1:]) or e['loc'][0] if e['loc'] else 'request'}: {e['msg']}"
                          for e in errors) or "invalid request"
@@ -74,11 +76,24 @@ def _add_error_handlers(app: FastAPI) -> None:
     async def _snnctl_error(request, exc):
         return _error(_status_of(exc), str(exc))
 
+    @app.exception_handler(HTTPException)
+    async def _http_error(request, exc):
+        # FastAPI answers a body its JSON reader gives up on with a bare "error parsing the body": say why
+        detail, cause = str(exc.detail), exc.__cause__
+        if isinstance(cause, RecursionError):
+            detail = "invalid request: the JSON body is nested too deeply"
+        elif isinstance(cause, UnicodeDecodeError):
+            detail = "invalid request: the JSON body is not UTF-8 text"
+        elif isinstance(cause, ValueError) and "digits" in str(cause):
+            detail = "invalid request: the JSON body has a number of too many digits"
+        return JSONResponse(status_code=exc.status_code, content={"detail": detail}, headers=exc.headers)
+
 
 def create_app(motion: Any = None, controllers: str | Path | None = None, engine: Any = None, *,
                controllers_path: str | Path | None = None, max_retrains: int = 2, retrain_seconds: float = 0.9,
                node_modules: str | Path | None = None, token: str | None = None, require_token: bool = True,
-               allowed_hosts: Any = "loopback", warm_up: bool = True, triggers: dict | None = None) -> FastAPI:
+               allowed_hosts: Any = "loopback", warm_up: bool = True, triggers: dict | None = None,
+               inputs: dict[str, str | Path] | None = None) -> FastAPI:
     """Build the studio's FastAPI app.
 
     Parameters
@@ -88,7 +103,8 @@ def create_app(motion: Any = None, controllers: str | Path | None = None, engine
     controllers : str or Path, optional
         A controller file to start from (the search layer's format); also the
         default place ``POST /api/session/save`` writes to. Its model parameters
-        (and so its ``dt``) are the session's.
+        (and so its ``dt``) are the session's. When ``controllers_path`` names
+        another file, ``controllers`` is an input: no Save writes over it.
     engine : object, optional
         The search adapter: an object with ``fit``, ``simulate``, ``save_session``,
         ``load_session`` and ``warm_up`` (default: :mod:`snnctl.studio.engine`).
@@ -115,6 +131,10 @@ def create_app(motion: Any = None, controllers: str | Path | None = None, engine
     triggers : dict, optional
         DOF → ``(times, values)`` (clip clock, radians) to start from instead of the detected trigger points,
         e.g. the keyframes of ``snnctl studio --keyframes``.
+    inputs : dict, optional
+        The session's other input files, named by what they are (``{"motion file": "walk.bvh",
+        "keyframes file": "keys.csv", "controller file": "walk.json"}``): no Save (nor Save as, even when
+        asked to overwrite) writes over one of them, or over a link to one; 409, saying to use Save as.
     """
     if motion is None:
         motion = _motion.load_default_motion()
@@ -127,7 +147,7 @@ def create_app(motion: Any = None, controllers: str | Path | None = None, engine
         Path(controllers) if controllers is not None else None)
     state = StudioState(motion, engine, controllers=None if controllers is None else Path(controllers),
                         save_path=save_path, max_retrains=max_retrains, retrain_seconds=retrain_seconds,
-                        triggers=triggers)
+                        triggers=triggers, inputs=inputs)
     static_files = {p.relative_to(STATIC_DIR).as_posix(): p.resolve()
                     for p in STATIC_DIR.rglob("*") if p.is_file() and p.suffix in MEDIA}
     vendor_files = {url: (node_modules / rel).resolve() for url, rel in VENDOR_FILES.items()}
@@ -149,7 +169,8 @@ def create_app(motion: Any = None, controllers: str | Path | None = None, engine
     # the network; the schema itself is at /openapi.json
     app = FastAPI(title="snnctl studio", version="1", lifespan=lifespan, docs_url=None, redoc_url=None,
                   description="Edit trigger points, retrain and re-simulate SNN joint controllers "
-                              "(Polykretis et al. 2023, §4.5). Every /api request needs the launch token.")
+                              "(Polykretis et al. 2023, §4.5). Every /api request needs the launch token in the "
+                              "X-Snnctl-Token header.")
     app.state.studio = state
     app.state.token = (token or new_token()) if require_token else None
     _add_error_handlers(app)

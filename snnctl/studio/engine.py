@@ -17,12 +17,19 @@ Functions
 fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop) -> Outcome
 simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed) -> Outcome
 save_session(path, motion, entries, *, params)
+session_text(motion, entries, *, params) -> str
 load_session(path, motion) -> LoadedSession
+read_session(doc, motion, *, source) -> LoadedSession
 warm_up(motion, params) -> int
+
+A session is written only after it was read back through the controller-file reader
+(:func:`snnctl.search.controllers.controllers_from_data`): the studio never writes a file that ``snnctl``
+cannot load.
 """
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -33,6 +40,7 @@ import numpy as np
 
 import snnctl.search as search
 from snnctl.errors import ControllerFileError, SnnctlError
+from snnctl.search.controllers import controllers_from_data, controllers_to_data
 from snnctl.sim import Params
 from snnctl.studio import _motion
 
@@ -43,8 +51,8 @@ if TYPE_CHECKING:
     from snnctl.lang import Word
     from snnctl.motion import Motion
 
-__all__ = ["Outcome", "LoadedSession", "fit", "simulate", "save_session", "load_session", "warm_up", "drive_of",
-           "PLOT_POINTS"]
+__all__ = ["Outcome", "LoadedSession", "fit", "simulate", "save_session", "session_text", "load_session",
+           "read_session", "warm_up", "drive_of", "PLOT_POINTS"]
 
 PLOT_POINTS = 600
 """At most this many samples of the controller grid are sent for the plot."""
@@ -196,13 +204,9 @@ def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, tri
                     started=started, gain=gain, speed=speed, scale=scale)
 
 
-def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params,
-                 search_name: str = "refine", drive: str | None = None, lead: float | None = None,
-                 ease_choice: Any = None) -> None:
-    """Write the studio's controllers as a controller file of the search layer's format (atomically).
-
-    An entry of the ``"ease"`` drive without its ``ease`` gets the one fitted on its DOF through its triggers.
-    """
+def _controller_set(motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params, search_name: str,
+                    drive: str | None, lead: float | None, ease_choice: Any) -> search.ControllerSet:
+    """The studio's controllers as a checked :class:`snnctl.search.ControllerSet` (see :func:`save_session`)."""
     from dataclasses import asdict
 
     dr = drive_of(search_name, drive, lead)
@@ -214,18 +218,45 @@ def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]
             return tuple(float(m) for m in e["ease"])
         return _task(motion, e["dof"], e["trigger_times"], e["trigger_values"], params, dr).ease
 
-    cs = search.ControllerSet(
-        entries={e["dof"]: search.ControllerEntry(
-            dof=e["dof"], word=e["word"], genome=None if e["genome"] is None else tuple(e["genome"]),
-            error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
-            trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
-            n_evaluated=int(e["n_evaluated"]), gain=float(e.get("gain", 1.0)), speed=float(e.get("speed", 1.0)),
-            scale=float(e.get("scale", 1.0)), drive=dr[0],
-            lead=float(dr[1] if e.get("lead") is None else e["lead"]), ease=ease_of(e)) for e in entries},
-        motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
-        search={"tool": "snnctl studio", "search": search_name,
-                **({} if ease_choice is None else {"ease": ease_choice})})
-    search.save_controllers(path, cs)
+    try:
+        cs = search.ControllerSet(
+            entries={e["dof"]: search.ControllerEntry(
+                dof=e["dof"], word=e["word"], genome=None if e["genome"] is None else tuple(e["genome"]),
+                error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
+                trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
+                n_evaluated=int(e["n_evaluated"]), gain=float(e.get("gain", 1.0)), speed=float(e.get("speed", 1.0)),
+                scale=float(e.get("scale", 1.0)), drive=dr[0],
+                lead=float(dr[1] if e.get("lead") is None else e["lead"]), ease=ease_of(e)) for e in entries},
+            motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
+            search={"tool": "snnctl studio", "search": search_name,
+                    **({} if ease_choice is None else {"ease": ease_choice})})
+        # read it back as `snnctl` would read the file: what the reader refuses is never written
+        controllers_from_data(json.loads(json.dumps(controllers_to_data(cs))), source="the session")
+    except (SnnctlError, TypeError, ValueError, OverflowError) as exc:
+        reason = str(exc).removeprefix("the session: ")
+        raise ControllerFileError(f"cannot save the session: {reason}; nothing was written") from None
+    return cs
+
+
+def save_session(path: StrPath, motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params,
+                 search_name: str = "refine", drive: str | None = None, lead: float | None = None,
+                 ease_choice: Any = None) -> None:
+    """Write the studio's controllers as a controller file of the search layer's format (atomically).
+
+    An entry of the ``"ease"`` drive without its ``ease`` gets the one fitted on its DOF through its triggers.
+    The file is checked by the controller-file reader first: :class:`~snnctl.errors.ControllerFileError` (and
+    nothing written) for controllers that ``snnctl.search.load_controllers`` would refuse.
+    """
+    search.save_controllers(path, _controller_set(motion, entries, params=params, search_name=search_name,
+                                                  drive=drive, lead=lead, ease_choice=ease_choice))
+
+
+def session_text(motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params, search_name: str = "refine",
+                 drive: str | None = None, lead: float | None = None, ease_choice: Any = None) -> str:
+    """The text :func:`save_session` would write (for a download), checked the same way."""
+    cs = _controller_set(motion, entries, params=params, search_name=search_name, drive=drive, lead=lead,
+                         ease_choice=ease_choice)
+    return json.dumps(controllers_to_data(cs), indent=1) + "\n"
 
 
 def load_session(path: StrPath, motion: Motion) -> LoadedSession:
@@ -238,6 +269,21 @@ def load_session(path: StrPath, motion: Motion) -> LoadedSession:
         # a field of the wrong type that the reader does not name itself: still the file's fault
         raise ControllerFileError(f"{Path(path).name}: corrupt controller file ({type(exc).__name__}: {exc})") \
             from None
+    return _loaded(cs, motion, Path(path).name)
+
+
+def read_session(doc: Any, motion: Motion, *, source: str) -> LoadedSession:
+    """A controller file's decoded JSON ``doc`` (an upload) for ``motion``; messages name it ``source``."""
+    try:
+        cs = controllers_from_data(doc, source=source)
+    except SnnctlError:
+        raise
+    except (TypeError, ValueError, AttributeError, KeyError, OverflowError, RecursionError) as exc:
+        raise ControllerFileError(f"{source}: corrupt controller file ({type(exc).__name__}: {exc})") from None
+    return _loaded(cs, motion, source)
+
+
+def _loaded(cs: search.ControllerSet, motion: Motion, source: str) -> LoadedSession:
     own = cs.fitted_on(motion)
     entries = [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
                     trigger_times=list(e.trigger_times) if own else None,
@@ -250,7 +296,7 @@ def load_session(path: StrPath, motion: Motion) -> LoadedSession:
         name = "refine" if any(e.scale != 1.0 for e in cs.entries.values()) else "paper"
     drives = sorted({e.drive for e in cs.entries.values()})
     if len(drives) > 1:
-        raise ControllerFileError(f"{Path(path).name}: its controllers were fitted with different drives "
+        raise ControllerFileError(f"{source}: its controllers were fitted with different drives "
                                   f"({', '.join(drives)}); the studio drives a session's controllers alike: refit "
                                   "them with one drive, or split the file")
     return LoadedSession(entries=entries, params=cs.model_params(), motion=cs.motion, duration=float(cs.duration),

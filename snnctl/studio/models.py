@@ -1,21 +1,31 @@
 """Request and response models of the studio's web API (pydantic; they make the OpenAPI schema).
 
 Angles are radians, times seconds on the clip clock (0 at the first frame).
-Sizes are bounded here so that no request can make the server allocate much.
+Every value a request sends is checked here, where it enters: requests are strict (a number is not
+accepted as a string, nor ``true`` as 1, nor ``"yes"`` as true), numbers are finite (no NaN or
+Infinity), angles within :data:`MAX_ANGLE`, lists and strings bounded so that no request can make the
+server allocate much. What needs the loaded clip (trigger times within it) is checked by
+:meth:`snnctl.studio.state.StudioState.check_triggers` before anything is stored.
 """
 
 from __future__ import annotations
 
+import re
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-__all__ = ["MAX_TRIGGERS", "MAX_WORD_CHARS", "MAX_BODY_BYTES", "JointModel", "MotionModel", "DofSummary",
+__all__ = ["MAX_TRIGGERS", "MAX_ANGLE", "MAX_WORD_CHARS", "MAX_BODY_BYTES", "JointModel", "MotionModel", "DofSummary",
            "StateModel", "DofDetail", "TriggersRequest", "WordRequest", "RetrainRequest", "UndoResult",
            "SessionResult", "RevisionModel", "ErrorModel", "WordErrorModel", "HealthModel", "MAX_FF_PATHS",
-           "MAX_NEURONS", "MAX_SYNAPSES", "FitAllModel", "FitAllRequest", "SaveAsRequest"]
+           "MAX_NEURONS", "MAX_SYNAPSES", "FitAllModel", "FitAllRequest", "SaveAsRequest", "SAVE_AS_NAME",
+           "check_save_as_name"]
 
 MAX_TRIGGERS = 2000
+"""Most trigger points of one DOF (a request's or an uploaded controller's)."""
+MAX_ANGLE = 1000.0
+"""Largest trigger value (rad) accepted, either sign: about 160 turns, far beyond any joint's range, and small
+enough that the drive and the simulation stay finite."""
 MAX_WORD_CHARS = 20_000
 MAX_BODY_BYTES = 2_000_000
 """Largest request body accepted (a controller file upload is the largest legitimate one)."""
@@ -26,11 +36,15 @@ MAX_NEURONS = 2_200
 MAX_SYNAPSES = 20_000
 """Most motor synapses (feed-forward paths × pool size, summed over both buses) the studio simulates."""
 
+SAVE_AS_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,120}\.json")
+"""File names Save as accepts: a plain name ending in ``.json``, written next to the studio's controller file."""
+
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+Angle = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_ANGLE, le=MAX_ANGLE)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True)
 
 
 class ErrorModel(BaseModel):
@@ -151,8 +165,10 @@ class DofDetail(BaseModel):
 class TriggersRequest(_Strict):
     """New trigger points for a DOF: times (s) and, optionally, values (rad; default: the reference there)."""
 
-    times: list[Finite] = Field(min_length=1, max_length=MAX_TRIGGERS)
-    values: list[Finite] | None = Field(default=None, max_length=MAX_TRIGGERS)
+    times: list[Finite] = Field(min_length=1, max_length=MAX_TRIGGERS,
+                                description="seconds on the clip clock, from 0 to the clip's duration")
+    values: list[Angle] | None = Field(default=None, max_length=MAX_TRIGGERS,
+                                       description=f"radians, within ±{MAX_ANGLE:g}")
 
     @field_validator("values")
     @classmethod
@@ -208,9 +224,27 @@ class FitAllModel(BaseModel):
     stopped: str = Field(description="'' while running; then done, cancelled or error: ...")
 
 
+def check_save_as_name(name: str) -> str:
+    """``name`` if Save as may write it (:data:`SAVE_AS_NAME`, no ``..``), else ``ValueError`` saying what is allowed.
+
+    >>> check_save_as_name("walk.edited.json")
+    'walk.edited.json'
+    """
+    if not SAVE_AS_NAME.fullmatch(name) or ".." in name:
+        shown = name if len(name) <= 60 else name[:57] + "..."
+        raise ValueError(f"save as {shown!r}: give a plain file name ending in .json, at most 125 characters "
+                         "(letters, digits, '.', '_', '-'; no folders)")
+    return name
+
+
 class SaveAsRequest(_Strict):
     """Save the session under a new file name, next to the studio's controller file."""
 
-    name: str = Field(min_length=6, max_length=125, pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*\.json$",
-                      examples=["walk.edited.controllers.json"])
+    name: str = Field(min_length=1, max_length=200, examples=["walk.edited.controllers.json"],
+                      json_schema_extra={"pattern": SAVE_AS_NAME.pattern})
     overwrite: bool = False
+
+    @field_validator("name")
+    @classmethod
+    def _plain_name(cls, v: str) -> str:
+        return check_save_as_name(v)

@@ -6,11 +6,14 @@ static and three.js files. Handlers find the state as ``request.app.state.studio
 
 from __future__ import annotations
 
+import re
+import unicodedata
 from pathlib import Path
 from typing import Annotated, Any
+from urllib.parse import quote
 
 import numpy as np
-from fastapi import APIRouter, Body, Depends, Request
+from fastapi import APIRouter, Body, Depends, Query, Request
 from fastapi import Path as PathParam
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
@@ -33,10 +36,10 @@ from snnctl.studio.models import (
     WordErrorModel,
     WordRequest,
 )
-from snnctl.studio.security import token_cookie
+from snnctl.studio.security import page_policy
 from snnctl.studio.state import StudioState
 
-__all__ = ["api_router", "pages_router", "get_state", "MEDIA"]
+__all__ = ["api_router", "pages_router", "get_state", "MEDIA", "content_disposition", "MAX_FILENAME_CHARS"]
 
 MEDIA = {".js": "text/javascript", ".css": "text/css", ".html": "text/html", ".png": "image/png",
          ".svg": "image/svg+xml", ".json": "application/json"}
@@ -54,8 +57,38 @@ _ERRS: dict = {403: {"model": ErrorModel}, 404: {"model": ErrorModel}, 422: {"mo
 _BUSY: dict = {409: {"model": ErrorModel}, 429: {"model": ErrorModel}}
 
 
+MAX_FILENAME_CHARS = 150
+"""Longest file name a download suggests (a long motion name is shortened to fit)."""
+_NOT_PLAIN = re.compile(r"[^A-Za-z0-9._-]")
+
+
 def _floats(a: Any) -> list:
     return [float(x) for x in np.asarray(a, dtype=float).ravel()]
+
+
+def _printable(c: str) -> bool:
+    # control, format, surrogate, private and unassigned code points, line breaks and odd spaces go; so do
+    # path separators, which a browser would turn into folders or refuse
+    return c == " " or (unicodedata.category(c)[0] not in "CZ" and c not in "/\\")
+
+
+def content_disposition(stem: str, suffix: str) -> str:
+    r"""An RFC 6266 ``Content-Disposition: attachment`` value for the file ``stem + suffix``.
+
+    ``filename=`` is an ASCII fallback (every character but letters, digits, ``.``, ``_`` and ``-`` becomes
+    ``_``); ``filename*=`` is the UTF-8 name, percent-encoded (RFC 8187). Characters that cannot be in a file
+    name (control characters, line breaks, path separators) become ``_`` in both, and a long ``stem`` is cut
+    so the name has at most :data:`MAX_FILENAME_CHARS` characters. No character of ``stem`` reaches the
+    header unencoded, so a name cannot add parameters or headers.
+
+    >>> content_disposition('wälk "1"; x', ".bvh")
+    'attachment; filename="w_lk__1___x.bvh"; filename*=UTF-8\'\'w%C3%A4lk%20%221%22%3B%20x.bvh'
+    >>> content_disposition("a\r\nSet-Cookie: x", ".json")
+    'attachment; filename="a__Set-Cookie__x.json"; filename*=UTF-8\'\'a__Set-Cookie%3A%20x.json'
+    """
+    clean = "".join(c if _printable(c) else "_" for c in unicodedata.normalize("NFC", stem)).strip(" .")
+    name = (clean or "motion")[:max(1, MAX_FILENAME_CHARS - len(suffix))] + suffix
+    return f"attachment; filename=\"{_NOT_PLAIN.sub('_', name)}\"; filename*=UTF-8''{quote(name, safe='')}"
 
 
 def api_router() -> APIRouter:
@@ -130,35 +163,38 @@ def api_router() -> APIRouter:
     @r.get("/session/controllers.json", responses={200: {"content": {"application/json": {}}}})
     def download(st: State) -> Response:
         return Response(st.download(), media_type="application/json",
-                        headers={"Content-Disposition": f'attachment; filename="{st.motion.name}.controllers.json"'})
+                        headers={"Content-Disposition": content_disposition(st.motion.name, ".controllers.json")})
 
     @r.post("/session/load", response_model=SessionResult, responses={**_ERRS, **_BUSY, 413: {"model": ErrorModel}})
-    def load(st: State, doc: Annotated[dict[str, Any],
-             Body(description="the content of a controller file")]) -> SessionResult:
-        return st.load(doc)
+    def load(st: State, doc: Annotated[dict[str, Any], Body(description="the content of a controller file")],
+             name: Annotated[str | None, Query(max_length=MAX_FILENAME_CHARS,
+                                               description="the uploaded file's name, for messages")] = None
+             ) -> SessionResult:
+        return st.load(doc, name=name)
 
     @r.get("/export.bvh", responses={200: {"content": {"text/plain": {}}}})
     def export_bvh(st: State) -> Response:
         angles, _ = st.reconstruction()
         text = _motion.format_bvh(st.motion.with_angles(angles))
         return Response(text, media_type="text/plain; charset=utf-8",
-                        headers={"Content-Disposition": f'attachment; filename="{st.motion.name}.reconstruction.bvh"'})
+                        headers={"Content-Disposition": content_disposition(st.motion.name, ".reconstruction.bvh")})
 
     return r
 
 
 def pages_router(static_dir: Path, static_files: dict, vendor_files: dict) -> APIRouter:
-    """The page, its static files and the three.js files (fixed lists: no request names a file path)."""
+    """The page, its static files and the three.js files (fixed lists: no request names a file path).
+
+    The page is the same static HTML for everyone (it holds no data and needs no token; its script reads the
+    token from the address's fragment), sent with its :func:`~snnctl.studio.security.page_policy`.
+    """
     r = APIRouter(include_in_schema=False)
+    page = (static_dir / "index.html").read_bytes()
+    policy = page_policy(page.decode("utf-8"))
 
     @r.get("/", response_class=HTMLResponse)
-    def index(request: Request, token: str | None = None) -> FileResponse:
-        resp = FileResponse(static_dir / "index.html", media_type="text/html")
-        expected = request.app.state.token
-        if expected is not None and token == expected:  # opened from the printed address: remember the token
-            resp.set_cookie(token_cookie(request.headers.get("host", "")), expected, httponly=True, samesite="strict",
-                            path="/")
-        return resp
+    def index() -> Response:
+        return Response(page, media_type="text/html; charset=utf-8", headers={"Content-Security-Policy": policy})
 
     @r.get("/favicon.ico")
     def favicon() -> Response:

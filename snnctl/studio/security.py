@@ -1,4 +1,4 @@
-"""What keeps other web pages and other machines from driving the studio (as Jupyter's server does).
+"""What keeps other web pages, other local servers and other machines from driving the studio.
 
 Three checks run on every request, before the app sees it (a pure ASGI middleware, :class:`Guard`):
 
@@ -8,38 +8,60 @@ Three checks run on every request, before the app sees it (a pure ASGI middlewar
 2. **Same origin for changes.** A request that changes state (any method but GET, HEAD, OPTIONS) is refused
    with 403 when the browser says it comes from another site: ``Sec-Fetch-Site`` other than ``same-origin``
    or ``none``, or an ``Origin`` whose host and port are not the request's own. This stops the cross-site
-   ``text/plain`` POST that a browser sends without a CORS preflight.
-3. **A per-launch token.** ``snnctl studio`` makes a random token at start-up and prints the address with
-   ``?token=…``. Every ``/api/`` request must carry it, in the ``X-Snnctl-Token`` header, as
-   ``Authorization: token …``, or in the ``snnctl_studio_token_PORT`` cookie that the page sets when it is
-   opened from the printed address (one per port: cookies do not tell ports apart, and two studios may run)
-   (``HttpOnly``, ``SameSite=Strict``, so other sites' requests do not carry it).
-   Without it: 403 with a message saying to open the printed address.
+   ``text/plain`` POST that a browser sends without a CORS preflight (and is the only such check when the
+   token is switched off).
+3. **A per-launch token, in a header only.** ``snnctl studio`` makes a random token at start-up and prints
+   the address with the token in its *fragment* (``http://127.0.0.1:PORT/#token=…``), which a browser never
+   sends to any server. The page moves it into ``sessionStorage`` (kept per origin, so per port, and per
+   tab), drops it from the address bar, and sends it in the ``X-Snnctl-Token`` header on every API call
+   (``Authorization: token …`` is accepted too, for scripts). Without it: 403 with a message saying to open
+   the printed address.
 
-The studio's own static files and the three.js files are served without the token (they are the package's
-public code); the page itself and the API are not.
+   Nothing else carries the token. No cookie: browsers do not keep cookies apart by port, so a cookie of
+   the studio's would be sent to every other server on 127.0.0.1 the browser visits, which could replay it.
+   No ``?token=`` query parameter either: a URL's query is sent to the server and lands in access logs, the
+   browser's history and ``Referer`` headers, and the page has no use for it; such a request is refused with
+   a message saying to send the header. A cross-site page cannot send the header at all (a custom header
+   needs a CORS preflight, which the studio never grants).
+
+The page shell (``/``, static HTML without data), the studio's own script and style files and the three.js
+files are served without the token: they are the package's public code. Every response carries
+:data:`SECURITY_HEADERS` (no ``Referer`` is sent from the page, no framing by other sites, no MIME sniffing,
+API answers not cached). ``docs/studio.md`` (*Protection*) has the threat model.
 """
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import hmac
+import re
 import secrets
-from http.cookies import SimpleCookie
-from typing import Any, Iterable
+from collections.abc import Iterable, MutableMapping
+from typing import Any
 from urllib.parse import parse_qs, urlsplit
 
 from starlette.responses import JSONResponse
 
-__all__ = ["Guard", "BodyLimit", "new_token", "LOOPBACK_HOSTS", "TOKEN_COOKIE", "TOKEN_HEADER", "is_loopback",
-           "token_cookie"]
+__all__ = ["Guard", "BodyLimit", "new_token", "LOOPBACK_HOSTS", "TOKEN_HEADER", "is_loopback", "page_policy",
+           "SECURITY_HEADERS"]
 
 LOOPBACK_HOSTS = frozenset({"127.0.0.1", "localhost", "::1"})
-TOKEN_COOKIE = "snnctl_studio_token"
-"""Prefix of the token cookie's name; :func:`token_cookie` adds the port."""
 TOKEN_HEADER = "x-snnctl-token"
+SECURITY_HEADERS: tuple[tuple[bytes, bytes], ...] = (
+    (b"referrer-policy", b"no-referrer"),
+    (b"x-content-type-options", b"nosniff"),
+    (b"x-frame-options", b"DENY"),
+    (b"cross-origin-resource-policy", b"same-origin"),
+    (b"cross-origin-opener-policy", b"same-origin"),
+)
+"""Headers added to every response (``Cache-Control: no-store`` is added to the API's too)."""
 _SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 _PUBLIC_PREFIXES = ("/static/", "/vendor/")
-_PUBLIC_PATHS = frozenset({"/favicon.ico"})
+_PUBLIC_PATHS = frozenset({"/", "/favicon.ico"})
+_INLINE_SCRIPT = re.compile(r"<script\b[^>]*>(.*?)</script>", re.S | re.I)
+_NEEDS_TOKEN = ("refused: this studio needs its token; open the address snnctl studio printed "
+                "(http://…/#token=…), or send the token in the X-Snnctl-Token header")
 
 
 def new_token() -> str:
@@ -51,15 +73,6 @@ def new_token() -> str:
     return secrets.token_urlsafe(24)
 
 
-def token_cookie(host_header: str) -> str:
-    """The token cookie's name for the studio reached as ``host_header``.
-
-    >>> token_cookie("127.0.0.1:8765"), token_cookie("localhost")
-    ('snnctl_studio_token_8765', 'snnctl_studio_token_80')
-    """
-    return f"{TOKEN_COOKIE}_{_split_host(host_header)[1] or '80'}"
-
-
 def is_loopback(host: str) -> bool:
     """True for an address or name of this machine only.
 
@@ -68,6 +81,21 @@ def is_loopback(host: str) -> bool:
     """
     h = host.strip("[]").lower()
     return h in LOOPBACK_HOSTS or h.startswith("127.")
+
+
+def page_policy(html: str) -> str:
+    """The ``Content-Security-Policy`` of the page ``html``: its own files only, its inline scripts by hash.
+
+    The page's one inline script is the import map; it is allowed by its SHA-256, so no other inline script
+    (an injected one) runs. Nothing is loaded from elsewhere, and no other site may frame the page.
+
+    >>> "script-src 'self' 'sha256-" in page_policy('<script type="importmap">{}</script>')
+    True
+    """
+    hashes = " ".join("'sha256-" + base64.b64encode(hashlib.sha256(m.encode("utf-8")).digest()).decode() + "'"
+                      for m in _INLINE_SCRIPT.findall(html) if m.strip())
+    return ("default-src 'none'; script-src 'self' " + hashes + "; style-src 'self'; img-src 'self' blob: data:; "
+            "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'")
 
 
 def _split_host(value: str) -> tuple[str, str | None]:
@@ -86,7 +114,7 @@ def _deny(status: int, detail: str) -> JSONResponse:
 
 
 class Guard:
-    """The ASGI middleware of the three checks above.
+    """The ASGI middleware of the three checks above; it also adds :data:`SECURITY_HEADERS` to every answer.
 
     Parameters
     ----------
@@ -103,7 +131,7 @@ class Guard:
         self.token = token
         self.allowed_hosts = None if allowed_hosts is None else frozenset(h.strip("[]").lower() for h in allowed_hosts)
 
-    def _token_ok(self, headers: dict, query: bytes, cookie_name: str) -> bool:
+    def _token_ok(self, headers: dict) -> bool:
         if self.token is None:
             return True
         given = []
@@ -112,49 +140,54 @@ class Guard:
         auth = headers.get("authorization", "")
         if auth.lower().startswith("token "):
             given.append(auth[6:].strip())
-        if "cookie" in headers:
-            c = SimpleCookie()
-            try:
-                c.load(headers["cookie"])
-            except Exception:  # a malformed cookie header carries no token
-                c = SimpleCookie()
-            if cookie_name in c:
-                given.append(c[cookie_name].value)
-        given += parse_qs(query.decode("latin-1")).get("token", [])
         return any(hmac.compare_digest(g.encode("utf-8", "replace"), self.token.encode()) for g in given)
 
-    async def __call__(self, scope: dict, receive: Any, send: Any) -> None:
-        if scope["type"] != "http":
-            return await self.app(scope, receive, send)
-        headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope.get("headers", ())}
+    def _refusal(self, scope: dict, headers: dict) -> JSONResponse | None:
+        """The 403 for a request one of the checks refuses, or None."""
         host, port = _split_host(headers.get("host", ""))
         if self.allowed_hosts is not None and host not in self.allowed_hosts:
-            return await _deny(403, f"refused: Host {host!r} is not this studio's address (allowed: "
-                                    f"{', '.join(sorted(self.allowed_hosts))}); open the address snnctl studio "
-                                    "printed")(scope, receive, send)
+            return _deny(403, f"refused: Host {host!r} is not this studio's address (allowed: "
+                              f"{', '.join(sorted(self.allowed_hosts))}); open the address snnctl studio printed")
         method = scope.get("method", "GET").upper()
         if method not in _SAFE_METHODS:
             site = headers.get("sec-fetch-site")
             if site is not None and site not in ("same-origin", "none"):
-                return await _deny(403, f"refused: a {site} request may not change the studio's state")(
-                    scope, receive, send)
+                return _deny(403, f"refused: a {site} request may not change the studio's state")
             origin = headers.get("origin")
             if origin is not None:
-                o = urlsplit(origin)
-                o_host = (o.hostname or "").lower()
-                o_port = str(o.port) if o.port else {"http": "80", "https": "443"}.get(o.scheme)
-                r_port = port or "80"
-                if origin == "null" or o_host != host or o_port != r_port:
-                    return await _deny(403, f"refused: Origin {origin!r} is not this studio's address")(
-                        scope, receive, send)
+                try:
+                    o = urlsplit(origin)
+                    o_host = (o.hostname or "").lower()
+                    o_port = str(o.port) if o.port else {"http": "80", "https": "443"}.get(o.scheme)
+                except ValueError:  # a malformed Origin (bad IPv6 brackets, port out of range): not this studio's
+                    o_host, o_port = "", None
+                if origin == "null" or o_host != host or o_port != (port or "80"):
+                    return _deny(403, f"refused: Origin {origin!r} is not this studio's address")
         path = scope.get("path", "")
-        if path.startswith(_PUBLIC_PREFIXES) or path in _PUBLIC_PATHS:
+        if path.startswith(_PUBLIC_PREFIXES) or path in _PUBLIC_PATHS or self._token_ok(headers):
+            return None
+        if "token" in parse_qs(scope.get("query_string", b"").decode("latin-1")):
+            return _deny(403, "refused: the studio does not take its token in the URL (?token=…: URLs end up in "
+                              "logs, history and Referer headers); send it in the X-Snnctl-Token header, or open "
+                              "the address snnctl studio printed (http://…/#token=…)")
+        return _deny(403, _NEEDS_TOKEN)
+
+    async def __call__(self, scope: dict, receive: Any, send: Any) -> None:
+        if scope["type"] != "http":
             return await self.app(scope, receive, send)
-        if not self._token_ok(headers, scope.get("query_string", b""), token_cookie(headers.get("host", ""))):
-            return await _deny(403, "refused: this studio needs its token; open the address snnctl studio printed "
-                                    "(http://…/?token=…), or send the token in the X-Snnctl-Token header")(
-                scope, receive, send)
-        return await self.app(scope, receive, send)
+        is_api = scope.get("path", "").startswith("/api/")
+
+        async def send_with_headers(message: MutableMapping[str, Any]) -> None:
+            if message["type"] == "http.response.start":
+                extra = SECURITY_HEADERS + (((b"cache-control", b"no-store"),) if is_api else ())
+                message = {**message, "headers": [*message.get("headers", ()), *extra]}
+            await send(message)
+
+        headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope.get("headers", ())}
+        refusal = self._refusal(scope, headers)
+        if refusal is not None:
+            return await refusal(scope, receive, send_with_headers)
+        return await self.app(scope, receive, send_with_headers)
 
 
 class BodyLimit:

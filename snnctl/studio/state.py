@@ -11,6 +11,10 @@ at most ``max_retrains`` run at once and one more is refused with
 :class:`StudioBusy` (HTTP 429). Word edits and session uploads take a
 *simulation slot* each, so uploads are bounded like edits.
 
+Saving never writes over an input of the session (the motion file, a keyframes file, a controller file it
+started from but does not save to; :class:`StudioConflict`, use Save as), never over another motion's
+controllers, and only what the controller-file reader loads.
+
 The routes (:mod:`snnctl.studio.routes`) are thin: each calls one method here.
 """
 
@@ -19,9 +23,10 @@ from __future__ import annotations
 import asyncio
 import re
 import sys
-import tempfile
 import threading
 import time
+import unicodedata
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -29,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from snnctl._io import same_file
 from snnctl.errors import (
     ControllerFileError,
     MotionError,
@@ -41,9 +47,12 @@ from snnctl.motion.drive import MAX_LEAD, check_ease
 from snnctl.sim import DEFAULT_PARAMS, Params
 from snnctl.studio import _motion
 from snnctl.studio.models import (
+    MAX_ANGLE,
     MAX_FF_PATHS,
     MAX_NEURONS,
     MAX_SYNAPSES,
+    MAX_TRIGGERS,
+    SAVE_AS_NAME,
     DofDetail,
     DofSummary,
     FitAllModel,
@@ -51,6 +60,7 @@ from snnctl.studio.models import (
     SessionResult,
     StateModel,
     UndoResult,
+    check_save_as_name,
 )
 
 __all__ = ["StudioState", "DofState", "StudioConflict", "StudioBusy", "Superseded", "TimeBudget",
@@ -58,8 +68,6 @@ __all__ = ["StudioState", "DofState", "StudioConflict", "StudioBusy", "Supersede
 
 UNDO_DEPTH = 200
 _TIME_TOL = 1e-6
-SAVE_AS_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,120}\.json")
-"""File names Save as accepts: a plain name ending in ``.json``, written next to the studio's controller file."""
 
 
 class StudioConflict(SnnctlError):
@@ -192,6 +200,14 @@ def _floats(a: Any) -> list:
     return [float(x) for x in np.asarray(a, dtype=float).ravel()]
 
 
+def _upload_label(name: str | None) -> str:
+    """How messages name an upload: its file name as the user chose it (unprintable characters shown as ?)."""
+    if not name:
+        return "the uploaded controller file"
+    shown = "".join(c if c == " " or unicodedata.category(c)[0] not in "CZ" else "?" for c in name)
+    return f"{shown} (upload)"
+
+
 class StudioState:
     """The shared, lock-protected state of one studio over one motion, and everything that changes it.
 
@@ -208,10 +224,16 @@ class StudioState:
         Retrains allowed to run at once.
     retrain_seconds : float
         Default time budget of a retrain.
+    triggers : dict, optional
+        DOF → ``(times, values)`` to start from instead of the detected trigger points.
+    inputs : mapping, optional
+        What each other input file of the session is (``"motion file"``, ``"keyframes file"``, …) → its path.
+        No Save writes over one of them, nor over ``controllers`` when ``save_path`` is another file.
     """
 
     def __init__(self, motion: Any, engine: Any, *, controllers: Path | None = None, save_path: Path | None = None,
-                 max_retrains: int = 2, retrain_seconds: float = 0.9, triggers: dict | None = None):
+                 max_retrains: int = 2, retrain_seconds: float = 0.9, triggers: dict | None = None,
+                 inputs: Mapping[str, str | Path] | None = None):
         self.motion = motion
         self.engine = engine
         self.params: Params = DEFAULT_PARAMS
@@ -228,6 +250,9 @@ class StudioState:
         self.undo_stack: list = []
         self.closing = False
         self.save_path = save_path if save_path is not None else controllers
+        self.inputs: dict[str, Path] = {what: Path(p) for what, p in (inputs or {}).items()}
+        if controllers is not None and self.save_path is not None and not same_file(controllers, self.save_path):
+            self.inputs.setdefault("controller file", Path(controllers))
         self.max_retrains = int(max_retrains)
         self.retrain_seconds = float(retrain_seconds)
         self.slots = threading.BoundedSemaphore(self.max_retrains)
@@ -397,16 +422,30 @@ class StudioState:
 
     # --- edits -------------------------------------------------------------------------------------
     def check_triggers(self, times: Any, values: Any, dof: str) -> tuple[tuple, tuple]:
-        """Sort, deduplicate and check trigger times; return ``(times, values)`` tuples."""
+        """Sort, deduplicate and check trigger times and values; return ``(times, values)`` tuples.
+
+        Times must lie within the clip, the first at 0 s and the last at its end; values (radians; default:
+        the reference at the times) must be finite and within :data:`~snnctl.studio.models.MAX_ANGLE`; at most
+        :data:`~snnctl.studio.models.MAX_TRIGGERS` points. Requests and uploaded controllers both come here.
+        """
         motion = self.motion
         duration = float(motion.times[-1] - motion.times[0])
         t = np.asarray(times, dtype=float)
+        if t.ndim != 1 or not 1 <= t.size <= MAX_TRIGGERS:
+            raise MotionError(f"{dof}: give 1 to {MAX_TRIGGERS} trigger times, got {t.size}")
+        if not np.all(np.isfinite(t)):
+            raise MotionError(f"{dof}: trigger times must be finite numbers (seconds)")
         bad = t[(t < -_TIME_TOL) | (t > duration + _TIME_TOL)]
         if bad.size:
             raise MotionError(f"{dof}: trigger time {bad[0]:g} s is outside the clip [0, {duration:g}] s")
         v = _motion.reference_at(motion, dof, t) if values is None else np.asarray(values, dtype=float)
+        if v.shape != t.shape:
+            raise MotionError(f"{dof}: {v.size} trigger values for {t.size} times; give one value per time")
         if not np.all(np.isfinite(v)):
             raise MotionError(f"{dof}: trigger values must be finite numbers (radians)")
+        if np.any(np.abs(v) > MAX_ANGLE):
+            raise MotionError(f"{dof}: trigger value {v[np.argmax(np.abs(v))]:g} rad is out of range; values are "
+                              f"angles from {-MAX_ANGLE:g} to {MAX_ANGLE:g} rad")
         order = np.argsort(t, kind="stable")
         t, v = np.clip(t[order], 0.0, duration), v[order]
         keep = np.r_[True, np.diff(t) > _TIME_TOL]
@@ -592,6 +631,13 @@ class StudioState:
                 f"session edits {self.motion.name!r} ({self.motion.duration:g} s): Save would overwrite them. "
                 "Use Save as to write a new file")
 
+    def _refuse_input(self, path: Path, fix: str) -> None:
+        """:class:`StudioConflict` if ``path`` is (or links to) an input of the session: Save never writes there."""
+        for what, src in self.inputs.items():
+            if same_file(path, src):
+                raise StudioConflict(f"{path.name} is an input of this session (its {what}, {src}); the studio "
+                                     f"never writes over an input: {fix}")
+
     def _write(self, path: Path) -> SessionResult:
         entries = self.entries()
         self.engine.save_session(path, self.motion, entries, params=self.params, search_name=self.search,
@@ -602,16 +648,19 @@ class StudioState:
         if self.save_path is None:
             raise StudioConflict("no controller file to save to: use Save as, start the studio with "
                                  "--controllers FILE, or download the file from GET /api/session/controllers.json")
+        self._refuse_input(self.save_path, "use Save as to write a new file")
         self._refuse_other_motion(self.save_path)
         return self._write(self.save_path)
 
     def save_as(self, name: str, *, overwrite: bool = False) -> SessionResult:
         """Write the session to ``name`` (a plain file name) next to the controller file; Save then writes there."""
-        if not SAVE_AS_NAME.fullmatch(name) or ".." in name:
-            raise ParameterError(f"save as {name!r}: give a plain file name ending in .json (letters, digits, "
-                                 "'.', '_', '-'; no folders)")
+        try:
+            check_save_as_name(name)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
         folder = self.save_path.parent if self.save_path is not None else Path.cwd()
         path = folder / name
+        self._refuse_input(path, "choose another name")
         if path.exists():
             self._refuse_other_motion(path)
             if not overwrite:
@@ -621,24 +670,19 @@ class StudioState:
         return result
 
     def download(self) -> bytes:
-        with tempfile.TemporaryDirectory(prefix="snnctl-studio-") as tmp:
-            p = Path(tmp) / "controllers.json"
-            self.engine.save_session(p, self.motion, self.entries(), params=self.params, search_name=self.search,
-                                     **self._drive_kw(), **self._save_ease_kw())
-            return p.read_bytes()
+        """The controller file Save would write, as bytes (checked the same way)."""
+        return self.engine.session_text(self.motion, self.entries(), params=self.params, search_name=self.search,
+                                        **self._drive_kw(), **self._save_ease_kw()).encode("utf-8")
 
-    def load(self, doc: dict) -> SessionResult:
-        """Apply an uploaded controller file (its JSON content); every entry is simulated, one slot in all."""
-        import json
-
+    def load(self, doc: dict, *, name: str | None = None) -> SessionResult:
+        """Apply an uploaded controller file (its JSON content, from the file ``name``); every entry is simulated,
+        one slot in all. Messages name the upload, never a file of the server's."""
         self._sim_slot()
         try:
-            with tempfile.TemporaryDirectory(prefix="snnctl-studio-") as tmp:
-                p = Path(tmp) / "upload.controllers.json"
-                p.write_text(json.dumps(doc), encoding="utf-8")
-                loaded = self.engine.load_session(p, self.motion)
+            loaded = self.engine.read_session(doc, self.motion, source=_upload_label(name))
             with self.lock:
                 fitted = any(s.word is not None for s in self.dofs.values())
+            settings = (self.params, self.search, self.drive, self.ease_choice)
             if loaded.params != self.params:
                 if fitted:
                     raise StudioConflict(
@@ -652,7 +696,11 @@ class StudioState:
             elif _loaded_drive(loaded) not in (None, self.drive_signal()):
                 raise StudioConflict("the uploaded controllers were fitted with another drive than this "
                                      "session's; start a studio with that file (--controllers) to use them")
-            n = self.apply_entries(loaded.entries, undoable=True)
+            try:
+                n = self.apply_entries(loaded.entries, undoable=True)
+            except BaseException:  # nothing of a refused upload stays, its model parameters neither
+                self.params, self.search, self.drive, self.ease_choice = settings
+                raise
         finally:
             self.sim_slots.release()
         return SessionResult(path=None, n_controllers=n, revision=self.revision)

@@ -114,23 +114,35 @@ def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed, 
     return Outcome(**{**out.__dict__, "word": format_word(word)})
 
 
+def session_text(motion, entries, *, params, search_name="refine", drive=None, lead=None, ease_choice=None):
+    return json.dumps({"format": "fake-controllers", "motion": motion.name, "duration": motion.duration,
+                       "dt": params.dt, "entries": {e["dof"]: e for e in entries}})
+
+
 def save_session(path, motion, entries, *, params, search_name="refine", drive=None, lead=None, ease_choice=None):
     from snnctl._io import atomic_write_text
 
-    atomic_write_text(path, json.dumps({"format": "fake-controllers", "motion": motion.name,
-                                        "duration": motion.duration, "dt": params.dt,
-                                        "entries": {e["dof"]: e for e in entries}}))
+    atomic_write_text(path, session_text(motion, entries, params=params))
 
 
-def load_session(path, motion):
+def read_session(doc, motion, *, source):
     try:
-        doc = json.loads(open(path, encoding="utf-8").read())
         if doc.get("format") != "fake-controllers":
-            raise ControllerFileError(f"{path}: not a controller file (no 'format': 'fake-controllers')")
+            raise ControllerFileError(f"{source}: not a controller file (no 'format': 'fake-controllers')")
         same = doc["motion"] == motion.name and abs(float(doc["duration"]) - motion.duration) < 1e-6
         entries = [dict(e, trigger_times=e["trigger_times"] if same else None,
                         trigger_values=e["trigger_values"] if same else None) for e in doc["entries"].values()]
         return LoadedSession(entries=entries, params=DEFAULT_PARAMS.replace(dt=float(doc["dt"])),
                              motion=doc["motion"], duration=float(doc["duration"]), same_motion=same)
+    except ControllerFileError:
+        raise
     except (ValueError, KeyError, AttributeError, TypeError) as exc:
+        raise ControllerFileError(f"{source}: corrupt controller file ({exc})") from None
+
+
+def load_session(path, motion):
+    try:
+        doc = json.loads(open(path, encoding="utf-8").read())
+    except ValueError as exc:
         raise ControllerFileError(f"{path}: corrupt controller file ({exc})") from None
+    return read_session(doc, motion, source=str(path))

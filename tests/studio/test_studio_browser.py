@@ -82,9 +82,9 @@ def test_select_joint_add_trigger_retrain(server, studio_app, tmp_path):
         page = browser.new_page(viewport={"width": 1400, "height": 850})
         page.on("request", lambda r: requests.append(r.url))
         page.on("pageerror", lambda e: errors.append(str(e)))
-        page.goto(server + "/?token=" + studio_app.state.token)
+        page.goto(server + "/#token=" + studio_app.state.token)
         page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
-        assert "token" not in page.url  # dropped from the address bar; the page works from its cookie
+        assert "token" not in page.url  # dropped from the address bar; the page keeps it in sessionStorage
         page.screenshot(path=str(shots / "1-loaded.png"))
         _check_layout(page)
 
@@ -184,7 +184,7 @@ def test_opens_a_demo_like_fit_with_every_dof_reconstructed(walk, tmp_path):
     with _serve(app) as url, sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
         page = browser.new_page(viewport={"width": 1400, "height": 850})
-        page.goto(url + "/?token=" + app.state.token)
+        page.goto(url + "/#token=" + app.state.token)
         page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
         assert page.evaluate("() => window.studio.state.fitted.length") == n_fitted
         note = page.inner_text("#fitted-note")
@@ -211,7 +211,7 @@ def test_cmu_skeleton_is_framed_and_its_tree_readable(tmp_path):
     with _serve(app) as url, sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
         page = browser.new_page(viewport={"width": 1400, "height": 850})
-        page.goto(url + "/?token=" + app.state.token)
+        page.goto(url + "/#token=" + app.state.token)
         page.wait_for_selector('body[data-ready="1"]', timeout=30_000)
         _check_layout(page)
         browser.close()
@@ -253,12 +253,15 @@ def test_other_sites_cannot_drive_the_studio(studio_app, server, tmp_path):
                                         args=ARGS + ["--host-resolver-rules=MAP rebind.test 127.0.0.1"])
             ctx = browser.new_context()
             page = ctx.new_page()
-            page.goto(server + "/?token=" + studio_app.state.token)  # the user has the studio open (cookie set)
+            page.goto(server + "/#token=" + studio_app.state.token)  # the user has the studio open
             page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
             page.on("response", lambda r: seen.append((r.url, r.status)))
             before = (state.revision, len(state.undo_stack), dict(state.generation))
             attacker = ctx.new_page()
             attacker.on("response", lambda r: seen.append((r.url, r.status)))
+            # the studio's answers carry Cross-Origin-Resource-Policy: same-origin, so the browser does not even
+            # hand a no-cors answer to the other site's page: the request fails there, after the studio answered
+            attacker.on("requestfailed", lambda r: seen.append((r.url, r.failure)))
             attacker.goto(f"http://localhost:{evil_srv.server_port}/")
             attacker.wait_for_function("() => document.title === 'sent'", timeout=10_000)
             with attacker.expect_navigation() as nav:
@@ -269,15 +272,23 @@ def test_other_sites_cannot_drive_the_studio(studio_app, server, tmp_path):
             # DNS rebinding: another name for 127.0.0.1 reaches the port, with the Host it was asked for
             r = attacker.goto(f"http://rebind.test:{port}/api/state")
             assert r.status == 403 and "Host" in r.text()
-            # no token, no studio
+            # no token, no studio: the public page shell loads, its API calls are refused, and it says why
             fresh = browser.new_context().new_page()
+            answers = []
+            fresh.on("response", lambda r: answers.append((r.url.split("/api/")[-1], r.status)) if "/api/" in r.url
+                     else None)
             r = fresh.goto(server + "/")
-            assert r.status == 403 and "token" in r.text()
+            assert r.status == 200
+            fresh.wait_for_function("() => document.getElementById('status').textContent.includes('token')",
+                                    timeout=10_000)
+            assert "open the address snnctl studio printed (http://…/#token=…)" in fresh.inner_text("#status")
+            assert answers and all(s == 403 for _, s in answers), answers
             browser.close()
     finally:
         evil_srv.shutdown()
-    assert {(u.rsplit("/api/", 1)[-1], s) for u, s in seen if "/api/" in u} >= {("undo", 403),
-                                                                               ("dofs/RightKnee.z/retrain", 403)}, seen
+    answered = {u.rsplit("/api/", 1)[-1]: s for u, s in seen if "/api/" in u}
+    for path in ("undo", "dofs/RightKnee.z/retrain"):
+        assert answered.get(path) in (403, "net::ERR_BLOCKED_BY_RESPONSE.NotSameOrigin"), seen
 
 
 @pytest.mark.slow
@@ -285,7 +296,7 @@ def test_fit_all_dofs_button_shows_progress_and_reconstructs_every_dof(studio_ap
     with sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
         page = browser.new_page(viewport={"width": 1400, "height": 850})
-        page.goto(server + "/?token=" + studio_app.state.token)
+        page.goto(server + "/#token=" + studio_app.state.token)
         page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
         page.click("#fit-all")
         page.wait_for_selector("#fit-all-progress:not([hidden])", timeout=10_000)
@@ -299,3 +310,112 @@ def test_fit_all_dofs_button_shows_progress_and_reconstructs_every_dof(studio_ap
         assert page.inner_text("#fit-all") == "Fit all DOFs" and page.is_hidden("#fit-all-progress")
         assert f"fitted {len(fa['fitted'])} DOFs" in page.inner_text("#status")
         browser.close()
+
+
+def test_another_local_server_receives_nothing_of_the_token(walk, engine, tmp_path):
+    """The studio's page is opened from its printed address and used (a retrain, both downloads); then the same
+    browser visits another server on 127.0.0.1 (other port) and on localhost, from a new tab and from the
+    studio's own tab. That server sees no token: not in a cookie, a header, a URL or a Referer, and its page
+    cannot read one. The downloads carry the token in a header and name the files after the motion, non-Latin-1
+    characters, quotes and semicolons included."""
+    import dataclasses
+    import http.server
+
+    from snnctl.studio.app import create_app
+
+    name = 'wälk "中"; x=1 <img src=x onerror="window.pwned=1">'
+    app = create_app(dataclasses.replace(walk, name=name), engine=engine, controllers_path=tmp_path / "c.json")
+    token = app.state.token
+    seen = []  # every request the other server received: request line, headers, body
+
+    class Other(http.server.BaseHTTPRequestHandler):
+        def _record(self, body=b""):
+            seen.append({"line": self.requestline, "headers": dict(self.headers.items()), "body": body.decode()})
+
+        def do_GET(self):
+            self._record()
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html")
+            self.send_header("Set-Cookie", "other=1; Path=/")
+            self.end_headers()
+            # what a hostile local page would look for, reported back to its own server
+            self.wfile.write(f"""<html><body><script>
+              const report = {{cookie: document.cookie, session: JSON.stringify(sessionStorage),
+                               local: JSON.stringify(localStorage), href: location.href,
+                               referrer: document.referrer}};
+              fetch("{studio}/api/state", {{credentials: "include"}}).catch(() => null).finally(() =>
+                fetch("/report", {{method: "POST", body: JSON.stringify(report)}})
+                  .then(() => {{ document.title = "reported"; }}));
+            </script></body></html>""".encode())
+
+        def do_POST(self):
+            self._record(self.rfile.read(int(self.headers.get("Content-Length", 0))))
+            self.send_response(204)
+            self.end_headers()
+
+        def log_message(self, *a):
+            pass
+
+    other = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Other)
+    threading.Thread(target=other.serve_forever, daemon=True).start()
+    studio_requests = []
+    try:
+        with _serve(app) as studio, sync_api.sync_playwright() as p:
+            Other.studio = studio
+            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+            ctx = browser.new_context(accept_downloads=True)
+            page = ctx.new_page()
+            page.on("request", lambda r: studio_requests.append((r.url, r.headers)) if r.frame.url.startswith(studio)
+                    else None)
+            page.goto(f"{studio}/#token={token}")
+            page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
+            assert "token" not in page.url
+            assert page.inner_text("#motion-name").startswith(name)  # shown as text, never as markup
+            assert page.evaluate("() => window.pwned === undefined && !document.querySelector('#motion-name img')")
+            page.click("#retrain")
+            page.wait_for_function("() => window.studio.detail.word !== null && !window.studio.busy", timeout=20_000)
+            downloads = {}
+            for button, suffix in (("#download", ".controllers.json"), ("#export", ".reconstruction.bvh")):
+                with page.expect_download() as dl:
+                    page.click(button)
+                downloads[suffix] = (dl.value.suggested_filename, Path(dl.value.path()).read_text(encoding="utf-8"))
+            assert ctx.cookies() == []  # the studio set none
+
+            for url in (f"http://127.0.0.1:{other.server_port}/tab", f"http://localhost:{other.server_port}/tab"):
+                tab = ctx.new_page()
+                tab.goto(url)
+                tab.wait_for_function("() => document.title === 'reported'", timeout=10_000)
+                tab.close()
+            # the studio's own tab follows a link to the other server (a Referer would name the studio's page)
+            page.evaluate(f"() => {{ location.href = 'http://127.0.0.1:{other.server_port}/from-studio'; }}")
+            page.wait_for_function("() => document.title === 'reported'", timeout=10_000)
+            # ...and comes back without the fragment: the tab still has its token, in sessionStorage
+            page.goto(f"{studio}/")
+            page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
+            browser.close()
+    finally:
+        other.shutdown()
+
+    assert len([r for r in seen if r["line"].startswith("GET")]) >= 3 and any("/report" in r["line"] for r in seen)
+    for r in seen:
+        everything = r["line"] + repr(r["headers"]) + r["body"]
+        assert token not in everything, r
+        assert "snnctl" not in (r["headers"].get("Cookie", "") + r["headers"].get("Referer", "")), r
+    for r in seen:  # the other server's page could read nothing of the studio's
+        if "/report" in r["line"]:
+            report = json.loads(r["body"])
+            assert token not in report["session"] + report["local"] + report["cookie"]
+            assert "token" not in report["referrer"] and "token" not in report["href"]
+    from_studio = [r for r in seen if "/from-studio" in r["line"]]
+    assert from_studio and "Referer" not in from_studio[0]["headers"]  # Referrer-Policy: no-referrer
+
+    # the studio's page sent the token in a header only, never in a URL
+    api = [(u, h) for u, h in studio_requests if "/api/" in u]
+    assert api and all(h.get("x-snnctl-token") == token for u, h in api), [u for u, h in api]
+    assert not [u for u, _ in studio_requests if token in u]
+
+    # both downloads came through fetch with the header, named after the motion (RFC 6266 filename*)
+    for suffix, (filename, _) in downloads.items():
+        assert filename.startswith("wälk") and "中" in filename and filename.endswith(suffix), filename
+    assert json.loads(downloads[".controllers.json"][1])["motion"] == name
+    assert downloads[".reconstruction.bvh"][1].startswith("HIERARCHY")

@@ -69,16 +69,19 @@ def _get(url, headers=None):
 
 
 def test_starts_and_prints_its_address_with_a_token(tmp_path):
+    """The token is in the address's fragment, which no browser sends to a server; the API takes it in a header."""
     proc, url = _start(tmp_path)
     try:
-        base, _, query = url.partition("?")
-        assert query.startswith("token=") and len(query) > 30
-        token = query[len("token="):]
-        assert b'"motion":"walk"' in _get(base + "api/health?" + query)
+        base, _, fragment = url.partition("#")
+        assert base.endswith("/") and "?" not in base
+        assert fragment.startswith("token=") and len(fragment) > 30
+        token = fragment[len("token="):]
+        assert b"importmap" in _get(base)  # the page shell, without the token
         assert b'"motion":"walk"' in _get(base + "api/health", {"X-Snnctl-Token": token})
-        with pytest.raises(urllib.error.HTTPError) as e:
-            _get(base + "api/health")
-        assert e.value.code == 403
+        for query in ("", "?token=" + token):
+            with pytest.raises(urllib.error.HTTPError) as e:
+                _get(base + "api/health" + query)
+            assert e.value.code == 403
         with pytest.raises(urllib.error.HTTPError) as e:
             _get(base + "api/health", {"X-Snnctl-Token": token, "Host": "evil.example"})
         assert e.value.code == 403
@@ -109,8 +112,8 @@ def test_starts_from_the_demo_controllers_and_says_so(tmp_path):
         note = proc.stdout.readline()
         assert "started from out/walk_controllers.json (written by `make demo`): 1 controllers" in note, note
         assert "Save writes walk.controllers.json" in note
-        base, _, query = url.partition("?")
-        assert b'"fitted":["RightKnee.z"]' in _get(base + "api/state?" + query)
+        base, _, fragment = url.partition("#token=")
+        assert b'"fitted":["RightKnee.z"]' in _get(base + "api/state", {"X-Snnctl-Token": fragment})
     finally:
         proc.terminate()
         proc.wait(10)
@@ -139,3 +142,15 @@ def test_controller_file_with_a_wrong_type_exits_2(tmp_path, capsys, field, valu
     err = capsys.readouterr().err
     assert err.startswith("snnctl studio: error:") and "c.json" in err and "Traceback" not in err
     assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("name,content,message", [
+    ("cut.bvh", b"HIERARCHY\nROOT x\n{\nOFFSET 0 0\n", "cut.bvh:4: expected OFFSET of 'x', found end of file"),
+    ("wide.bvh", b"\xff\xfe\x00H", "wide.bvh:1: the file is UTF-16 text; save it as UTF-8"),
+    ("clip.txt", b'{"Frames": [[1e400]]}', "clip.txt: frame 0: expected a list of 44 numbers"),
+])
+def test_a_malformed_motion_exits_2_with_one_line(tmp_path, capsys, name, content, message):
+    (tmp_path / name).write_bytes(content)
+    assert main(["studio", str(tmp_path / name), "--port", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("snnctl studio: error: ") and message in err and err.count("\n") == 1, err

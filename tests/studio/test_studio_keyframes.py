@@ -1,6 +1,7 @@
 """The studio can start from keyframes: the controllers make the in-betweens, the keyframes are the triggers."""
 
 import argparse
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -54,3 +55,46 @@ def test_keyframes_need_controllers(files, tmp_path):
     _, keys = files
     with pytest.raises(SearchError, match="--keyframes needs --controllers"):
         _from_keyframes(argparse.Namespace(controllers=None, keyframes=str(keys), motion=None, units="deg"))
+
+
+def test_a_keyframe_session_never_saves_over_its_controllers(files, tmp_path, monkeypatch):
+    """`--controllers keys.controllers.json --keyframes keys.csv`: the keyframe session's save file would be its
+    controller file. Save refuses (409, use Save as), Save as refuses every input, and the inputs stay as they were.
+
+    The app is the one `snnctl studio` builds (uvicorn's serving loop is replaced by one that hands it over)."""
+    import json
+    import shutil
+
+    import uvicorn
+
+    from snnctl.cli import main
+
+    ctl, keys = files
+    # as if fitted on the keyframe motion itself (same name and duration): only the input rule stops the Save
+    motion, _, _ = _from_keyframes(_args(ctl, keys))
+    doc = json.loads(ctl.read_text())
+    doc.update(motion=motion.name, duration=motion.duration)
+    for entry in doc["dofs"].values():
+        entry["triggers"] = {"times": [0.0, motion.duration], "values": [0.0, 0.0]}
+    (tmp_path / "keys.controllers.json").write_text(json.dumps(doc))
+    shutil.copyfile(keys, tmp_path / "keys.csv")
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    built = []
+    monkeypatch.setattr(uvicorn.Server, "run", lambda self: built.append(self.config.app))
+    monkeypatch.chdir(tmp_path)
+    assert main(["studio", "walk", "--port", "0", "--controllers", "keys.controllers.json",
+                 "--keyframes", "keys.csv"]) == 0
+    with authed(built[0]) as c:
+        assert c.get("/api/state").json()["controllers_path"] == "keys.controllers.json"
+        r = c.post("/api/session/save")
+        assert r.status_code == 409, r.text
+        assert r.json()["detail"] == ("keys.controllers.json is an input of this session (its controller file, "
+                                      "keys.controllers.json); the studio never writes over an input: use Save as "
+                                      "to write a new file")
+        assert c.app.state.studio.inputs == {"keyframes file": Path("keys.csv"),
+                                             "controller file": Path("keys.controllers.json")}
+        r = c.post("/api/session/save-as", json={"name": "keys.controllers.json", "overwrite": True})
+        assert r.status_code == 409 and r.json()["detail"].endswith("choose another name"), r.text
+        r = c.post("/api/session/save-as", json={"name": "keys.edited.json"})
+        assert r.status_code == 200 and r.json()["n_controllers"] == 2, r.text
+    assert {name: (tmp_path / name).read_bytes() for name in before} == before

@@ -68,15 +68,21 @@ def test_raw_traversal_below_the_http_client(walk, fake):
 
 
 def test_no_endpoint_takes_a_path(fake_client):
+    """The only parameters: a DOF name, and the name of an uploaded file (a label for messages)."""
     schema = fake_client.get("/openapi.json").json()
     assert "path" not in {p.split("/")[-1] for p in schema["paths"]}
-    for route in schema["paths"].values():
+    for url, route in schema["paths"].items():
         for op in route.values():
             for param in op.get("parameters", []):
-                assert param["name"] in ("dof",), param
+                assert param["name"] == "dof" or (url, param["name"]) == ("/api/session/load", "name"), param
 
 
 def test_session_load_cannot_name_a_file(fake_client, tmp_path):
+    for name in ("/etc/passwd", "../../../../etc/passwd", str(tmp_path / "x.json")):
+        (tmp_path / "x.json").write_text('{"format": "fake-controllers"}')
+        r = fake_client.post("/api/session/load", params={"name": name}, json={"format": "nope"})
+        assert r.status_code == 422 and r.json()["detail"].startswith(f"{name} (upload): not a controller file")
+        assert "root:x:" not in r.text
     r = fake_client.post("/api/session/load", json={"path": "/etc/passwd"})
     assert 400 <= r.status_code < 500
     assert "root:x:" not in r.text

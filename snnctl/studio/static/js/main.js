@@ -10,13 +10,54 @@ const S = { motion: null, state: null, dof: null, detail: null, t: 0, playing: t
             busy: 0 };
 window.studio = S;   // for the end-to-end test and for poking around in the console
 
+// The launch token comes in the address's fragment (#token=…), which the browser never sends to a server. It
+// is kept in sessionStorage (this origin and this tab only: no cookie, which every other server on 127.0.0.1
+// would receive), dropped from the address bar at once, and sent in a header on every API call.
+const TOKEN_KEY = 'snnctl-studio-token';
+const TOKEN = (() => {
+  const m = /(?:^#|&)token=([^&]*)/.exec(location.hash);
+  let token = m ? decodeURIComponent(m[1]) : null;
+  if (m) history.replaceState(null, '', location.pathname + location.search);
+  try {
+    if (token) sessionStorage.setItem(TOKEN_KEY, token); else token = sessionStorage.getItem(TOKEN_KEY);
+  } catch (e) { /* storage switched off: the token lives as long as this page */ }
+  return token;
+})();
+const authHeaders = () => (TOKEN ? { 'X-Snnctl-Token': TOKEN } : {});
+
+async function failure(r) {
+  const data = r.headers.get('content-type')?.includes('json') ? await r.json() : await r.text();
+  const e = new Error(data.detail || String(data)); e.status = r.status; e.data = data;
+  if (r.status === 403 && /needs its token/.test(e.message)) {
+    e.message = 'this page has no valid token: open the address snnctl studio printed (http://…/#token=…)';
+  }
+  return e;
+}
+
 async function api(method, url, body) {
-  const opts = { method, headers: {} };
+  const opts = { method, headers: authHeaders() };
   if (body !== undefined) { opts.headers['Content-Type'] = 'application/json'; opts.body = JSON.stringify(body); }
   const r = await fetch(url, opts);
-  const data = r.headers.get('content-type')?.includes('json') ? await r.json() : await r.text();
-  if (!r.ok) { const e = new Error(data.detail || String(data)); e.status = r.status; e.data = data; throw e; }
-  return data;
+  if (!r.ok) throw await failure(r);
+  return r.headers.get('content-type')?.includes('json') ? r.json() : r.text();
+}
+
+// A download through fetch (so it carries the token header) handed to the browser as a Blob: no token in a URL.
+function filenameOf(disposition, fallback) {
+  const star = /filename\*=UTF-8''([^;]+)/i.exec(disposition || '');
+  if (star) { try { return decodeURIComponent(star[1]); } catch (e) { /* fall through */ } }
+  const plain = /filename="([^"]*)"/i.exec(disposition || '');
+  return plain ? plain[1] : fallback;
+}
+async function download(url, fallback) {
+  const r = await fetch(url, { headers: authHeaders() });
+  if (!r.ok) throw await failure(r);
+  const name = filenameOf(r.headers.get('content-disposition'), fallback);
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(await r.blob()); a.download = name;
+  document.body.appendChild(a); a.click(); a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+  return name;
 }
 function status(msg, bad = false) { const s = $('status'); s.textContent = msg; s.classList.toggle('bad', bad); }
 
@@ -362,10 +403,18 @@ $('save').onclick = async () => {
   catch (e) { if (e.status === 409) await saveAs(e.message); else status(e.message, true); }
 };
 $('save-as').onclick = () => saveAs('');
+for (const [id, url, fallback] of [['download', '/api/session/controllers.json', 'controllers.json'],
+                                   ['export', '/api/export.bvh', 'reconstruction.bvh']]) {
+  $(id).onclick = async () => {
+    try { status(`downloaded ${await download(url, fallback)}`); } catch (e) { status(e.message, true); }
+  };
+}
 $('load').onchange = async ev => {
   const file = ev.target.files[0]; if (!file) return;
   try {
-    const r = await api('POST', '/api/session/load', JSON.parse(await file.text()));
+    let doc;
+    try { doc = JSON.parse(await file.text()); } catch (e) { throw new Error(`not JSON (${e.message})`); }
+    const r = await api('POST', `/api/session/load?name=${encodeURIComponent(file.name.slice(0, 150))}`, doc);
     await refreshState(); if (S.dof) await selectDof(S.dof);
     status(`loaded ${r.n_controllers} controllers from ${file.name}`);
   } catch (e) { status(`cannot load ${file.name}: ${e.message}`, true); }
@@ -429,7 +478,6 @@ setInterval(async () => {
     S.motion = motion;
     $('motion-name').textContent = `${motion.name} · ${motion.times.length} frames · ${motion.duration.toFixed(2)} s`;
     if (!health.warm) waitWarm();
-    if (location.search.includes('token=')) history.replaceState(null, '', location.pathname);  // keep it out of sight
     await refreshState();
     if (S.state.started_from) status(`started from ${S.state.started_from.split(/[\/\\]/).pop()}: ${S.state.fitted.length} DOFs reconstructed`);
     buildTree(motion);
