@@ -34,6 +34,7 @@ SCRIPTS = (
     ("timings", [], [], True),
     ("generalisation", [], [], True),
     ("transfer_bound", [], [], True),
+    ("carry", [], [], True),
 )
 TIMEOUT_S = 1200
 
@@ -252,6 +253,59 @@ def rows_transfer_bound(d):
                        for k, v in ln.items()), "—")]
 
 
+def _p(x):
+    return "n/a" if x is None else f"{x:.2g}"
+
+
+def rows_carry(d):
+    pools, tg, names = d["pools"], d["targets"], d["compared"]
+    transfer, own = tg["transfer_beats"], tg["own_beats"]
+
+    def pool(label):
+        p = pools[label]
+        return f"{label} pool ({p['n_dofs']} DOFs of {len(p['pairs'])} pairs)"
+
+    def wins(p):
+        w = p["wilcoxon"]
+        return (", ".join(f"{names[m]} {p['transfer_beats'][m]:.0%}" for m in p["transfer_beats"])
+                + f" (mean ERR SNN {p['mean']['snn']:.4f}, " + ", ".join(
+                    f"{names[m]} {p['mean'][m]:.4f}" for m in p["transfer_beats"])
+                + f"; Wilcoxon vs linear p = {_p(w['linear']['p_value'])}, median SNN − linear "
+                  f"{w['linear']['median_difference']:+.4f}; vs its drive p = {_p(w['drive_alone']['p_value'])}, "
+                  f"{w['drive_alone']['median_difference']:+.4f})")
+
+    def own_wins(p):
+        o = p["own_fit"]["beats"]
+        return ", ".join(f"{names[m]} {o[m]:.0%}" for m in own)
+
+    def velocity(p):
+        v = p["velocity"]
+        return (f"SNN better than linear on {v['transfer_beats']['linear']:.0%} (RMS/range mean SNN "
+                f"{v['mean']['snn']:.3f}, linear {v['mean']['linear']:.3f}, its drive {v['mean']['drive_alone']:.3f})")
+
+    h, hc = d["holds"], d["holds_calibration"]
+    worst = "; ".join(f"{w['dof']} ({w['pair']}) {w['excess']:+.3f}" for w in pools["test"]["worst_vs_linear"])
+    return [
+        ("Carry: transferred SNN against every in-betweener",
+         "(ours) controllers fitted on one take drive another take of the same motion through its own triggers, "
+         "no refit; on the test pool (never used to choose anything) the SNN beats "
+         + ", ".join(f"{names[m]} on ≥ {v:.0%}" for m, v in transfer.items()) + " of DOFs",
+         f"{pool('test')}: beats {wins(pools['test'])}; worst over linear: {worst}. {pool('calibration')}: beats "
+         f"{wins(pools['calibration'])}",
+         " / ".join(f"{names[m]} {_yes(h[f'transfer_beats_{m}'])}" for m in transfer)
+         + " (calibration: " + " / ".join(_yes(hc[f"transfer_beats_{m}"]) for m in transfer) + ")"),
+        ("Carry: the target's own fit (a training error)",
+         "(ours) the default search on the target take itself, scored on it, beats "
+         + ", ".join(f"{names[m]} on ≥ {v:.0%}" for m, v in own.items()) + " of DOFs",
+         f"{pool('test')}: beats {own_wins(pools['test'])}; {pool('calibration')}: {own_wins(pools['calibration'])}",
+         " / ".join(f"{names[m]} {_yes(h[f'own_beats_{m}'])}" for m in own)),
+        ("Carry: velocity", "(ours) the transferred SNN's velocity error (RMS of v − v_ref over the range of v_ref) "
+         f"below linear's on ≥ {tg['velocity_beats_linear']:.0%} of the test pool's DOFs",
+         f"{pool('test')}: {velocity(pools['test'])}; {pool('calibration')}: {velocity(pools['calibration'])}",
+         _yes(h["velocity_beats_linear"])),
+    ]
+
+
 def rows_parity(d):
     parts, ok = [], True
     for target, v in d["targets"].items():
@@ -302,6 +356,7 @@ def rows_timings(d):
 ROWS = {"fig3_step_responses": rows_fig3, "fig6_interpolation": rows_fig6, "fig7_reconstruction": rows_fig7,
         "fig8_transfer_similar": rows_fig8, "fig9_transfer_different": rows_fig9, "fig12_mocap_hand": rows_fig12,
         "realism": rows_realism, "generalisation": rows_generalisation, "transfer_bound": rows_transfer_bound,
+        "carry": rows_carry,
         "parity": rows_parity, "timings": rows_timings}
 
 

@@ -8,6 +8,12 @@ PCHIP and linear interpolation through the same trigger points (:data:`snnctl.mo
 per-sample ERR, by lag and by the realism measures of :mod:`snnctl.motion.realism` (velocity error,
 peak-velocity timing error, SPARC distance from the reference); the summary gives each measure's mean and
 median per method and on how many DOFs the SNN is better than each baseline.
+
+Each row also compares the SNN with every other yardstick through the same trigger points (:data:`YARDSTICKS`):
+the signal the controller follows, its **drive alone** (the controller's own drive and ease, read with lead 0),
+and every in-betweener of :data:`snnctl.motion.baselines.INBETWEENERS` (the baselines, the auto-clamped Bezier and
+minimum jerk), by ERR and by :func:`velocity_rms_error`; the summary's ``"yardsticks"`` gives their means,
+medians, the SNN's win counts and the median paired difference.
 """
 
 from __future__ import annotations
@@ -21,11 +27,12 @@ from scipy.signal import correlate
 from snnctl.errors import MotionError, SearchError
 from snnctl.lang import parse_word
 from snnctl.motion import Triggers, to_frame_times
-from snnctl.motion.baselines import BASELINES
+from snnctl.motion.baselines import BASELINES, INBETWEENERS
 from snnctl.motion.clean import still_dofs
+from snnctl.motion.drive import drive_signal
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.motion.kinematics import position_error, rotation_error_deg
-from snnctl.motion.realism import MEASURES, dof_measures, smoothing_for_fps
+from snnctl.motion.realism import MEASURES, dof_measures, smoothing_for_fps, velocity
 from snnctl.network import word_to_graph
 from snnctl.search.task import make_task
 from snnctl.sim import simulate
@@ -34,12 +41,39 @@ if TYPE_CHECKING:
     from snnctl.motion import Motion
     from snnctl.search.controllers import ControllerSet
 
-__all__ = ["reconstruct", "dof_row", "lag_seconds", "velocity_lag_seconds", "summarize", "METHODS", "REPORT_MEASURES"]
+__all__ = ["reconstruct", "dof_row", "lag_seconds", "velocity_lag_seconds", "velocity_rms_error", "summarize",
+           "summarize_yardsticks", "METHODS", "REPORT_MEASURES", "YARDSTICKS", "YARDSTICK_MEASURES"]
 
 METHODS = ("snn", *BASELINES)
 """The methods a report compares: the SNN and every baseline."""
 REPORT_MEASURES = ("err", *MEASURES)
 """The per-DOF measures a report summarises (lower is better): ERR, then the realism measures."""
+YARDSTICKS = ("drive_alone", *INBETWEENERS)
+"""Everything else through the same trigger points that a report compares the SNN with: its own drive alone
+(lead 0), then every in-betweener. A row's key for each is its ERR."""
+YARDSTICK_MEASURES = ("err", "velocity_rms_error")
+"""The measures of the yardstick comparison (lower is better): ERR and :func:`velocity_rms_error`."""
+
+
+def velocity_rms_error(reference: np.ndarray, theta: np.ndarray, dt: float, *, smoothing: float) -> Any:
+    """RMS of ``v − v_ref`` over the range of ``v_ref`` (velocities of :func:`snnctl.motion.realism.velocity`).
+
+    Along the last axis: a float for one track ``theta`` (T,), an array for a batch (..., T). Like ERR it is
+    relative to the DOF, here to how fast it moves: 0 for the reference itself, about 0.35 for a sine against a
+    track that does not move. NaN when the reference's velocity does not vary.
+
+    >>> t = np.arange(0, 2, 1e-3)
+    >>> ref = np.sin(2 * np.pi * t)
+    >>> velocity_rms_error(ref, ref, 1e-3, smoothing=0.01)
+    0.0
+    >>> round(velocity_rms_error(ref, 0 * ref, 1e-3, smoothing=0.01), 2)
+    0.35
+    """
+    v_ref = velocity(np.asarray(reference, float), dt, smoothing=smoothing)
+    v = velocity(np.asarray(theta, float), dt, smoothing=smoothing)
+    span = float(np.ptp(v_ref))
+    out = np.sqrt(np.mean((v - v_ref) ** 2, axis=-1)) / span if span > 0 else np.full(v.shape[:-1], np.nan)
+    return float(out) if np.ndim(out) == 0 else out
 
 
 def lag_seconds(reference: np.ndarray, other: np.ndarray, dt: float, *, max_lag: float = 0.3) -> float:
@@ -115,7 +149,8 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
         The reconstructed motion and a report:
         ``{"dofs": {dof: {"snn": ERR, "cubic": ERR, "pchip": ERR, "linear": ERR, "lag_snn": s,
         "velocity_lag_snn": s, "triggers": mode, ..., "velocity_error_snn": ..., "peak_timing_error_snn": ...,
-        "sparc_error_snn": ..., "sparc_snn": ..., "sparc_reference": ..., ...}},
+        "sparc_error_snn": ..., "sparc_snn": ..., "sparc_reference": ..., "drive_alone": ERR, "bezier": ERR,
+        "min_jerk": ERR, "velocity_rms_error_snn": ..., ...}},
         "joints": {joint: {"rotation_error_deg": mean geodesic error}},
         "summary": {...}, "smoothing_s": σ}`` plus the tracks for plotting under ``"tracks"``; see
         :func:`summarize` for the summary.
@@ -206,6 +241,8 @@ def dof_row(task: Any, theta: np.ndarray, *, smoothing: float) -> tuple[dict, di
     >>> row, tracks = dof_row(task, task.reference, smoothing=1 / 60)
     >>> row["snn"], row["velocity_error_snn"], sorted(tracks)
     (0.0, 0.0, ['cubic', 'linear', 'pchip'])
+    >>> row["drive_alone"] > 0 and row["velocity_rms_error_bezier"] > 0
+    True
     """
     theta = np.asarray(theta, dtype=float)
     row = {"snn": float(SEARCH_ERROR(task.reference, theta)), "lag_snn": lag_seconds(task.reference, theta, task.dt),
@@ -225,6 +262,15 @@ def dof_row(task: Any, theta: np.ndarray, *, smoothing: float) -> tuple[dict, di
             row[f"{key}_{name}"] = value
     for key, value in real["reference"].items():
         row[f"{key}_reference"] = value
+    # the yardsticks: the drive the controller follows, read without its lead, and the other in-betweeners
+    others = {"drive_alone": drive_signal(task.triggers, task.t, task.drive, 0.0, task.ease)}
+    others.update({name: fn(task.triggers, task.t) for name, fn in INBETWEENERS.items() if name not in base})
+    for name, x in others.items():
+        row[name] = float(SEARCH_ERROR(task.reference, x))
+    tracks = {"snn": theta, **base, **others}
+    rms = velocity_rms_error(task.reference, np.vstack(list(tracks.values())), task.dt, smoothing=smoothing)
+    for name, value in zip(tracks, rms):
+        row[f"velocity_rms_error_{name}"] = float(value)
     return row, base
 
 
@@ -262,4 +308,47 @@ def summarize(dofs: dict) -> dict:
         summary[f"median_{m}"] = err["median"][m]
     for b in BASELINES:
         summary[f"snn_beats_{b}"] = err["snn_beats"][b]
+    yard = summarize_yardsticks(dofs)
+    if yard is not None:
+        summary["yardsticks"] = yard
+        for m in YARDSTICKS:
+            if m not in BASELINES:  # the flat keys of the others, as the baselines have them
+                summary[f"mean_{m}"] = yard["err"]["mean"][m]
+                summary[f"median_{m}"] = yard["err"]["median"][m]
+                summary[f"snn_beats_{m}"] = yard["err"]["snn_beats"][m]
     return summary
+
+
+def summarize_yardsticks(dofs: dict) -> dict | None:
+    """The SNN against every yardstick (:data:`YARDSTICKS`) over the rows ``dofs``, or ``None`` if a row lacks one.
+
+    Returns ``{"methods": [...], measure: {"n", "mean": {method: x}, "median": {...}, "snn_beats": {yardstick:
+    count}, "others_beat": {yardstick: count}, "median_difference": {yardstick: median of SNN − yardstick}}}``
+    for each measure of :data:`YARDSTICK_MEASURES` (ERR under ``"err"``); a DOF whose measure is undefined is
+    left out of that measure.
+
+    >>> rows = {"a": {"snn": 0.1, "drive_alone": 0.2, "cubic": 0.3, "pchip": 0.2, "linear": 0.05, "bezier": 0.2,
+    ...               "min_jerk": 0.4}}
+    >>> rows["a"].update({f"velocity_rms_error_{m}": v for m, v in rows["a"].items()})
+    >>> y = summarize_yardsticks(rows)
+    >>> y["err"]["snn_beats"]["drive_alone"], y["err"]["others_beat"]["linear"], y["err"]["median_difference"]["pchip"]
+    (1, 1, -0.1)
+    """
+    if not dofs or not all(m in r for r in dofs.values() for m in YARDSTICKS):
+        return None
+    out: dict[str, Any] = {"methods": list(YARDSTICKS)}
+    for measure in YARDSTICK_MEASURES:
+        key = (lambda m: m) if measure == "err" else (lambda m, ms=measure: f"{ms}_{m}")
+        vals = {m: np.array([r.get(key(m), np.nan) for r in dofs.values()], dtype=float)
+                for m in ("snn", *YARDSTICKS)}
+        ok = np.all([np.isfinite(v) for v in vals.values()], axis=0)
+        snn = vals["snn"][ok]
+        out[measure] = {
+            "n": int(ok.sum()),
+            "mean": {m: float(np.mean(v[ok])) if ok.any() else None for m, v in vals.items()},
+            "median": {m: float(np.median(v[ok])) if ok.any() else None for m, v in vals.items()},
+            "snn_beats": {m: int(np.sum(snn < vals[m][ok])) for m in YARDSTICKS},
+            "others_beat": {m: int(np.sum(vals[m][ok] < snn)) for m in YARDSTICKS},
+            "median_difference": {m: float(np.median(snn - vals[m][ok])) if ok.any() else None for m in YARDSTICKS},
+        }
+    return out

@@ -4,6 +4,11 @@ The summary compares the SNN with every baseline (:data:`snnctl.motion.baselines
 of :data:`snnctl.search.reconstruct.REPORT_MEASURES`: ERR (position) and the realism measures of
 :mod:`snnctl.motion.realism` (velocity error, peak-velocity timing error, SPARC distance from the reference) —
 each with its mean, its median (one cubic blow-up can dominate a mean) and on how many DOFs the SNN is better.
+A second table and summary put the SNN next to every yardstick through the same trigger points
+(:data:`snnctl.search.reconstruct.YARDSTICKS`): the drive it follows alone (lead 0), the baselines, the
+auto-clamped Bezier and minimum jerk, by ERR and by the velocity error of
+:func:`snnctl.search.reconstruct.velocity_rms_error`, and say in words how often linear interpolation would have
+been better and how often the network beats its own drive.
 """
 
 from __future__ import annotations
@@ -18,15 +23,17 @@ from snnctl._io import atomic_write_bytes, atomic_write_text, figure_bytes
 from snnctl._types import StrPath
 from snnctl.motion.baselines import BASELINES
 from snnctl.motion.realism import velocity
-from snnctl.search.reconstruct import METHODS, REPORT_MEASURES
+from snnctl.search.reconstruct import METHODS, REPORT_MEASURES, YARDSTICKS
 
-__all__ = ["write_report", "format_table", "summary_line", "summary_table", "MEASURE_LABELS"]
+__all__ = ["write_report", "format_table", "summary_line", "summary_table", "yardstick_table", "yardstick_summary",
+           "MEASURE_LABELS"]
 
 MEASURE_LABELS = {"err": "ERR (position)", "velocity_error": "velocity error",
                   "peak_timing_error": "peak-speed timing", "sparc_error": "SPARC distance"}
 """How each summarised measure is named in the report."""
 
-_NAMES = {"snn": "SNN", "cubic": "cubic", "pchip": "PCHIP", "linear": "linear"}
+_NAMES = {"snn": "SNN", "cubic": "cubic", "pchip": "PCHIP", "linear": "linear", "drive_alone": "drive alone",
+          "bezier": "Bezier", "min_jerk": "min jerk"}
 _COLORS = {"reference": "#1f77b4", "target": "#e5ae38", "snn": "#2ca02c", "cubic": "0.45", "pchip": "#9467bd",
            "linear": "#ff7f0e", "triggers": "#d62728"}
 _STYLES = {"cubic": "--", "pchip": "-.", "linear": ":"}
@@ -50,11 +57,58 @@ def format_table(report: dict[str, Any]) -> str:
         lines.append(f"{dof:<24} skipped: {why}")
     if report.get("uncontrolled"):
         lines.append(f"no controller (kept as in the motion): {', '.join(report['uncontrolled'])}")
+    more = yardstick_table(report)
+    return "\n".join(lines) + ("\n\n" + more if more else "")
+
+
+def _has_yardsticks(report):
+    return bool(report["dofs"]) and all(m in r for r in report["dofs"].values() for m in YARDSTICKS)
+
+
+def yardstick_table(report: dict[str, Any]) -> str:
+    """Per DOF: the SNN's ERR next to every yardstick's (``*``: better than the SNN there), then the velocity
+    error (RMS over the reference velocity's range) of the SNN and of linear interpolation; ``""`` for a report
+    without the yardsticks."""
+    if not _has_yardsticks(report):
+        return ""
+    cols = ("snn", *YARDSTICKS)
+    lines = [f"{'':<24}{'ERR (* better than the SNN)':^{12 * len(cols)}}|{'velocity RMS / range':^22}",
+             f"{'DOF':<24}" + "".join(f"{_NAMES[m]:>11} " for m in cols) + f"|{'SNN':>10}{'linear':>12}"]
+    for dof, r in sorted(report["dofs"].items(), key=lambda kv: kv[1]["snn"]):
+        cells = [f"{r['snn']:11.4f} "] + [f"{r[m]:11.4f}{'*' if r[m] < r['snn'] else ' '}" for m in YARDSTICKS]
+        lines.append(f"{dof:<24}" + "".join(cells) + f"|{r.get('velocity_rms_error_snn', np.nan):10.3f}"
+                     f"{r.get('velocity_rms_error_linear', np.nan):12.3f}")
+    return "\n".join(lines)
+
+
+def yardstick_summary(report: dict[str, Any]) -> str:
+    """The SNN against every yardstick, pooled over the report's DOFs: two sentences (linear, the drive), then
+    per yardstick the win counts, means, medians and median paired difference of ERR and the velocity win counts;
+    ``""`` for a report without the yardsticks."""
+    y = report["summary"].get("yardsticks")
+    if not y:
+        return ""
+    e, v = y["err"], y["velocity_rms_error"]
+    n = e["n"]
+    lines = [f"linear through the same keys would have been better on {e['others_beat']['linear']} of {n} DOFs",
+             f"the network beats the drive it follows (alone, lead 0) on {e['snn_beats']['drive_alone']} of {n} DOFs",
+             f"  {'SNN against':<14}{'SNN better':>14}{'it better':>14}{'mean ERR':>10}{'median':>9}"
+             f"{'median SNN − it':>17}   velocity RMS: SNN better",
+             f"  {'(the SNN)':<14}{'':>28}{_num4(e['mean']['snn']):>10}{_num4(e['median']['snn']):>9}"]
+    for m in YARDSTICKS:
+        d = e["median_difference"][m]
+        lines.append(f"  {_NAMES[m]:<14}{e['snn_beats'][m]:>7} of {n:<4}{e['others_beat'][m]:>7} of {n:<4}"
+                     f"{_num4(e['mean'][m]):>10}{_num4(e['median'][m]):>9}"
+                     f"{'n/a' if d is None else f'{d:+.4f}':>17}   {v['snn_beats'][m]} of {v['n']}")
     return "\n".join(lines)
 
 
 def _num(x):
     return "  n/a" if x is None else f"{x:.3f}"
+
+
+def _num4(x):
+    return "n/a" if x is None else f"{x:.4f}"
 
 
 def summary_table(report: dict[str, Any]) -> str:
@@ -85,7 +139,8 @@ def summary_line(report: dict[str, Any]) -> str:
                   else f"{s['mean_position_error']:.4g} (file units)") if "mean_rotation_error_deg" in s else "")
             + (f"; {s['n_skipped']} DOFs skipped" if s.get("n_skipped") else "")
             + (f", {s['n_uncontrolled']} without a controller" if s.get("n_uncontrolled") else ""))
-    return head + "\n" + summary_table(report)
+    more = yardstick_summary(report)
+    return head + "\n" + summary_table(report) + ("\n" + more if more else "")
 
 
 def _figure(report, dofs, title):
@@ -143,7 +198,10 @@ def write_report(report: dict[str, Any], directory: StrPath, *, n_plot: int = 3)
             "reconstruction; SPARC distance is the mean |SPARC − SPARC_ref| of the segments' speed profiles "
             "(spectral arc length, Balasubramanian et al. 2015)"
             + (f"; velocities are smoothed with a Gaussian of σ = {1e3 * sigma:.1f} ms" if sigma else "")
-            + ". See docs/motion.md.")
+            + ". See docs/motion.md. The second table puts the SNN next to everything else through the same "
+            "trigger points: its drive alone (the signal it follows, with its own ease, read without its lead), "
+            "natural cubic, PCHIP, linear, the auto-clamped Bezier (Blender's Auto Clamped F-curve handles) and "
+            "minimum jerk; velocity RMS / range is the RMS of v − v_ref over the range of v_ref.")
     atomic_write_text(d / "report.md", f"# Reconstruction of {report['motion']}\n\n```\n{summary_line(report)}\n```\n\n"
                       f"{note}\n\n```\n" + format_table(report) + "\n```\n")
     order = sorted(report["dofs"], key=lambda k: report["dofs"][k]["snn"])
