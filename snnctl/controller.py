@@ -28,6 +28,9 @@ from snnctl.sim.params import DEFAULT_PARAMS, Params
 
 __all__ = ["Controller"]
 
+# the trigger points of a controller that has none (a step to 0.5 rad for 1 s): its entry's and scripts' drive
+_NO_TRIGGERS = ((0.0, 1.0), (0.0, 0.5))
+
 
 class Controller:
     """A spiking joint controller: a word of the grammar, its motor-weight seed and continuous genes.
@@ -52,23 +55,45 @@ class Controller:
         The signal θd it was fitted with (:mod:`snnctl.motion.drive`; ``ease`` for the ``"ease"`` drive only):
         what :meth:`drive_signal` makes from trigger points. Calling the controller takes θd samples directly,
         whatever they are.
+
+    Every value is checked as a controller file's entry is (:class:`~snnctl.search.ControllerEntry`): a wrong
+    type or a value out of range raises :class:`~snnctl.errors.ParameterError` naming it, e.g. a seed that is
+    not a whole number from 0 to 2**63 - 1, or a gain that is not a positive number.
     """
 
     def __init__(self, word: Any, *, seed: int = 0, gain: float = 1.0, speed: float = 1.0, scale: float = 1.0,
                  params: Params = DEFAULT_PARAMS, dof: str | None = None, triggers: Any = None,
                  error: float | None = None, drive: str = "staircase", lead: float = 0.0, ease: Any = None) -> None:
-        from snnctl.lang import format_word, parse_word
-        from snnctl.motion.drive import check_drive, check_ease
+        from snnctl.errors import ParameterError
+        from snnctl.lang import Word, format_word, parse_word
+        from snnctl.search import ControllerEntry
 
-        w = parse_word(word, source=f"controller {dof!r}" if dof else "<word>") if isinstance(word, str) else word
+        if dof is not None and (not isinstance(dof, str) or not dof):
+            raise ParameterError(f"dof = {dof!r}: allowed None or the DOF's name")
+        if isinstance(word, str):
+            w = parse_word(word, source=f"controller {dof!r}" if dof else "<word>")
+        elif isinstance(word, Word):
+            w = word
+        else:
+            raise ParameterError(f"word is a {type(word).__name__}: allowed the text of a word or a snnctl.lang.Word")
+        if not isinstance(params, Params):
+            raise ParameterError(f"params is a {type(params).__name__}: allowed a snnctl.sim.Params "
+                                 "(Params.from_dict for a mapping)")
+        if triggers is not None and (isinstance(triggers, str) or not hasattr(triggers, "__len__")
+                                     or len(triggers) != 2):
+            raise ParameterError(f"triggers = {triggers!r}: allowed None or (times, values)")
         self._word_obj = w
         self.word: str = format_word(w, layout="line")
-        self.seed, self.gain, self.speed, self.scale = int(seed), float(gain), float(speed), float(scale)
-        self.params, self.dof, self.error = params, dof, error
-        self.drive, self.lead = check_drive(drive, lead)
-        self.ease = check_ease(self.drive, ease)
-        self.triggers = None if triggers is None else (tuple(map(float, triggers[0])), tuple(map(float, triggers[1])))
-        self.graph = self.to_graph()  # checks the genes
+        times, values = _NO_TRIGGERS if triggers is None else triggers
+        # the entry checks every value (types, ranges, the drive's ease) as a controller file's entry is checked
+        e = ControllerEntry(dof=dof or "controller", word=self.word, genome=self.genome, error=error,
+                            trigger_times=times, trigger_values=values, seed=seed, gain=gain, speed=speed,
+                            scale=scale, drive=drive, lead=lead, ease=ease)
+        self.seed, self.gain, self.speed, self.scale = e.seed, e.gain, e.speed, e.scale
+        self.params, self.dof, self.error = params, dof, e.error
+        self.drive, self.lead, self.ease = e.drive, e.lead, e.ease
+        self.triggers = None if triggers is None else (e.trigger_times, e.trigger_values)
+        self.graph = self.to_graph()
 
     def __repr__(self) -> str:
         g = self.genome
@@ -140,7 +165,7 @@ class Controller:
         """
         from snnctl.search import ControllerEntry
 
-        times, values = self.triggers if self.triggers else ((0.0, 1.0), (0.0, 0.5))
+        times, values = self.triggers if self.triggers else _NO_TRIGGERS
         return ControllerEntry(dof=self.dof or "controller", word=self.word, genome=self.genome, error=self.error,
                                trigger_times=tuple(times), trigger_values=tuple(values), seed=self.seed,
                                gain=self.gain, speed=self.speed, scale=self.scale, drive=self.drive, lead=self.lead,
@@ -199,7 +224,7 @@ class Controller:
         from snnctl.export import script_drive
         from snnctl.export.brian2_script import brian2_script
 
-        times, values = self.triggers if self.triggers else ((0.0, 1.0), (0.0, 0.5))
+        times, values = self.triggers if self.triggers else _NO_TRIGGERS
         text = brian2_script(self.graph, params=self.params, trigger_times=times, trigger_values=values,
                              meta=self._meta(), drive=script_drive(self.to_entry(), self.params.dt))
         if path is not None:

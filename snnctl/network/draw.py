@@ -48,8 +48,12 @@ def _arrow(ax: Axes, a: tuple[float, float], b: tuple[float, float], *, inhibito
 
 
 def draw_graph(G: nx.DiGraph, *, ax: Axes | None = None, title: str | None = None) -> Figure:
-    """Draw ``G`` and return the matplotlib Figure."""
+    """Draw ``G`` and return the matplotlib Figure (:class:`~snnctl.errors.GraphError` for a malformed graph)."""
     import matplotlib.pyplot as plt
+
+    from snnctl.network.check import check_graph
+
+    check_graph(G)
 
     if ax is None:
         fig, ax = plt.subplots(figsize=(7.5, 6.2))

@@ -17,6 +17,8 @@ Examples
 
 from __future__ import annotations
 
+import math
+import numbers
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -25,12 +27,14 @@ import networkx as nx
 import numpy as np
 
 from snnctl._rng import make_rng
+from snnctl.errors import GraphError
 from snnctl.lang.genome import genome_reason, word_to_genome
-from snnctl.lang.word import Word, format_word
+from snnctl.lang.parse import MAX_POOL
+from snnctl.lang.word import Bus, FbPath, FfPath, Syn, Word, format_word
 from snnctl.limits import MAX_NEURONS, MAX_SYNAPSES, check_limit
 
-__all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "word_to_graph", "genome_graph",
-           "count_by_kind", "neurons", "word_size", "check_word_size"]
+__all__ = ["SCHEMA", "INPUT", "OUTPUT", "NEURON_KINDS", "SYNAPSE_KINDS", "MAX_SEED", "word_to_graph",
+           "genome_graph", "count_by_kind", "neurons", "word_size", "check_word_size"]
 
 SCHEMA = 1
 INPUT = "theta_d"
@@ -40,13 +44,40 @@ SYNAPSE_KINDS = ("input", "feedback", "derivative", "speed", "static", "motor", 
 
 
 def _positive(name: str, value: Any) -> float:
-    import math
-
-    from snnctl.errors import GraphError
-
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not math.isfinite(value) \
+            or value <= 0:
         raise GraphError(f"{name} = {value!r}: allowed a positive finite number (1 is the neutral value)")
     return float(value)
+
+
+#: The largest seed of the motor weights (that of a fit: ``snnctl fit --seed``).
+MAX_SEED = 2**63 - 1
+
+
+def _check_seed(seed: Any) -> None:
+    if isinstance(seed, np.random.Generator):
+        return
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, numbers.Integral) or not 0 <= int(seed) <= MAX_SEED:
+        raise GraphError(f"seed = {seed!r}: allowed a whole number from 0 to 2**63 - 1 (or a numpy Generator)")
+
+
+def _check_word(word: Any) -> None:
+    """Refuse what the parser never makes: a word built by hand with a bus the grammar does not allow."""
+    if not isinstance(word, Word):
+        hint = " (parse its text with snnctl.lang.parse_word)" if isinstance(word, str) else ""
+        raise GraphError(f"word is a {type(word).__name__}: allowed a snnctl.lang.Word{hint}")
+    for bus, sign in ((word.plus, "+"), (word.minus, "-")):
+        where = f"word: bus {'plus' if sign == '+' else 'minus'}"
+        if not isinstance(bus, Bus) or bus.sign != sign:
+            raise GraphError(f"{where} is {bus!r}: allowed a snnctl.lang.Bus with sign {sign!r}")
+        if not isinstance(bus.ff, tuple) or not bus.ff or not all(
+                isinstance(p, FfPath) and isinstance(p.syn, Syn) for p in bus.ff):
+            raise GraphError(f"{where}: ff is {bus.ff!r}: allowed one or more snnctl.lang.FfPath")
+        if bus.fb is not None and not isinstance(bus.fb, FbPath):
+            raise GraphError(f"{where}: fb is {bus.fb!r}: allowed None or a snnctl.lang.FbPath")
+        if isinstance(bus.pool, (bool, np.bool_)) or not isinstance(bus.pool, numbers.Integral) \
+                or not 1 <= bus.pool <= MAX_POOL:
+            raise GraphError(f"{where}: pool is {bus.pool!r}: allowed a whole number of MN from 1 to {MAX_POOL}")
 
 
 def word_to_graph(word: Word, *, seed: int | np.random.Generator = 0, gain: float = 1.0, speed: float = 1.0,
@@ -56,8 +87,10 @@ def word_to_graph(word: Word, *, seed: int | np.random.Generator = 0, gain: floa
     Parameters
     ----------
     word : Word
-    seed : int
-        Seed of the motor weights W ~ U(0, 1).
+        A parsed word (:func:`snnctl.lang.parse_word`); one built by hand is checked for what the grammar
+        allows (two buses ``+`` and ``-``, each with one or more ff paths and a pool of 1 to ``MAX_POOL`` MN).
+    seed : int or numpy.random.Generator
+        Seed of the motor weights W ~ U(0, 1): a whole number from 0 to :data:`MAX_SEED`.
     gain : float
         Drive gain of every eN: the weight of its ``input`` edge (multiplies the model's ``k_in``).
     speed : float
@@ -70,7 +103,14 @@ def word_to_graph(word: Word, *, seed: int | np.random.Generator = 0, gain: floa
     Returns
     -------
     networkx.DiGraph
+
+    Raises
+    ------
+    GraphError
+        For a word, seed or gene the graph cannot be built from, naming it and what is allowed.
     """
+    _check_word(word)
+    _check_seed(seed)
     check_word_size(word)
     gain, speed, scale = _positive("gain", gain), _positive("speed", speed), _positive("scale", scale)
     rng = make_rng(seed)
@@ -125,7 +165,7 @@ def genome_graph(genome: Iterable[int], *, seed: int | np.random.Generator = 0, 
     """
     from snnctl.lang import genome_to_word
 
-    return word_to_graph(genome_to_word(list(genome)), seed=seed, gain=gain, speed=speed, scale=scale)
+    return word_to_graph(genome_to_word(genome), seed=seed, gain=gain, speed=speed, scale=scale)
 def word_size(word: Word) -> tuple[int, int]:
     """``(neurons, synapses)`` of the network :func:`word_to_graph` would build, counted from the word alone.
 

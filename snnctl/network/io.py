@@ -16,11 +16,10 @@ from typing import Any
 import networkx as nx
 
 from snnctl.errors import GraphError
-from snnctl.network.graph import NEURON_KINDS, SCHEMA, SYNAPSE_KINDS
+from snnctl.network.check import check_graph
+from snnctl.network.graph import SCHEMA
 
 __all__ = ["graph_to_data", "graph_from_data", "graph_to_json", "graph_from_json"]
-
-_NODE_KINDS = set(NEURON_KINDS) | {"input", "joint"}
 
 
 def graph_to_data(G: nx.DiGraph) -> dict[str, Any]:
@@ -30,28 +29,75 @@ def graph_to_data(G: nx.DiGraph) -> dict[str, Any]:
 
 
 def graph_from_data(data: Any, *, source: str = "<data>") -> nx.DiGraph:
-    """Rebuild a graph from :func:`graph_to_data` output, checking the schema."""
+    """Rebuild a graph from :func:`graph_to_data` output, checked against the schema (:func:`check_graph`).
+
+    Raises :class:`~snnctl.errors.GraphError` naming ``source``, the node or edge, the field and what is allowed.
+    """
     if not isinstance(data, dict) or "nodes" not in data or "edges" not in data:
         raise GraphError(f"{source}: not a snnctl network graph (expected node-link JSON with 'nodes' and 'edges')")
-    schema = data.get("graph", {}).get("schema")
-    if schema != SCHEMA:
+    graph = data.get("graph", {})
+    if not isinstance(graph, dict):
+        raise GraphError(f"{source}: field 'graph' is {_show(graph)}: allowed an object of graph attributes")
+    schema = graph.get("schema")
+    if "schema" not in graph:
+        raise GraphError(f"{source}: graph attribute 'schema' is missing: allowed {SCHEMA} (a snnctl network graph "
+                         "from snnctl.network.graph_to_json)")
+    if schema != SCHEMA or isinstance(schema, bool):
         raise GraphError(f"{source}: graph schema {schema!r} is not supported (this snnctl reads schema {SCHEMA})")
+    for key, want in (("directed", True), ("multigraph", False)):
+        if key in data and data[key] is not want:
+            raise GraphError(f"{source}: field {key!r} is {_show(data[key])}: allowed {str(want).lower()} (a "
+                             "network graph is a directed graph with one edge per pair of nodes)")
+    _check_node_link(data["nodes"], data["edges"], source)
     try:
-        G = nx.node_link_graph(data, directed=True, edges="edges")
+        G = nx.node_link_graph(data, directed=True, multigraph=False, edges="edges")
     except (KeyError, TypeError, nx.NetworkXError) as exc:
         raise GraphError(f"{source}: malformed node-link data ({exc})") from None
-    for n, k in G.nodes(data="kind"):
-        if k not in _NODE_KINDS:
-            raise GraphError(f"{source}: node {n!r} has kind {k!r}; allowed: {', '.join(sorted(_NODE_KINDS))}")
-    for u, v, k in G.edges(data="kind"):
-        if k not in SYNAPSE_KINDS:
-            raise GraphError(f"{source}: edge {u!r} -> {v!r} has kind {k!r}; allowed: {', '.join(SYNAPSE_KINDS)}")
-    for key in ("input", "output", "feedback"):
-        G.graph[key] = [list(e) for e in G.graph[key]] if key == "feedback" else G.graph[key]
+    check_graph(G, source=source)
+    G.graph["feedback"] = [list(e) for e in G.graph["feedback"]]
     for n, pos in G.nodes(data="pos"):
         if pos is not None:
             G.nodes[n]["pos"] = list(pos)
     return G
+
+
+def _check_node_link(nodes: Any, edges: Any, source: str) -> None:
+    """What :func:`networkx.node_link_graph` would take silently: a duplicate node or edge (the last one wins), an
+    edge to a node that is not listed (added without attributes)."""
+    for key, items in (("nodes", nodes), ("edges", edges)):
+        if not isinstance(items, list) or not all(isinstance(x, dict) for x in items):
+            raise GraphError(f"{source}: field {key!r} is not a list of objects: allowed node-link JSON "
+                             "(snnctl.network.graph_to_json)")
+    ids: set[Any] = set()
+    for i, nd in enumerate(nodes):
+        if "id" not in nd:
+            raise GraphError(f"{source}: nodes[{i}] has no 'id': allowed an object with the node's 'id' and "
+                             "attributes")
+        n = nd["id"]
+        if not isinstance(n, str):
+            raise GraphError(f"{source}: nodes[{i}]: id {_show(n)} is not text: allowed a string such as '+/eN0'")
+        if n in ids:
+            raise GraphError(f"{source}: node {n!r} is listed twice: allowed one entry per node")
+        ids.add(n)
+    pairs: set[tuple[Any, Any]] = set()
+    for i, ed in enumerate(edges):
+        for end in ("source", "target"):
+            if end not in ed:
+                raise GraphError(f"{source}: edges[{i}] has no {end!r}: allowed an object with 'source', 'target' "
+                                 "and the edge's attributes")
+            if not isinstance(ed[end], str) or ed[end] not in ids:
+                raise GraphError(f"{source}: edges[{i}]: {end} {_show(ed[end])} is not a node of the graph: "
+                                 "allowed the id of a listed node")
+        pair = (ed["source"], ed["target"])
+        if pair in pairs:
+            raise GraphError(f"{source}: edge {pair[0]!r} -> {pair[1]!r} is listed twice: allowed one edge per pair "
+                             "of nodes")
+        pairs.add(pair)
+
+
+def _show(v: Any) -> str:
+    r = repr(v)
+    return r if len(r) <= 40 else r[:37] + "..."
 
 
 def graph_to_json(G: nx.DiGraph, *, indent: int | None = None) -> str:
@@ -60,9 +106,15 @@ def graph_to_json(G: nx.DiGraph, *, indent: int | None = None) -> str:
 
 
 def graph_from_json(text: str | bytes, *, source: str = "<json>") -> nx.DiGraph:
-    """Graph from JSON text; a malformed document raises :class:`GraphError`."""
+    """Graph from JSON text; a malformed document raises :class:`GraphError` (see :func:`graph_from_data`)."""
     try:
         data = json.loads(text)
+    except UnicodeDecodeError:
+        raise GraphError(f"{source}: not a text file; a network graph is JSON") from None
     except json.JSONDecodeError as exc:
         raise GraphError(f"{source}:{exc.lineno}:{exc.colno}: not valid JSON ({exc.msg})") from None
+    except ValueError as exc:  # a number of more digits than int() converts
+        raise GraphError(f"{source}: not valid JSON ({exc})"[:300]) from None
+    except RecursionError:
+        raise GraphError(f"{source}: not valid JSON (nested too deeply)") from None
     return graph_from_data(data, source=source)

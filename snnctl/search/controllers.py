@@ -11,7 +11,7 @@ Schema 5 (``"format": "snnctl-controllers"``)::
       "dt": 0.001,                      # controller time step (s)
       "backend": "reference",
       "search": {"search": "refine", "eps": 0.0, "limit": 270, "neighbourhood": "refine", ...},
-      "params": {...},                  # the model parameter set (snnctl.sim.Params fields)
+      "params": {...},                  # the model parameter set: every snnctl.sim.Params field
       "dofs": {
         "RightKnee.z": {
           "genome": [1, 0, 1, 1, 0, 15, 15],   # or null for a hand-written word without genome
@@ -30,27 +30,58 @@ Schema 5 (``"format": "snnctl-controllers"``)::
       "skipped": {"Hips.Xposition": "never moves"}
     }
 
-Older files still load as the model they were fitted with, never re-interpreted in today's: schema 4 files
-(before the rising and falling segments had an ease each) keep their one pair of tangents; schema 3 files
-(before the eased drive) keep their drive (``pchip``, ``linear`` or ``staircase``); schema 2 files
-(before the drive) are driven by Algorithm 1's staircase (``drive`` "staircase", ``lead`` 0); schema 1 files
-(before the continuous genes and range-normalised units) also work in radians (``scale`` 1, gains 1) with the
-model parameters stored in the file.
+Every field is required, and a field the file's schema does not define is refused (:data:`FILE_FIELDS`,
+:data:`DOF_FIELDS`, :data:`SEARCH_FIELDS`, the :class:`~snnctl.sim.Params` fields): every writer of every
+schema wrote all of them, so a missing one means a damaged file, and filling it with today's default could
+change what the controllers mean. ``params`` holds every model parameter in every schema (the set of
+parameters has not changed since schema 1).
+
+Older files load as the model they were fitted with, never re-interpreted in today's. A schema defines the
+fields its entries hold; for the fields it predates, the reader uses the value that schema implied
+(:data:`IMPLIED`): schema 4 files (before the rising and falling segments had an ease each) keep their one
+pair of tangents; schema 3 files (before the eased drive) keep their drive (``pchip``, ``linear`` or
+``staircase``) and have no ease; schema 2 files (before the drive) are driven by Algorithm 1's staircase
+(``drive`` "staircase", ``lead`` 0); schema 1 files (before the continuous genes and range-normalised units)
+also work in radians (``scale`` 1, ``gain`` and ``speed`` 1) with the model parameters stored in the file.
+Saving a loaded file writes today's schema with those values, which loads to the same controllers.
 
 Files are written atomically (temporary file + rename), DOFs in sorted order so the same controllers give the
-same bytes; :func:`merge_controllers` writes under a lock and keeps DOFs another process wrote meanwhile.
+same bytes; :func:`merge_controllers` writes under a lock and keeps DOFs another process wrote meanwhile. Its
+lock file is kept in snnctl's cache folder (``$SNNCTL_CACHE/locks``, else ``$XDG_CACHE_HOME`` or
+``~/.cache``, ``snnctl/locks``; a per-user temporary folder when that cannot be written; beside the output, as
+``.NAME.lock``, only when none of these can be), named by a digest of the output's absolute path.
 :func:`load_controllers` refuses a file of a newer schema or a corrupt one with
-:class:`~snnctl.errors.ControllerFileError` naming the file and the field.
+:class:`~snnctl.errors.ControllerFileError` naming the file, the DOF and the field.
+
+Examples
+--------
+>>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+>>> e = ControllerEntry("Knee.z", word, (0, 0, 0, 0, 0, 5, 5), 0.1, (0.0, 1.0), (0.0, 0.5))
+>>> cs = ControllerSet({"Knee.z": e}, motion="walk", duration=1.0)
+>>> controllers_from_data(controllers_to_data(cs)) == cs
+True
+>>> data = controllers_to_data(cs)
+>>> del data["params"]["k_in"]
+>>> controllers_from_data(data, source="walk.json")
+Traceback (most recent call last):
+...
+snnctl.errors.ControllerFileError: walk.json: params: missing field 'k_in'; the file must hold every model...
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
+import numbers
 import os
-from dataclasses import asdict, dataclass, field, replace
+import tempfile
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from snnctl._io import atomic_write_text
 from snnctl._types import StrPath
@@ -58,22 +89,240 @@ from snnctl._version import __version__
 from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, ParameterError, SnnctlError
 from snnctl.lang import parse_word, validate_genome, word_to_genome
 from snnctl.motion.drive import check_drive, check_ease
+from snnctl.network import MAX_SEED
+from snnctl.search.astar import NEIGHBOURHOODS, SEARCHES, check_search_options
 from snnctl.search.task import check_ease_policy
 from snnctl.sim import DEFAULT_PARAMS, Params
 
 if TYPE_CHECKING:
+    from filelock import BaseFileLock
+
     from snnctl.motion import Motion
 
-__all__ = ["FORMAT", "SCHEMA", "ControllerEntry", "ControllerSet", "save_controllers", "load_controllers",
-           "controllers_to_data", "controllers_from_data", "merge_controllers"]
+__all__ = ["FORMAT", "SCHEMA", "FILE_FIELDS", "DOF_FIELDS", "IMPLIED", "SEARCH_FIELDS", "ControllerEntry",
+           "ControllerSet", "save_controllers", "load_controllers", "controllers_to_data", "controllers_from_data",
+           "merge_controllers"]
 
 FORMAT = "snnctl-controllers"
 SCHEMA = 5
 
+#: The fields of a controller file (every schema).
+FILE_FIELDS = ("format", "schema", "snnctl_version", "motion", "duration", "dt", "backend", "search", "params",
+               "dofs", "skipped")
+
+_DOF_1 = ("genome", "word", "error", "triggers", "seed", "n_evaluated")
+#: The fields of one DOF's entry in each schema: a file of that schema holds exactly these.
+DOF_FIELDS: dict[int, tuple[str, ...]] = {
+    1: _DOF_1,
+    2: _DOF_1 + ("gain", "speed", "scale"),
+    3: _DOF_1 + ("gain", "speed", "scale", "drive", "lead"),
+    4: _DOF_1 + ("gain", "speed", "scale", "drive", "lead", "ease"),
+    5: _DOF_1 + ("gain", "speed", "scale", "drive", "lead", "ease"),
+}
+
+#: The value of a field in the schemas before it existed: ``field: (first schema that holds it, value)``.
+IMPLIED: dict[str, tuple[int, Any]] = {"gain": (2, 1.0), "speed": (2, 1.0), "scale": (2, 1.0),
+                                       "drive": (3, "staircase"), "lead": (3, 0.0), "ease": (4, None)}
+
+_TRIGGER_FIELDS = ("times", "values")
+
+
+class _Bad(Exception):
+    """A value a rule refuses; ``tail`` completes the field's name into the message (`` is 'x'; expected ...``)."""
+
+    def __init__(self, tail: str) -> None:
+        super().__init__(tail)
+        self.tail = tail
+
+
+def _show(v: Any) -> str:
+    r = repr(v)
+    return r if len(r) <= 40 else r[:37] + "..."
+
+
+def _expected(v: Any, allowed: str) -> _Bad:
+    return _Bad(f" is {_show(v)}; expected {allowed}")
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _is_whole(v: Any) -> bool:
+    return isinstance(v, numbers.Integral) and not isinstance(v, bool)
+
+
+# ---------------------------------------------------------------------------------------------- field rules
+# Each rule takes a value and returns it normalised, or raises _Bad: the file reader and the dataclasses below
+# apply the same rules, the reader naming the file, the DOF and the field.
+
+def _text(v: Any) -> str:
+    if not isinstance(v, str):
+        raise _expected(v, "a string")
+    return v
+
+
+def _name(v: Any) -> str:
+    if not isinstance(v, str) or not v:
+        raise _expected(v, "a non-empty string")
+    return v
+
+
+def _object(v: Any) -> dict[str, Any]:
+    if not isinstance(v, dict):
+        raise _expected(v, "an object {...}")
+    return v
+
+
+def _positive(v: Any) -> float:
+    if not (_is_number(v) and v > 0):
+        raise _expected(v, "a positive finite number")
+    return float(v)
+
+
+def _seed(v: Any) -> int:
+    if not (_is_whole(v) and 0 <= v <= MAX_SEED):
+        raise _expected(v, "a whole number >= 0 (and below 2**63)")
+    return int(v)
+
+
+def _count(v: Any) -> int:
+    if not (_is_whole(v) and v >= 0):
+        raise _expected(v, "a whole number >= 0")
+    return int(v)
+
+
+def _error(v: Any) -> float | None:
+    if v is None:
+        return None
+    if not (_is_number(v) and v >= 0):
+        raise _expected(v, "null or a finite number >= 0")
+    return float(v)
+
+
+def _genome(v: Any) -> tuple[int, ...] | None:
+    if v is None:
+        return None
+    if not isinstance(v, (list, tuple)) or not all(_is_whole(x) for x in v):
+        raise _expected(v, "null or a list of 7 whole numbers")
+    try:
+        return validate_genome(v)
+    except SnnctlError as exc:
+        raise _Bad(f": {exc}") from None
+
+
+def _triggers(times: Any, values: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    times, values = (x.tolist() if isinstance(x, np.ndarray) and x.ndim == 1 else x for x in (times, values))
+    if (not isinstance(times, (list, tuple)) or not isinstance(values, (list, tuple)) or len(times) != len(values)
+            or len(times) < 2 or not all(_is_number(x) for x in (*times, *values))):
+        raise _Bad(": times and values must be lists of the same length (at least 2) of finite numbers")
+    if any(b <= a for a, b in zip(times, times[1:])):
+        raise _Bad(".times must be strictly increasing")
+    return tuple(float(x) for x in times), tuple(float(x) for x in values)
+
+
+def _drive(drive: Any, lead: Any) -> tuple[str, float]:
+    try:
+        return check_drive(drive, lead)
+    except ParameterError as exc:
+        raise _Bad(f": {exc}") from None
+
+
+def _ease(drive: str, ease: Any) -> tuple[float, ...] | None:
+    try:
+        return check_ease(drive, ease)
+    except ParameterError as exc:
+        raise _Bad(f": {exc}") from None
+
+
+def _in(allowed: tuple[str, ...]) -> Callable[[Any], Any]:
+    def rule(v: Any) -> Any:
+        if not isinstance(v, str) or v not in allowed:
+            raise _expected(v, f"one of {', '.join(allowed)}")
+        return v
+    return rule
+
+
+def _flag(v: Any) -> bool:
+    if not isinstance(v, bool):
+        raise _expected(v, "true or false")
+    return v
+
+
+def _flag_or_null(v: Any) -> bool | None:
+    if v is not None and not isinstance(v, bool):
+        raise _expected(v, "true, false or null")
+    return v
+
+
+def _eps(v: Any) -> float:
+    try:
+        check_search_options(v, 1)
+    except SnnctlError:
+        raise _expected(v, "a number from 0 to 1") from None
+    return float(v)
+
+
+def _limit(v: Any) -> int:
+    try:
+        check_search_options(0.0, v)
+    except SnnctlError:
+        raise _expected(v, "a whole number from 1 to 1568") from None
+    return int(v)
+
+
+def _lead(v: Any) -> float:
+    _drive("staircase", v)
+    return float(v)
+
+
+#: The keys of a file's ``search`` record (how its controllers were fitted: the settings of
+#: :func:`snnctl.search.fit_character`, or the studio's), each with its rule. ``ease`` is checked with ``drive``.
+SEARCH_FIELDS: dict[str, Callable[[Any], Any]] = {
+    "search": _in(SEARCHES), "eps": _eps, "limit": _limit, "neighbourhood": _in(NEIGHBOURHOODS),
+    "units": _in(("absolute", "range")), "tune": _flag, "drive": _in(("staircase", "pchip", "linear", "ease")),
+    "lead": _lead, "screen": _flag_or_null, "ease": lambda v: v, "error": _text, "tool": _text,
+}
+
+
+def _search(search: Any) -> dict[str, Any]:
+    """The ``search`` record checked (key by key; unknown keys refused)."""
+    search = _object(search)
+    for key, value in search.items():
+        if key not in SEARCH_FIELDS:
+            raise _Bad(f": unknown field {_show(key)}; allowed: {', '.join(SEARCH_FIELDS)}")
+        try:
+            SEARCH_FIELDS[key](value)
+        except _Bad as bad:
+            raise _Bad(f".{key}{bad.tail}") from None
+    if "ease" in search:  # how the fit chose the tangents (each entry carries its own)
+        try:
+            check_ease_policy(search["ease"], search.get("drive", "ease"))
+        except ParameterError as exc:
+            raise _Bad(f".ease: {exc}") from None
+    return search
+
+
+def _strings(v: Any) -> dict[str, str]:
+    v = _object(v)
+    for key, reason in v.items():
+        if not isinstance(key, str) or not key or not isinstance(reason, str):
+            raise _Bad(f"[{_show(key)}] is {_show(reason)}; expected a string (why the DOF was skipped)")
+    return v
+
+
+def _apply(what: str, rule: Callable[..., Any], *values: Any) -> Any:
+    """``rule(*values)`` for a dataclass field ``what``: a refusal is a :class:`ParameterError`."""
+    try:
+        return rule(*values)
+    except _Bad as bad:
+        raise ParameterError(f"{what}{bad.tail}") from None
+
 
 @dataclass(frozen=True)
 class ControllerEntry:
-    """One DOF's controller."""
+    """One DOF's controller. Every field is checked where it is made (:class:`ParameterError` naming it);
+    ``word`` is checked to be text here and parsed where it is used (a file's is parsed when it is read)."""
 
     dof: str
     word: str
@@ -91,13 +340,34 @@ class ControllerEntry:
     ease: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        # the "ease" drive needs its tangents, the other drives have none (ParameterError otherwise)
-        object.__setattr__(self, "ease", check_ease(self.drive, self.ease))
+        what = f"controller {self.dof!r}" if isinstance(self.dof, str) else "controller"
+        put = object.__setattr__
+        put(self, "dof", _apply(f"{what}: dof", _name, self.dof))
+        put(self, "word", _apply(f"{what}: word", _name, self.word))
+        put(self, "genome", _apply(f"{what}: genome", _genome, self.genome))
+        put(self, "error", _apply(f"{what}: error", _error, self.error))
+        times, values = _apply(f"{what}: triggers", _triggers, self.trigger_times, self.trigger_values)
+        put(self, "trigger_times", times)
+        put(self, "trigger_values", values)
+        put(self, "seed", _apply(f"{what}: seed", _seed, self.seed))
+        put(self, "n_evaluated", _apply(f"{what}: n_evaluated", _count, self.n_evaluated))
+        for key in ("gain", "speed", "scale"):
+            put(self, key, _apply(f"{what}: {key}", _positive, getattr(self, key)))
+        drive, lead = _apply(what, _drive, self.drive, self.lead)
+        put(self, "drive", drive)
+        put(self, "lead", lead)
+        # the "ease" drive needs its tangents, the other drives have none
+        put(self, "ease", _apply(f"{what}: ease", _ease, drive, self.ease))
 
 
 @dataclass(frozen=True)
 class ControllerSet:
-    """The controllers of a character (one per fitted DOF)."""
+    """The controllers of a character (one per fitted DOF).
+
+    ``params`` holds every :class:`~snnctl.sim.Params` field (a :class:`ParameterError` names a missing,
+    unknown or bad one) and ``dt`` is its time step; ``entries`` maps each DOF to its
+    :class:`ControllerEntry`.
+    """
 
     entries: dict
     motion: str
@@ -108,6 +378,25 @@ class ControllerSet:
     search: dict = field(default_factory=dict)
     skipped: dict = field(default_factory=dict)
     snnctl_version: str = __version__
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__
+        if not isinstance(self.entries, Mapping) or not all(
+                isinstance(e, ControllerEntry) and e.dof == d for d, e in self.entries.items()):
+            raise ParameterError("ControllerSet.entries: allowed a dict of DOF -> ControllerEntry of that DOF")
+        put(self, "entries", dict(self.entries))
+        put(self, "motion", _apply("ControllerSet.motion", _text, self.motion))
+        put(self, "duration", _apply("ControllerSet.duration", _positive, self.duration))
+        put(self, "dt", _apply("ControllerSet.dt", _positive, self.dt))
+        model = Params.from_dict(self.params, where="ControllerSet.params")
+        if model.dt != self.dt:
+            raise ParameterError(f"ControllerSet.dt {self.dt!r} differs from the model's params.dt {model.dt!r}: the "
+                                 "controller grid is the model's time step")
+        put(self, "params", model.to_dict())
+        put(self, "backend", _apply("ControllerSet.backend", _text, self.backend))
+        put(self, "search", dict(_apply("ControllerSet.search", _search, self.search)))
+        put(self, "skipped", dict(_apply("ControllerSet.skipped", _strings, self.skipped)))
+        put(self, "snnctl_version", _apply("ControllerSet.snnctl_version", _text, self.snnctl_version))
 
     def with_entry(self, entry: ControllerEntry) -> ControllerSet:
         return replace(self, entries={**self.entries, entry.dof: entry})
@@ -121,7 +410,7 @@ class ControllerSet:
 
     def model_params(self) -> Params:
         """The :class:`~snnctl.sim.Params` these controllers were fitted with."""
-        return Params(**self.params)
+        return Params.from_dict(self.params, where="ControllerSet.params")
 
 
 def controllers_to_data(cs: ControllerSet) -> dict[str, Any]:
@@ -141,23 +430,58 @@ def controllers_to_data(cs: ControllerSet) -> dict[str, Any]:
     }
 
 
-def _text(cs):
+def _text_of(cs: ControllerSet) -> str:
     return json.dumps(controllers_to_data(cs), indent=1) + "\n"
 
 
 def save_controllers(path: StrPath, cs: ControllerSet) -> None:
     """Write ``cs`` to ``path`` atomically (see :func:`merge_controllers` when other processes may write it)."""
-    atomic_write_text(path, _text(cs))
+    atomic_write_text(path, _text_of(cs))
 
 
-def _lock(path, timeout):
+# ---------------------------------------------------------------------------------------------- the lock
+
+def _lock_folders() -> list[Path]:
+    """Where lock files may go, in order: snnctl's cache folder, then a temporary folder of this user's."""
+    out = []
+    if os.environ.get("SNNCTL_CACHE"):
+        out.append(Path(os.environ["SNNCTL_CACHE"]) / "locks")
+    try:
+        out.append(Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "snnctl" / "locks")
+    except (RuntimeError, KeyError):  # no home folder to be found
+        pass
+    user = f"-{os.getuid()}" if hasattr(os, "getuid") else ""
+    out.append(Path(tempfile.gettempdir()) / f"snnctl{user}" / "locks")
+    return out
+
+
+def _lock_file(path: StrPath) -> Path:
+    """The lock file of output ``path``: named by a digest of its absolute path (links resolved), in the first of
+    :func:`_lock_folders` where it can be created; beside the output only when none can be written."""
+    full = os.path.normcase(os.path.realpath(os.path.abspath(path)))
+    name = hashlib.sha256(os.fsencode(full)).hexdigest() + ".lock"
+    for folder in _lock_folders():
+        try:
+            folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+            if hasattr(os, "getuid") and folder.stat().st_uid != os.getuid():
+                continue  # a folder someone else made: they could take our locks away
+            os.close(os.open(folder / name, os.O_WRONLY | os.O_CREAT, 0o600))
+        except OSError:
+            continue
+        return folder / name
+    p = Path(path)
+    return p.with_name(f".{p.name}.lock")
+
+
+def _lock(path: StrPath, timeout: float) -> BaseFileLock:
     from filelock import FileLock, Timeout
 
     p = Path(path)
-    lock_path = p.with_name(f".{p.name}.lock")
-    try:  # filelock retries a lock file it may not create until the timeout: find out at once instead
+    try:
         p.parent.mkdir(parents=True, exist_ok=True)
-        os.close(os.open(lock_path, os.O_WRONLY | os.O_CREAT, 0o644))
+        lock_path = _lock_file(p)
+        # filelock retries a lock file it may not create until the timeout: find out at once instead
+        os.close(os.open(lock_path, os.O_WRONLY | os.O_CREAT, 0o600))
     except OSError as exc:
         raise OutputFileError(f"{path}: cannot write ({exc.strerror or exc}); choose a place you can "
                               "write to") from None
@@ -173,7 +497,7 @@ def _lock(path, timeout):
     return lock
 
 
-def _settings(cs):
+def _settings(cs: ControllerSet) -> dict[str, Any]:
     return dict(motion=cs.motion, duration=cs.duration, dt=cs.dt, backend=cs.backend, params=cs.params,
                 search=cs.search)
 
@@ -181,9 +505,10 @@ def _settings(cs):
 def merge_controllers(path: StrPath, cs: ControllerSet, *, timeout: float = 30.0) -> ControllerSet:
     """Write ``cs`` to ``path`` under a lock, merged with what another process wrote there meanwhile.
 
-    The file is read and written while holding ``.NAME.lock`` (:mod:`filelock`), so two fits of the same file
-    never lose each other's DOFs: DOFs of the file that ``cs`` lacks are kept. A file fitted with other
-    settings (another motion, model, backend or search) is refused with :class:`ControllerFileError`.
+    The file is read and written while holding a lock (:mod:`filelock`; the lock file is in snnctl's cache
+    folder, see the module docstring), so two fits of the same file never lose each other's DOFs: DOFs of the
+    file that ``cs`` lacks are kept. A file fitted with other settings (another motion, model, backend or
+    search) is refused with :class:`ControllerFileError`.
 
     Returns
     -------
@@ -200,165 +525,150 @@ def merge_controllers(path: StrPath, cs: ControllerSet, *, timeout: float = 30.0
                 raise ControllerFileError(f"{path} was written meanwhile with other settings ({', '.join(diff)}) "
                                           "by another process; refusing to overwrite it: choose another output")
             cs = replace(cs, entries={**have.entries, **cs.entries}, skipped={**have.skipped, **cs.skipped})
-        atomic_write_text(path, _text(cs))
+        atomic_write_text(path, _text_of(cs))
     finally:
         lock.release()
     return cs
 
 
-def _kind_ok(v, kind):
-    if kind is float:
-        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    if kind is int:
-        return isinstance(v, int) and not isinstance(v, bool)
-    return isinstance(v, kind)
+# ---------------------------------------------------------------------------------------------- the reader
 
+class _Reader:
+    """Reads one decoded file: every message names the file (``source``), the place and the field."""
 
-_KIND_WORDS = {float: "a finite number", int: "a whole number", str: "a string", dict: "an object {...}",
-               list: "a list [...]"}
+    def __init__(self, source: str, motion: str = "MOTION") -> None:
+        self.source = source
+        self.motion = motion
 
+    def fail(self, where: str, tail: str) -> ControllerFileError:
+        """The error for the field ``where`` (``""``: the file itself) completed by ``tail``."""
+        return ControllerFileError(f"{self.source}: {where}{tail}" if where else
+                                   f"{self.source}: {tail.lstrip(': ')}")
 
-_MISSING = object()
+    def keys(self, d: dict[str, Any], allowed: tuple[str, ...], where: str, schema: int | None = None,
+             hint: str = "") -> None:
+        """Refuse an unknown key of ``d``, then a missing one."""
+        for key in d:
+            if key not in allowed:
+                later = [s for s, f in DOF_FIELDS.items() if key in f and s > (schema or SCHEMA)]
+                why = f" (it belongs to schema {later[0]} and later)" if later and schema is not None else ""
+                raise self.fail(where, f": unknown field {_show(key)}{why}; allowed: {', '.join(allowed)}"
+                                + (f" (schema {schema})" if schema is not None else ""))
+        for key in allowed:
+            if key not in d:
+                raise self.fail(where, f": missing field {key!r}{hint}")
 
-
-def _need(d, key, kind, where, source, *, default=_MISSING, minimum=None):
-    if not isinstance(d, dict):
-        raise ControllerFileError(f"{source}: {where} is {_show(d)}; expected an object {{...}}")
-    if key not in d:
-        if default is not _MISSING:
-            return default
-        raise ControllerFileError(f"{source}: {where}: missing field {key!r}")
-    v = d[key]
-    if not _kind_ok(v, kind) or (minimum is not None and v < minimum):
-        allowed = _KIND_WORDS.get(kind, getattr(kind, "__name__", str(kind)))
-        if minimum is not None:
-            allowed += f" >= {minimum}"
-        raise ControllerFileError(f"{source}: {where}.{key} is {_show(v)}; expected {allowed}")
-    return v
-
-
-def _show(v):
-    r = repr(v)
-    return r if len(r) <= 40 else r[:37] + "..."
-
-
-def _check_search(search, source):
-    kinds = {"eps": float, "limit": int, "neighbourhood": str}
-    for key, value in search.items():
-        if key in kinds:
-            _need(search, key, kinds[key], "search", source)
-    if "ease" in search:  # how the fit chose the tangents (each entry carries its own)
+    def get(self, d: dict[str, Any], key: str, rule: Callable[..., Any], where: str) -> Any:
         try:
-            check_ease_policy(search["ease"], search.get("drive", "ease"))
-        except ParameterError as exc:
-            raise ControllerFileError(f"{source}: search.ease: {exc}") from None
+            return rule(d[key])
+        except _Bad as bad:
+            raise self.fail(f"{where}.{key}" if where else key, bad.tail) from None
+
+
+def _where(dof: str) -> str:
+    return f"dofs[{dof!r}]"
 
 
 def controllers_from_data(data: Any, *, source: str = "<data>") -> ControllerSet:
-    """Check and convert a decoded controller file; every field is checked for its type and range."""
+    """Check and convert a decoded controller file: every field present, of its type and range, none unknown.
+
+    Raises :class:`~snnctl.errors.ControllerFileError` naming ``source``, the DOF and the field, and what is
+    allowed (the fields of the file's schema, or how to refit a controller whose file lost one).
+    """
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ControllerFileError(f"{source}: not a snnctl controller file (no \"format\": \"{FORMAT}\")")
-    schema = data.get("schema")
-    if not isinstance(schema, int) or isinstance(schema, bool):
-        raise ControllerFileError(f"{source}: field 'schema' is {_show(schema)}; expected a whole number")
+    if not _is_whole(data.get("schema")):
+        raise ControllerFileError(f"{source}: field 'schema' is {_show(data.get('schema'))}; expected a whole number")
+    schema = int(data["schema"])
     if schema > SCHEMA:
         raise ControllerFileError(f"{source}: schema {schema} is newer than this snnctl "
                                   f"({__version__}) reads (schema {SCHEMA}); upgrade snnctl")
     if schema < 1:
         raise ControllerFileError(f"{source}: schema {schema} is not a valid schema number")
-    motion = _need(data, "motion", str, "file", source)
-    duration = _need(data, "duration", float, "file", source)
-    dt = _need(data, "dt", float, "file", source)
-    if duration <= 0 or dt <= 0:
-        raise ControllerFileError(f"{source}: duration {duration!r} and dt {dt!r} must be positive times (s)")
-    backend = _need(data, "backend", str, "file", source, default="reference")
-    version = _need(data, "snnctl_version", str, "file", source, default="?")
-    search = _need(data, "search", dict, "file", source, default={})
-    _check_search(search, source)
-    skipped = _need(data, "skipped", dict, "file", source, default={})
-    for dof in skipped:
-        _need(skipped, dof, str, "skipped", source)
-    params = _need(data, "params", dict, "file", source)
+    r = _Reader(source)
+    r.keys(data, FILE_FIELDS, "")
+    motion = r.get(data, "motion", _text, "")
+    r.motion = motion or "MOTION"
+    duration = r.get(data, "duration", _positive, "")
+    dt = r.get(data, "dt", _positive, "")
+    backend = r.get(data, "backend", _text, "")
+    version = r.get(data, "snnctl_version", _text, "")
+    search = r.get(data, "search", _search, "")
+    skipped = r.get(data, "skipped", _strings, "")
+    params = r.get(data, "params", _object, "")
+    names = tuple(f.name for f in fields(Params))
+    refit = (f"; the file must hold every model parameter its controllers were fitted with (today's default "
+             f"may differ): restore the field from the original file, or refit: snnctl fit {r.motion} -o NEW.json")
+    r.keys(params, names, "params", hint=refit)
     try:
-        Params(**params)
-    except (TypeError, ValueError, SnnctlError) as exc:
-        raise ControllerFileError(f"{source}: params: {exc}") from None
-    if float(params.get("dt", dt)) != float(dt):
-        raise ControllerFileError(f"{source}: dt {dt!r} differs from the model's params.dt {params.get('dt')!r}; "
-                                  "the controller grid is the model's time step")
-    dofs = _need(data, "dofs", dict, "file", source)
-    entries = {}
-    for dof, d in dofs.items():
-        where = f"dofs[{dof!r}]"
-        word = _need(d, "word", str, where, source)
+        model = Params.from_dict(params)
+    except ParameterError as exc:
+        raise ControllerFileError(f"{source}: {exc}") from None
+    if model.dt != dt:
+        raise ControllerFileError(f"{source}: dt {dt!r} differs from the model's params.dt {model.dt!r}; the "
+                                  "controller grid is the model's time step")
+    dofs = r.get(data, "dofs", _object, "")
+    entries = {dof: _entry(r, dof, d, schema) for dof, d in dofs.items()}
+    try:
+        return ControllerSet(entries=entries, motion=motion, duration=duration, dt=dt, params=model.to_dict(),
+                             backend=backend, search=dict(search), skipped=dict(skipped), snnctl_version=version)
+    except ParameterError as exc:
+        raise ControllerFileError(f"{source}: {exc}") from None
+
+
+def _entry(r: _Reader, dof: str, d: Any, schema: int) -> ControllerEntry:
+    where = _where(dof)
+    if not dof:
+        raise r.fail("dofs", ": a DOF name is empty; expected the name of a DOF of the motion")
+    if not isinstance(d, dict):
+        raise r.fail(where, f" is {_show(d)}; expected an object {{...}}")
+    if schema < IMPLIED["ease"][0] and d.get("drive") == "ease":  # the likeliest reason for its extra 'ease'
+        raise r.fail(where, f": drive 'ease' needs schema 4 (this file is schema {schema})")
+    r.keys(d, DOF_FIELDS[schema], where, schema,
+           hint=f" (schema {schema} entries hold {', '.join(DOF_FIELDS[schema])}); restore it, or refit this DOF: "
+                f"snnctl fit {r.motion} --dofs {dof} -o NEW.json")
+    word = r.get(d, "word", _text, where)
+    try:
+        w = parse_word(word, source=f"{r.source}: {where}.word")
+    except SnnctlError as exc:
+        raise ControllerFileError(str(exc)) from None
+    genome = r.get(d, "genome", _genome, where)
+    if genome is not None:
         try:
-            w = parse_word(word, source=f"{source}: {where}.word")
-        except SnnctlError as exc:
-            raise ControllerFileError(str(exc)) from None
-        genome = _need(d, "genome", list, where, source, default=None) if d.get("genome") is not None else None
-        if genome is not None:
-            try:
-                genome = validate_genome(genome)
-            except (SnnctlError, TypeError, ValueError) as exc:
-                raise ControllerFileError(f"{source}: {where}.genome: {exc}") from None
-            try:
-                same = word_to_genome(w) == genome
-            except SnnctlError:
-                same = False
-            if not same:
-                raise ControllerFileError(f"{source}: {where}: genome {list(genome)} does not match its word")
-        error = d.get("error")
-        if error is not None:
-            error = _need(d, "error", float, where, source, minimum=0)
-        tr = _need(d, "triggers", dict, where, source)
-        times = _need(tr, "times", list, f"{where}.triggers", source)
-        values = _need(tr, "values", list, f"{where}.triggers", source)
-        if len(times) != len(values) or len(times) < 2 or not all(_kind_ok(x, float) for x in times + values):
-            raise ControllerFileError(f"{source}: {where}.triggers: times and values must be lists of the same "
-                                      "length (at least 2) of finite numbers")
-        if any(b <= a for a, b in zip(times, times[1:])):
-            raise ControllerFileError(f"{source}: {where}.triggers.times must be strictly increasing")
-        seed = _need(d, "seed", int, where, source, default=0, minimum=0)
-        n_evaluated = _need(d, "n_evaluated", int, where, source, default=0, minimum=0)
-        genes = {}
-        for key in ("gain", "speed", "scale"):
-            if schema >= 2:
-                v = _need(d, key, float, where, source)
-                if not v > 0:
-                    raise ControllerFileError(f"{source}: {where}.{key} is {v!r}; expected a positive number")
-                genes[key] = float(v)
-            else:
-                genes[key] = 1.0  # schema 1: the absolute model
-        drive, lead = "staircase", 0.0  # schema 1 and 2: Algorithm 1's staircase
-        if schema >= 3:
-            drive = _need(d, "drive", str, where, source)
-            lead = _need(d, "lead", float, where, source)
-            try:
-                drive, lead = check_drive(drive, lead)
-            except SnnctlError as exc:
-                raise ControllerFileError(f"{source}: {where}: {exc}") from None
-        ease = None
-        if schema >= 4:
-            if "ease" not in d:
-                raise ControllerFileError(f"{source}: {where}: missing field 'ease' (null, or the 'ease' drive's "
-                                          "tangents)")
-            ease = d["ease"]
-            if schema == 4 and isinstance(ease, list) and len(ease) != 2:
-                raise ControllerFileError(f"{source}: {where}.ease has {len(ease)} numbers; a schema 4 file's "
-                                          "ease is one pair (four need schema 5)")
-        elif drive == "ease":
-            raise ControllerFileError(f"{source}: {where}: drive 'ease' needs schema 4 (this file is schema "
-                                      f"{schema})")
-        try:
-            ease = check_ease(drive, ease)
-        except SnnctlError as exc:
-            raise ControllerFileError(f"{source}: {where}.ease: {exc}") from None
-        entries[dof] = ControllerEntry(dof=dof, word=word, genome=genome, error=error, **genes,
-                                       trigger_times=tuple(float(x) for x in times),
-                                       trigger_values=tuple(float(x) for x in values),
-                                       seed=seed, n_evaluated=n_evaluated, drive=drive, lead=lead, ease=ease)
-    return ControllerSet(entries=entries, motion=motion, duration=float(duration), dt=float(dt), params=params,
-                         backend=backend, search=dict(search), skipped=dict(skipped), snnctl_version=version)
+            same = word_to_genome(w) == genome
+        except SnnctlError:
+            same = False
+        if not same:
+            raise r.fail(where, f": genome {list(genome)} does not match its word")
+    values: dict[str, Any] = {"error": r.get(d, "error", _error, where)}
+    tr = r.get(d, "triggers", _object, where)
+    r.keys(tr, _TRIGGER_FIELDS, f"{where}.triggers")
+    try:
+        times, trigger_values = _triggers(tr["times"], tr["values"])
+    except _Bad as bad:
+        raise r.fail(f"{where}.triggers", bad.tail) from None
+    values["seed"] = r.get(d, "seed", _seed, where)
+    values["n_evaluated"] = r.get(d, "n_evaluated", _count, where)
+    for key, (since, implied) in IMPLIED.items():
+        values[key] = implied if schema < since else d[key]
+    for key in ("gain", "speed", "scale"):
+        values[key] = r.get(values, key, _positive, where)
+    try:
+        values["drive"], values["lead"] = _drive(values["drive"], values["lead"])
+    except _Bad as bad:
+        raise r.fail(where, bad.tail) from None
+    if schema == 4 and isinstance(values["ease"], list) and len(values["ease"]) != 2:
+        raise r.fail(f"{where}.ease", f" has {len(values['ease'])} numbers; a schema 4 file's ease is one pair "
+                                      "(four need schema 5)")
+    try:
+        values["ease"] = _ease(values["drive"], values["ease"])
+    except _Bad as bad:
+        raise r.fail(f"{where}.ease", bad.tail) from None
+    try:
+        return ControllerEntry(dof=dof, word=word, genome=genome, trigger_times=times,
+                               trigger_values=trigger_values, **values)
+    except ParameterError as exc:
+        raise ControllerFileError(f"{r.source}: {where}: {exc}") from None
 
 
 def load_controllers(path: StrPath) -> ControllerSet:

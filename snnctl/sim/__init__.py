@@ -22,8 +22,8 @@ from numpy.typing import ArrayLike
 
 from snnctl.errors import ParameterError
 from snnctl.sim.backends import available_backends, get_backend, register_backend
-from snnctl.sim.inputs import check_theta_d, input_from_spec, read_angle_csv
-from snnctl.sim.params import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params, param_table
+from snnctl.sim.inputs import check_theta0, check_theta_d, input_from_spec, read_angle_csv
+from snnctl.sim.params import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params, param_table, params_difference
 from snnctl.sim.reference import RECORDABLE, Batch, compile_batch
 
 __all__ = ["simulate", "SimResult", "Params", "DEFAULT_PARAMS", "ABSOLUTE_PARAMS", "param_table", "get_backend",
@@ -75,7 +75,8 @@ def simulate(graphs: Any, theta_d: ArrayLike, *, params: Params = DEFAULT_PARAMS
     ----------
     graphs : networkx.DiGraph, list of them, or Batch
         Schema-1 network graphs (``snnctl.network.word_to_graph``), or a batch already compiled with
-        :func:`snnctl.sim.reference.compile_batch` / :func:`~snnctl.sim.reference.assemble` for ``params``.
+        :func:`snnctl.sim.reference.compile_batch` / :func:`~snnctl.sim.reference.assemble` for ``params``
+        (a batch compiled with other parameters is refused with :class:`~snnctl.errors.ParameterError`).
     theta_d : array_like, (n_steps,) or (B, n_steps)
         Desired angle per step, rad; one row per controller or one for all.
     params : Params
@@ -94,8 +95,16 @@ def simulate(graphs: Any, theta_d: ArrayLike, *, params: Params = DEFAULT_PARAMS
     SimResult
     """
     run = get_backend(backend)
+    if not isinstance(params, Params):
+        raise ParameterError(f"params is a {type(params).__name__}: allowed a snnctl.sim.Params "
+                             "(Params.from_dict for a mapping)")
+    record = tuple(record)  # once: an iterator would be empty the second time it is read
     if isinstance(graphs, Batch):
         net = graphs
+        if net.params is not params and net.params != params:
+            raise ParameterError(f"the Batch was compiled with other parameters than it is run with "
+                                 f"({params_difference(net.params, params)}, compiled against run): run it with "
+                                 "params=batch.params, or compile the graphs with these params")
     else:
         if hasattr(graphs, "nodes"):
             graphs = [graphs]
@@ -105,16 +114,13 @@ def simulate(graphs: Any, theta_d: ArrayLike, *, params: Params = DEFAULT_PARAMS
         _check_steps(theta_d)
         net = compile_batch(graphs, params)
     n_ctrl = net.n_ctrl
-    _check_size(net, theta_d, spikes, len(tuple(record)))
-    record = tuple(record)
+    _check_size(net, theta_d, spikes, len(record))
     for name in record:
         if name not in RECORDABLE:
             raise ParameterError(f"record: {name!r} is not recordable: allowed {', '.join(RECORDABLE)}")
     td = check_theta_d(theta_d, n_ctrl)
     if theta0 is not None:
-        theta0 = np.broadcast_to(np.asarray(theta0, dtype=np.float64), (n_ctrl,))
-        if not np.all(np.isfinite(theta0)):
-            raise ParameterError(f"theta0 = {theta0!r} is not finite: allowed finite angles in radians")
+        theta0 = check_theta0(theta0, n_ctrl)
     out = run(net, td, params=params, theta0=theta0, record=record, spikes=spikes)
     layout = net
     trains = None

@@ -142,8 +142,10 @@ def build_network(net: Batch | Sequence[Any], theta_d: Any, *, params: Params = 
                   target: str = "numpy", record: Sequence[str] = ()) -> tuple[Any, dict[str, Any]]:
     """Build one :class:`brian2.Network` simulating a batch of controllers.
 
-    ``net`` is a compiled :class:`~snnctl.sim.reference.Batch` (or a list of graphs, compiled here);
-    ``theta_d`` has shape (B, n_steps). Returns ``(network, objects)``, where ``objects`` is a dict of the
+    ``net`` is a compiled :class:`~snnctl.sim.reference.Batch` (or a list of graphs, compiled here), compiled
+    with ``params`` (:func:`snnctl.sim.simulate` refuses a batch of other parameters; this function, which the
+    standalone scripts of :mod:`snnctl.export` also carry, reads both as given); ``theta_d`` has shape
+    (B, n_steps). Returns ``(network, objects)``, where ``objects`` is a dict of the
     named objects above plus ``batch`` (the compiled layout) and the monitors ``spikemon``, ``thetamon``
     (and ``statemon`` when ``record``).
     """

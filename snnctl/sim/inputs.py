@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from snnctl._types import StrPath
 from snnctl.errors import InputFileNotFoundError, ParameterError, SimulationInputError
 
-__all__ = ["input_from_spec", "read_angle_csv", "check_theta_d", "n_steps_for", "SPEC_HELP"]
+__all__ = ["input_from_spec", "read_angle_csv", "check_theta_d", "check_theta0", "n_steps_for", "SPEC_HELP"]
 
 SPEC_HELP = "step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE], or a CSV file of time,angle"
 _ARITY = {"step": (1, 2), "ramp": (1, 3), "sine": (2, 3)}
@@ -101,8 +101,12 @@ def read_angle_csv(path: StrPath, *, duration: float | None = None, dt: float = 
     p = Path(path)
     if not p.is_file():
         raise InputFileNotFoundError(f"{path}: no such file")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise SimulationInputError(f"{path}: not a text file: allowed a CSV of 'time,angle' rows") from None
     rows: list[list[float]] = []
-    for lineno, line in enumerate(p.read_text(encoding="utf-8").splitlines(), start=1):
+    for lineno, line in enumerate(text.splitlines(), start=1):
         line = line.strip()
         if not line or line.startswith("#"):
             continue
@@ -155,7 +159,7 @@ def check_theta_d(theta_d: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
     snnctl.errors.SimulationInputError: theta_d contains NaN or infinity at controller 0, step 1: allowed finite...
     """
     try:
-        arr = np.asarray(theta_d, dtype=np.float64)
+        arr = _numbers(theta_d)
     except (TypeError, ValueError):
         raise SimulationInputError(f"theta_d of type {type(theta_d).__name__} is not an array of numbers: "
                                    f"allowed shape (n_steps,) or (B, n_steps) in radians") from None
@@ -173,3 +177,34 @@ def check_theta_d(theta_d: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
     # one row for every controller stays a read-only broadcast view: no engine writes to it, and the compiled
     # engine reads the one row instead of B copies
     return arr if one else np.ascontiguousarray(arr)
+
+
+def check_theta0(theta0: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
+    """Return the initial angles ``theta0`` (one for all, or one per controller) as a float64 array (B,).
+
+    >>> check_theta0(0.5, 2).tolist()
+    [0.5, 0.5]
+    >>> check_theta0([0.0, 1.0, 2.0], 2)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: theta0 has shape (3,): allowed one angle, or one per controller (2,), in radians
+    """
+    try:
+        arr = _numbers(theta0)
+    except (TypeError, ValueError):
+        raise ParameterError(f"theta0 of type {type(theta0).__name__} is not a number: allowed angles in "
+                             "radians") from None
+    if arr.shape not in ((), (1,), (n_graphs,)):
+        raise ParameterError(f"theta0 has shape {arr.shape}: allowed one angle, or one per controller "
+                             f"({n_graphs},), in radians")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"theta0 = {theta0!r} is not finite: allowed finite angles in radians")
+    return np.array(np.broadcast_to(arr, (n_graphs,)))
+
+
+def _numbers(x: ArrayLike) -> NDArray[np.float64]:
+    """``x`` as float64, refusing what NumPy would convert silently: text ("1" -> 1.0), booleans, objects."""
+    raw = np.asarray(x)
+    if raw.dtype.kind not in "iuf":
+        raise TypeError(f"{raw.dtype} values")
+    return np.asarray(raw, dtype=np.float64)

@@ -374,8 +374,20 @@ _NO_REF = np.zeros(0)
 
 def _inputs(theta_d: Any, n_ctrl: int, theta0: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The loop's inputs: the drive's rows, each controller's row index, and θ0 (default: its first desired
-    angle). One row for every controller ((n_steps,), or a broadcast view) is read, not copied B times."""
+    angle). One row for every controller ((n_steps,), or a broadcast view) is read, not copied B times.
+
+    The shapes are checked here because the compiled loop does not check its indices: a drive with fewer rows
+    than controllers would be read past its end."""
+    from snnctl.sim.inputs import check_theta0
+
     theta_d = np.asarray(theta_d, dtype=np.float64)
+    if theta_d.ndim not in (1, 2) or theta_d.shape[-1] < 1 or (theta_d.ndim == 2 and theta_d.shape[0] != n_ctrl):
+        from snnctl.errors import SimulationInputError
+
+        raise SimulationInputError(f"theta_d has shape {theta_d.shape}: allowed (n_steps,) or ({n_ctrl}, n_steps) "
+                                   f"for {n_ctrl} controller(s), n_steps >= 1")
+    if theta0 is not None:
+        theta0 = check_theta0(theta0, n_ctrl)
     if theta_d.ndim == 1 or (n_ctrl > 1 and theta_d.strides[0] == 0):
         td, rows = np.ascontiguousarray(theta_d.reshape(-1, theta_d.shape[-1])[:1]), np.zeros(n_ctrl, dtype=np.int64)
     else:

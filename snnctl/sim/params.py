@@ -29,14 +29,17 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, cast
 
+import numpy as np
+
 from snnctl.errors import ParameterError
 from snnctl.network.graph import NEURON_KINDS
 
-__all__ = ["Params", "DEFAULT_PARAMS", "ABSOLUTE_PARAMS", "NEURON_KINDS", "param_table"]
+__all__ = ["Params", "DEFAULT_PARAMS", "ABSOLUTE_PARAMS", "NEURON_KINDS", "param_table", "params_difference"]
 
 
 _INF = math.inf
@@ -118,21 +121,66 @@ class Params:
         for fl in dataclasses.fields(self):
             value = getattr(self, fl.name)
             m = fl.metadata
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
                 raise ParameterError(f"Params.{fl.name} = {value!r} is not a number: allowed a float "
                                      f"{_range_text(fl.name, m)}")
-            value = float(value)
+            # + 0.0 turns -0.0 into 0.0 and changes no other value: equal Params then hold the very same floats,
+            # so a cache that finds an equal Params (caches compare by equality) finds the same model
+            value = float(value) + 0.0
             lo_bad = value <= m["lo"] if m["lo_open"] else value < m["lo"]
             hi_bad = value >= m["hi"] if m["hi_open"] else value > m["hi"]
             if math.isnan(value) or lo_bad or hi_bad or math.isinf(value):
                 raise ParameterError(f"Params.{fl.name} = {value!r} is out of range: allowed "
                                      f"{_range_text(fl.name, m)}")
             object.__setattr__(self, fl.name, value)
-        # a key of every candidate-template cache: hashed once, not at each of thousands of lookups
+        self._set_hash()
+
+    def _set_hash(self) -> None:
+        # hashed once, not at each of the thousands of lookups of the template caches; a hash only picks a
+        # bucket: the caches decide a hit by equality (the dataclass's __eq__, over every field)
         object.__setattr__(self, "_hash", hash(tuple(getattr(self, fl.name) for fl in dataclasses.fields(self))))
 
     def __hash__(self) -> int:
         return int(self.__dict__["_hash"])
+
+    def __getstate__(self) -> dict[str, float]:
+        # the fields only: the hash is computed again where it is unpickled (a worker of another Python)
+        return {fl.name: getattr(self, fl.name) for fl in dataclasses.fields(self)}
+
+    def __setstate__(self, state: dict[str, float]) -> None:
+        for name, value in state.items():
+            object.__setattr__(self, name, value)
+        self._set_hash()
+
+    @classmethod
+    def from_dict(cls, data: Any, *, where: str = "params") -> Params:
+        """The :class:`Params` of a mapping that holds every field, each once (e.g. a controller file's).
+
+        A missing field is never filled with today's default, which could change what a stored model means;
+        it, an unknown field and a bad value raise :class:`~snnctl.errors.ParameterError` naming ``where``.
+
+        >>> Params.from_dict(DEFAULT_PARAMS.to_dict()) == DEFAULT_PARAMS
+        True
+        >>> Params.from_dict({"dt": 0.001})
+        Traceback (most recent call last):
+        ...
+        snnctl.errors.ParameterError: params: missing field 'du_eN' (and 24 more): a model holds every parameter...
+        """
+        names = [fl.name for fl in dataclasses.fields(cls)]
+        if not isinstance(data, Mapping):
+            raise ParameterError(f"{where} is {_show(data)}: allowed an object with the fields {', '.join(names)}")
+        unknown = [k for k in data if k not in names]
+        if unknown:
+            raise ParameterError(f"{where}: unknown field {_show(unknown[0])}: allowed {', '.join(names)}")
+        missing = [k for k in names if k not in data]
+        if missing:
+            more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
+            raise ParameterError(f"{where}: missing field {missing[0]!r}{more}: a model holds every parameter it "
+                                 f"was fitted with ({', '.join(names)}); nothing is filled with today's defaults")
+        try:
+            return cls(**{k: data[k] for k in names})
+        except ParameterError as exc:
+            raise ParameterError(f"{where}: {exc}") from None
 
     def replace(self, **changes: float) -> Params:
         """Return a copy with ``changes`` applied (validated again)."""
@@ -155,6 +203,22 @@ class Params:
     def to_dict(self) -> dict[str, float]:
         """The fields as a plain ``dict``."""
         return dataclasses.asdict(self)
+
+
+def params_difference(a: Params, b: Params) -> str:
+    """The fields in which ``a`` and ``b`` differ, as text (``"dt 0.001 against 0.002, ..."``).
+
+    >>> params_difference(DEFAULT_PARAMS, DEFAULT_PARAMS.replace(dt=0.002))
+    'dt 0.001 against 0.002'
+    """
+    diff = [f"{fl.name} {getattr(a, fl.name)!r} against {getattr(b, fl.name)!r}" for fl in dataclasses.fields(a)
+            if getattr(a, fl.name) != getattr(b, fl.name)]
+    return ", ".join(diff) or "none"
+
+
+def _show(v: Any) -> str:
+    r = repr(v)
+    return r if len(r) <= 40 else r[:37] + "..."
 
 
 def _range_text(name: str, m: Mapping[str, Any]) -> str:

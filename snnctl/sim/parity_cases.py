@@ -22,8 +22,10 @@ def _walk_knee() -> tuple[np.ndarray, np.ndarray, Any, tuple[float, ...]]:
     from snnctl.motion.drive import fit_ease
 
     m = load_bundled("walk")
-    t, x = m.times - m.times[0], m.dof("RightKnee.z")
+    t, x = m.times - m.times[0], np.array(m.dof("RightKnee.z"))
     tr = detect_triggers(t, x)
+    for a in (t, x):  # cached: every caller gets these very arrays, so none may change them for the others
+        a.setflags(write=False)
     return t, x, tr, fit_ease([(tr, t, x)])
 
 

@@ -75,18 +75,22 @@ True
 
 from __future__ import annotations
 
+import hashlib
+import json
 import threading
 from collections import OrderedDict
 from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
-from snnctl.errors import GraphError, ParameterError
+from snnctl.errors import GraphError, ParameterError, SimulationInputError
+from snnctl.network.check import check_graph
 from snnctl.network.graph import NEURON_KINDS
-from snnctl.sim.params import DEFAULT_PARAMS, Params
+from snnctl.sim.inputs import check_theta0
+from snnctl.sim.params import DEFAULT_PARAMS, Params, params_difference
 
-__all__ = ["Batch", "KernelArrays", "State", "Template", "graph_template", "assemble", "compile_batch",
-           "init_state", "step", "simulate", "RECORDABLE", "ENGINES"]
+__all__ = ["Batch", "KernelArrays", "State", "Template", "graph_template", "graph_digest", "assemble",
+           "compile_batch", "init_state", "step", "simulate", "RECORDABLE", "ENGINES"]
 
 #: State variables that ``simulate(record=...)`` can record (per neuron, after the step).
 RECORDABLE = ("u", "v", "isyn")
@@ -194,6 +198,7 @@ class Batch(NamedTuple):
     joint_step: np.ndarray   # (B,) Δ of each controller, rad per MN spike
     dt: float
     kernel: KernelArrays     # the same arrays, packed for the compiled loop
+    params: Params           # the parameters it was compiled with (a run with others is refused)
 
 
 class State(NamedTuple):
@@ -224,130 +229,115 @@ class Template(NamedTuple):
     fac: np.ndarray
     psi: np.ndarray
     jstep: float
+    params: Params  # what it was compiled with: a Batch is assembled from templates of its own params only
 
 
-def _sign(x: Any, what: str) -> float:
-    if x not in (1, -1, 1.0, -1.0):
-        raise GraphError(f"{what}: sign {x!r} is not +1 or -1")
-    return float(x)
+def graph_template(g: Any, params: Params = DEFAULT_PARAMS, *, source: str = "graph") -> Template:
+    """Compile one schema-1 graph into a :class:`Template` (no caching).
 
-
-def _positive(x: Any, what: str) -> float:
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise GraphError(f"{what} is {x!r}: allowed a positive finite number") from None
-    if not (np.isfinite(v) and v > 0):
-        raise GraphError(f"{what} is {x!r}: allowed a positive finite number")
-    return v
-
-
-def graph_template(g: Any, params: Params = DEFAULT_PARAMS) -> Template:
-    """Compile one schema-1 graph into a :class:`Template` (no caching; :class:`GraphError` if malformed)."""
+    The graph is checked first (:func:`snnctl.network.check_graph`: :class:`~snnctl.errors.GraphError` naming
+    ``source``, the node or edge and the field), so what follows reads only what the schema guarantees.
+    """
+    check_graph(g, source=source)
     p = params
-    if not hasattr(g, "nodes") or g.graph.get("schema") != 1:
-        raise GraphError(f"not a schema-1 network graph (graph attribute schema="
-                         f"{getattr(g, 'graph', {}).get('schema')!r}); build it with snnctl.network.word_to_graph")
-    joint = g.graph.get("output", "theta")
-    scale = _positive(g.nodes[joint].get("scale", 1.0) if joint in g else 1.0, f"scale of joint {joint!r}")
+    joint = g.graph["output"]
+    scale = float(g.nodes[joint].get("scale", 1.0))  # graphs written before the scale are the absolute model
     neurons, acts = [], set()
     for n, d in g.nodes(data=True):
-        kind = d.get("kind")
+        kind = d["kind"]
         if kind not in _KIND_CODE:
             continue
         a_in = a_d = act = 0.0
         if kind == "eN":
-            ins = [e for e in g.in_edges(n, data=True) if e[2].get("kind") == "input"]
-            if len(ins) != 1:
-                raise GraphError(f"eN {n!r} has {len(ins)} input edges, expected 1")
-            gain = _positive(ins[0][2].get("weight", 1.0), f"weight (drive gain) of the input edge of {n!r}")
-            a_in = (p.k_in * gain * _sign(ins[0][2].get("sign"), f"input edge of {n!r}")) / scale
+            e = next(e for _, _, e in g.in_edges(n, data=True) if e["kind"] == "input")
+            gain = float(e["weight"])
+            a_in = (p.k_in * gain * float(e["sign"])) / scale
         elif kind == "dN":
-            ins = [e for e in g.in_edges(n, data=True) if e[2].get("kind") == "derivative"]
-            if len(ins) != 1:
-                raise GraphError(f"dN {n!r} has {len(ins)} derivative edges, expected 1")
-            a_d = (_sign(ins[0][2].get("sign"), f"derivative edge of {n!r}") * p.k_d) / (p.dt * scale)
+            e = next(e for _, _, e in g.in_edges(n, data=True) if e["kind"] == "derivative")
+            a_d = (float(e["sign"]) * p.k_d) / (p.dt * scale)
         elif kind == "MN":
-            out = [e for e in g.out_edges(n, data=True) if e[2].get("kind") == "actuation"]
-            if len(out) != 1:
-                raise GraphError(f"MN {n!r} has {len(out)} actuation edges, expected 1")
-            act = _sign(out[0][2].get("sign"), f"actuation of {n!r}")
-            acts.add(_positive(out[0][2].get("weight", 1.0), f"weight (strength) of the actuation edge of {n!r}"))
-        bus = d.get("bus")
-        if bus not in ("+", "-"):
-            raise GraphError(f"neuron {n!r} has bus {bus!r}: allowed '+' or '-'")
-        neurons.append((_KIND_CODE[kind], 0 if bus == "+" else 1, int(d.get("index", 0)), str(n), a_in, a_d, act))
-    if len(acts) > 1:
-        raise GraphError(f"the actuation edges have different weights {sorted(acts)}: one controller moves its "
-                         "joint with one strength, so all its actuation weights must be equal")
+            e = next(e for _, _, e in g.out_edges(n, data=True) if e["kind"] == "actuation")
+            act = float(e["sign"])
+            acts.add(float(e["weight"]))
+        neurons.append((_KIND_CODE[kind], 0 if d["bus"] == "+" else 1, int(d["index"]), str(n), a_in, a_d, act))
     syn = []
     for u, v, d in g.edges(data=True):
-        k = d.get("kind")
+        k = d["kind"]
         if k == "motor":
-            syn.append((v, u, float(d.get("W", d.get("weight"))) * p.w_motor, 0, bool(d.get("fac")), d.get("psi")))
+            syn.append((v, u, float(d["W"]) * p.w_motor, 0, bool(d["fac"]), d["psi"]))
         elif k == "speed":
-            syn.append((v, u, float(d.get("weight", -1)) * p.w_speed, 1, False, None))
+            syn.append((v, u, float(d["weight"]) * p.w_speed, 1, False, None))
         elif k == "static":
-            syn.append((v, u, float(d.get("weight", 1)) * p.w_static, 2, False, None))
-        elif k not in ("input", "feedback", "derivative", "presynaptic", "actuation"):
-            raise GraphError(f"edge {u!r} -> {v!r} has unknown kind {k!r}")
-    if not any(r[0] == _KIND_CODE["MN"] for r in neurons):
-        raise GraphError("has no motor neuron (MN): every bus needs an MN pool")
+            syn.append((v, u, float(d["weight"]) * p.w_static, 2, False, None))
     rows = sorted(neurons, key=lambda r: r[:4])
     where = {r[3]: j for j, r in enumerate(rows)}
-    try:
-        post = [where[str(x[0])] for x in syn]
-        pre = [where[str(x[1])] for x in syn]
-        psi = [where[str(x[5])] if x[5] is not None else -1 for x in syn]
-    except KeyError as exc:
-        raise GraphError(f"a synapse names {exc.args[0]!r}, which is not a neuron of the graph") from None
-    step = (p.step * (acts.pop() if acts else 1.0)) * scale
+    post = [where[str(x[0])] for x in syn]
+    pre = [where[str(x[1])] for x in syn]
+    psi = [where[str(x[5])] if x[5] is not None else -1 for x in syn]
+    step = (p.step * acts.pop()) * scale  # check_graph: one strength, and every bus has an MN
     return Template(
-        kind=np.array([r[0] for r in rows], dtype=np.int64), a_in=np.array([r[4] for r in rows], dtype=np.float64),
-        a_d=np.array([r[5] for r in rows], dtype=np.float64), act=np.array([r[6] for r in rows], dtype=np.float64),
-        ids=tuple(r[3] for r in rows), post=np.array(post, dtype=np.int64), pre=np.array(pre, dtype=np.int64),
-        W=np.array([x[2] for x in syn], dtype=np.float64), skind=np.array([x[3] for x in syn], dtype=np.int64),
-        fac=np.array([x[4] for x in syn], dtype=bool), psi=np.array(psi, dtype=np.int64), jstep=float(step))
+        kind=_frozen(np.array([r[0] for r in rows], dtype=np.int64)),
+        a_in=_frozen(np.array([r[4] for r in rows], dtype=np.float64)),
+        a_d=_frozen(np.array([r[5] for r in rows], dtype=np.float64)),
+        act=_frozen(np.array([r[6] for r in rows], dtype=np.float64)),
+        ids=tuple(r[3] for r in rows), post=_frozen(np.array(post, dtype=np.int64)),
+        pre=_frozen(np.array(pre, dtype=np.int64)), W=_frozen(np.array([x[2] for x in syn], dtype=np.float64)),
+        skind=_frozen(np.array([x[3] for x in syn], dtype=np.int64)),
+        fac=_frozen(np.array([x[4] for x in syn], dtype=bool)), psi=_frozen(np.array(psi, dtype=np.int64)),
+        jstep=float(step), params=p)
 
 
-def _hashable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return tuple(sorted((str(k), _hashable(v)) for k, v in x.items()))
-    if isinstance(x, (list, tuple)):
-        return tuple(_hashable(v) for v in x)
-    return x
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a``, read-only: a cached template is shared by every caller, so none may change it for the others."""
+    a.setflags(write=False)
+    return a
 
 
-def graph_fingerprint(g: Any) -> int:
-    """A hash of everything in ``g`` that the model reads (nodes, edges and their attributes)."""
-    return hash((_hashable(g.graph.get("output")),
-                 tuple((n, _hashable(d)) for n, d in g.nodes(data=True)),
-                 tuple((u, v, _hashable(d)) for u, v, d in g.edges(data=True))))
+def graph_digest(g: Any) -> bytes | None:
+    """A SHA-256 digest of everything in ``g`` (graph, node and edge attributes, in order), or ``None`` when an
+    attribute has no exact JSON form (the graph is then compiled without caching).
+
+    The serialisation is canonical and exact: attribute names sorted, every number written so that it reads back
+    as the same value and type (``1``, ``1.0``, ``true``, ``-0.0`` differ), so two graphs share a digest only when
+    their content is the same.
+
+    >>> from snnctl.network import genome_graph
+    >>> a, b = genome_graph([0, 0, 0, 0, 0, 1, 1]), genome_graph([0, 0, 0, 0, 0, 1, 1])
+    >>> graph_digest(a) == graph_digest(b)
+    True
+    >>> b.edges["+/eN0", "+/MN0"]["fac"] = 1
+    >>> graph_digest(a) == graph_digest(b)
+    False
+    """
+    try:
+        text = json.dumps([g.graph, list(g.nodes(data=True)), list(g.edges(data=True))], sort_keys=True,
+                          separators=(",", ":"), allow_nan=True)
+    except (TypeError, ValueError, AttributeError, RecursionError):
+        return None
+    return hashlib.sha256(text.encode("ascii")).digest()  # json.dumps escapes every non-ASCII character
 
 
-_CACHE: OrderedDict[tuple[int, Params], Template] = OrderedDict()
+_CACHE: OrderedDict[tuple[bytes, Params], Template] = OrderedDict()
 _CACHE_LOCK = threading.Lock()
 _CACHE_SIZE = 4096
 
 
 def _cached_template(b: int, g: Any, p: Params) -> Template:
-    """:func:`graph_template`, cached on the graph's *content* (so editing a graph in place is never stale)."""
-    try:
-        key = (graph_fingerprint(g), p)
-    except TypeError:  # an attribute that cannot be hashed: compile without caching
-        key = None
-    except AttributeError:
-        key = None
+    """:func:`graph_template`, cached on the graph's *content* and the parameters' values.
+
+    The key is the graph's digest (:func:`graph_digest`) and the :class:`Params` itself, compared by equality:
+    editing a graph in place is never served stale, and two graphs or two parameter sets share an entry only
+    when their values are the same.
+    """
+    digest = graph_digest(g) if hasattr(g, "graph") else None
+    key = None if digest is None else (digest, p)
     if key is not None:
         with _CACHE_LOCK:
             hit = _CACHE.get(key)
             if hit is not None:
                 _CACHE.move_to_end(key)
                 return hit
-    try:
-        tpl = graph_template(g, p)
-    except GraphError as exc:
-        raise GraphError(f"graph {b}: {exc}") from None
+    tpl = graph_template(g, p, source=f"graph {b}")
     if key is not None:
         with _CACHE_LOCK:
             _CACHE[key] = tpl
@@ -359,8 +349,8 @@ def _cached_template(b: int, g: Any, p: Params) -> Template:
 def compile_batch(graphs: Sequence[Any], params: Params = DEFAULT_PARAMS) -> Batch:
     """Compile a list of schema-1 graphs into a :class:`Batch`.
 
-    Each graph's :class:`Template` is cached on the graph's content (a fingerprint of its nodes and edges), so
-    the same controllers compile once, and a graph edited in place compiles afresh. Raises
+    Each graph's :class:`Template` is cached on the graph's content (a digest of its attributes, nodes and edges)
+    and on ``params``, so the same controllers compile once, and a graph edited in place compiles afresh. Raises
     :class:`~snnctl.errors.GraphError` for a graph the schema does not allow.
     """
     return assemble([_cached_template(b, g, params) for b, g in enumerate(graphs)], params)
@@ -369,13 +359,18 @@ def compile_batch(graphs: Sequence[Any], params: Params = DEFAULT_PARAMS) -> Bat
 def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> Batch:
     """Lay compiled templates out as one :class:`Batch` (array operations only).
 
-    The templates must have been compiled with the same ``params``.
+    The templates must have been compiled with the same ``params`` (:class:`~snnctl.errors.ParameterError`
+    naming the first that was not, and the fields that differ).
     """
     p = params
     tpl = list(templates)
     B, K = len(tpl), len(NEURON_KINDS)
     if B == 0:
         raise ParameterError("a batch needs at least one controller")
+    for b, t in enumerate(tpl):
+        if t.params is not p and t.params != p:
+            raise ParameterError(f"template {b} was compiled with other parameters than the batch's "
+                                 f"({params_difference(t.params, p)}): compile every template with the same Params")
     sizes = np.array([len(t.kind) for t in tpl], dtype=np.int64)
     kind_l = np.concatenate([t.kind for t in tpl])
     b_l = np.repeat(np.arange(B), sizes)
@@ -458,7 +453,7 @@ def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> 
         syn_pre=syn_pre, syn_post=syn_post, syn_W=syn_W, syn_kind=syn_kind, syn_fac=syn_fac, syn_h=syn_h,
         slots=tuple(slots), dfac=dfac, Ufac=Ufac, fmax=fmax, f_init=f_init, psi_en=psi_en, psi_src=psi_src,
         gsyn=gsyn, gsyn_h=syn_h[gsyn], d_PSI=p.d_PSI, U_PSI=p.U_PSI, g_max=p.g_max, joint_step=jstep,
-        dt=p.dt, kernel=kernel)
+        dt=p.dt, kernel=kernel, params=p)
 
 
 def _controller_layout(B: int, N: int, counts: np.ndarray, kind_start: np.ndarray, ctrl: np.ndarray,
@@ -571,8 +566,11 @@ def simulate(net: Batch, theta_d: Any, *, theta0: Any = None, record: Sequence[s
 
         return kernel.simulate_compiled(net, theta_d, theta0=theta0, spikes=spikes)
     theta_d = np.asarray(theta_d, dtype=np.float64)
+    if theta_d.ndim != 2 or theta_d.shape[0] != net.n_ctrl or theta_d.shape[1] < 1:
+        raise SimulationInputError(f"theta_d has shape {theta_d.shape}: allowed ({net.n_ctrl}, n_steps) for "
+                                   f"{net.n_ctrl} controller(s), n_steps >= 1")
     B, n_steps = theta_d.shape
-    state = init_state(net, theta_d[:, 0] if theta0 is None else theta0)
+    state = init_state(net, theta_d[:, 0] if theta0 is None else check_theta0(theta0, net.n_ctrl))
     N = len(net.ctrl)
     theta = np.empty((B, n_steps))
     spk = np.empty((n_steps, N), dtype=bool) if spikes else None

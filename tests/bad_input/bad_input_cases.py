@@ -41,9 +41,9 @@ def case(id, argv, *words, code=2, files=None):
 
 
 def snapshot(folder: Path) -> dict:
-    """``{relative path: sha256}`` of every file under ``folder`` (lock files aside: they hold no data)."""
+    """``{relative path: sha256}`` of every file under ``folder`` (a lock file left beside an output counts too)."""
     return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file() and not p.name.endswith(".lock")}
+            for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 def expand(argv, **names):

@@ -1,5 +1,5 @@
-"""Corrupt controller files: every field of the wrong type or range is refused, by ``reconstruct`` and by a
-``fit`` that would resume the file — which stays as it was."""
+"""Corrupt controller files: every field of the wrong type or range, missing or unknown, is refused, by
+``reconstruct`` and by a ``fit`` that would resume the file — which stays as it was."""
 
 import copy
 import json
@@ -88,6 +88,23 @@ MUTATIONS = [
     ("schema-zero", _set(("schema",), 0), ["schema"]),
     ("schema-text", _set(("schema",), "1"), ["schema"]),
     ("format-other", _set(("format",), "bvh"), ["not a snnctl controller file"]),
+    # every field is required and none unknown: a missing model parameter is never today's default
+    ("params-missing-k_in", _set(("params", "k_in"), DELETE), ["params: missing field 'k_in'", "refit"]),
+    ("params-nan", _set(("params", "k_in"), float("nan")), ["params", "k_in", "nan"]),
+    ("params-out-of-range", _set(("params", "d_fac"), 1.5), ["params", "d_fac", "<= 1"]),
+    ("file-unknown-field", _set(("comment",), "x"), ["unknown field 'comment'", "allowed: format"]),
+    ("backend-missing", _set(("backend",), DELETE), ["missing field 'backend'"]),
+    ("skipped-missing", _set(("skipped",), DELETE), ["missing field 'skipped'"]),
+    ("search-unknown-field", _set(("search", "bogus"), 1), ["search: unknown field 'bogus'", "allowed"]),
+    ("dof-unknown-field", _set(("dofs", D, "note"), "x"), [D, "unknown field 'note'", "allowed: genome"]),
+    ("seed-missing", _set(("dofs", D, "seed"), DELETE), [D, "missing field 'seed'", "refit this DOF"]),
+    ("gain-missing", _set(("dofs", D, "gain"), DELETE), [D, "missing field 'gain'", f"--dofs {D}"]),
+    ("gain-nan", _set(("dofs", D, "gain"), float("nan")), [D, "gain is nan", "positive finite"]),
+    ("speed-text", _set(("dofs", D, "speed"), "fast"), [D, "speed is 'fast'"]),
+    ("scale-zero", _set(("dofs", D, "scale"), 0.0), [D, "scale is 0.0"]),
+    ("error-nan", _set(("dofs", D, "error"), float("nan")), [D, "error is nan"]),
+    ("triggers-unknown-field", _set(("dofs", D, "triggers", "note"), 1), ["triggers: unknown field 'note'"]),
+    ("n-evaluated-missing", _set(("dofs", D, "n_evaluated"), DELETE), [D, "missing field 'n_evaluated'"]),
 ]
 RAW = [
     ("not-json", "{ this is not json", ["corrupt JSON"]),
@@ -125,7 +142,8 @@ def test_reconstruct_refuses(id, bad_files, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("id", ["seed-text", "skipped-list", "search-list", "not-json", "schema-newer",
-                                "params-text-value", "word-syntax", "dofs-list"])
+                                "params-text-value", "word-syntax", "dofs-list", "params-missing-k_in",
+                                "dof-unknown-field"])
 def test_fit_does_not_resume_or_overwrite(id, bad_files, tmp_path, capsys):
     text, words = bad_files[id]
     check(Case(id, ("fit", "walk", "--no-progress", "--workers", "1", "-o", "{tmp}/c.json"), tuple(words),

@@ -181,7 +181,7 @@ def test_a_schema_2_file_is_driven_by_the_staircase(linear_set, walk):
     data = controllers_to_data(linear_set)
     data["schema"] = 2
     for d in data["dofs"].values():
-        del d["drive"], d["lead"]
+        del d["drive"], d["lead"], d["ease"]
     cs = controllers_from_data(data)
     assert {(e.drive, e.lead) for e in cs.entries.values()} == {("staircase", 0.0)}
     motion, rep = reconstruct(cs, walk)
