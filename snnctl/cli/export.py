@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import json
+import os
+from collections.abc import Iterable
+from pathlib import Path
 from typing import Any
 
-from snnctl._io import make_output_folder
+from snnctl._io import check_input_file, check_output, check_writable_folder, make_output_folder, path_text
 from snnctl.cli._common import command_help
-from snnctl.errors import SearchError
+from snnctl.errors import OutputFileError, SearchError
 
-__all__ = ["register", "export_controllers", "SUFFIX"]
+__all__ = ["register", "export_controllers", "SUFFIX", "INDEX_FORMAT"]
 
 #: File suffix of each format.
 SUFFIX = {"nir": ".nir", "brian2": ".py", "graph": ".json"}
@@ -18,11 +22,13 @@ def register(sub: Any) -> None:
     p = sub.add_parser("export", help="export fitted controllers: NIR graphs, Brian2 scripts or graph JSON",
                        **command_help(
         "Export every controller of a controller file (or the --dof ones) into the folder OUT, one file per\n"
-        "DOF: --format nir writes a NIR graph (.nir, HDF5; read it with nir.read; the discrete-time semantics\n"
-        "are in snnctl.export.nir), brian2 a standalone script (.py; only brian2 and numpy; run it with\n"
-        "python) that gives snnctl's spikes bit for bit, graph the network graph as JSON (docs/graph-schema.md).\n"
-        "NIR has no node for facilitation or presynaptic inhibition: such controllers are refused unless\n"
-        "--nir-extensions records them as metadata.",
+        "DOF, named after it (a name that is not a plain file name gets a short hash of it), with an index\n"
+        "snnctl-export.json of which file holds which DOF. --format nir writes a NIR graph (.nir, HDF5; read\n"
+        "it with nir.read; the discrete-time semantics are in snnctl.export.nir), brian2 a standalone script\n"
+        "(.py; only brian2 and numpy; run it with python) that gives snnctl's spikes bit for bit, graph the\n"
+        "network graph as JSON (docs/graph-schema.md). NIR has no node for facilitation or presynaptic\n"
+        "inhibition: such controllers are refused unless --nir-extensions records them as metadata. No output\n"
+        "may replace the controller file (the same name, a link to it).",
         "snnctl export walk.json --format nir -o walk_nir/",
         "snnctl export walk.json --format brian2 -o walk_brian2/ --dof RightKnee.z",
         "snnctl export walk.json --format nir --nir-extensions -o walk_nir/",
@@ -36,15 +42,46 @@ def register(sub: Any) -> None:
     p.set_defaults(func=_run)
 
 
-def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensions: bool = False) -> list:
+def _index(folder: Path, fmt: str, files: dict[str, str], source: Any) -> dict:
+    """The export's index: ``files`` (file name -> DOF) of this export, and those of an earlier one into the same
+    folder that are still there and not exported again (``export`` is the format of the latest)."""
+    from snnctl.export import INDEX
+
+    path = folder / INDEX
+    kept: dict[str, str] = {}
+    if path.exists():
+        try:
+            old = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+            old = None
+        if not (isinstance(old, dict) and old.get("format") == INDEX_FORMAT and isinstance(old.get("files"), dict)):
+            raise OutputFileError(f"{path}: exists and is not the index of an snnctl export; it would be "
+                                  "overwritten: choose another folder")
+        kept = {str(f): str(d) for f, d in old["files"].items()  # earlier exports (any format) still there
+                if f not in files and (Path(str(f)).suffix, d) not in {(Path(n).suffix, v) for n, v in files.items()}
+                and (folder / str(f)).is_file()}
+    return {"format": INDEX_FORMAT, "export": fmt, "controllers": None if source is None else path_text(source),
+            "files": dict(sorted({**kept, **files}.items()))}
+
+
+#: ``format`` of the index an export writes (:data:`snnctl.export.INDEX`).
+INDEX_FORMAT = "snnctl-export"
+
+
+def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensions: bool = False,
+                       inputs: Iterable[Any] = ()) -> list:
     """Write the controllers of ``cs`` (a :class:`~snnctl.search.ControllerSet`) into the folder ``out``.
 
-    Every controller is converted before the first file is written, so a controller that the format refuses
-    leaves nothing behind. Returns the paths written.
+    One file per DOF, named by :func:`snnctl.export.export_file_names` (stable, distinct, traceable to the DOF),
+    and an index :data:`snnctl.export.INDEX` mapping each file to its DOF. Before anything is written, every
+    output is checked (none may be one of ``inputs``, e.g. the controller file itself, under any name or link)
+    and every controller is converted and serialised, so a controller that the format refuses, or a DOF name it
+    cannot store, leaves nothing behind. Returns the paths of the controllers' files written (not the index).
     """
-    from snnctl.export import entry_graph, safe_name, script_drive
+    from snnctl._io import atomic_write_bytes, atomic_write_text
+    from snnctl.export import INDEX, entry_graph, export_file_names, script_drive
     from snnctl.export.brian2_script import brian2_script
-    from snnctl.export.nir import controller_to_nir, write_nir
+    from snnctl.export.nir import controller_to_nir, nir_bytes
     from snnctl.network import graph_to_json
 
     if fmt not in SUFFIX:
@@ -53,7 +90,18 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
     unknown = [d for d in names if d not in cs.entries]
     if unknown:
         raise SearchError(f"no controller for DOF {', '.join(map(repr, unknown))}; the controller file has: "
-                          f"{', '.join(sorted(cs.entries))}")
+                          f"{', '.join(map(repr, sorted(cs.entries)))}")
+    files = export_file_names(names, SUFFIX[fmt])
+    inputs = [p for p in inputs if p is not None]
+    folder = Path(out)
+    if not os.fspath(out):
+        raise OutputFileError("the output folder name is empty; give a folder")
+    if folder.exists() and not folder.is_dir():
+        raise OutputFileError(f"{out}: is not a folder; -o names a folder to write one file per DOF in")
+    check_writable_folder(folder)
+    for name in [*files.values(), INDEX]:
+        check_output(folder / name, inputs=inputs)
+    index = _index(folder, fmt, {name: dof for dof, name in files.items()}, inputs[0] if inputs else None)
     params = cs.model_params()
     items = []
     for dof in names:
@@ -63,33 +111,31 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
                 "speed": e.speed, "scale": e.scale, "seed": e.seed, "motion": cs.motion, "drive": e.drive,
                 "lead": e.lead, **({} if e.ease is None else {"ease": list(e.ease)})}
         if fmt == "nir":
-            items.append((dof, controller_to_nir(g, params, name=dof, extensions=extensions, metadata=meta)))
+            data = nir_bytes(controller_to_nir(g, params, name=dof, extensions=extensions, metadata=meta))
         elif fmt == "brian2":
-            items.append((dof, brian2_script(g, params=params, trigger_times=e.trigger_times,
-                                             trigger_values=e.trigger_values, meta=meta,
-                                             drive=script_drive(e, params.dt))))
+            data = brian2_script(g, params=params, trigger_times=e.trigger_times, trigger_values=e.trigger_values,
+                                 meta=meta, drive=script_drive(e, params.dt), filename=files[dof]).encode("utf-8")
         else:
-            items.append((dof, graph_to_json(g, indent=1) + "\n"))
-    folder = make_output_folder(out, not_a_folder="is a file; -o names a folder to write one file per DOF in")
-    from snnctl._io import atomic_write_text
-
+            data = (graph_to_json(g, indent=1) + "\n").encode("utf-8")
+        items.append((folder / files[dof], data))
+    folder = make_output_folder(out, not_a_folder="is not a folder; -o names a folder to write one file per DOF in")
     written = []
-    for dof, obj in items:
-        path = folder / (safe_name(dof) + SUFFIX[fmt])
-        if fmt == "nir":
-            write_nir(path, obj)
-        else:
-            atomic_write_text(path, obj)
+    for path, data in items:
+        atomic_write_bytes(path, data)
         written.append(path)
+    atomic_write_text(folder / INDEX, json.dumps(index, indent=1) + "\n")
     return written
 
 
 def _run(args: Any) -> int:
+    from snnctl.export import INDEX
     from snnctl.search import load_controllers
 
-    cs = load_controllers(args.controllers)
-    written = export_controllers(cs, args.format, args.output, dofs=args.dof, extensions=args.nir_extensions)
+    controllers = check_input_file(args.controllers, "controller file")
+    cs = load_controllers(controllers)
+    written = export_controllers(cs, args.format, args.output, dofs=args.dof, extensions=args.nir_extensions,
+                                 inputs=[controllers])
     for path in written:
         print(path)
-    print(f"wrote {len(written)} {args.format} file(s) in {args.output}")
+    print(f"wrote {len(written)} {args.format} file(s) and the index {INDEX} in {args.output}")
     return 0

@@ -13,26 +13,34 @@ import time
 from pathlib import Path
 from typing import Any
 
-from snnctl._io import check_writable_folder, make_output_folder
+from snnctl._io import check_input_file, check_writable_folder, make_output_folder, same_file
 from snnctl.cli._common import (
     BACKENDS_HELP,
     check_output,
     command_help,
     finite_float_arg,
     int_arg,
-    load_motion_arg,
+    positive_float_arg,
     positive_int_arg,
     print_json,
     seed_arg,
 )
-from snnctl.errors import InputFileNotFoundError, OutputFileError
+from snnctl.cli.motion import load_motion_file, motion_input_paths, printable_name
+from snnctl.errors import InputFileNotFoundError, OutputFileError, SearchError
 from snnctl.limits import cpu_count
 
 __all__ = ["register"]
 
 
 def _dofs_arg(text):
-    return None if text is None else [d.strip() for d in text.split(",") if d.strip()]
+    """The DOFs of ``--dofs`` (each once, in the given order), or ``None`` for every DOF."""
+    if text is None:
+        return None
+    dofs = list(dict.fromkeys(d.strip() for d in text.split(",") if d.strip()))
+    if not dofs:
+        raise SearchError(f"--dofs {text!r} names no DOF; give comma-separated DOF names, e.g. RightKnee.z,LeftKnee.z "
+                          "(snnctl motion info lists them)")
+    return dofs
 
 
 def _trigger_args(p):
@@ -51,7 +59,7 @@ def _motion(args, name=None):
     from snnctl.motion.clean import drop_rest_frames, rest_frames
 
     name = args.motion if name is None else name
-    motion = load_motion_arg(name, args.units, args.strict)
+    motion = load_motion_file(name, args.units, args.strict)
     k = rest_frames(motion)
     if k and args.drop_rest_frames:
         print(f"dropped {k} rest frame(s) at the start of {motion.name}")
@@ -86,6 +94,8 @@ def register(sub: Any) -> None:
     g.add_argument("--workers", type=positive_int_arg,
                    help="worker processes on this machine, at most the CPU count (default: CPU count)")
     g.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://127.0.0.1:8786")
+    f.add_argument("--scheduler-timeout", type=positive_float_arg, default=10.0, metavar="S",
+                   help="seconds to wait for the Dask scheduler to answer (connection and first reply; default 10)")
     f.add_argument("--seed", type=seed_arg, default=0, help="seed of the motor weights (default 0)")
     f.add_argument("--search", default="refine", choices=("refine", "paper"),
                    help="refine (default): range-normalised units, a search that refines by single-value changes, "
@@ -121,7 +131,7 @@ def register(sub: Any) -> None:
     f.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     _trigger_args(f)
     f.add_argument("--no-progress", action="store_true", help="no progress bar")
-    f.set_defaults(func=_fit)
+    f.set_defaults(func=_fit, interrupted="interrupted; resume with the same command")
 
     r = sub.add_parser("reconstruct", help="drive fitted controllers with a motion's triggers; write BVH or glTF",
                        **command_help(
@@ -188,6 +198,7 @@ def _ease_arg(text: str) -> str | tuple[float, ...]:
 
 def _fit_options(args, objective=None):
     return dict(dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers, scheduler=args.scheduler,
+                scheduler_timeout=args.scheduler_timeout,
                 search=args.search, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood, tune=args.tune,
                 seed=args.seed, trigger_mode=args.triggers, drive=args.drive, lead=args.lead, screen=args.screen,
                 ease=args.ease, error=objective if objective is not None and objective.velocity_weight > 0 else None)
@@ -201,11 +212,15 @@ def _fit(args):
     get_backend(args.backend)
     objective = PositionVelocityError(args.velocity_weight)  # checks W before the motion is read
     names = list(args.motion)
+    if any(not n.strip() for n in names):
+        raise InputFileNotFoundError("a motion name is empty; give a motion file, a folder or glob of them, or a "
+                                     "bundled clip name (snnctl motion info --list)")
+    _dofs_arg(args.dofs)
     files = _batch_files(names[0]) if len(names) == 1 else None
     if files is not None:
         args.motion = names[0]
         return _fit_batch(args, files)
-    check_output(args.output, inputs=[n for n in names if Path(n).is_file()])
+    check_output(args.output, inputs=motion_input_paths(names))
     motions = [_motion(args, n) for n in names]
     motion = motions[0] if len(motions) == 1 else motions
     if objective.velocity_weight > 0:
@@ -230,7 +245,6 @@ def _fit(args):
 
 
 def _fit_batch(args, files):
-    from snnctl.motion.load import load_motion
     from snnctl.search import character_dofs, fit_character
 
     out = Path(args.output)
@@ -247,7 +261,11 @@ def _fit_batch(args, files):
     targets = [(f, out / f"{f.stem}.json") for f in files]
     for f, ctl in targets:
         check_output(ctl, inputs=files)
-    motions = [load_motion(f, units=args.units, strict=args.strict) for f in files]  # all checked first
+    if args.scheduler is not None:  # before the folder is made
+        from snnctl.search.character import check_scheduler
+
+        check_scheduler(args.scheduler, args.scheduler_timeout)
+    motions = [load_motion_file(str(f), args.units, args.strict) for f in files]  # all checked first
     total = sum(len(character_dofs(m, _dofs_arg(args.dofs))) for m in motions)
     out.mkdir(parents=True, exist_ok=True)
     if args.scheduler is None and (args.workers or cpu_count()) > 1:
@@ -281,22 +299,28 @@ _REPORT_FILES = ("report.json", "report.md", "best.png", "worst.png")
 
 
 def _reconstruct(args):
+    from dataclasses import replace
+
+    from snnctl._io import path_text
     from snnctl.motion.load import check_motion_output, save_motion
     from snnctl.search import format_table, load_controllers, reconstruct, summary_line, write_report
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
-    inputs = [args.controllers] + ([args.motion] if Path(args.motion).is_file() else [])
+    inputs = [check_input_file(args.controllers, "controller file"), *motion_input_paths([args.motion])]
     check_output(args.output, inputs=inputs)
     check_motion_output(args.output)
     if args.report:
-        if Path(args.report).is_file():
-            raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")
+        if Path(args.report).exists() and not Path(args.report).is_dir():
+            raise OutputFileError(f"{args.report}: is not a folder; --report names a folder to write the report in")
+        if same_file(args.report, args.output):
+            raise OutputFileError(f"{args.report}: is also the -o file; --report names a folder of its own")
         check_writable_folder(args.report)
         for name in _REPORT_FILES:
             check_output(Path(args.report) / name, inputs=inputs)
     cs = load_controllers(args.controllers)
-    motion = _motion(args)
+    motion = printable_name(_motion(args))
+    cs = replace(cs, motion=path_text(cs.motion))  # the report is text: a name from a non-UTF-8 file name as \xNN
     rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers)
     save_motion(rec, args.output)
     if args.report:
@@ -312,9 +336,15 @@ def _reconstruct(args):
 
 def _demo(args):
     from snnctl.motion import load_bundled, write_bvh
+    from snnctl.motion.datasets import bundled_path
     from snnctl.search import fit_character, reconstruct, summary_line, write_report
 
-    out = make_output_folder(args.out, not_a_folder="is a file; --out names a folder")
+    inputs = [Path(str(bundled_path(name))) for name in ("walk", "turn_left0")]
+    out = Path(args.out)
+    for name in ("walk_controllers.json", "walk_reconstructed.bvh", "turn_left0_reconstructed.bvh"):
+        if out.is_dir():
+            check_output(out / name, inputs=inputs)
+    out = make_output_folder(args.out, not_a_folder="is not a folder; --out names a folder")
     walk = load_bundled("walk")
     ctl = out / "walk_controllers.json"
     # the demo owns this file: fit afresh, so a file left by another snnctl version or settings never blocks it

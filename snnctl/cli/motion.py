@@ -7,19 +7,50 @@ see ``snnctl motion info --list``) is accepted if no such file exists.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from snnctl._io import save_figure
+from snnctl._io import check_input_file, check_output, path_text, save_figure
 from snnctl.cli._common import command_help, load_motion_arg, print_json
 from snnctl.errors import InputFileNotFoundError, MotionFormatError
 
-__all__ = ["register"]
+__all__ = ["register", "load_motion_file", "printable_name", "motion_input_paths"]
 
 
-_load = load_motion_arg
+def load_motion_file(file: str, units: str | None = None, strict: bool = False) -> Any:
+    """The motion a command line names (a file, or else a bundled clip), refusing a folder, a device or a fifo."""
+    if Path(file).exists():
+        check_input_file(file, "motion file")
+    return load_motion_arg(file, units, strict)
+
+
+def printable_name(motion: Any) -> Any:
+    """``motion``, its name (made from a file name) with the bytes of a name that is not UTF-8 as ``\\xNN``: for
+    outputs that must hold text, a plot's title or a report (a controller file keeps the name as it was)."""
+    from dataclasses import replace
+
+    name = path_text(motion.name)
+    return motion if name == motion.name else replace(motion, name=name)
+
+
+_load = load_motion_file
+
+
+def motion_input_paths(names: Iterable[str]) -> list[Path]:
+    """The files the motions ``names`` of a command line are read from (a bundled clip's own file too), each
+    checked to be a file: the command's outputs are checked against them."""
+    from snnctl.motion.datasets import BUNDLED, bundled_path
+
+    paths = []
+    for name in names:
+        if Path(name).exists():
+            paths.append(check_input_file(name, "motion file"))
+        elif name in BUNDLED:
+            paths.append(Path(str(bundled_path(name))))
+    return paths
 
 
 def _info(args):
@@ -74,16 +105,17 @@ def _triggers(args):
 
     from snnctl.motion.triggers import choose_trigger_mode, detect_triggers, target_staircase
 
-    m = _load(args.file, args.units, args.strict)
+    check_output(args.output, inputs=motion_input_paths([args.file]))
+    out = Path(args.output)
+    fmt = out.suffix.lower().lstrip(".")
+    if fmt not in ("png", "svg", "pdf"):
+        raise MotionFormatError(f"{args.output}: the plot must be .png, .svg or .pdf")
+    m = printable_name(_load(args.file, args.units, args.strict))
     track = m.dof(args.dof)
     mode = "robust" if args.robust else args.triggers
     if mode == "auto":
         mode = choose_trigger_mode(m.times, track)
     tr = detect_triggers(m.times, track, mode=mode)
-    out = Path(args.output)
-    fmt = out.suffix.lower().lstrip(".")
-    if fmt not in ("png", "svg", "pdf"):
-        raise MotionFormatError(f"{out}: the plot must be .png, .svg or .pdf")
     fig, ax = plt.subplots(figsize=(8, 3.5), dpi=120)
     ax.plot(m.times, np.rad2deg(track), color="tab:blue", label="joint angle")
     ax.step(m.times, np.rad2deg(target_staircase(tr, m.times)), where="post", color="goldenrod", label="target")
@@ -99,11 +131,10 @@ def _triggers(args):
 
 
 def _convert(args):
-    from snnctl.motion.load import OUTPUT_FORMATS, save_motion
+    from snnctl.motion.load import check_motion_output, save_motion
 
-    if Path(args.output).suffix.lower() not in OUTPUT_FORMATS:
-        raise MotionFormatError(f"{args.output}: can only write {', '.join(OUTPUT_FORMATS)}; give the output one of "
-                                "these extensions")
+    check_output(args.output, inputs=motion_input_paths([args.input]))
+    check_motion_output(args.output)
     m = _load(args.input, args.units, args.strict)
     save_motion(m, args.output)
     print(f"{args.output}: {m.n_frames} frames, {m.n_dofs} DOFs")
@@ -121,11 +152,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "snnctl motion triggers walk --dof RightKnee.z -o triggers.png",
         "snnctl motion convert humanoid3d_walk.txt walk.bvh"))
     sub = p.add_subparsers(dest="motion_command", metavar="ACTION")
-    def _help(args: argparse.Namespace) -> int:
-        p.print_help()
-        return 2
-
-    p.set_defaults(func=_help)
+    sub.required = True
     units: dict[str, Any] = {"choices": ("deg", "rad"), "default": None,
                              "help": "angle units of a CSV table (required for .csv)"}
     strict: dict[str, Any] = {"action": "store_true",

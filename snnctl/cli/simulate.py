@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from snnctl._io import figure_bytes
+from snnctl._io import check_input_file, figure_bytes
 from snnctl.cli._common import (
     BACKENDS_HELP,
     atomic_write_bytes,
@@ -52,7 +52,9 @@ def _run(args):
     from snnctl.sim.inputs import input_from_spec, read_angle_csv
 
     spec = args.input
-    is_csv = Path(spec).is_file()
+    if args.file != "-":
+        check_input_file(args.file, "word file")
+    is_csv = bool(spec) and Path(spec).exists() and check_input_file(spec, "CSV file").is_file()
     if args.output:
         check_output(args.output, inputs=([] if args.file == "-" else [args.file]) + ([spec] if is_csv else []))
     text, source = read_text_arg(args.file)
@@ -61,10 +63,12 @@ def _run(args):
     dt = DEFAULT_PARAMS.dt
     if args.duration is not None:  # refuse an over-long run before its input is allocated
         _check_size(graph, int(round(args.duration / dt)))
-    if not is_csv:
-        theta_d = input_from_spec(spec, duration=1.0 if args.duration is None else args.duration, dt=dt)
-    else:
-        theta_d = read_angle_csv(spec, duration=args.duration, dt=dt)
+    with np.errstate(all="ignore"):  # a sine of 1e308 Hz is NaN, refused below, not a RuntimeWarning
+        if not is_csv:
+            theta_d = input_from_spec(spec, duration=1.0 if args.duration is None else args.duration, dt=dt)
+        else:
+            theta_d = read_angle_csv(spec, duration=args.duration, dt=dt)
+        _check_angles(theta_d, args.theta0)
     res = simulate(graph, theta_d, backend=args.backend, theta0=args.theta0)
     theta = res.theta[0]
     rng = float(np.ptp(theta_d)) or 1.0
@@ -121,6 +125,22 @@ def _raster(ax, t, spikes):
     ax.set_ylim(0, len(keys))
     ax.set_ylabel("spikes")
     ax.tick_params(axis="y", length=0)
+
+
+#: The largest angle (radians) the command simulates: over 150,000 turns is no joint angle, and the error sums of
+#: angles near 1e308 overflow to infinity (``ERR inf``, and JSON that is not JSON).
+MAX_ANGLE = 1e6
+
+
+def _check_angles(theta_d, theta0):
+    from snnctl.errors import SimulationInputError
+
+    for what, x in (("--theta0", theta0), ("the input's angle", None if len(theta_d) == 0 else
+                                            float(np.max(np.abs(theta_d))))):
+        if x is not None and np.isfinite(x) and abs(x) > MAX_ANGLE:
+            raise SimulationInputError(f"{what} {x:g} rad is out of range: allowed angles within ±{MAX_ANGLE:g} rad")
+
+
 def _check_size(graph, n_steps):
     from snnctl.limits import MAX_RECORD_BYTES, MAX_STEPS, check_limit, record_bytes
 

@@ -6,9 +6,9 @@
 ('nir', 'brian2', 'graph')
 """
 
-from snnctl.export._common import entry_graph, entry_target, safe_name, script_drive
+from snnctl.export._common import INDEX, entry_graph, entry_target, export_file_names, safe_name, script_drive
 
-__all__ = ["FORMATS", "entry_graph", "entry_target", "script_drive", "safe_name"]
+__all__ = ["FORMATS", "INDEX", "entry_graph", "entry_target", "script_drive", "safe_name", "export_file_names"]
 
 #: The formats of ``snnctl export``.
 FORMATS = ("nir", "brian2", "graph")

@@ -69,9 +69,6 @@ True
 from __future__ import annotations
 
 import math
-import os
-import tempfile
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -79,7 +76,7 @@ import numpy as np
 from snnctl.errors import ExportError
 from snnctl.sim.params import DEFAULT_PARAMS, Params
 
-__all__ = ["SEMANTICS", "controller_to_nir", "simulate_nir", "write_nir", "read_nir", "tau_for_decay"]
+__all__ = ["SEMANTICS", "controller_to_nir", "simulate_nir", "write_nir", "nir_bytes", "read_nir", "tau_for_decay"]
 
 #: The name of the discrete-time semantics this module writes and :func:`simulate_nir` implements.
 SEMANTICS = "snnctl-discrete-1"
@@ -227,23 +224,59 @@ def controller_to_nir(graph: Any, params: Params = DEFAULT_PARAMS, *, name: str 
     return nir.NIRGraph(nodes=nodes, edges=edges, metadata={"snnctl": meta}, type_check=False)
 
 
-def write_nir(path: Any, graph: Any) -> None:
-    """Write a NIR graph to ``path`` (HDF5, :func:`nir.write`) atomically: a finished file or none."""
+def _check_text(value: Any, where: str) -> None:
+    """Refuse text an HDF5 string cannot hold (a NUL character, text that is not valid Unicode) before writing."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _check_text(k, f"{where} key")
+            _check_text(v, f"{where}[{k!r}]")
+    elif isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.dtype.kind in "OUS"):
+        for v in value:
+            _check_text(v, where)
+    elif isinstance(value, str):
+        if "\0" in value:
+            raise ExportError(f"{where} = {value!r} holds a NUL character, which a NIR file (HDF5 text) cannot "
+                              "store; give the DOF another name")
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:
+            raise ExportError(f"{where} = {value!r} is not valid Unicode text (a byte of a non-UTF-8 name?), "
+                              "which a NIR file cannot store; give the DOF another name") from None
+
+
+def nir_bytes(graph: Any) -> bytes:
+    """The bytes of the NIR file of ``graph`` (HDF5, as :func:`nir.write` writes it), made in memory.
+
+    Everything a file holds is checked here, before anything is written: a DOF name, a motion name or any other
+    text of the metadata that HDF5 cannot store raises :class:`~snnctl.errors.ExportError` naming it.
+    """
+    import io
+
     import nir
 
-    from snnctl.errors import OutputFileError
-
-    p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
-    os.close(fd)
+    name = _meta_name(graph)
+    where = "" if name is None else f"controller {name!r}: "
+    _check_text(dict(graph.metadata or {}), f"{where}metadata")
+    for key, node in graph.nodes.items():
+        _check_text(key, f"{where}node name")
+        _check_text(dict(getattr(node, "metadata", None) or {}), f"{where}node {key!r} metadata")
+    buf = io.BytesIO()
     try:
-        nir.write(tmp, graph)
-        os.replace(tmp, p)
-    except OSError as exc:
-        raise OutputFileError(f"{path}: cannot write ({exc.strerror or exc})") from None
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        nir.write(buf, graph)
+    except (TypeError, ValueError) as exc:
+        raise ExportError(f"cannot write the NIR graph of controller {name!r} ({exc})") from None
+    return buf.getvalue()
+
+
+def _meta_name(graph: Any) -> Any:
+    return dict(dict(graph.metadata or {}).get("snnctl") or {}).get("name")
+
+
+def write_nir(path: Any, graph: Any) -> None:
+    """Write a NIR graph to ``path`` (HDF5, :func:`nir.write`) atomically: a finished file or none."""
+    from snnctl._io import atomic_write_bytes
+
+    atomic_write_bytes(path, nir_bytes(graph))
 
 
 def read_nir(path: Any) -> Any:

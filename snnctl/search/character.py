@@ -25,6 +25,7 @@ import signal
 import socket
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict
 from pathlib import Path
@@ -48,7 +49,8 @@ from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 if TYPE_CHECKING:
     from snnctl.motion import Motion
 
-__all__ = ["fit_character", "connect", "character_dofs", "warm_simulator", "start_pool", "shutdown_pool"]
+__all__ = ["fit_character", "connect", "check_scheduler", "character_dofs", "warm_simulator", "start_pool",
+           "shutdown_pool"]
 
 _PARENT_POLL_S = 0.2
 
@@ -74,31 +76,130 @@ def _fit_one(task, options):
 _ADDRESS = re.compile(r"(?:(?P<proto>tcp|tls|ws|wss|inproc|ucx)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+)"
                       r":(?P<port>\d{1,5})/?")
 
+_CHECK = ("check the address (a Dask scheduler listens on port 8786 by default; 8787 is its dashboard) and that "
+          "the scheduler runs")
 
-def _check_address(scheduler, timeout):
-    """Refuse at once an address that is not ``[PROTOCOL://]HOST:PORT``, or a TCP port nobody listens on."""
+
+def _identity(address: str, timeout: float) -> Any:
+    """The reply of whatever listens at ``address`` to Dask's ``identity`` request, within ``timeout`` seconds.
+
+    Dask's own connect waits for the peer's handshake without a time limit: a server that accepts and says
+    nothing, or answers in another protocol, kept it waiting for minutes. Here the whole exchange (connection,
+    handshake, reply) runs under one deadline, in a thread of its own so that a caller's running event loop
+    (Jupyter) is not in the way. Raises ``TimeoutError``, or whatever the peer's answer made Dask raise.
+    """
+    import asyncio
+
+    from distributed.comm import connect as comm_connect
+
+    async def ask() -> Any:
+        comm = await comm_connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    out: dict[str, Any] = {}
+
+    def run() -> None:
+        try:
+            out["reply"] = asyncio.run(asyncio.wait_for(ask(), timeout))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            out["error"] = exc
+
+    t = threading.Thread(target=run, daemon=True, name="snnctl-scheduler-probe")
+    t.start()
+    t.join(timeout + 1.0)  # the coroutine is cancelled at the deadline; the margin is for the loop to stop
+    if t.is_alive():
+        raise TimeoutError(f"no reply within {timeout:g} s")
+    if "error" in out:
+        raise out["error"]
+    return out["reply"]
+
+
+def check_scheduler(scheduler: str, timeout: float = 10.0) -> None:
+    """Refuse, within ``timeout`` seconds, an address that is not a Dask scheduler's, with :class:`SchedulerError`.
+
+    The address must be ``[PROTOCOL://]HOST:PORT``; over TCP something must accept the connection and answer
+    Dask's ``identity`` request as a scheduler. A port nobody listens on, a web server, a server that accepts
+    and says nothing and one that sends anything else are all told apart from a scheduler within the time.
+
+    >>> check_scheduler("not an address")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.SchedulerError: 'not an address' is not a Dask scheduler address; allowed: [tcp://]HOST:PORT, ...
+    """
     m = _ADDRESS.fullmatch(scheduler.strip()) if isinstance(scheduler, str) else None
     if m is None or not 0 < int(m["port"]) < 65536:
         raise SchedulerError(f"{scheduler!r} is not a Dask scheduler address; allowed: [tcp://]HOST:PORT, "
                              "e.g. tcp://127.0.0.1:8786")
-    if (m["proto"] or "tcp") == "tcp":
-        try:
-            socket.create_connection((m["host"].strip("[]"), int(m["port"])), timeout=min(timeout, 5.0)).close()
-        except OSError as exc:
-            raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} "
-                                 f"({exc.strerror or exc}); check the address and that the scheduler runs") from None
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not 0 < timeout < 1e6:
+        raise SchedulerError(f"scheduler_timeout = {timeout!r}; allowed: a number of seconds > 0 (and < 1e6)")
+    if (m["proto"] or "tcp") != "tcp":
+        return
+    host, port = m["host"].strip("[]"), int(m["port"])
+    deadline = time.monotonic() + timeout
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except OSError as exc:
+        reason = exc.strerror or str(exc) or "timed out"
+        raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} ({reason}); {_CHECK}") from None
+    try:
+        reply = _identity(f"tcp://{m['host']}:{port}", max(deadline - time.monotonic(), 0.1))
+    except TimeoutError:  # asyncio's is the builtin since Python 3.11
+        raise SchedulerError(f"no Dask scheduler answered at {scheduler!r} within {timeout:g} s: something accepts "
+                             "connections there but did not reply as a Dask scheduler (a web server, another "
+                             f"service?); {_CHECK}") from None
+    except OSError:
+        raise SchedulerError(f"{scheduler!r} closed the connection without answering as a Dask scheduler; "
+                             f"{_CHECK}") from None
+    except Exception:  # noqa: BLE001 - any answer Dask cannot read means it is not a scheduler
+        raise SchedulerError(f"{scheduler!r} is not a Dask scheduler: it answered in another protocol; "
+                             f"{_CHECK}") from None
+    kind = reply.get("type") if isinstance(reply, dict) else None
+    if kind != "Scheduler":
+        what = (f"is a Dask {kind}, not the scheduler" if isinstance(kind, str) and kind.isidentifier() else
+                "is not a Dask scheduler (its reply does not say it is one)")
+        raise SchedulerError(f"{scheduler!r} {what}; {_CHECK}")
 
 
 def connect(scheduler: str, *, timeout: float = 10.0) -> Any:
-    """A ``dask.distributed.Client`` for ``scheduler`` (an address), or :class:`SchedulerError` in time."""
-    _check_address(scheduler, timeout)
+    """A ``dask.distributed.Client`` for ``scheduler`` (an address), or :class:`SchedulerError` within ``timeout``
+    seconds (:func:`check_scheduler`, then the Client's own connection, under one deadline)."""
+    deadline = time.monotonic() + timeout
+    check_scheduler(scheduler, timeout)
     from distributed import Client
 
-    try:
-        return Client(scheduler, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout:g} s ({exc}); "
-                             "check the address (e.g. tcp://127.0.0.1:8786) and that the scheduler runs") from None
+    out: dict[str, Any] = {}
+    late = threading.Event()
+
+    def run() -> None:
+        try:
+            client = Client(scheduler, timeout=max(deadline - time.monotonic(), 0.1), set_as_default=False)
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            out["error"] = exc
+            return
+        out["client"] = client
+        if late.is_set():  # the caller gave up meanwhile: do not leave the connection open
+            client.close()
+
+    t = threading.Thread(target=run, daemon=True, name="snnctl-scheduler-connect")
+    t.start()
+    t.join(max(deadline - time.monotonic(), 0.1) + 1.0)
+    if t.is_alive():
+        late.set()
+        if "client" in out:
+            out["client"].close()
+        raise SchedulerError(f"the Dask scheduler at {scheduler!r} did not accept a client within {timeout:g} s; "
+                             f"{_CHECK}")
+    if "error" in out:
+        exc = out["error"]
+        if isinstance(exc, (OSError, TimeoutError, ValueError)):
+            raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r} within {timeout:g} s ({exc}); "
+                                 f"{_CHECK}") from None
+        raise exc
+    return out["client"]
 
 
 def _simulator_compiled() -> bool | None:
@@ -162,11 +263,15 @@ def _start_method():
 
     A forked worker starts in milliseconds with the simulator already loaded and this process's caches warm; a
     spawned one imports snnctl afresh (about a second of CPU each). Forking a process that runs other threads
-    can copy a lock some thread holds, so then the workers are spawned.
+    can copy a lock some thread holds, so then the workers are spawned. The command line's signal watchdog
+    (:func:`snnctl._io.catch_signals`) does not count: it waits on a pipe and holds no lock.
     """
     import multiprocessing
 
-    if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
+    from snnctl._io import WATCH_THREAD
+
+    others = [t for t in threading.enumerate() if t is not threading.current_thread() and t.name != WATCH_THREAD]
+    if "fork" in multiprocessing.get_all_start_methods() and not others:
         return "fork"
     return "spawn"
 
@@ -331,7 +436,7 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
                                      f"{cpu_count()} (more processes than CPUs only slow the fit down; use a Dask "
                                      "scheduler to go wider)")
     if scheduler is not None and client is None:
-        _check_address(scheduler, scheduler_timeout)  # before anything is written
+        check_scheduler(scheduler, scheduler_timeout)  # before anything is written
     family: list[Motion] | None = None
     if isinstance(motion, (list, tuple)):  # one controller per DOF that serves every motion of the family
         family = list(motion)

@@ -90,7 +90,7 @@ def test_killed_fit_leaves_nothing_and_resumes_to_the_same_bytes(sig, reference,
         time.sleep(0.1)
     assert not [k for k in kids if _alive(k)], "worker processes outlived the fit"
     if sig == signal.SIGTERM:
-        assert p.returncode == 130 and b"interrupted" in stderr and b"Traceback" not in stderr
+        assert p.returncode == 143 and b"interrupted" in stderr and b"Traceback" not in stderr
     saved = json.loads(out.read_text())["dofs"]
     assert saved
     r = _cli(*FIT, "--workers", "2", "-o", str(out))

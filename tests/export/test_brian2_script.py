@@ -33,6 +33,7 @@ def _run_and_compare(controller_file, script, tmp_path, dof, steps=None, target=
     p = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-3000:]
     assert f"{dof}:" in p.stdout and "spikes" in p.stdout
+    assert "np.float64" not in p.stdout and "final theta " in p.stdout  # a plain float, not NumPy's repr
     got = np.load(npz)
     cs = load_controllers(controller_file)
     e = cs.entries[dof]

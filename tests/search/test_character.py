@@ -208,3 +208,29 @@ def test_a_family_fit_serves_every_member():
     assert e.scale == ft.scale and ft.t is ft.members[0].t
     errs = [err_mean(m.reference, evaluate([(e.genome, e.gain, e.speed)], m)[1][0]) for m in ft.members]
     assert e.error == pytest.approx(np.mean(errs))  # the mean of the members' per-sample ERRs
+
+
+def test_check_scheduler_and_connect_against_a_real_scheduler_and_its_worker(walk):
+    """A scheduler on a TCP port passes the check and connects; its worker's port is told apart from it."""
+    from distributed import LocalCluster
+
+    from snnctl.search import connect
+    from snnctl.search.character import check_scheduler
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp://",
+                      dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        check_scheduler(address, 5)
+        client = connect(address, timeout=5)
+        try:
+            assert client.submit(sum, [1, 2]).result() == 3
+            via_dask = fit_character(walk, dofs=["RightKnee.z"], client=client, **FAST)
+        finally:
+            client.close()
+        assert "RightKnee.z" in via_dask.entries
+        (worker,) = cluster.scheduler.workers
+        with pytest.raises(SchedulerError, match="is a Dask Worker, not the scheduler"):
+            check_scheduler(worker, 5)
+    with pytest.raises(SchedulerError, match=r"scheduler_timeout = -1"):
+        check_scheduler("tcp://127.0.0.1:8786", -1)
