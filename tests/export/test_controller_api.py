@@ -48,6 +48,7 @@ def test_exports(controller_file, tmp_path):
     assert np.array_equal(simulate_nir(g, target)["theta"], ctl(target))
     text = ctl.to_brian2_script(tmp_path / "hip.py")
     assert (tmp_path / "hip.py").read_text() == text and "'RightHip.z'" in text
+    assert "python hip.py" in text and "python script.py" not in text  # the usage names the file written
     dyn = snnctl.Controller.from_file(controller_file, "RightElbow.z")
     with pytest.raises(snnctl.errors.ExportError, match="'RightElbow.z'"):
         dyn.to_nir()
