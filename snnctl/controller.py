@@ -227,7 +227,7 @@ class Controller:
         times, values = self.triggers if self.triggers else _NO_TRIGGERS
         text = brian2_script(self.graph, params=self.params, trigger_times=times, trigger_values=values,
                              meta=self._meta(), drive=script_drive(self.to_entry(), self.params.dt),
-                             **({} if path is None else {"filename": Path(path).name}))
+                             filename="script.py" if path is None else Path(path).name)
         if path is not None:
             atomic_write_text(Path(path), text)
         return text

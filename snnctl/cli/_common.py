@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import math
 import sys
@@ -101,16 +102,25 @@ def positive_float_arg(text: str) -> float:
 
 
 def read_text_arg(path: str) -> tuple[str, str]:
-    """Read a file named on the command line, ``-`` meaning standard input."""
+    """Read a text file named on the command line, ``-`` meaning standard input, as UTF-8 (a byte order mark
+    skipped); at most :data:`~snnctl.limits.MAX_TEXT_BYTES` bytes either way, refused before the rest is read."""
+    from snnctl.limits import MAX_TEXT_BYTES, read_bytes, read_stream
+
+    hint = "a word file is a few hundred characters (docs/limits.md)"
     if path == "-":
-        return sys.stdin.read(), "<stdin>"
-    p = Path(path)
-    if not p.is_file():
-        raise InputFileNotFoundError(f"{path}: no such file")
+        source = "<stdin>"
+        stream = getattr(sys.stdin, "buffer", None)
+        if stream is None:  # a text stream without bytes underneath (io.StringIO): measured as its UTF-8
+            stream = io.BytesIO(sys.stdin.read(MAX_TEXT_BYTES + 1).encode("utf-8", "surrogateescape"))
+        data = read_stream(stream, MAX_TEXT_BYTES, source=source, what="standard input", hint=hint)
+    else:
+        source = str(Path(path))
+        data = read_bytes(path, MAX_TEXT_BYTES, what="text file", hint=hint)
     try:
-        return p.read_text(encoding="utf-8"), str(p)
+        return data.decode("utf-8").removeprefix("\ufeff"), source
     except UnicodeDecodeError as exc:
-        raise InputFileNotFoundError(f"{path}: not a UTF-8 text file (byte {exc.start})") from None
+        raise InputFileNotFoundError(f"{path if path != '-' else source}: not a UTF-8 text file (byte "
+                                     f"{exc.start})") from None
 
 
 def existing_path(path: str) -> Path:

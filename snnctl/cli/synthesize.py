@@ -15,6 +15,7 @@ from snnctl.cli._common import (
     print_json,
 )
 from snnctl.errors import OutputFileError
+from snnctl.limits import check_duration, check_fps
 
 __all__ = ["register"]
 
@@ -52,6 +53,10 @@ def _run(args: Any) -> int:
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
+    if args.duration is not None:  # an hour-long or 1e9-fps motion is refused before any file is read
+        check_duration(args.duration, what="--duration")
+    if args.fps is not None:
+        check_fps(args.fps, what="--fps")
     inputs = [args.controllers, args.keyframes] + ([args.skeleton] if args.skeleton else [])
     check_output(args.output, inputs=inputs)
     check_motion_output(args.output)

@@ -45,11 +45,17 @@ saying what was done; ``strict=True`` refuses them with
 Broken data (a value that is not a number, a wrong number of values on a
 line, a truncated hierarchy) is always refused, naming file and line.
 
-**Limits.** ``Frame Time`` must lie in [:data:`MIN_FRAME_TIME`,
-:data:`MAX_FRAME_TIME`] s; at most :data:`MAX_FRAMES` frames,
+**Limits** (:mod:`snnctl.limits`, the same for every motion reader). ``Frame
+Time`` must lie in [:data:`MIN_FRAME_TIME`, :data:`MAX_FRAME_TIME`] s; at
+most :data:`MAX_FRAMES` frames, :data:`~snnctl.limits.MAX_DURATION` seconds,
 :data:`MAX_JOINTS` joints, :data:`MAX_VALUES` frame values in all,
-:data:`MAX_DEPTH` levels of nesting and :data:`MAX_FILE_BYTES` bytes. The
-hierarchy is read in time linear in its size.
+:data:`~snnctl.limits.MAX_DOF_SECONDS` DOF-seconds, :data:`MAX_DEPTH` levels
+of nesting, :data:`~snnctl.limits.MAX_LINE_CHARS` characters a line and
+:data:`MAX_FILE_BYTES` bytes. They are checked from the header (``Frames:``,
+``Frame Time:`` and the channels) before any frame line is read; the
+hierarchy is split into tokens only as far as it is parsed, and the frames are
+converted a few thousand lines at a time into one array, so a file is read in
+time linear in its size and memory a few times its size.
 
 Examples
 --------
@@ -61,146 +67,140 @@ Examples
 
 from __future__ import annotations
 
-import warnings
+import re
 from pathlib import Path
 
 import numpy as np
 
 from snnctl._io import atomic_write_text
 from snnctl._types import StrPath
-from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError, MotionWarning
-from snnctl.motion.model import POSITION_CHANNELS, ROTATION_CHANNELS, Joint, Motion, Skeleton
+from snnctl.errors import MotionError, MotionFormatError, ResourceLimitError
+from snnctl.limits import (
+    MAX_DEPTH,
+    MAX_FRAME_TIME,
+    MAX_FRAMES,
+    MAX_JOINTS,
+    MAX_LINE_CHARS,
+    MAX_MOTION_BYTES,
+    MAX_VALUES,
+    MAX_WRITTEN,
+    MIN_FRAME_TIME,
+    check_frame_time,
+    check_limit,
+    check_motion_size,
+)
+from snnctl.motion._text import lines_from, quirk, read_text, shown, sniff
+from snnctl.motion.model import POSITION_CHANNELS, ROTATION_CHANNELS, Joint, Motion, Skeleton, unwrap_columns
 
 __all__ = ["read_bvh", "write_bvh", "parse_bvh", "format_bvh", "PAD_AXES", "MIN_FRAME_TIME", "MAX_FRAME_TIME",
-           "MAX_FRAMES", "MAX_JOINTS", "MAX_VALUES", "MAX_DEPTH", "MAX_FILE_BYTES"]
+           "MAX_FRAMES", "MAX_JOINTS", "MAX_VALUES", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_WRITTEN"]
 
 _CHANNELS = set(POSITION_CHANNELS + ROTATION_CHANNELS)
+_TOKEN = re.compile(r"\S+")
 
 PAD_AXES = "ZXY"
 """Order in which :func:`format_bvh` appends the rotation axes a joint lacks (with value 0)."""
 
-MIN_FRAME_TIME = 1e-4
-"""Smallest accepted ``Frame Time`` in seconds (10,000 fps)."""
+MAX_FILE_BYTES = MAX_MOTION_BYTES
+"""Largest motion file read, in bytes (:data:`snnctl.limits.MAX_MOTION_BYTES`)."""
 
-MAX_FRAME_TIME = 10.0
-"""Largest accepted ``Frame Time`` in seconds."""
-
-MAX_FRAMES = 1_000_000
-"""Most frames a motion file may declare or hold (2.3 hours at 120 fps)."""
-
-MAX_JOINTS = 100_000
-"""Most joints (end sites included) in a hierarchy."""
-
-MAX_VALUES = 100_000_000
-"""Most frame values (frames × channels) in one file (800 MB as float64)."""
-
-MAX_DEPTH = 200
-"""Deepest nesting of joints in a hierarchy."""
-
-MAX_FILE_BYTES = 1 << 30
-"""Largest motion file read, in bytes (1 GiB)."""
-
-
-def _quirk(strict, where, problem, action, stacklevel=3):
-    """Warn that ``problem`` at ``where`` was handled by ``action``, or refuse it when ``strict``."""
-    if strict:
-        raise MotionFormatError(f"{where}: {problem} (refused: strict reading)")
-    warnings.warn(MotionWarning(f"{where}: {problem}; {action}"), stacklevel=stacklevel)
-
-
-def _read_text(path, kind):
-    """Return the text of ``path``; clear errors for a missing, too large or non-UTF-8 file."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputFileNotFoundError(f"{path}: no such file")
-    size = p.stat().st_size
-    if size > MAX_FILE_BYTES:
-        raise MotionFormatError(f"{path}: the file has {size} bytes; motion files of at most {MAX_FILE_BYTES} "
-                                "bytes are read")
-    data = p.read_bytes()
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
-        raise MotionFormatError(f"{path}:{line}: not a UTF-8 text file (byte {exc.start}); "
-                                f"expected a {kind} file") from None
-
-
-def _sniff(text, expected=None):
-    """A hint naming the format ``text`` looks like (if not ``expected``), for wrong-extension errors."""
-    head = text.lstrip()[:200]
-    if head.startswith("{") or head.startswith("["):
-        return "" if expected == "json" else " (the file looks like JSON, e.g. a DeepMimic clip: use a .txt/.json name)"
-    if head.startswith("HIERARCHY"):
-        return "" if expected == "bvh" else " (the file looks like BVH: use a .bvh name)"
-    if expected != "csv" and "," in head.split("\n", 1)[0]:
-        return " (the file looks like CSV: use a .csv name)"
-    return ""
+_TOO_MANY_JOINTS = f"joints of the hierarchy (end sites included): more than {MAX_JOINTS:,} is over the limit"
+#: Frame lines converted to numbers at a time (bounds the temporary lists of text values).
+_ROWS_AT_ONCE = 4096
 
 
 class _Tokens:
-    """Whitespace tokens of the HIERARCHY section, each with its 1-based line."""
+    """Whitespace tokens of the HIERARCHY section, each with its 1-based line, read as the parser asks for them.
 
-    def __init__(self, lines, source):
+    A file of garbage is refused at its first unexpected token without the rest of it being split.
+    """
+
+    def __init__(self, text: str, start: int, line: int, source: str) -> None:
+        self.text = text
         self.source = source
         self.items: list[tuple[str, int]] = []
-        self.motion_line = None
-        for no, line in enumerate(lines, start=1):
-            parts = line.split()
-            if parts and parts[0] == "MOTION":
-                self.motion_line = no
-                break
-            self.items.extend((tok, no) for tok in parts)
+        self.motion_line: int | None = None
+        self.motion_start = -1
         self.pos = 0
-        self.last_line = len(lines)
-        self.position_joints = []  # (joint, line) of non-root joints with position channels
+        self._matches = _TOKEN.finditer(text, start)
+        self._line = line
+        self._at = start
+        self._done = False
+        self.position_joints: list[tuple[str, int]] = []  # (joint, line) of non-root joints with position channels
 
-    def error(self, message, line=None):
+    def _fill(self) -> bool:
+        """Read tokens up to ``self.pos``; False at the end of the hierarchy."""
+        while self.pos >= len(self.items):
+            if self._done:
+                return False
+            m = next(self._matches, None)
+            if m is None:
+                self._done = True
+                return False
+            self._line += self.text.count("\n", self._at, m.start())
+            self._at = m.start()
+            tok = m.group()
+            if tok == "MOTION" and not self.text[self.text.rfind("\n", 0, m.start()) + 1:m.start()].strip():
+                self.motion_line, self.motion_start, self._done = self._line, m.start(), True
+                return False
+            self.items.append((tok, self._line))
+        return True
+
+    @property
+    def last_line(self) -> int:
+        text = self.text
+        return text.count("\n") + (0 if not text or text.endswith("\n") else 1)
+
+    def error(self, message: str, line: int | None = None) -> MotionFormatError:
         if line is None:
-            line = self.items[self.pos][1] if self.pos < len(self.items) else (self.motion_line or self.last_line)
+            line = self.items[self.pos][1] if self._fill() else (self.motion_line or self.last_line)
         return MotionFormatError(f"{self.source}:{line}: {message}")
 
-    def peek(self):
-        return self.items[self.pos][0] if self.pos < len(self.items) else None
+    def over_limit(self, message: str) -> ResourceLimitError:
+        err = self.error(message)
+        return ResourceLimitError(f"{err}; keep fewer joints (docs/limits.md)")
 
-    def take(self, expected=None, *, what=None):
+    def peek(self) -> str | None:
+        return self.items[self.pos][0] if self._fill() else None
+
+    def take(self, expected: str | None = None, *, what: str | None = None) -> str:
         """Consume one token; ``expected`` is a literal it must equal, ``what`` describes any token."""
-        if self.pos >= len(self.items):
+        if not self._fill():
             where = "MOTION" if self.motion_line else "end of file"
             wanted = repr(expected) if expected else (what or "more of the hierarchy")
             raise self.error(f"expected {wanted}, found {where} (file truncated?)")
         tok, line = self.items[self.pos]
         if expected is not None and tok != expected:
-            raise self.error(f"expected {expected!r}, found {tok!r}")
+            raise self.error(f"expected {expected!r}, found {shown(tok)}")
         self.pos += 1
         return tok
 
-    def number(self, what):
+    def number(self, what: str) -> float:
         tok = self.take(what=what)
         try:
             value = float(tok)
         except ValueError:
             self.pos -= 1
-            raise self.error(f"expected a number for {what}, found {tok!r}") from None
+            raise self.error(f"expected a number for {what}, found {shown(tok)}") from None
         if not np.isfinite(value):
             self.pos -= 1
-            raise self.error(f"{what} must be finite, found {tok!r}")
+            raise self.error(f"{what} must be finite, found {shown(tok)}")
         return value
 
 
-def _parse_joint(tk, name, parent, joints, depth, names):
+def _parse_joint(tk, name, parent, joints, depth, names, end_sites):
     if depth > MAX_DEPTH:
-        raise tk.error(f"hierarchy nested more than {MAX_DEPTH} levels deep")
+        raise tk.over_limit(f"nesting of the hierarchy: more than {MAX_DEPTH} levels is over the limit")
     if len(joints) >= MAX_JOINTS:
-        raise tk.error(f"more than {MAX_JOINTS} joints in the hierarchy")
+        raise tk.over_limit(_TOO_MANY_JOINTS)
     tk.take("{")
     tk.take("OFFSET")
     offset = tuple(tk.number(f"OFFSET of {name!r}") for _ in range(3))
     tk.take("CHANNELS")
     count_tok = tk.take(what="a channel count")
-    if not count_tok.isdigit():
+    if not (count_tok.isascii() and count_tok.isdigit() and len(count_tok) <= 2 and int(count_tok) <= 6):
         tk.pos -= 1
-        raise tk.error(f"expected a channel count (0-6) after CHANNELS, found {count_tok!r}")
+        raise tk.error(f"expected a channel count (0-6) after CHANNELS, found {shown(count_tok)}")
     count = int(count_tok)
     channels = []
     for k in range(count):
@@ -209,14 +209,14 @@ def _parse_joint(tk, name, parent, joints, depth, names):
             tk.take(what=f"channel {k + 1} of {count} of {name!r}")
         if ch not in _CHANNELS:
             raise tk.error(f"CHANNELS of {name!r} declares {count} channels, but channel {k + 1} is "
-                           f"{ch!r}; expected one of {', '.join(sorted(_CHANNELS))}")
+                           f"{shown(str(ch))}; expected one of {', '.join(sorted(_CHANNELS))}")
         channels.append(tk.take())
     if tk.peek() in _CHANNELS:
         raise tk.error(f"CHANNELS of {name!r} declares {count} channels but more channel names follow")
     if len(set(channels)) != len(channels):
         raise tk.error(f"joint {name!r} repeats a channel in {' '.join(channels)}")
     if name in names:
-        raise tk.error(f"joint name {name!r} is used twice")
+        raise tk.error(f"joint name {shown(name)} is used twice")
     if parent is not None and any(c in POSITION_CHANNELS for c in channels):
         tk.position_joints.append((name, tk.items[tk.pos - 1][1]))
     try:
@@ -233,7 +233,7 @@ def _parse_joint(tk, name, parent, joints, depth, names):
             return
         if tok == "JOINT":
             tk.take()
-            _parse_joint(tk, tk.take(what="a joint name"), name, joints, depth + 1, names)
+            _parse_joint(tk, tk.take(what="a joint name"), name, joints, depth + 1, names, end_sites)
         elif tok == "End":
             tk.take()
             tk.take("Site")
@@ -242,24 +242,45 @@ def _parse_joint(tk, name, parent, joints, depth, names):
             end_offset = tuple(tk.number(f"End Site OFFSET of {name!r}") for _ in range(3))
             tk.take("}")
             end_name = f"{name}_End"
-            k = 2
+            k = end_sites.get(name, 2)  # the next suffix to try: linear in the number of end sites
             while end_name in names:
                 end_name, k = f"{name}_End{k}", k + 1
+            end_sites[name] = k
             if len(joints) >= MAX_JOINTS:
-                raise tk.error(f"more than {MAX_JOINTS} joints in the hierarchy")
+                raise tk.over_limit(_TOO_MANY_JOINTS)
             joints.append(Joint(end_name, name, end_offset, (), end_site=True))
             names.add(end_name)
         else:
-            raise tk.error(f"expected 'JOINT', 'End Site' or '}}' in joint {name!r}, found {tok!r}")
+            raise tk.error(f"expected 'JOINT', 'End Site' or '}}' in joint {name!r}, found {shown(tok)}")
 
 
-def _parse_header_value(lines, no, key, source):
-    if no > len(lines):
+def _line_after(text, pos):
+    """The offset of the start of the line after the one holding offset ``pos`` (``len(text)`` at the end)."""
+    nl = text.find("\n", pos)
+    return len(text) if nl < 0 else nl + 1
+
+
+def _header_value(text, at, no, key, source):
+    """The value after ``key`` on the line starting at offset ``at`` (line ``no``), and the next line's offset."""
+    if at >= len(text):
         raise MotionFormatError(f"{source}:{no}: expected {key!r}, found end of file (file truncated?)")
-    line = lines[no - 1].strip()
+    end = _line_after(text, at)
+    check_limit(f"characters of line {no}", end - at, MAX_LINE_CHARS, f"expected {key!r}", source=source)
+    line = text[at:end].strip()
     if not line.startswith(key):
         raise MotionFormatError(f"{source}:{no}: expected {key!r}, found {line[:40]!r}")
-    return line[len(key):].strip()
+    return line[len(key):].strip(), end
+
+
+def _bad_value(source, parts, line, k):
+    """The error for the first value of frame ``k`` (line ``line``) that is not a number."""
+    for c, tok in enumerate(parts):
+        try:
+            float(tok)
+        except ValueError:
+            return MotionFormatError(f"{source}:{line}: frame {k}, value {c + 1}: expected a number, found "
+                                     f"{tok[:20]!r}")
+    return MotionFormatError(f"{source}:{line}: frame values are not numbers")
 
 
 def parse_bvh(text: str, *, source: str = "<string>", name: str | None = None, strict: bool = False) -> Motion:
@@ -281,6 +302,8 @@ def parse_bvh(text: str, *, source: str = "<string>", name: str | None = None, s
     ------
     MotionFormatError
         With ``source:line`` and what was expected.
+    ResourceLimitError
+        A motion over the limits of :mod:`snnctl.limits`, found from the header before the frames are read.
 
     Examples
     --------
@@ -293,110 +316,128 @@ def parse_bvh(text: str, *, source: str = "<string>", name: str | None = None, s
     >>> m.n_frames, str(caught[0].message)
     (1, 'x.bvh:11: 1 more frame line than the 1 declared on line 8; read the 1 declared frames, ignored the rest')
     """
-    lines = text.splitlines()
-    first = next((i for i, line in enumerate(lines) if line.strip()), None)
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    crlf = text.find("\r\n")
+    crlf_line = text.count("\n", 0, crlf) + 1 if crlf >= 0 else None
+    if "\r" in text:  # CRLF, or the lone CR of old Mac files: each ends a line
+        text = text.replace("\r\n", "\n").replace("\r", "\n")
+    first = next(lines_from(text, 0, source=source), None)
     if first is None:
         raise MotionFormatError(f"{source}:1: empty file; expected a BVH file starting with 'HIERARCHY'")
-    if lines[first].split()[0] != "HIERARCHY":
-        raise MotionFormatError(f"{source}:{first + 1}: expected 'HIERARCHY' (a BVH file), found "
-                                f"{lines[first].strip()[:40]!r}{_sniff(text)}")
-    if "\r\n" in text:
-        line = text.count("\n", 0, text.index("\r\n")) + 1
-        _quirk(strict, f"{source}:{line}", "CRLF (Windows) line endings", "read them as plain line ends")
-    tk = _Tokens(lines, source)
+    first_no, first_end, first_line = first
+    if first_line.split()[0] != "HIERARCHY":
+        raise MotionFormatError(f"{source}:{first_no}: expected 'HIERARCHY' (a BVH file), found "
+                                f"{first_line.strip()[:40]!r}{sniff(text)}")
+    if crlf_line is not None:
+        quirk(strict, f"{source}:{crlf_line}", "CRLF (Windows) line endings", "read them as plain line ends")
+    tk = _Tokens(text, first_end - len(first_line), first_no, source)
     tk.take("HIERARCHY")
     tk.take("ROOT")
     joints: list[Joint] = []
-    _parse_joint(tk, tk.take(what="a root joint name"), None, joints, 0, set())
+    _parse_joint(tk, tk.take(what="a root joint name"), None, joints, 0, set(), {})
     if tk.peek() is not None:
         tok = tk.peek()
-        raise tk.error("a second ROOT is not supported" if tok == "ROOT" else f"expected 'MOTION', found {tok!r}")
+        raise tk.error("a second ROOT is not supported" if tok == "ROOT"
+                       else f"expected 'MOTION', found {shown(str(tok))}")
     if tk.motion_line is None:
-        raise MotionFormatError(f"{source}:{len(lines)}: expected 'MOTION' after the hierarchy, "
+        raise MotionFormatError(f"{source}:{tk.last_line}: expected 'MOTION' after the hierarchy, "
                                 "found end of file (file truncated?)")
     if tk.position_joints:
         pj = [j for j, _ in tk.position_joints]
-        shown = ", ".join(map(repr, pj[:3])) + (f" and {len(pj) - 3} more" if len(pj) > 3 else "")
-        _quirk(strict, f"{source}:{tk.position_joints[0][1]}",
-               f"{len(pj)} joint{'s' if len(pj) > 1 else ''} other than the root ({shown}) "
-               f"{'have' if len(pj) > 1 else 'has'} position channels",
-               "kept them as joint translations, written back on output and not fitted")
+        listed = ", ".join(map(repr, pj[:3])) + (f" and {len(pj) - 3} more" if len(pj) > 3 else "")
+        quirk(strict, f"{source}:{tk.position_joints[0][1]}",
+              f"{len(pj)} joint{'s' if len(pj) > 1 else ''} other than the root ({listed}) "
+              f"{'have' if len(pj) > 1 else 'has'} position channels",
+              "kept them as joint translations, written back on output and not fitted")
     no = tk.motion_line + 1
-    frames_tok = _parse_header_value(lines, no, "Frames:", source)
-    if not frames_tok.isdigit():
-        raise MotionFormatError(f"{source}:{no}: expected a whole number of frames, found {frames_tok!r}")
+    frames_tok, at = _header_value(text, _line_after(text, tk.motion_start), no, "Frames:", source)
+    if not (frames_tok.isascii() and frames_tok.isdigit()):
+        raise MotionFormatError(f"{source}:{no}: expected a whole number of frames, found {frames_tok[:40]!r}")
+    if len(frames_tok) > 18:  # int() of thousands of digits is refused by Python itself
+        raise ResourceLimitError(f"{source}:{no}: frames of the motion: a number of {len(frames_tok):,} digits is "
+                                 f"over the limit of {MAX_FRAMES:,}; resample the motion to a lower frame rate or "
+                                 "cut it into shorter takes (docs/limits.md)")
     n_frames = int(frames_tok)
     if n_frames == 0:
         raise MotionFormatError(f"{source}:{no}: the file declares 0 frames; a motion needs at least one")
-    if n_frames > MAX_FRAMES:
-        raise MotionFormatError(f"{source}:{no}: the file declares {n_frames} frames; at most {MAX_FRAMES} are "
-                                "read")
     n_channels = sum(len(j.channels) for j in joints)
-    if n_frames * n_channels > MAX_VALUES:
-        raise MotionFormatError(f"{source}:{no}: {n_frames} frames of {n_channels} channels is "
-                                f"{n_frames * n_channels} values; at most {MAX_VALUES} are read")
-    ft_tok = _parse_header_value(lines, no + 1, "Frame Time:", source)
+    ft_tok, at = _header_value(text, at, no + 1, "Frame Time:", source)
     try:
-        frame_time = float(ft_tok)
+        frame_time = float(ft_tok) if len(ft_tok) <= 100 else float("nan")
     except ValueError:
         frame_time = float("nan")
     if not (np.isfinite(frame_time) and frame_time > 0):
-        raise MotionFormatError(f"{source}:{no + 1}: expected a positive Frame Time in seconds, found {ft_tok!r}")
-    if not MIN_FRAME_TIME <= frame_time <= MAX_FRAME_TIME:
-        raise MotionFormatError(f"{source}:{no + 1}: Frame Time {ft_tok} s is out of range; allowed: "
-                                f"{MIN_FRAME_TIME:g} to {MAX_FRAME_TIME:g} s")
+        raise MotionFormatError(f"{source}:{no + 1}: expected a positive Frame Time in seconds, found "
+                                f"{ft_tok[:40]!r}")
+    check_frame_time(frame_time, source=f"{source}:{no + 1}", what="Frame Time")
+    n_dofs = sum(len(j.rotation_channels) for j in joints)
+    check_motion_size(f"{source}:{no}", frames=n_frames, duration=(n_frames - 1) * frame_time, dofs=n_dofs,
+                      values=n_frames * n_channels)
 
-    start = no + 1  # 0-based index of the first frame line
-    rows: list[list[str]] = []
-    row_lines: list[int] = []
-    tab_line = None
-    for i in range(start, len(lines)):
-        parts = lines[i].split()
-        if parts:
-            if len(rows) >= MAX_FRAMES:
-                raise MotionFormatError(f"{source}:{i + 1}: more than {MAX_FRAMES} frame lines; at most "
-                                        f"{MAX_FRAMES} are read")
-            rows.append(parts)
-            row_lines.append(i + 1)
-            if tab_line is None and "\t" in lines[i].strip():
-                tab_line = i + 1
-    if tab_line is not None:
-        _quirk(strict, f"{source}:{tab_line}", "tabs between the frame values",
-               "read them as spaces")
-    if not rows:
-        raise MotionFormatError(f"{source}:{len(lines)}: expected {n_frames} frames (line {no}), found none "
-                                "(file truncated?)")
-    if len(rows) < n_frames:
-        _quirk(strict, f"{source}:{len(lines)}", f"expected {n_frames} frames (line {no}), found {len(rows)} "
-               "(file truncated?)", f"read the {len(rows)} frames present")
-        n_frames = len(rows)
-    if len(rows) > n_frames:
-        extra = len(rows) - n_frames
-        _quirk(strict, f"{source}:{row_lines[n_frames]}",
-               f"{extra} more frame line{'s' if extra > 1 else ''} than the {n_frames} declared on line {no}",
-               f"read the {n_frames} declared frames, ignored the rest")
-        rows, row_lines = rows[:n_frames], row_lines[:n_frames]
-    for k, (parts, line) in enumerate(zip(rows, row_lines)):
+    # the frame lines: the declared number is read into an array made for them, a few thousand lines at a time
+    values = np.empty((min(n_frames, text.count("\n", at) + 1), n_channels))
+    row_lines = np.empty(values.shape[0], dtype=np.int64)
+    chunk: list[list[str]] = []
+    n_rows = extra = 0
+    extra_line = tab_line = None
+
+    def flush():
+        k0 = n_rows - len(chunk)
+        try:
+            block = np.array(chunk, dtype=float).reshape(len(chunk), n_channels)
+        except ValueError:
+            k = next(k for k, parts in enumerate(chunk) if _not_numbers(parts))
+            raise _bad_value(source, chunk[k], int(row_lines[k0 + k]), k0 + k) from None
+        if not np.all(np.isfinite(block)):
+            k, c = (int(v) for v in np.argwhere(~np.isfinite(block))[0])
+            raise MotionFormatError(f"{source}:{row_lines[k0 + k]}: frame {k0 + k}, value {c + 1}: expected a "
+                                    f"finite number, found {chunk[k][c][:20]!r}")
+        values[k0:n_rows] = block
+        chunk.clear()
+
+    for line_no, _, line in lines_from(text, at, no + 2, source=source):
+        if n_rows >= n_frames:  # lines past the declared frames are counted, never converted
+            extra += 1
+            extra_line = extra_line or line_no
+            if n_rows + extra > MAX_FRAMES:
+                raise ResourceLimitError(f"{source}:{line_no}: frame lines: more than {MAX_FRAMES:,} is over the "
+                                         f"limit of {MAX_FRAMES:,}; at most {MAX_FRAMES:,} are read (docs/limits.md)")
+            continue
+        if tab_line is None and "\t" in line.strip():
+            tab_line = line_no
+        parts = line.split()
         if len(parts) != n_channels:
-            raise MotionFormatError(f"{source}:{line}: frame {k} has {len(parts)} values; the hierarchy "
+            raise MotionFormatError(f"{source}:{line_no}: frame {n_rows} has {len(parts)} values; the hierarchy "
                                     f"declares {n_channels} channels")
+        row_lines[n_rows] = line_no
+        chunk.append(parts)
+        n_rows += 1
+        if len(chunk) >= _ROWS_AT_ONCE:
+            flush()
+    if chunk:
+        flush()
+    if tab_line is not None:
+        quirk(strict, f"{source}:{tab_line}", "tabs between the frame values", "read them as spaces")
+    if not n_rows:
+        raise MotionFormatError(f"{source}:{tk.last_line}: expected {n_frames} frames (line {no}), found none "
+                                "(file truncated?)")
+    if n_rows < n_frames:
+        quirk(strict, f"{source}:{tk.last_line}", f"expected {n_frames} frames (line {no}), found {n_rows} "
+              "(file truncated?)", f"read the {n_rows} frames present")
+    if extra:
+        quirk(strict, f"{source}:{extra_line}",
+              f"{extra} more frame line{'s' if extra > 1 else ''} than the {n_frames} declared on line {no}",
+              f"read the {n_frames} declared frames, ignored the rest")
+    return _to_motion(joints, values[:n_rows], frame_time, name or Path(source).stem, source)
+
+
+def _not_numbers(parts):
     try:
-        values = np.array(rows, dtype=float)
+        np.array(parts, dtype=float)
     except ValueError:
-        for k, (parts, line) in enumerate(zip(rows, row_lines)):
-            for c, tok in enumerate(parts):
-                try:
-                    float(tok)
-                except ValueError:
-                    raise MotionFormatError(f"{source}:{line}: frame {k}, value {c + 1}: expected a "
-                                            f"number, found {tok[:20]!r}") from None
-        raise MotionFormatError(f"{source}:{row_lines[0]}: frame values are not numbers") from None
-    if not np.all(np.isfinite(values)):
-        k, c = (int(v) for v in np.argwhere(~np.isfinite(values))[0])
-        raise MotionFormatError(f"{source}:{row_lines[k]}: frame {k}, value {c + 1}: expected a finite "
-                                f"number, found {rows[k][c]!r}")
-    return _to_motion(joints, values.reshape(len(rows), n_channels), frame_time, name or Path(source).stem,
-                      source)
+        return True
+    return False
 
 
 def _to_motion(joints, values, frame_time, name, source):
@@ -413,7 +454,8 @@ def _to_motion(joints, values, frame_time, name, source):
             else:
                 angle_cols.append(col)
             col += 1
-    angles = np.unwrap(np.deg2rad(values[:, angle_cols]), axis=0) if n > 1 else np.deg2rad(values[:, angle_cols])
+    angles = values[:, angle_cols]
+    unwrap_columns(np.deg2rad(angles, out=angles))
     try:
         skeleton = Skeleton(tuple(joints))
         return Motion(name, skeleton, skeleton.dof_names, angles.reshape(n, len(angle_cols)),
@@ -440,7 +482,7 @@ def read_bvh(path: StrPath, *, name: str | None = None, strict: bool = False) ->
     MotionFormatError
         For any defect, naming file and line.
     """
-    return parse_bvh(_read_text(path, "BVH"), source=str(path), name=name, strict=strict)
+    return parse_bvh(read_text(path, "BVH"), source=str(path), name=name, strict=strict)
 
 
 def _fmt(values, digits):
@@ -453,6 +495,13 @@ def _padded(channels):
     """``channels`` with the rotation axes it lacks appended (in :data:`PAD_AXES` order)."""
     have = {c[0] for c in channels if c in ROTATION_CHANNELS}
     return tuple(channels) + tuple(f"{a}rotation" for a in PAD_AXES if a not in have)
+
+
+def _check_writable(motion, arrays):
+    worst = max((float(np.abs(a).max()) for a in arrays if a.size), default=0.0)
+    if worst >= MAX_WRITTEN:
+        raise MotionError(f"motion {motion.name!r}: a value of {worst:.3g} (an angle in degrees, a position or an "
+                          f"offset) cannot be written as BVH text; at most {MAX_WRITTEN:g} in magnitude")
 
 
 def format_bvh(motion: Motion) -> str:
@@ -496,8 +545,7 @@ def format_bvh(motion: Motion) -> str:
 
     emit(root, 0)
     n = motion.n_frames
-    cols = []
-    zeros = np.full(n, "0")
+    cols = []  # per written channel: its values (None for a padded axis) and the digits they are written with
     for j in sk.joints:
         if j.end_site:
             continue
@@ -506,16 +554,20 @@ def format_bvh(motion: Motion) -> str:
             if ch in POSITION_CHANNELS:
                 assert motion.root_positions is not None and motion.joint_positions is not None
                 pos = motion.root_positions if j.parent is None else motion.joint_positions[j.name]
-                cols.append(_fmt(pos[:, "XYZ".index(ch[0])], 8))
+                cols.append((pos[:, "XYZ".index(ch[0])], 8))
             elif ch in own:
-                cols.append(_fmt(np.rad2deg(motion.dof(f"{j.name}.{ch[0].lower()}")), 8))
+                cols.append((np.rad2deg(motion.dof(f"{j.name}.{ch[0].lower()}")), 8))
             else:
-                cols.append(zeros)
+                cols.append((None, 0))
     frame_time = float(np.median(np.diff(motion.times))) if n > 1 else 1.0 / motion.fps
     out += ["MOTION", f"Frames: {n}", f"Frame Time: {frame_time!r}"]
+    _check_writable(motion, [v for v, _ in cols if v is not None] + [np.array([j.offset for j in sk.joints])])
     if cols:
-        table = np.stack(cols, axis=1)
-        out.extend(" ".join(row) for row in table)
+        rows = max(1, 200_000 // len(cols))  # frames formatted at a time: numpy's text arrays stay small
+        for a in range(0, n, rows):
+            m = min(rows, n - a)
+            table = np.stack([np.full(m, "0") if v is None else _fmt(v[a:a + m], d) for v, d in cols], axis=1)
+            out.extend(" ".join(row) for row in table)
     else:
         out.extend("" for _ in range(n))
     return "\n".join(out) + "\n"

@@ -41,7 +41,6 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -50,8 +49,9 @@ from scipy.spatial.transform import Rotation
 
 from snnctl._types import StrPath
 from snnctl.errors import MotionError, MotionFormatError
-from snnctl.motion.bvh import MAX_FRAMES, _quirk, _read_text, _sniff
-from snnctl.motion.model import POSITION_CHANNELS, Joint, Motion, Skeleton
+from snnctl.limits import MAX_FRAMES, MAX_JSON_BYTES, check_frame_time, check_limit, check_motion_size, load_json
+from snnctl.motion._text import quirk, read_text, sniff
+from snnctl.motion.model import POSITION_CHANNELS, Joint, Motion, Skeleton, unwrap_columns
 
 __all__ = ["read_deepmimic", "parse_deepmimic", "humanoid3d_skeleton", "HUMANOID3D_OFFSETS", "EULER_ORDER",
            "EULER_ORDERS", "GIMBAL_LIMIT_DEG", "choose_euler_order", "QUAT_NORM_TOLERANCE", "MIN_QUAT_NORM"]
@@ -147,45 +147,48 @@ def _finite(v):
         return False
 
 
+def _show(v):
+    text = repr(v)
+    return text if len(text) <= 60 else f"{text[:57]}..."
+
+
 def parse_deepmimic(text: str, *, source: str = "<string>", name: str | None = None, strict: bool = False,
                     euler: str = "auto") -> Motion:
     """Parse the JSON text of a DeepMimic clip; see :func:`read_deepmimic`."""
     if euler != "auto" and euler not in EULER_ORDERS:
         raise MotionError(f"euler={euler!r}: allowed: auto, {', '.join(EULER_ORDERS)}")
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise MotionFormatError(f"{source}:{exc.lineno}: not valid JSON ({exc.msg}, column {exc.colno}); "
-                                f"expected a DeepMimic clip{_sniff(text, 'json')}") from None
-    except RecursionError:
-        raise _err(source, "JSON nested too deeply; expected a DeepMimic clip") from None
+    doc = load_json(text, source=source, what="a DeepMimic clip", hint=sniff(text, "json"))
     if not isinstance(doc, dict) or "Frames" not in doc:
         raise _err(source, 'expected a JSON object with a "Frames" list (a DeepMimic clip)')
     frames = doc["Frames"]
     loop = doc.get("Loop", "none")
     if not isinstance(loop, str):
-        raise _err(source, f'"Loop" must be "wrap" or "none", found {loop!r}')
+        raise _err(source, f'"Loop" must be "wrap" or "none", found {_show(loop)}')
     if not isinstance(frames, list) or not frames:
         raise _err(source, '"Frames" must be a non-empty list of frames; found '
                    + ("an empty list (zero frames)" if frames == [] else type(frames).__name__))
+    check_limit("frames of the motion", len(frames), MAX_FRAMES, "cut it into shorter takes (docs/limits.md)",
+                source=source)
     for k, fr in enumerate(frames):
-        if k >= MAX_FRAMES:
-            raise _err(source, f"more than {MAX_FRAMES} frames; at most {MAX_FRAMES} are read")
         if not isinstance(fr, list) or len(fr) != _FRAME_LEN:
             size = len(fr) if isinstance(fr, list) else type(fr).__name__
             raise _err(source, f"frame {k}: expected a list of {_FRAME_LEN} numbers "
                        "(duration, root position, 13 joint rotations), found " + str(size))
         for c, v in enumerate(fr):
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v):
-                raise _err(source, f"frame {k}, value {c}: expected a finite number, found {v!r}")
+                raise _err(source, f"frame {k}, value {c}: expected a finite number, found {_show(v)}")
+    n = len(frames)
+    # the time to the next frame; the last frame's is not used unless it is the only one
+    for k in range(max(1, n - 1)):
+        d = float(frames[k][0])
+        if not d > 0:
+            raise _err(source, f"frame {k}, value 0: the frame duration must be positive, found {d!r}")
+        check_frame_time(d, source=f"{source}: frame {k}, value 0", what="the frame duration")
+    duration = math.fsum(float(fr[0]) for fr in frames[:-1])
+    check_motion_size(source, frames=n, duration=duration, dofs=len(humanoid3d_skeleton().dof_names),
+                      values=n * _FRAME_LEN)
     data = np.array(frames, dtype=float)
     durations = data[:, 0]
-    n = len(frames)
-    if n > 1 and not np.all(durations[:-1] > 0):
-        k = int(np.argmax(~(durations[:-1] > 0)))
-        raise _err(source, f"frame {k}, value 0: the frame duration must be positive, found {durations[k]!r}")
-    if n == 1 and not durations[0] > 0:
-        raise _err(source, f"frame 0, value 0: the frame duration must be positive, found {durations[0]!r}")
     times = np.concatenate([[0.0], np.cumsum(durations[:-1])])
     fps = 1.0 / float(np.median(durations[:-1] if n > 1 else durations))
 
@@ -225,11 +228,10 @@ def parse_deepmimic(text: str, *, source: str = "<string>", name: str | None = N
         k0 = int(unit[0][2][0])
         problem = (f"quaternions with norms {lo:.3g} to {hi:.3g} (not 1) for {joints} in frame"
                    f"{'s' if len(frames) > 1 else ''} {shown}")
-        _quirk(strict, f"{source}: frame {k0}, values {unit[0][1]}-{unit[0][1] + 3}", problem,
-               "normalised them to unit length (as DeepMimic does)")
+        quirk(strict, f"{source}: frame {k0}, values {unit[0][1]}-{unit[0][1] + 3}", problem,
+              "normalised them to unit length (as DeepMimic does)")
     skeleton = humanoid3d_skeleton(orders)
-    angles = np.stack([tracks[d] for d in skeleton.dof_names], axis=1)
-    angles = np.unwrap(angles, axis=0)
+    angles = unwrap_columns(np.stack([tracks[d] for d in skeleton.dof_names], axis=1))
     try:
         return Motion(name or Path(source).stem, skeleton, skeleton.dof_names, angles, times, fps,
                       data[:, 1:4], loop=(loop == "wrap"), length_unit_m=1.0)
@@ -267,5 +269,5 @@ def read_deepmimic(path: StrPath, *, name: str | None = None, strict: bool = Fal
     MotionFormatError
         Naming the file, the frame and the value that is wrong.
     """
-    return parse_deepmimic(_read_text(path, "DeepMimic JSON"), source=str(path), name=name, strict=strict,
-                           euler=euler)
+    return parse_deepmimic(read_text(path, "DeepMimic JSON", limit=MAX_JSON_BYTES), source=str(path), name=name,
+                           strict=strict, euler=euler)

@@ -37,7 +37,7 @@ import numpy as np
 
 from snnctl.errors import MotionError, UnknownDOFError
 
-__all__ = ["Joint", "Skeleton", "Motion", "ROTATION_CHANNELS", "POSITION_CHANNELS"]
+__all__ = ["Joint", "Skeleton", "Motion", "ROTATION_CHANNELS", "POSITION_CHANNELS", "unwrap_columns"]
 
 ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
 POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
@@ -74,8 +74,11 @@ class Joint:
         _dofs: tuple[str, ...] = field(init=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or self.name.split() != [self.name]:
-            raise MotionError(f"joint name {self.name!r}: must be a non-empty string without spaces")
+        if not isinstance(self.name, str):
+            raise MotionError(f"joint name {self.name!r}: must be a non-empty string")
+        if self.name.split() != [self.name] or not self.name.isprintable():
+            raise MotionError(f"joint name {self.name[:60]!r}: must be a non-empty string without spaces or "
+                              "control characters")
         offset = tuple(float(v) for v in self.offset)
         if len(offset) != 3 or not all(math.isfinite(v) for v in offset):
             raise MotionError(f"joint {self.name!r}: offset must be 3 finite numbers, got {self.offset!r}")
@@ -200,6 +203,23 @@ class Skeleton:
                           if c in POSITION_CHANNELS or f"{j.name}.{c[0].lower()}" in keep)
             out.append(replace(j, channels=chans))
         return Skeleton(tuple(out))
+
+
+def unwrap_columns(angles: np.ndarray) -> np.ndarray:
+    """:func:`numpy.unwrap` each column of ``angles`` (frames x DOFs, radians) along the frames, in place.
+
+    A few columns at a time, so that unwrap's temporaries stay a few MB for a motion of millions of values; the
+    result is the same as one call on the whole array.
+
+    >>> a = np.array([[3.0, 0.0], [-3.0, 1.0]])
+    >>> unwrap_columns(a).round(4).tolist()
+    [[3.0, 0.0], [3.2832, 1.0]]
+    """
+    if angles.shape[0] > 1 and angles.size:
+        step = max(1, (4 << 20) // angles.shape[0])
+        for i in range(0, angles.shape[1], step):
+            angles[:, i:i + step] = np.unwrap(angles[:, i:i + step], axis=0)
+    return angles
 
 
 def _as_array(name, value, shape, what):

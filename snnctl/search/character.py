@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from snnctl.errors import MotionError, ResourceLimitError, SchedulerError, SearchError
-from snnctl.limits import cpu_count
+from snnctl.limits import check_dof_seconds, cpu_count
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.search.astar import fit_dof, search_settings
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, merge_controllers
@@ -451,7 +451,10 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
             family = None
     else:
         one = motion
+    if not one.duration > 0:
+        raise SearchError(f"{one.name}: the motion has one frame (it lasts 0 s); a fit needs a motion over time")
     names = character_dofs(one, dofs)
+    check_dof_seconds(one.name, dofs=len(names), duration=sum(m.duration for m in family) if family else one.duration)
     existing = load_controllers(out) if out is not None and Path(out).exists() else None
     if existing is not None:
         if not existing.fitted_on(one):

@@ -26,6 +26,7 @@ from scipy.signal import correlate
 
 from snnctl.errors import MotionError, SearchError
 from snnctl.lang import parse_word
+from snnctl.limits import check_dof_seconds
 from snnctl.motion import Triggers, to_frame_times
 from snnctl.motion.baselines import BASELINES, INBETWEENERS
 from snnctl.motion.clean import still_dofs
@@ -156,6 +157,7 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
         :func:`summarize` for the summary.
     """
     names = list(cs.entries) if dofs is None else list(dofs)
+    check_dof_seconds(motion.name, dofs=len(names), duration=motion.duration, what="reconstruction")
     missing = [d for d in names if d not in motion.dof_names]
     if missing:
         raise SearchError(f"the motion {motion.name!r} has no DOF {', '.join(map(repr, missing))} that the "

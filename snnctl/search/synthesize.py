@@ -32,7 +32,19 @@ from typing import Any
 
 import numpy as np
 
-from snnctl.errors import InputFileNotFoundError, MotionError, SearchError
+from snnctl.errors import MotionError, ResourceLimitError, SearchError
+from snnctl.limits import (
+    MAX_KEY_DEG,
+    MAX_KEYFRAME_BYTES,
+    MAX_KEYFRAMES,
+    check_dof_seconds,
+    check_duration,
+    check_fps,
+    check_limit,
+    check_motion_size,
+    load_json,
+    read_bytes,
+)
 
 __all__ = ["read_keyframes", "read_keyframes_text", "synthesize", "write_synthesis_report", "UNITS"]
 
@@ -41,13 +53,26 @@ UNITS = ("deg", "rad")
 
 
 def _number(text: Any, where: str, field: str) -> float:
-    try:
-        x = float(text) if not isinstance(text, bool) else math.nan
-    except (TypeError, ValueError):
-        raise MotionError(f"{where}: {field} is {text!r}; expected a number") from None
+    if isinstance(text, bool) or (isinstance(text, str) and len(text) > 100):
+        x = math.nan  # True is no time, and no keyframe needs a number of a hundred digits
+    else:
+        try:
+            x = float(text)
+        except (TypeError, ValueError):
+            raise MotionError(f"{where}: {field} is {_shown(text)}; expected a number") from None
     if not math.isfinite(x):
-        raise MotionError(f"{where}: {field} is {text!r}; expected a finite number")
+        raise MotionError(f"{where}: {field} is {_shown(text)}; expected a finite number")
     return x
+
+
+def _shown(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else f"{text[:37]}..."
+
+
+def _too_many(where: str) -> ResourceLimitError:
+    return ResourceLimitError(f"{where}: keyframes of the table: more than {MAX_KEYFRAMES:,} is over the limit; key "
+                              "fewer frames (the controllers make the in-betweens)")
 
 
 def read_keyframes_text(text: str, *, units: str = "deg", source: str = "<keyframes>") -> dict:
@@ -62,56 +87,74 @@ def read_keyframes_text(text: str, *, units: str = "deg", source: str = "<keyfra
     ------
     MotionError
         Naming ``source:line`` (CSV) or the entry (JSON) and the field: a missing column, a value that is not a
-        finite number, a negative time, two keyframes of one DOF at the same time.
+        finite number, a negative time, two keyframes of one DOF at the same time, a malformed, deeply nested or
+        duplicate-keyed JSON document.
+    ResourceLimitError
+        More than :data:`~snnctl.limits.MAX_KEYFRAMES` keyframes, a time after
+        :data:`~snnctl.limits.MAX_DURATION` or an angle over :data:`~snnctl.limits.MAX_KEY_DEG` degrees.
     """
     if units not in UNITS:
         raise MotionError(f"{source}: units {units!r} are unknown: allowed {', '.join(UNITS)}")
+    if text.startswith("\ufeff"):
+        text = text[1:]
     rows = []
-    stripped = text.lstrip()
+    stripped = text[:4096].lstrip()
     if stripped.startswith(("[", "{")):
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise MotionError(f"{source}:{exc.lineno}:{exc.colno}: corrupt JSON ({exc.msg})") from None
+        data = load_json(text, source=source, what='a keyframe table (a list of {"time", "dof", "value"})',
+                         limit=MAX_KEYFRAME_BYTES, error=MotionError)
         if isinstance(data, dict):
             data = data.get("keyframes")
         if not isinstance(data, list):
             raise MotionError(f"{source}: a JSON keyframe table is a list of {{\"time\", \"dof\", \"value\"}} "
                               "objects (or {\"keyframes\": [...]})")
+        if len(data) > MAX_KEYFRAMES:
+            raise _too_many(source)
         for i, d in enumerate(data):
             where = f"{source}: keyframes[{i}]"
             if not isinstance(d, dict) or not all(k in d for k in ("time", "dof", "value")):
                 raise MotionError(f"{where}: expected an object with time, dof and value")
             rows.append((where, d["time"], d["dof"], d["value"]))
     else:
-        lines = [(n, line) for n, line in enumerate(text.splitlines(), 1)
-                 if line.split("#", 1)[0].strip()]
-        if not lines:
-            raise MotionError(f"{source}: no keyframes (expected a header time,dof,value and one row per keyframe)")
-        head_no, head = lines[0]
-        header = [h.strip().lower() for h in next(csv.reader([head.split("#", 1)[0]]))]
-        missing = [c for c in ("time", "dof", "value") if c not in header]
-        if missing:
-            raise MotionError(f"{source}:{head_no}: the header {head.strip()!r} lacks the column(s) "
-                              f"{', '.join(missing)}; expected time,dof,value")
-        col = {c: header.index(c) for c in ("time", "dof", "value")}
-        for n, line in lines[1:]:
-            cells = [c.strip() for c in next(csv.reader([line.split("#", 1)[0]]))]
-            if len(cells) < len(header):
-                raise MotionError(f"{source}:{n}: {len(cells)} cells; expected {len(header)} ({','.join(header)})")
-            rows.append((f"{source}:{n}", cells[col["time"]], cells[col["dof"]], cells[col["value"]]))
+        from snnctl.motion._text import lines_from
+
+        lines = ((n, line) for n, _, line in lines_from(text, 0, source=source) if line.split("#", 1)[0].strip())
+        try:
+            head_no, head = next(lines)
+        except StopIteration:
+            raise MotionError(f"{source}: no keyframes (expected a header time,dof,value and one row per "
+                              "keyframe)") from None
+        try:
+            header = [h.strip().lower() for h in next(csv.reader([head.split("#", 1)[0]]))]
+            missing = [c for c in ("time", "dof", "value") if c not in header]
+            if missing:
+                raise MotionError(f"{source}:{head_no}: the header {head.strip()[:60]!r} lacks the column(s) "
+                                  f"{', '.join(missing)}; expected time,dof,value")
+            col = {c: header.index(c) for c in ("time", "dof", "value")}
+            for n, line in lines:
+                if len(rows) >= MAX_KEYFRAMES:
+                    raise _too_many(f"{source}:{n}")
+                cells = [c.strip() for c in next(csv.reader([line.split("#", 1)[0]]))]
+                if len(cells) < len(header):
+                    raise MotionError(f"{source}:{n}: {len(cells)} cells; expected {len(header)} "
+                                      f"({','.join(header)})")
+                rows.append((f"{source}:{n}", cells[col["time"]], cells[col["dof"]], cells[col["value"]]))
+        except csv.Error as exc:
+            raise MotionError(f"{source}: not a readable CSV keyframe table ({exc})") from None
     keys: dict = {}
     for where, t, dof, v in rows:
         if not isinstance(dof, str) or not dof.strip():
-            raise MotionError(f"{where}: dof is {dof!r}; expected a DOF name such as RightKnee.z")
+            raise MotionError(f"{where}: dof is {_shown(dof)}; expected a DOF name such as RightKnee.z")
         t = _number(t, where, "time")
         if t < 0:
             raise MotionError(f"{where}: time {t!r} is negative; keyframe times are seconds from 0")
+        check_duration(t, source=where, what="keyframe time")
         v = _number(v, where, "value")
+        check_limit("keyframe angle", abs(math.degrees(v) if units == "rad" else v), MAX_KEY_DEG,
+                    "give joint angles", source=where, unit="degrees")
         value = math.radians(v) if units == "deg" else v
         have = keys.setdefault(dof.strip(), {})
         if t in have:
-            raise MotionError(f"{where}: a second keyframe of {dof.strip()!r} at {t:g} s")
+            raise MotionError(f"{where}: a second keyframe of {_shown(dof.strip())} at {t:g} s")
         have[t] = value
     if not keys:
         raise MotionError(f"{source}: no keyframes")
@@ -119,14 +162,14 @@ def read_keyframes_text(text: str, *, units: str = "deg", source: str = "<keyfra
 
 
 def read_keyframes(path: Any, *, units: str = "deg") -> dict:
-    """Read a keyframe table file (:func:`read_keyframes_text`)."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputFileNotFoundError(f"{path}: no such keyframe file")
+    """Read a keyframe table file (:func:`read_keyframes_text`); one over
+    :data:`~snnctl.limits.MAX_KEYFRAME_BYTES` is refused before it is read."""
+    data = read_bytes(path, MAX_KEYFRAME_BYTES, what="keyframe table", hint="key fewer frames")
     try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise MotionError(f"{path}: not a text file; a keyframe table is CSV or JSON") from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise MotionError(f"{path}: not a UTF-8 text file (byte {exc.start}); a keyframe table is CSV or JSON") \
+            from None
     return read_keyframes_text(text, units=units, source=str(path))
 
 
@@ -185,11 +228,15 @@ def synthesize(cs: Any, keyframes: dict, skeleton: Any, *, duration: float | Non
     T = last if duration is None else float(duration)
     if not (math.isfinite(T) and T > 0):
         raise MotionError(f"the motion would last {T!r} s: give keyframes after 0 s or a positive duration")
+    check_duration(T, what="duration of the synthesized motion")
     if T < last:
         raise MotionError(f"duration {T:g} s ends before the last keyframe ({last:g} s)")
     fps = float(skeleton.fps if fps is None else fps)
-    if not (math.isfinite(fps) and fps > 0):
-        raise MotionError(f"fps {fps!r} is not a positive number")
+    check_fps(fps, what="frame rate of the synthesized motion")
+    # the result is a motion within the limits of any motion (its frames and values), and the keyed DOFs'
+    # simulation grid within the DOF-seconds limit, checked before anything is allocated
+    check_motion_size("the synthesized motion", frames=int(round(T * fps)) + 1, duration=T, dofs=skeleton.n_dofs)
+    check_dof_seconds("the synthesized motion", dofs=len(keyframes), duration=T, what="synthesis")
     n = int(round(T / dt)) + 1
     t = np.arange(n) * dt
     dofs = sorted(keyframes)

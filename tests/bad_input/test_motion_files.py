@@ -5,6 +5,7 @@ import json
 
 import pytest
 from bad_input_cases import case, case_timeout, check, fitted_fixture, word_file_fixture  # noqa: F401 - fixtures
+from motion_inputs import doc_with, key_times
 
 BVH = """HIERARCHY
 ROOT Hips
@@ -41,8 +42,9 @@ DM = json.dumps({"Loop": "wrap", "Frames": [[0.1] + [0.0] * 3 + [1, 0, 0, 0] + [
 FIT = ["fit", "{tmp}/m", "--no-progress", "--workers", "1", "-o", "{tmp}/c.json"]
 
 
-def _fit(id, name, content, *words, marks=(), strict=False):
-    argv = [a.replace("{tmp}/m", "{tmp}/" + name) for a in FIT] + (["--strict"] if strict else [])
+def _fit(id, name, content, *words, marks=(), strict=False, units=False):
+    argv = ([a.replace("{tmp}/m", "{tmp}/" + name) for a in FIT] + (["--strict"] if strict else [])
+            + (["--units", "deg"] if units else []))
     c = case(id, argv, name, *words, files={name: content})
     return pytest.param(*c.values, id=c.id, marks=marks)
 
@@ -67,8 +69,11 @@ CASES = [
          "finite"),
     _fit("bvh-binary", "t.bvh", b"\xff\xfeHIER", "UTF-8"),
     _fit("bvh-is-json", "t.bvh", DM, "JSON"),
-    # slow until the reader is linear in the joint count (it runs into the case timeout today)
-    _fit("bvh-too-many-joints", "t.bvh", _flat(100_001), "joints", marks=pytest.mark.slow),
+    _fit("bvh-too-many-joints", "t.bvh", _flat(15_000), "joints of the hierarchy",
+         "more than 30,000 is over the limit"),
+    _fit("bvh-frames-5000-digits", "t.bvh", BVH.replace("Frames: 3", "Frames: " + "9" * 5000), "5,000 digits"),
+    _fit("bvh-long", "t.bvh", BVH.replace("Frames: 3", "Frames: 1000000").replace("Frame Time: 0.1", "Frame Time: 10"),
+         "duration of the motion", "over the limit of 240 s"),
     _fit("deepmimic-not-json", "t.txt", BVH, "JSON"),
     _fit("deepmimic-no-frames", "t.txt", '{"Loop": "wrap"}', "Frames"),
     _fit("deepmimic-zero-frames", "t.txt", '{"Frames": []}', "zero frames"),
@@ -81,6 +86,17 @@ CASES = [
     _fit("csv-no-units", "t.csv", "time,Wrist.x\n0,1\n0.1,2\n", "units"),
     _fit("csv-empty", "t.csv", "", "t.csv"),
     _fit("csv-no-time", "t.csv", "t,Wrist.x\n0,1\n", "time"),
+    # the long table that made fit ask for 74 GiB, and its glTF twin
+    _fit("csv-long", "t.csv", "time,Wrist.x\n0,0\n1e6,1\n", "duration of the motion: 1,000,000 s", units=True),
+    _fit("csv-inf-long", "t.csv", "time,Wrist.x\n-1.7e308,0\n1.7e308,1\n", "duration of the motion: inf s",
+         units=True),
+    _fit("gltf-long", "t.glb", key_times([i / 30 for i in range(38)] + [1e6]), "duration of the motion: 1,000,000 s"),
+    _fit("gltf-node-cycle", "t.glb", doc_with(lambda d: d["nodes"][1].setdefault("children", []).append(0)),
+         "cycle through node 0"),
+    _fit("deepmimic-5000-digit-integer", "t.txt", DM.replace("[0.1, 0.0", "[0.1, " + "9" * 5000, 1), "frame 0, value 1",
+         "5,000 digits"),
+    _fit("deepmimic-key-twice", "t.txt", DM.replace('"Loop": "wrap"', '"Frames": [], "Loop": "wrap"'),
+         "'Frames' appears twice"),
     _fit("unknown-extension", "t.xyz", "x", "unknown motion file extension"),
     case("reconstruct-bad-motion", ["reconstruct", "{ctl}", "{tmp}/t.bvh", "-o", "{tmp}/r.bvh"], "t.bvh",
          files={"t.bvh": BVH.replace("Frames: 3", "Frames: 0")}),

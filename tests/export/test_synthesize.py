@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from snnctl.cli import main
-from snnctl.errors import MotionError
+from snnctl.errors import MotionError, ResourceLimitError
 from snnctl.motion import load_bundled
 from snnctl.motion.load import load_motion
 from snnctl.search import load_controllers
@@ -91,3 +91,36 @@ def test_glb_output_reads_back(controller_file, tmp_path):
                  "--json"]) == 0
     m = load_motion(out)
     assert m.n_frames == 26 and np.degrees(m.dof("LeftKnee.z")).min() < -20
+
+
+@pytest.mark.parametrize("text, error, match", [
+    ("[" * 100_000 + "]" * 100_000, ResourceLimitError, r"<keyframes>: nesting depth of the JSON document: 100,000"),
+    ('[{"time": 0, "dof": "Knee.z", "value": 0, "value": 1}]', MotionError, r"the key 'value' appears twice"),
+    ('[{"time": ' + "1" * 5000 + ', "dof": "Knee.z", "value": 0}]', MotionError,
+     r"keyframes\[0\]: time is a number of 5,000 digits; expected a finite number"),
+    ("time,dof,value\n0,Knee.z," + "1" * 5000 + "\n", MotionError, r"<keyframes>:2: value is .*expected a finite"),
+    ("time,dof,value\n0,Knee.z," + "x" * 200_000 + "\n", MotionError, r"not a readable CSV keyframe table"),
+    ("time,dof,value\n1e7,Knee.z,0\n", ResourceLimitError, r"<keyframes>:2: keyframe time: 10,000,000 s is over"),
+    ("time,dof,value\n1,Knee.z,1e300\n", ResourceLimitError, r"keyframe angle: 1e\+300 degrees is over the limit"),
+    ('[{"time": 0, "dof": 7, "value": 0}]', MotionError, r"dof is 7; expected a DOF name"),
+])
+def test_hostile_tables_are_refused(text, error, match):
+    with pytest.raises(error, match=match):
+        read_keyframes_text(text)
+
+
+def test_table_with_a_byte_order_mark_reads():
+    assert list(read_keyframes_text("\ufefftime,dof,value\n0,Knee.z,0\n")) == ["Knee.z"]
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"duration": 1e9}, ResourceLimitError, "duration of the synthesized motion: 1,000,000,000 s is over"),
+    ({"fps": 1e9}, ResourceLimitError, "frame rate of the synthesized motion: 1,000,000,000 fps is over"),
+    ({"fps": 1e-9}, ResourceLimitError, "under the limit of 0.1"),
+    ({"fps": 0.0}, MotionError, "expected a positive number of frames per second"),
+    ({"duration": 239.0, "fps": 9999.0}, ResourceLimitError, "frames of the motion: 2,389,762"),
+])
+def test_synthesis_limits_before_any_work(controller_file, kwargs, error, match):
+    cs = load_controllers(controller_file)
+    with pytest.raises(error, match=match):
+        synthesize(cs, read_keyframes_text(KEYS), load_bundled("walk"), **kwargs)

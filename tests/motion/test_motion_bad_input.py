@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from snnctl.cli import main
-from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError, SnnctlError
+from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError, ResourceLimitError, SnnctlError
 from snnctl.motion import bundled_path, load_motion
 
 GOOD_BVH = """HIERARCHY
@@ -55,13 +55,15 @@ CATALOGUE = [
     ("pos.bvh", GOOD_BVH.replace("CHANNELS 2 Xrotation", "CHANNELS 2 Xposition"), "has position channels",
      {"strict": True}),
     ("fasttime.bvh", GOOD_BVH.replace("Frame Time: 0.1", "Frame Time: 1e-9"),
-     ":18: Frame Time 1e-9 s is out of range", {}),
-    ("slowtime.bvh", GOOD_BVH.replace("Frame Time: 0.1", "Frame Time: 60"), "allowed: 0.0001 to 10 s", {}),
+     ":18: Frame Time: 1e-09 s is under the limit of 0.0001 s (10,000 frames per second)", {}),
+    ("slowtime.bvh", GOOD_BVH.replace("Frame Time: 0.1", "Frame Time: 60"),
+     "Frame Time: 60 s is over the limit of 10 s", {}),
     ("manyframes.bvh", GOOD_BVH.replace("Frames: 2", "Frames: 99999999"),
-     ":17: the file declares 99999999 frames; at most", {}),
+     ":17: frames of the motion: 99,999,999 is over the limit of 1,000,000", {}),
     ("json.bvh", '{"Frames": []}', "looks like JSON", {}),
     ("empty.bvh", "", "empty file", {}),
-    ("binary.bvh", b"\xff\xfe\x00HIER", "not a UTF-8 text file", {}),
+    ("binary.bvh", b"\x00\x9c\xffHIER", "not a UTF-8 text file", {}),
+    ("utf16.bvh", "HIERARCHY\n".encode("utf-16"), "the file is UTF-16 text; save it as UTF-8", {}),
     ("notjson.txt", GOOD_BVH, ":1: not valid JSON", {}),
     ("noframes.txt", '{"Loop": "wrap"}', '"Frames" list', {}),
     ("zeroframes.json", '{"Frames": []}', "zero frames", {}),
@@ -83,11 +85,15 @@ CATALOGUE = [
 ]
 
 
+#: Catalogue entries over a limit of snnctl.limits rather than malformed.
+OVER_A_LIMIT = {"fasttime.bvh", "slowtime.bvh", "manyframes.bvh"}
+
+
 @pytest.mark.parametrize("fname, content, fragment, kwargs", CATALOGUE, ids=[c[0] for c in CATALOGUE])
 def test_catalogue(tmp_path, fname, content, fragment, kwargs):
     path = tmp_path / fname
     (path.write_bytes if isinstance(content, bytes) else path.write_text)(content)
-    with pytest.raises(MotionFormatError) as exc:
+    with pytest.raises(ResourceLimitError if fname in OVER_A_LIMIT else MotionFormatError) as exc:
         load_motion(path, **kwargs)
     assert fragment in str(exc.value)
     assert str(path) in str(exc.value)

@@ -59,7 +59,7 @@ def test_fbx_names_the_blender_command(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("content, fragment", [
-    (b"not gltf at all", "not a readable glTF 2.0 file"),
+    (b"not gltf at all", "not valid JSON"),
     (json.dumps({"asset": {"version": "2.0"}, "nodes": [{"name": "a"}]}).encode(), "no skin"),
 ])
 def test_bad_gltf_is_refused(tmp_path, content, fragment):
