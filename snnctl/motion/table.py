@@ -181,12 +181,13 @@ def parse_table(text: str, *, units: str, time_column: str = "time", source: str
     values = values[:k]
     tcol = header.index(time_column)
     times = values[:, tcol]
-    steps = np.diff(times)
+    with np.errstate(over="ignore"):  # times near ±1.8e308 differ by inf, which the duration limit then refuses
+        steps = np.diff(times)
     if np.any(steps <= 0):
         i = int(np.argmax(steps <= 0)) + 1
         raise MotionFormatError(f"{source}:{lines[i]}: column {time_column!r}: time must be strictly "
                                 f"increasing, {float(times[i])!r} follows {float(times[i - 1])!r}")
-    check_motion_size(source, frames=k, duration=float(times[-1] - times[0]), dofs=len(dof_cols),
+    check_motion_size(source, frames=k, duration=float(times[-1]) - float(times[0]), dofs=len(dof_cols),
                       values=k * n_cols)
     if k > 1:
         check_frame_time(float(np.median(steps)), source=source, what="frame time (the median step of the time column)")

@@ -12,12 +12,14 @@ from __future__ import annotations
 import hashlib
 import re
 import signal
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
 
 from snnctl.cli import main
+from snnctl.errors import SnnctlWarning
 
 CASE_TIMEOUT_S = 60
 
@@ -60,13 +62,20 @@ def check(c: Case, tmp_path: Path, capsys, **names) -> str:
     before = snapshot(tmp_path)
     outside = {k: hashlib.sha256(Path(v).read_bytes()).hexdigest() for k, v in names.items()
                if k != "tmp" and Path(v).is_file()}
-    try:
-        code = main(expand(c.argv, **names))
-    except SystemExit as exc:  # argparse usage errors
-        code = exc.code
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            code = main(expand(c.argv, **names))
+        except SystemExit as exc:  # argparse usage errors
+            code = exc.code
     err = capsys.readouterr().err
     assert code == c.code, err[-3000:]
     assert "Traceback" not in err
+    # a warning Python would show the user (not snnctl's own one-line warnings, not the kinds Python hides)
+    shown = [f"{w.category.__name__}: {w.message}" for w in caught
+             if not issubclass(w.category, (SnnctlWarning, DeprecationWarning, PendingDeprecationWarning,
+                                            ImportWarning, ResourceWarning))]
+    assert not shown, shown
     lines = [ln for ln in err.splitlines() if re.match(r"snnctl( [a-z]+)*: error: ", ln)]
     assert len(lines) == 1, err[-3000:]
     for word in c.words:

@@ -1,7 +1,6 @@
 """The two in-betweeners animators use: auto-clamped Bezier (Blender's F-curve handles) and minimum jerk."""
 
 import json
-import os
 import subprocess
 
 import numpy as np
@@ -166,14 +165,8 @@ print("RESULT" + json.dumps(out))
 
 
 @pytest.mark.slow
-def test_bezier_matches_blender_on_random_keys(tmp_path):
-    python = os.environ.get("SNNCTL_BPY_PYTHON")
-    if not python:
-        msg = ("SNNCTL_BPY_PYTHON is not set: point it at a Python with the bpy package "
-               "(python3.11 -m venv .venv-bpy && .venv-bpy/bin/pip install 'bpy>=4.5,<4.6')")
-        if os.environ.get("CI"):
-            pytest.fail(msg)
-        pytest.skip(msg)
+def test_bezier_matches_blender_on_random_keys(tmp_path, bpy_python):
+    python = bpy_python
     rng = np.random.default_rng(11)
     cases = []
     for i in range(40):

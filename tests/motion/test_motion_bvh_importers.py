@@ -7,7 +7,6 @@ frame count with the file's.
 """
 
 import json
-import os
 import subprocess
 import sys
 
@@ -98,14 +97,8 @@ print("RESULT" + json.dumps(out))
 
 
 @pytest.mark.slow
-def test_blender_imports_what_we_write(tmp_path):
-    python = os.environ.get("SNNCTL_BPY_PYTHON")
-    if not python:
-        msg = ("SNNCTL_BPY_PYTHON is not set: point it at a Python with the bpy package "
-               "(python3.11 -m venv .venv-bpy && .venv-bpy/bin/pip install 'bpy>=4.5,<4.6')")
-        if os.environ.get("CI"):
-            pytest.fail(msg)
-        pytest.skip(msg)
+def test_blender_imports_what_we_write(tmp_path, bpy_python):
+    python = bpy_python
     files = _written(tmp_path)
     script = tmp_path / "import_all.py"
     script.write_text(BLENDER_SCRIPT)
@@ -194,16 +187,12 @@ print("RESULT" + json.dumps(out))
 
 
 @pytest.mark.slow
-def test_blender_imports_our_glb_and_the_fbx_command_works(tmp_path):
+def test_blender_imports_our_glb_and_the_fbx_command_works(tmp_path, bpy_python):
     from snnctl.motion import load_motion
     from snnctl.motion.gltf import write_gltf
     from snnctl.motion.load import FBX_HINT
 
-    python = os.environ.get("SNNCTL_BPY_PYTHON")
-    if not python:
-        if os.environ.get("CI"):
-            pytest.fail("SNNCTL_BPY_PYTHON is not set (.ci/run sets it)")
-        pytest.skip("SNNCTL_BPY_PYTHON is not set")
+    python = bpy_python
     m = load_bundled("walk")
     write_gltf(m, tmp_path / "walk.glb")
     write_bvh(m, tmp_path / "clip.bvh")
