@@ -69,16 +69,20 @@ def servers():
 
 
 FIT = ["fit", "walk", "--dofs", "RightKnee.z", "--no-progress", "--scheduler-timeout", "1", "-o", "{tmp}/c.json"]
+# Servers that answer at once (HTTP, garbage, a close) are told apart by their answer, not by the deadline: a
+# generous one keeps a loaded machine from turning the answer into a timeout (the silent and trickling ones use
+# up their 1 s)
+ANSWERS = FIT[:FIT.index("1")] + ["10"] + FIT[FIT.index("1") + 1:]
 CHECK = "check the address"
 
 CASES = [
     case("scheduler-silent", FIT + ["--scheduler", "tcp://127.0.0.1:{silent}"], "no Dask scheduler answered at",
          "'tcp://127.0.0.1:", "within 1 s", CHECK),
-    case("scheduler-http", FIT + ["--scheduler", "tcp://127.0.0.1:{http}"], "is not a Dask scheduler",
+    case("scheduler-http", ANSWERS + ["--scheduler", "tcp://127.0.0.1:{http}"], "is not a Dask scheduler",
          "another protocol", CHECK),
-    case("scheduler-garbage", FIT + ["--scheduler", "127.0.0.1:{garbage}"], "is not a Dask scheduler", CHECK),
+    case("scheduler-garbage", ANSWERS + ["--scheduler", "127.0.0.1:{garbage}"], "is not a Dask scheduler", CHECK),
     case("scheduler-trickle", FIT + ["--scheduler", "tcp://127.0.0.1:{trickle}"], "127.0.0.1:", CHECK),
-    case("scheduler-closes", FIT + ["--scheduler", "tcp://127.0.0.1:{close}"], "closed the connection", CHECK),
+    case("scheduler-closes", ANSWERS + ["--scheduler", "tcp://127.0.0.1:{close}"], "closed the connection", CHECK),
     case("batch-scheduler-silent", ["fit", "{tmp}/clips", "--no-progress", "--scheduler-timeout", "1",
                                     "--scheduler", "tcp://127.0.0.1:{silent}", "-o", "{tmp}/outdir"],
          "no Dask scheduler answered", CHECK, files={"clips/a.txt": open(bundled_path("walk")).read()}),
