@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import importlib
 import signal
 import sys
@@ -135,7 +136,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             # an interruption, whatever it became on its way out of compiled code (numba gives SystemError)
             signum = got.signum or (exc.signum if isinstance(exc, Interrupted) else signal.SIGINT)
             _say(_interrupted(args))
+            _quiet_pool_exit()
             return 128 + int(signum)
+
+
+def _quiet_pool_exit() -> None:
+    """Keep the interrupted command's one line the last: after a process pool was stopped mid-fit, Python 3.11's
+    ``concurrent.futures`` exit handler may write to the pool's wake-up pipe after it was closed and print
+    "Exception ignored ... Bad file descriptor" at shutdown (3.12 checks for a closed pipe first). Only that
+    error (an ``OSError`` EBADF reported as unraisable) is dropped; every other unraisable error is shown."""
+    previous = sys.unraisablehook
+
+    def hook(unraisable: Any) -> None:
+        if not (isinstance(unraisable.exc_value, OSError) and unraisable.exc_value.errno == errno.EBADF):
+            previous(unraisable)
+
+    sys.unraisablehook = hook
 
 
 def _interrupted(args: argparse.Namespace | None) -> str:
