@@ -136,8 +136,9 @@ def register(sub: Any) -> None:
     r = sub.add_parser("reconstruct", help="drive fitted controllers with a motion's triggers; write BVH or glTF",
                        **command_help(
         "Drive fitted controllers with the trigger points of a motion (the fitted one, or another with the\n"
-        "same DOFs: transfer, §4.3-4.4) and write the reconstruction as BVH; with --report, per-DOF ERR next\n"
-        "to cubic, PCHIP and linear interpolation, as JSON, Markdown and plots.",
+        "same DOFs: transfer, §4.3-4.4) and write the reconstruction as BVH or glTF, with its trigger points\n"
+        "and the controller file's path in NAME.keys.json beside it (the Blender add-on's keys); with --report,\n"
+        "per-DOF ERR next to cubic, PCHIP and linear interpolation, as JSON, Markdown and plots.",
         "snnctl reconstruct walk.json walk -o walk_reconstructed.bvh",
         "snnctl reconstruct walk.json turn_left0 -o turn_left0.bvh --report report/",
         "snnctl reconstruct walk.json run -o run.bvh --json --backend brian2"))
@@ -304,12 +305,14 @@ def _reconstruct(args):
     from snnctl._io import path_text
     from snnctl.motion.load import check_motion_output, save_motion
     from snnctl.search import format_table, load_controllers, reconstruct, summary_line, write_report
+    from snnctl.search.keys import keys_path, reconstruction_keys, write_keys
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
     inputs = [check_input_file(args.controllers, "controller file"), *motion_input_paths([args.motion])]
     check_output(args.output, inputs=inputs)
     check_motion_output(args.output)
+    check_output(keys_path(args.output), inputs=inputs)
     if args.report:
         if Path(args.report).exists() and not Path(args.report).is_dir():
             raise OutputFileError(f"{args.report}: is not a folder; --report names a folder to write the report in")
@@ -323,6 +326,9 @@ def _reconstruct(args):
     cs = replace(cs, motion=path_text(cs.motion))  # the report is text: a name from a non-UTF-8 file name as \xNN
     rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers)
     save_motion(rec, args.output)
+    # the trigger points and the controller file beside the motion: what an animation tool needs to show the
+    # keys and regenerate the in-betweens (the Blender add-on)
+    keys = write_keys(args.output, reconstruction_keys(report), controllers_path=args.controllers, fps=rec.fps)
     if args.report:
         write_report(report, args.report)
     if args.json:
@@ -330,7 +336,7 @@ def _reconstruct(args):
         return 0
     print(format_table(report))
     print(summary_line(report))
-    print(f"wrote {args.output}" + (f" and the report in {args.report}/" if args.report else ""))
+    print(f"wrote {args.output}, its keys in {keys}" + (f" and the report in {args.report}/" if args.report else ""))
     return 0
 
 
