@@ -9,7 +9,7 @@ PYVER       := $(shell $(PYTHON) -c 'import sys; print("%d.%d" % sys.version_inf
 CONSTRAINTS ?= constraints/py$(PYVER).txt
 PIP_PINNED   = $(PY) -m pip install --quiet -c $(CONSTRAINTS) --build-constraint $(CONSTRAINTS)
 
-.PHONY: setup demo test lint test-all validate bench studio wheel check-wheel docs clean lock
+.PHONY: setup demo test lint test-all validate bench studio wheel check-wheel docs clean lock blender-addon
 
 $(VENV)/.installed: pyproject.toml package.json package-lock.json $(CONSTRAINTS)
 	$(PYTHON) -m venv $(VENV)
@@ -58,6 +58,11 @@ wheel: setup
 # build the wheel, install it into a fresh venv outside the checkout, run the demo and the studio from there
 check-wheel: setup
 	$(PY) .ci/check_wheel.py
+
+# the Blender add-on as dist/snnctl_blender-VERSION.zip: a Blender 4.2+ extension that also installs as a legacy
+# add-on (docs/blender.md); it needs no venv
+blender-addon:
+	$(PYTHON) blender/build.py --out dist
 
 # the documentation site (Sphinx, warnings are errors) in docs/_build/html/index.html
 $(VENV)/.docs-installed: $(VENV)/.installed

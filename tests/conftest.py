@@ -22,3 +22,16 @@ def pytest_runtest_makereport(item, call):
         if _MISSING_TOOL.search(reason):
             report.outcome = "failed"
             report.longrepr = f"skipped on CI, where every tool is installed: {reason}"
+
+
+@pytest.fixture
+def bpy_python():
+    """The Python of a venv with the bpy package (``SNNCTL_BPY_PYTHON``, which ``.ci/run`` sets)."""
+    python = os.environ.get("SNNCTL_BPY_PYTHON")
+    if not python:
+        msg = ("SNNCTL_BPY_PYTHON is not set: point it at a Python with the bpy package "
+               "(python3.11 -m venv .venv-bpy && .venv-bpy/bin/pip install -c constraints/bpy-py3.11.txt bpy)")
+        if os.environ.get("CI"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+    return python
