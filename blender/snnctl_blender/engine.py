@@ -103,7 +103,15 @@ def _regenerate(motion_path: str, controllers: str, keys: dict, out_path: str) -
         raise SearchError("snnctl has no shipped controller library yet: give a controller file")
     cs = load_controllers(controllers)
     motion = load_motion(motion_path)
-    keyed = {d: (np.asarray(t, float), np.asarray(v, float)) for d, (t, v) in keys.items()}
+    # a key on the first or last frame comes back from the F-curve a rounding error outside the motion (glTF
+    # stores float32 times); within half a frame it is on that frame
+    half = 0.5 / motion.fps
+    keyed = {}
+    for d, (t, v) in keys.items():
+        t = np.asarray(t, float)
+        t = np.where((t < 0) & (t > -half), 0.0, np.where((t > motion.duration) & (t < motion.duration + half),
+                                                          motion.duration, t))
+        keyed[d] = (t, np.asarray(v, float))
     new, report = synthesize(cs, keyed, motion, duration=motion.duration, fps=motion.fps,
                              name=Path(motion_path).stem)
     if new.n_frames != motion.n_frames:  # synthesize samples [0, duration] at fps: the motion's own frames
