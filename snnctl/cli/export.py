@@ -24,21 +24,22 @@ def register(sub: Any) -> None:
         "Export every controller of a controller file (or the --dof ones) into the folder OUT, one file per\n"
         "DOF, named after it (a name that is not a plain file name gets a short hash of it), with an index\n"
         "snnctl-export.json of which file holds which DOF. --format nir writes a NIR graph (.nir, HDF5; read\n"
-        "it with nir.read; the discrete-time semantics are in snnctl.export.nir), brian2 a standalone script\n"
-        "(.py; only brian2 and numpy; run it with python) that gives snnctl's spikes bit for bit, graph the\n"
-        "network graph as JSON (docs/graph-schema.md). NIR has no node for facilitation or presynaptic\n"
-        "inhibition: such controllers are refused unless --nir-extensions records them as metadata. No output\n"
-        "may replace the controller file (the same name, a link to it).",
+        "it with nir.read; NIR's own nodes, stepped by forward Euler at the controller's dt: docs/nir.md), brian2\n"
+        "a standalone script (.py; only brian2 and numpy; run it with python) that gives snnctl's spikes bit for\n"
+        "bit, graph the network graph as JSON (docs/graph-schema.md). No NIR node computes facilitation or\n"
+        "presynaptic inhibition: a controller with them gets the extension snnctl_dynamic (exact, as metadata)\n"
+        "and, in its plain graph, constant motor weights that approximate them over the fitted motion; the\n"
+        "graph's metadata names the extension with a one-line note. No output may replace the controller file\n"
+        "(the same name, a link to it).",
         "snnctl export walk.json --format nir -o walk_nir/",
         "snnctl export walk.json --format brian2 -o walk_brian2/ --dof RightKnee.z",
-        "snnctl export walk.json --format nir --nir-extensions -o walk_nir/",
         "snnctl export walk.json --format graph -o walk_graphs/"))
     p.add_argument("controllers", help="controller file from 'snnctl fit'")
     p.add_argument("--format", required=True, choices=tuple(SUFFIX), help="nir, brian2 or graph")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="folder to write one file per DOF in")
     p.add_argument("--dof", action="append", default=None, help="export only this DOF (repeatable)")
     p.add_argument("--nir-extensions", action="store_true",
-                   help="NIR: record facilitation and presynaptic inhibition as metadata instead of refusing them")
+                   help="NIR: accepted for older scripts; the extension is always written (see above)")
     p.set_defaults(func=_run)
 
 
@@ -79,7 +80,7 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
     cannot store, leaves nothing behind. Returns the paths of the controllers' files written (not the index).
     """
     from snnctl._io import atomic_write_bytes, atomic_write_text
-    from snnctl.export import INDEX, entry_graph, export_file_names, script_drive
+    from snnctl.export import INDEX, entry_graph, entry_target, export_file_names, script_drive
     from snnctl.export.brian2_script import brian2_script
     from snnctl.export.nir import controller_to_nir, nir_bytes
     from snnctl.network import graph_to_json
@@ -110,8 +111,10 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
         meta = {"dof": dof, "word": e.word, "genome": list(e.genome) if e.genome else [], "gain": e.gain,
                 "speed": e.speed, "scale": e.scale, "seed": e.seed, "motion": cs.motion, "drive": e.drive,
                 "lead": e.lead, **({} if e.ease is None else {"ease": list(e.ease)})}
-        if fmt == "nir":
-            data = nir_bytes(controller_to_nir(g, params, name=dof, extensions=extensions, metadata=meta))
+        if fmt == "nir":  # the fitted motion is what the approximation of dynamic synapses is measured on
+            target, theta0 = entry_target(e, params.dt)
+            data = nir_bytes(controller_to_nir(g, params, name=dof, extensions=True, metadata=meta,
+                                               theta_d=target, theta0=theta0))
         elif fmt == "brian2":
             data = brian2_script(g, params=params, trigger_times=e.trigger_times, trigger_values=e.trigger_values,
                                  meta=meta, drive=script_drive(e, params.dt), filename=files[dof]).encode("utf-8")
