@@ -14,7 +14,7 @@ PIP_PINNED   = $(PY) -m pip install --quiet -c $(CONSTRAINTS) --build-constraint
 $(VENV)/.installed: pyproject.toml package.json package-lock.json $(CONSTRAINTS)
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet -c $(CONSTRAINTS) pip
-	$(PIP_PINNED) -e '.[test]'
+	$(PIP_PINNED) -e '.[test,nir-consumers]'
 	npm ci --no-audit --no-fund --silent
 	touch $@
 
@@ -61,7 +61,7 @@ check-wheel: setup
 
 # the documentation site (Sphinx, warnings are errors) in docs/_build/html/index.html
 $(VENV)/.docs-installed: $(VENV)/.installed
-	$(PIP_PINNED) -e '.[test,docs]'
+	$(PIP_PINNED) -e '.[test,docs,nir-consumers]'
 	touch $@
 
 docs: $(VENV)/.docs-installed

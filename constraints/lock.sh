@@ -26,9 +26,9 @@ for py in "$@"; do
         "$d/venv/bin/python" -m pip install --quiet "bpy==4.5.*"
     else
         out="constraints/py$ver.txt"
-        what="everything 'make setup' installs (snnctl[test,docs])"
+        what="everything 'make setup' installs (snnctl[test,docs,nir-consumers])"
         # not editable: the checkout's own package is then left out of the freeze by name
-        "$d/venv/bin/python" -m pip install --quiet ".[test,docs]"
+        "$d/venv/bin/python" -m pip install --quiet ".[test,docs,nir-consumers]"
     fi
     {
         echo "# Exact versions for Python $ver of $what, pip, setuptools"
