@@ -330,13 +330,13 @@ def controller_to_nir(graph: Any, params: Params = DEFAULT_PARAMS, *, name: str 
         psi = np.full(E, -1, dtype=np.int64)
         psi[net.psi_en] = net.psi_src - (E + D)
         factors = dynamic_factors(graph, params, theta_d, theta0=theta0)
-        what = "the fitted motion" if theta_d is not None else "no motion (f = 1, g = g_max)"
+        source = "the fitted motion" if theta_d is not None else "no motion (f = 1, g = g_max)"
         nodes["motor"] = nir.Linear(weight=W * factors)
         nodes["motor"].metadata = {EXTENSION: {
             "W": W, "fac": fac.astype(np.int64), "d_fac": params.d_fac, "U_fac": params.U_fac,
             "f_max": params.f_max, "f0": params.f0, "psi": psi, "d_PSI": params.d_PSI, "U_PSI": params.U_PSI,
             "g_max": params.g_max}}
-        meta.update({"extensions": EXTENSION, "note": _NOTE.format(what=what)})
+        meta.update({"extensions": EXTENSION, "note": _NOTE.format(what=source)})
     meta.update(metadata or {})
     return nir.NIRGraph(nodes=nodes, edges=edges, metadata={"snnctl": meta}, type_check=False)
 
@@ -493,7 +493,7 @@ def simulate_nir(graph: Any, theta_d: Any, *, theta0: float | None = None, dynam
         elif isinstance(v, nir.Delay):  # the Delay of θ holds θ0; spike Delays hold "no spike"
             src = inputs[k][0]
             state[k] = np.array([th0]) if isinstance(nodes[src], nir.I) else np.zeros(len(np.atleast_1d(v.delay)))
-    consts = {}
+    consts: dict = {}
     for k in neuron:
         node = nodes[k]
         if isinstance(node, nir.CubaLIF):
