@@ -14,7 +14,7 @@ Examples
 >>> bool(0.45 < theta[-1] < 0.55)
 True
 >>> sorted(ctl.to_nir().nodes)[:2]
-['MN', 'actuation']
+['MN', 'MN_prev']
 """
 
 from __future__ import annotations
