@@ -35,6 +35,7 @@ SCRIPTS = (
     ("generalisation", [], [], True),
     ("transfer_bound", [], [], True),
     ("carry", [], [], True),
+    ("carry_probes", [], [], True),
 )
 TIMEOUT_S = 1200
 
@@ -257,6 +258,23 @@ def _p(x):
     return "n/a" if x is None else f"{x:.2g}"
 
 
+def rows_carry_probes(d):
+    pooled = d["drive"]["pooled"]
+    best = max(pooled, key=pooled.get)
+    rows = [("a drive carries (calibration pairs)", "(project diagnosis) the source take's ease, shrunk toward "
+             "linear, driving the target's keys alone", f"beats linear on {pooled[best]:.0%} of "
+             f"{d['drive']['n_dofs']} DOFs ({best}); the default one pair as fitted: "
+             f"{pooled.get('one pair, alpha 1.0', float('nan')):.0%}", "—")]
+    for r in d["tracking"]:
+        near = r["spliced_beats"].get("0.02", {})
+        rows.append((f"the network keeps it: {r['pair']}", "(project diagnosis) the best tracker of that drive, "
+                     "transferred", f"tracking error {r['tracking_error_mean']:.4f} of the range; beats its drive on "
+                     f"{r['snn_beats']['drive_alone']:.0%}, linear on {r['snn_beats']['linear']:.0%} (its drive: "
+                     f"{r['drive_beats_linear']:.0%}; the drive within ±20 ms of the keys: "
+                     f"{near.get('linear', float('nan')):.0%})", "no" if r["snn_beats"]["linear"] < 0.6 else "yes"))
+    return rows
+
+
 def rows_carry(d):
     pools, tg, names = d["pools"], d["targets"], d["compared"]
     transfer, own = tg["transfer_beats"], tg["own_beats"]
@@ -356,7 +374,7 @@ def rows_timings(d):
 ROWS = {"fig3_step_responses": rows_fig3, "fig6_interpolation": rows_fig6, "fig7_reconstruction": rows_fig7,
         "fig8_transfer_similar": rows_fig8, "fig9_transfer_different": rows_fig9, "fig12_mocap_hand": rows_fig12,
         "realism": rows_realism, "generalisation": rows_generalisation, "transfer_bound": rows_transfer_bound,
-        "carry": rows_carry,
+        "carry": rows_carry, "carry_probes": rows_carry_probes,
         "parity": rows_parity, "timings": rows_timings}
 
 

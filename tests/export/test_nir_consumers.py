@@ -13,6 +13,9 @@ import sys
 import numpy as np
 import pytest
 
+# a 6-DOF fit and two simulators stepping every millisecond in Python: about 100 s on 2 cores
+pytestmark = pytest.mark.slow
+
 nir = pytest.importorskip("nir")
 
 from snnctl.cli import main  # noqa: E402
