@@ -17,22 +17,13 @@ The layers, each a sub-package:
 (0, 0, 0, 0, 0, 1, 1)
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from snnctl._lazy import lazy_exports
 from snnctl._version import __version__
-from snnctl.controller import Controller
 from snnctl.errors import SnnctlError
-from snnctl.lang import (
-                         PAPER_GENOMES,
-                         POOL_SIZES,
-                         Word,
-                         all_genomes,
-                         format_word,
-                         genome_to_word,
-                         parse_word,
-                         read_word,
-                         sample_words,
-                         word_to_genome,
-)
-from snnctl.network import count_by_kind, draw_graph, graph_from_json, graph_to_json, word_to_graph
 
 __all__ = [
     "__version__", "SnnctlError",
@@ -41,3 +32,29 @@ __all__ = [
     "word_to_graph", "count_by_kind", "graph_to_json", "graph_from_json", "draw_graph",
     "Controller",
 ]
+
+# The names above are imported when first read, so ``import snnctl`` (and the command line's ``--version`` and
+# ``--help``) costs milliseconds instead of loading networkx, NumPy and the simulator.
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "snnctl.lang": ("Word", "parse_word", "read_word", "format_word", "genome_to_word", "word_to_genome",
+                    "all_genomes", "sample_words", "POOL_SIZES", "PAPER_GENOMES"),
+    "snnctl.network": ("word_to_graph", "count_by_kind", "graph_to_json", "graph_from_json", "draw_graph"),
+    "snnctl.controller": ("Controller",),
+}, submodules=("lang", "network", "sim", "motion", "search", "export", "studio", "cli", "controller", "limits"))
+
+if TYPE_CHECKING:
+    from snnctl.controller import Controller
+    from snnctl.lang import (
+                             PAPER_GENOMES,
+                             POOL_SIZES,
+                             Word,
+                             all_genomes,
+                             format_word,
+                             genome_to_word,
+                             parse_word,
+                             read_word,
+                             sample_words,
+                             word_to_genome,
+    )
+    from snnctl.network import count_by_kind, draw_graph, graph_from_json, graph_to_json, word_to_graph
+

@@ -43,23 +43,43 @@ from snnctl import __version__
 from snnctl._io import Interrupted, catch_signals, path_text
 from snnctl.errors import SnnctlError, SnnctlWarning, WordSyntaxError
 
-__all__ = ["main", "build_parser", "COMMAND_MODULES", "one_line"]
+__all__ = ["main", "build_parser", "COMMANDS", "COMMAND_MODULES", "one_line"]
+
+#: Every command: the module that registers it and its line in ``snnctl --help``, in the order listed there.
+#: Only the module of the command being run is imported (``snnctl --version`` and ``--help`` import none), so a
+#: command loads only the layers it uses; ``tests/cli/test_cli_startup.py`` checks these lines against the
+#: modules' own.
+COMMANDS = {
+    "parse": ("snnctl.cli.lang", "parse a word file; print its canonical form, genome and counts"),
+    "genome": ("snnctl.cli.lang", "print the canonical word of a genome, e.g. 1,0,1,1,0,15,15"),
+    "draw": ("snnctl.cli.lang", "draw a word's network (the paper's Fig. 2B style)"),
+    "simulate": ("snnctl.cli.simulate", "simulate a word file on an input (step, ramp, sine or CSV)"),
+    "motion": ("snnctl.cli.motion", "inspect, plot and convert motion files"),
+    "fit": ("snnctl.cli.fit", "fit one controller per DOF of a motion (Algorithm 2)"),
+    "reconstruct": ("snnctl.cli.fit", "drive fitted controllers with a motion's triggers; write BVH or glTF"),
+    "demo": ("snnctl.cli.fit", "the main job: fit the bundled walk, reconstruct it and a variant"),
+    "export": ("snnctl.cli.export", "export fitted controllers: NIR graphs, Brian2 scripts or graph JSON"),
+    "synthesize": ("snnctl.cli.synthesize", "motion from keyframes: the controllers make the in-betweens"),
+    "studio": ("snnctl.cli.studio",
+               "open the interactive studio (3D reference and reconstruction, trigger editing, retraining)"),
+}
 
 # Sub-command modules, in the order ``snnctl --help`` lists them. Every one must import: a missing module is a
 # broken installation, not an optional layer.
-COMMAND_MODULES = [
-    "snnctl.cli.lang",
-    "snnctl.cli.simulate",
-    "snnctl.cli.motion",
-    "snnctl.cli.fit",
-    "snnctl.cli.export",
-    "snnctl.cli.synthesize",
-    "snnctl.cli.studio",
-]
+COMMAND_MODULES = list(dict.fromkeys(module for module, _ in COMMANDS.values()))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the top-level :class:`argparse.ArgumentParser`."""
+def build_parser(command: str | None = None, *, lazy: bool = False) -> argparse.ArgumentParser:
+    """Return the top-level :class:`argparse.ArgumentParser`.
+
+    Every command module of :data:`COMMAND_MODULES` is imported and registers its commands; with ``lazy``,
+    only the module of ``command`` (none if ``command`` is ``None`` or unknown), and every other command is
+    listed by its line of :data:`COMMANDS`: all that ``snnctl --help`` shows and argparse needs to pick the
+    command.
+
+    >>> build_parser("genome", lazy=True).parse_args(["genome", "0,0,0,0,0,5,5"]).command
+    'genome'
+    """
     parser = argparse.ArgumentParser(
         prog="snnctl",
         description="Spiking-neural-network joint controllers for 3D character motion (Polykretis et al. 2023).",
@@ -71,9 +91,31 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMAND_MODULES:
-        importlib.import_module(name).register(sub)
+    if not lazy:
+        for name in COMMAND_MODULES:
+            importlib.import_module(name).register(sub)
+        return parser
+    chosen = COMMANDS[command][0] if command in COMMANDS else None
+    for name, (module, line) in COMMANDS.items():
+        if module == chosen:
+            importlib.import_module(module).register(sub)  # all of its commands, in their order
+            chosen = None
+        elif name not in sub.choices:
+            stub = sub.add_parser(name, help=line, add_help=False)
+            stub.add_argument("rest", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+            stub.set_defaults(func=None)
     return parser
+
+
+def _command(argv: Sequence[str]) -> str | None:
+    """The command word of a command line: the first word that is not a top-level option (those take no value)."""
+    words = iter(argv)
+    for word in words:
+        if word == "--":
+            return next(words, None)
+        if not word.startswith("-"):
+            return word
+    return None
 
 
 def one_line(text: str) -> str:
@@ -121,9 +163,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     with catch_signals() as got:
         args: argparse.Namespace | None = None
         try:
-            parser = build_parser()
+            words = sys.argv[1:] if argv is None else list(argv)
             try:
-                args = parser.parse_args(argv)
+                args = build_parser(_command(words), lazy=True).parse_args(words)
+                if args.func is None:  # a command only listed: parse again with every command's own parser
+                    args = build_parser().parse_args(words)
             except SystemExit as exc:  # a usage error (argparse printed it) is a status; --help and --version exit
                 if exc.code in (0, None):
                     raise

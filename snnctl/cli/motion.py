@@ -11,8 +11,6 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from snnctl._io import check_input_file, check_output, path_text, save_figure
 from snnctl.cli._common import command_help, load_motion_arg, print_json
 from snnctl.errors import InputFileNotFoundError, MotionFormatError
@@ -54,6 +52,8 @@ def motion_input_paths(names: Iterable[str]) -> list[Path]:
 
 
 def _info(args):
+    import numpy as np
+
     from snnctl.motion.datasets import list_bundled
 
     if args.list:
@@ -99,6 +99,7 @@ def _info(args):
 
 def _triggers(args):
     import matplotlib
+    import numpy as np
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
