@@ -321,15 +321,24 @@ def _reconstruct(args):
     cs = load_controllers(args.controllers)
     motion = printable_name(_motion(args))
     cs = replace(cs, motion=path_text(cs.motion))  # the report is text: a name from a non-UTF-8 file name as \xNN
-    rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers)
+    full = bool(args.report or args.json)  # the comparison with the baselines only when it is asked for
+    rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers, report=full)
     save_motion(rec, args.output)
     if args.report:
         write_report(report, args.report)
     if args.json:
         print_json({k: v for k, v in report.items() if k != "tracks"})
         return 0
-    print(format_table(report))
-    print(summary_line(report))
+    if full:
+        print(format_table(report))
+        print(summary_line(report))
+    else:
+        s = report["summary"]
+        print(f"{report['motion']} with controllers fitted on {report['fitted_on']}: {s['n_dofs']} DOFs, mean ERR "
+              f"SNN {s['mean_snn']:.4f} (median {s['median_snn']:.4f})"
+              + (f"; {s['n_skipped']} DOFs skipped" if s["n_skipped"] else "")
+              + (f", {s['n_uncontrolled']} without a controller" if s["n_uncontrolled"] else "")
+              + " (--report compares it with cubic, PCHIP and linear interpolation)")
     print(f"wrote {args.output}" + (f" and the report in {args.report}/" if args.report else ""))
     return 0
 

@@ -22,7 +22,6 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.signal import correlate
 
 from snnctl.errors import MotionError, SearchError
 from snnctl.lang import parse_word
@@ -90,6 +89,8 @@ def lag_seconds(reference: np.ndarray, other: np.ndarray, dt: float, *, max_lag:
     >>> lag_seconds(x, x, 1e-3), round(lag_seconds(x, np.interp(t - 0.05, t, x), 1e-3), 3)
     (0.0, 0.05)
     """
+    from scipy.signal import correlate  # here: scipy.signal alone takes longer to import than a reconstruction
+
     a = np.asarray(reference, float)
     b = np.asarray(other, float)
     a, b = a - a.mean(), b - b.mean()
@@ -131,7 +132,7 @@ def velocity_lag_seconds(reference: np.ndarray, other: np.ndarray, dt: float, *,
 
 
 def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference", dofs: Iterable[str] | None = None,
-                trigger_mode: str = "auto") -> tuple[Motion, dict[str, Any]]:
+                trigger_mode: str = "auto", report: bool = True) -> tuple[Motion, dict[str, Any]]:
     """Reconstruct ``motion`` with the controllers of ``cs``.
 
     Controlled DOFs that do not move in ``motion`` (:func:`snnctl.motion.clean.still_dofs`) are skipped and
@@ -143,6 +144,11 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
     trigger_mode : {"auto", "exact", "robust"}
         Detector for the triggers of a motion other than the fitted one (the fitted one uses the stored
         triggers); each DOF's row says which one it used under ``"triggers"``.
+    report : bool
+        Compare with the baselines and yardsticks (default). ``False`` measures only what the reconstruction
+        gives for free: each row holds ``"snn"`` (ERR) and ``"triggers"``, the summary ``"n_dofs"``,
+        ``"mean_snn"``, ``"median_snn"``, ``"own_motion"``, ``"n_skipped"`` and ``"n_uncontrolled"``; there are
+        no ``"joints"`` and no ``"tracks"``. The motion is the same either way.
 
     Returns
     -------
@@ -199,17 +205,26 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
     theta = simulate(graphs, target, theta0=theta0, params=params, backend=backend, spikes=False).theta
     smoothing = smoothing_for_fps(motion.fps)
     angles = motion.angles.copy()
-    report = {}
+    rows = {}
     tracks = {}
     for task, th in zip(tasks, theta):
-        row, base = dof_row(task, th, smoothing=smoothing)
+        if report:
+            row, base = dof_row(task, th, smoothing=smoothing)
+            tracks[task.dof] = {"t": task.t, "reference": task.reference, "target": task.target, "snn": th,
+                                "triggers": task.triggers, **base}
+        else:
+            row = {"snn": float(SEARCH_ERROR(task.reference, th))}
         row["triggers"] = "stored" if own else task.trigger_mode
-        report[task.dof] = row
-        tracks[task.dof] = {"t": task.t, "reference": task.reference, "target": task.target, "snn": th,
-                            "triggers": task.triggers, **base}
+        rows[task.dof] = row
         angles[:, motion.dof_index(task.dof)] = to_frame_times(task.t + motion.times[0], th, motion.times)
     rec = motion.with_angles(angles)
-    summary = dict(summarize(report), own_motion=own)
+    if not report:
+        err = [r["snn"] for r in rows.values()]
+        brief = {"n_dofs": len(rows), "mean_snn": float(np.mean(err)), "median_snn": float(np.median(err)),
+                 "own_motion": own, "n_skipped": len(skipped), "n_uncontrolled": len(uncontrolled)}
+        return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": rows, "skipped": skipped,
+                     "uncontrolled": uncontrolled, "summary": brief}
+    summary = dict(summarize(rows), own_motion=own)
     rot = rotation_error_deg(motion, rec)
     driven = {task.dof.rsplit(".", 1)[0] for task in tasks}
     joints = {j: {"rotation_error_deg": e} for j, e in rot.items() if j in driven}
@@ -219,7 +234,7 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
         summary["mean_position_error_cm"] = summary["mean_position_error"] * motion.length_unit_m * 100.0
     summary["n_skipped"] = len(skipped)
     summary["n_uncontrolled"] = len(uncontrolled)
-    return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": report, "joints": joints,
+    return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": rows, "joints": joints,
                  "skipped": skipped, "uncontrolled": uncontrolled, "summary": summary, "smoothing_s": smoothing,
                  "tracks": tracks}
 
