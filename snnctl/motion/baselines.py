@@ -43,7 +43,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from snnctl.errors import MotionError
 
@@ -66,11 +65,15 @@ def cubic(triggers: Triggers, t: ArrayLike, *, bc_type: str = "natural") -> np.n
         raise MotionError(f"cubic: bc_type must be 'not-a-knot', 'natural', 'clamped' or 'periodic', got {bc_type!r}")
     if bc_type == "periodic" and triggers.values[0] != triggers.values[-1]:
         raise MotionError("cubic: bc_type='periodic' needs the first and last trigger values to be equal")
+    from scipy.interpolate import CubicSpline  # here: scipy.interpolate takes longer to import than a reconstruction
+
     return CubicSpline(triggers.times, triggers.values, bc_type=bc_type)(_times(triggers, t))
 
 
 def pchip(triggers: Triggers, t: ArrayLike) -> np.ndarray:
     """Shape-preserving piecewise cubic (PCHIP) through the trigger points."""
+    from scipy.interpolate import PchipInterpolator
+
     return PchipInterpolator(triggers.times, triggers.values)(_times(triggers, t))
 
 

@@ -144,8 +144,8 @@ def _segments(triggers: Triggers, t: np.ndarray) -> tuple[np.ndarray, np.ndarray
 def ease_interpolant(triggers: Triggers, t: ArrayLike, ease: Any) -> np.ndarray:
     """The ``"ease"`` interpolant through ``triggers`` at times ``t`` (the end values hold outside them).
 
-    A piecewise cubic (:class:`scipy.interpolate.PPoly`) whose segment k leaves θ_k at ``m_out`` times and
-    reaches θ_{k+1} at ``m_in`` times the segment's mean speed.
+    A piecewise cubic whose segment k leaves θ_k at ``m_out`` times and reaches θ_{k+1} at ``m_in`` times the
+    segment's mean speed.
 
     >>> import numpy as np
     >>> from snnctl.motion import Triggers
@@ -153,8 +153,6 @@ def ease_interpolant(triggers: Triggers, t: ArrayLike, ease: Any) -> np.ndarray:
     >>> ease_interpolant(tr, [0.0, 0.5, 1.0, 2.0], (1.0, 1.0)).tolist()
     [0.0, 0.25, 0.5, 1.0]
     """
-    from scipy.interpolate import PPoly
-
     pairs = check_ease("ease", ease)
     assert pairs is not None  # the 'ease' drive's check returns the numbers or raises
     times = np.asarray(triggers.times, dtype=float)
@@ -169,7 +167,13 @@ def ease_interpolant(triggers: Triggers, t: ArrayLike, ease: Any) -> np.ndarray:
     # h(τ) = a τ³ + b τ² + m_out τ in the local variable s = t - t_k = τ T
     coef = np.vstack([rise * (m_out + m_in - 2.0) / span ** 3, rise * (3.0 - 2.0 * m_out - m_in) / span ** 2,
                       rise * m_out / span, values[:-1]])
-    return PPoly(coef, times, extrapolate=True)(np.clip(t, times[0], times[-1]))
+    # evaluated as scipy.interpolate.PPoly(coef, times) does, operation for operation (the same values, bit for
+    # bit, tests/motion/test_drive_ease.py): importing scipy.interpolate costs more than a whole reconstruction
+    x = np.clip(t, times[0], times[-1])
+    k = np.clip(np.searchsorted(times, x, side="right") - 1, 0, len(times) - 2)
+    s = x - times[k]
+    a, b, m, v = coef[:, k]
+    return (0.0 + v) + m * s + b * (s * s) + a * (s * s * s)
 
 
 def fit_ease(tracks: Any, *, directional: bool = False) -> tuple[float, ...]:
@@ -237,7 +241,6 @@ def drive_signal(triggers: Triggers, t: ArrayLike, drive: str = "staircase", lea
     interpolant through the triggers; ``"ease"``: the eased interpolant of ``ease`` (:func:`ease_interpolant`;
     required for it, refused for the others). Before the first trigger and after the last, the end values hold.
     """
-    from snnctl.motion.baselines import linear, pchip
     from snnctl.motion.triggers import target_staircase
 
     drive, lead = check_drive(drive, lead)
@@ -247,4 +250,6 @@ def drive_signal(triggers: Triggers, t: ArrayLike, drive: str = "staircase", lea
         return target_staircase(triggers, t)
     if drive == "ease":
         return ease_interpolant(triggers, t, ease)
+    from snnctl.motion.baselines import linear, pchip
+
     return pchip(triggers, t) if drive == "pchip" else linear(triggers, t)

@@ -30,7 +30,6 @@ from typing import TYPE_CHECKING
 from snnctl._types import StrPath
 from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError
 from snnctl.motion.bvh import read_bvh
-from snnctl.motion.deepmimic import read_deepmimic
 from snnctl.motion.table import read_table
 
 if TYPE_CHECKING:
@@ -100,6 +99,8 @@ def load_motion(path: StrPath, *, format: str | None = None, units: str | None =
         from snnctl.motion.gltf import read_gltf
 
         return read_gltf(path, name=name)
+    from snnctl.motion.deepmimic import read_deepmimic  # scipy.spatial: only for the formats that need it
+
     return read_deepmimic(path, name=name, strict=strict)
 
 

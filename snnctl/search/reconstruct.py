@@ -31,7 +31,6 @@ from snnctl.motion.baselines import BASELINES, INBETWEENERS
 from snnctl.motion.clean import still_dofs
 from snnctl.motion.drive import drive_signal
 from snnctl.motion.error import SEARCH_ERROR
-from snnctl.motion.kinematics import position_error, rotation_error_deg
 from snnctl.motion.realism import MEASURES, dof_measures, smoothing_for_fps, velocity
 from snnctl.network import word_to_graph
 from snnctl.search.task import make_task
@@ -225,6 +224,8 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
         return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": rows, "skipped": skipped,
                      "uncontrolled": uncontrolled, "summary": brief}
     summary = dict(summarize(rows), own_motion=own)
+    from snnctl.motion.kinematics import position_error, rotation_error_deg  # scipy.spatial: for the report
+
     rot = rotation_error_deg(motion, rec)
     driven = {task.dof.rsplit(".", 1)[0] for task in tasks}
     joints = {j: {"rotation_error_deg": e} for j, e in rot.items() if j in driven}
