@@ -50,8 +50,9 @@ os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(os.environ.get("XDG_CACHE_
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
-if not numba.config.CACHE_DIR:  # numba was imported before this module, and read the environment without it
-    numba.config.reload_config()  # else the loop's cache would go beside this file (and compile again)
+_numba_config: Any = numba.config  # untyped: numba ships no annotations
+if not _numba_config.CACHE_DIR:  # numba was imported before this module, and read the environment without it
+    _numba_config.reload_config()  # else the loop's cache would go beside this file (and compile again)
 
 __all__ = ["simulate_compiled", "simulate_pruned", "ensure_compiled", "is_compiled"]
 
