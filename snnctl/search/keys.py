@@ -60,12 +60,14 @@ def keys_path(motion_path: StrPath) -> Path:
 
 
 def reconstruction_keys(report: dict[str, Any]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Each reconstructed DOF's trigger points from a :func:`~snnctl.search.reconstruct` report (its tracks).
+    """Each reconstructed DOF's trigger points from a :func:`~snnctl.search.reconstruct` report (its tracks, or
+    without the report's work its ``"triggers"``).
 
     Returns DOF → ``(times, values)``: seconds from the motion's first frame, radians.
     """
-    return {d: (np.asarray(tr["triggers"].times, float), np.asarray(tr["triggers"].values, float))
-            for d, tr in report["tracks"].items()}
+    triggers = ({d: tr["triggers"] for d, tr in report["tracks"].items()} if "tracks" in report
+                else report["triggers"])
+    return {d: (np.asarray(tr.times, float), np.asarray(tr.values, float)) for d, tr in triggers.items()}
 
 
 def keys_data(keys: dict[str, tuple[Any, Any]], *, motion: str, controllers: str, fps: float) -> dict[str, Any]:
