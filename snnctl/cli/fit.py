@@ -25,7 +25,13 @@ from snnctl.cli._common import (
     print_json,
     seed_arg,
 )
-from snnctl.cli.motion import load_motion_file, motion_input_paths, printable_name
+from snnctl.cli.motion import (
+    add_length_unit_option,
+    check_length_unit,
+    load_motion_file,
+    motion_input_paths,
+    printable_name,
+)
 from snnctl.errors import InputFileNotFoundError, OutputFileError, SearchError
 from snnctl.limits import cpu_count
 
@@ -152,6 +158,7 @@ def register(sub: Any) -> None:
     r.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     _trigger_args(r)
     r.add_argument("--json", action="store_true", help="print the report numbers as JSON")
+    add_length_unit_option(r)
     r.set_defaults(func=_reconstruct)
 
     d = sub.add_parser("demo", help="the main job: fit the bundled walk, reconstruct it and a variant",
@@ -310,6 +317,7 @@ def _reconstruct(args):
     inputs = [check_input_file(args.controllers, "controller file"), *motion_input_paths([args.motion])]
     check_output(args.output, inputs=inputs)
     check_motion_output(args.output)
+    check_length_unit(args, args.output)
     if args.report:
         if Path(args.report).exists() and not Path(args.report).is_dir():
             raise OutputFileError(f"{args.report}: is not a folder; --report names a folder to write the report in")
@@ -322,7 +330,7 @@ def _reconstruct(args):
     motion = printable_name(_motion(args))
     cs = replace(cs, motion=path_text(cs.motion))  # the report is text: a name from a non-UTF-8 file name as \xNN
     rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers)
-    save_motion(rec, args.output)
+    save_motion(rec, args.output, length_unit=args.length_unit)
     if args.report:
         write_report(report, args.report)
     if args.json:

@@ -17,7 +17,38 @@ from snnctl._io import check_input_file, check_output, path_text, save_figure
 from snnctl.cli._common import command_help, load_motion_arg, print_json
 from snnctl.errors import InputFileNotFoundError, MotionFormatError
 
-__all__ = ["register", "load_motion_file", "printable_name", "motion_input_paths"]
+__all__ = ["register", "load_motion_file", "printable_name", "motion_input_paths", "add_length_unit_option",
+           "check_length_unit"]
+
+#: ``--length-unit``'s help, shared by the commands that write motion files.
+LENGTH_UNIT_HELP = ("for glTF output (which is metres): the input's length unit, m, cm, mm, inch, cmu (CMU's ASF "
+                    "unit, 1/0.45 inch) or metres per file unit (default: the format's unit, DeepMimic's and glTF's "
+                    "metres; for BVH and CSV the one that makes the skeleton nearest a human's 1.7 m: cmu for the "
+                    "CMU clips). BVH output keeps the input's units")
+
+
+def _length_unit_arg(text: str) -> str:
+    from snnctl.motion.units import parse_length_unit
+
+    try:
+        parse_length_unit(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text.strip()
+
+
+def add_length_unit_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--length-unit`` (the input's length unit, for glTF output) to a command that writes a motion."""
+    parser.add_argument("--length-unit", type=_length_unit_arg, metavar="UNIT", help=LENGTH_UNIT_HELP)
+
+
+def check_length_unit(args: argparse.Namespace, output: str) -> None:
+    """Refuse ``--length-unit`` with a ``.bvh`` output before any work: BVH keeps the input's units."""
+    from snnctl.errors import ParameterError
+
+    if args.length_unit is not None and Path(output).suffix.lower() == ".bvh":
+        raise ParameterError(f"--length-unit {args.length_unit}: applies to glTF output (.glb, .gltf), which is "
+                             f"in metres; {output} is BVH, which keeps the input's units")
 
 
 def load_motion_file(file: str, units: str | None = None, strict: bool = False) -> Any:
@@ -135,9 +166,17 @@ def _convert(args):
 
     check_output(args.output, inputs=motion_input_paths([args.input]))
     check_motion_output(args.output)
+    check_length_unit(args, args.output)
     m = _load(args.input, args.units, args.strict)
-    save_motion(m, args.output)
-    print(f"{args.output}: {m.n_frames} frames, {m.n_dofs} DOFs")
+    save_motion(m, args.output, length_unit=args.length_unit)
+    note = ""
+    if Path(args.output).suffix.lower() != ".bvh":
+        from snnctl.motion.units import length_unit
+
+        unit = length_unit(m, args.length_unit)
+        if unit.metres != 1.0:
+            note = f"; lengths × {unit.metres:.6g} to metres ({unit.reason})"
+    print(f"{args.output}: {m.n_frames} frames, {m.n_dofs} DOFs{note}")
     return 0
 
 
@@ -192,12 +231,15 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                           **command_help(
         "Convert the motion IN (.bvh, .glb/.gltf, DeepMimic .txt/.json, .csv with --units, or a bundled clip\n"
         "name) to OUT: a BVH file (.bvh) or glTF 2.0 (.glb/.gltf, a skinned skeleton with its animation), which\n"
-        "Blender, three.js and any BVH viewer open.",
+        "Blender, three.js and any BVH viewer open. glTF is written in metres (see --length-unit); BVH keeps\n"
+        "the input's units.",
         "snnctl motion convert walk walk.bvh                   # a bundled clip",
         "snnctl motion convert humanoid3d_run.txt run.glb     # DeepMimic -> glTF",
-        "snnctl motion convert angles.csv angles.bvh --units deg"))
+        "snnctl motion convert angles.csv angles.bvh --units deg",
+        "snnctl motion convert mocap.bvh mocap.glb --length-unit cm   # a BVH in centimetres"))
     conv.add_argument("input", metavar="IN", help="motion to read: a file or a bundled clip name")
     conv.add_argument("output", metavar="OUT", help="file to write (.bvh, .glb or .gltf)")
     conv.add_argument("--units", **units)
+    add_length_unit_option(conv)
     conv.add_argument("--strict", **strict)
     conv.set_defaults(func=_convert)

@@ -14,6 +14,7 @@ from snnctl.cli._common import (
     positive_float_arg,
     print_json,
 )
+from snnctl.cli.motion import add_length_unit_option, check_length_unit
 from snnctl.errors import OutputFileError
 from snnctl.limits import check_duration, check_fps
 
@@ -43,6 +44,7 @@ def register(sub: Any) -> None:
     p.add_argument("--backend", default="reference", help=BACKENDS_HELP)
     p.add_argument("--report", help="folder for report.json, report.md and synthesis.png")
     p.add_argument("--json", action="store_true", help="print the report numbers as JSON")
+    add_length_unit_option(p)
     p.set_defaults(func=_run)
 
 
@@ -60,6 +62,7 @@ def _run(args: Any) -> int:
     inputs = [args.controllers, args.keyframes] + ([args.skeleton] if args.skeleton else [])
     check_output(args.output, inputs=inputs)
     check_motion_output(args.output)
+    check_length_unit(args, args.output)
     if args.report:
         if Path(args.report).is_file():
             raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")
@@ -69,7 +72,7 @@ def _run(args: Any) -> int:
     skeleton = load_motion_arg(args.skeleton or cs.motion)
     motion, report = synthesize(cs, keys, skeleton, duration=args.duration, fps=args.fps, backend=args.backend,
                                 name=Path(args.output).stem)
-    save_motion(motion, args.output)
+    save_motion(motion, args.output, length_unit=args.length_unit)
     if args.report:
         write_synthesis_report(report, args.report)
     if args.json:

@@ -10,6 +10,10 @@ line numbers; ``bvh`` 0.3 (2017) is unmaintained and has no writer. BVH is a sma
 format, and owning the parser gives :class:`~snnctl.errors.MotionFormatError`
 with file and line for every defect.
 
+**Units.** BVH does not say its length unit; offsets and positions are kept in the file's own unit
+(``Motion.length_unit_m`` is ``None``) and written back in it: BVH output keeps its input's units. glTF output
+is converted to metres (:mod:`snnctl.motion.units` chooses the unit).
+
 What is supported: one ``ROOT``; any number of joints; any number and order of
 rotation channels per joint (the order is the joint's intrinsic Euler order);
 position channels on the root (kept as ``Motion.root_positions``) and on other

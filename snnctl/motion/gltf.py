@@ -1,6 +1,12 @@
 """Read and write glTF 2.0 (``.glb`` binary, ``.gltf`` JSON with embedded buffer): a skinned skeleton and one
 animation (written through :mod:`pygltflib`).
 
+**Units.** glTF is metres: the writer converts the skeleton's offsets and positions from the file's unit by
+:func:`snnctl.motion.units.length_unit` (the format's unit where it has one, DeepMimic's metres; for BVH and CSV,
+which do not say, the known unit that makes the skeleton nearest a human's height, CMU's ASF unit of 1/0.45 inch
+for the CMU clips); ``length_unit=`` overrides it. So Blender and three.js show a figure of human size. The
+reader gives metres (``length_unit_m`` 1.0).
+
 **Writing.** Every joint (end sites included) is a node with its offset as translation; the skin lists them
 all, with inverse bind matrices of the rest pose; a marker mesh (one small triangle per joint, bound to it)
 carries the skin so that viewers (three.js's ``GLTFLoader``, Blender) build a ``SkinnedMesh``. The
@@ -68,16 +74,36 @@ from snnctl.limits import (
 from snnctl.motion.deepmimic import choose_euler_order
 from snnctl.motion.kinematics import local_rotations
 from snnctl.motion.model import POSITION_CHANNELS, ROTATION_CHANNELS, Joint, Motion, Skeleton, unwrap_columns
+from snnctl.motion.units import to_metres
 
 __all__ = ["read_gltf", "write_gltf", "gltf_bytes"]
 
 _FLOAT, _USHORT = 5126, 5123
 
 
-def gltf_bytes(motion: Motion, *, binary: bool = True) -> bytes:
-    """The ``.glb`` (``binary=True``) or ``.gltf`` (JSON, buffer embedded as a data URI) bytes of ``motion``."""
+def gltf_bytes(motion: Motion, *, binary: bool = True, length_unit: str | float | None = None) -> bytes:
+    """The ``.glb`` (``binary=True``) or ``.gltf`` (JSON, buffer embedded as a data URI) bytes of ``motion``, in
+    metres.
+
+    Parameters
+    ----------
+    motion : Motion
+        The clip; one root joint.
+    binary : bool
+        ``.glb`` bytes (True) or ``.gltf`` JSON (False).
+    length_unit : str or float, optional
+        The file unit of ``motion``'s lengths: a name of :data:`snnctl.motion.units.LENGTH_UNITS` or metres per
+        unit; by default the format's unit or the one :func:`snnctl.motion.units.length_unit` chooses.
+
+    Examples
+    --------
+    >>> from snnctl.motion import load_bundled
+    >>> gltf_bytes(load_bundled("run"))[:4]
+    b'glTF'
+    """
     import pygltflib as g
 
+    motion = to_metres(motion, length_unit)
     sk = motion.skeleton
     if len(sk.roots) != 1:
         raise MotionError(f"motion {motion.name!r}: glTF output needs one root joint, the skeleton has "
@@ -170,12 +196,25 @@ def gltf_bytes(motion: Motion, *, binary: bool = True) -> bytes:
     return doc.gltf_to_json().encode("utf-8")
 
 
-def write_gltf(motion: Motion, path: StrPath) -> None:
-    """Write ``motion`` as ``.glb`` or ``.gltf`` (by the extension), atomically."""
+def write_gltf(motion: Motion, path: StrPath, *, length_unit: str | float | None = None) -> None:
+    """Write ``motion`` as ``.glb`` or ``.gltf`` (by the extension), in metres, atomically.
+
+    ``length_unit`` is the file unit of ``motion``'s lengths, as for :func:`gltf_bytes`.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> import numpy as np
+    >>> from snnctl.motion import load_bundled
+    >>> path = os.path.join(tempfile.mkdtemp(), "cmu.glb")
+    >>> write_gltf(load_bundled("cmu_01_01"), path)  # CMU's ASF unit, converted to metres
+    >>> round(float(np.ptp(read_gltf(path).skeleton.rest_pose()[:, 1])), 2)
+    1.45
+    """
     suffix = Path(path).suffix.lower()
     if suffix not in (".glb", ".gltf"):
         raise MotionFormatError(f"{path}: a glTF file must be named .glb or .gltf")
-    atomic_write_bytes(path, gltf_bytes(motion, binary=suffix == ".glb"))
+    atomic_write_bytes(path, gltf_bytes(motion, binary=suffix == ".glb", length_unit=length_unit))
 
 
 def _err(source, msg):

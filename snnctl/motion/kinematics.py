@@ -63,7 +63,8 @@ def local_rotations(motion: Motion) -> dict:
 def forward_kinematics(motion: Motion) -> np.ndarray:
     """World positions of every joint (end sites included) per frame, shape ``(n_frames, n_joints, 3)``.
 
-    Lengths are in the file's unit (metres for DeepMimic, CMU's inches × 0.45 for CMU BVH).
+    Lengths are in the file's unit: metres for DeepMimic and glTF, CMU's ASF unit (1/0.45 inch) for the CMU BVH
+    clips; :func:`snnctl.motion.units.to_metres` converts a motion to metres.
     """
     sk = motion.skeleton
     n = motion.n_frames

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from snnctl._types import StrPath
-from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError
+from snnctl.errors import InputFileNotFoundError, MotionError, MotionFormatError, ParameterError
 from snnctl.motion.bvh import read_bvh
 from snnctl.motion.deepmimic import read_deepmimic
 from snnctl.motion.table import read_table
@@ -103,15 +103,23 @@ def load_motion(path: StrPath, *, format: str | None = None, units: str | None =
     return read_deepmimic(path, name=name, strict=strict)
 
 
-def save_motion(motion: Motion, path: StrPath) -> None:
-    """Write ``motion`` as BVH (``.bvh``) or glTF 2.0 (``.glb``, ``.gltf``), chosen by the extension, atomically."""
+def save_motion(motion: Motion, path: StrPath, *, length_unit: str | float | None = None) -> None:
+    """Write ``motion`` as BVH (``.bvh``) or glTF 2.0 (``.glb``, ``.gltf``), chosen by the extension, atomically.
+
+    BVH keeps the motion's own length unit; glTF is written in metres, converted from ``length_unit`` (see
+    :func:`snnctl.motion.units.length_unit`, which chooses it when it is not given). ``length_unit`` with a
+    ``.bvh`` path is refused, since it would change nothing.
+    """
     if check_motion_output(path) == ".bvh":
+        if length_unit is not None:
+            raise ParameterError(f"{path}: a length unit only applies to glTF output (.glb, .gltf), which is in "
+                                 "metres; BVH output keeps the input's units")
         from snnctl.motion.bvh import write_bvh
 
         return write_bvh(motion, path)
     from snnctl.motion.gltf import write_gltf
 
-    return write_gltf(motion, path)
+    return write_gltf(motion, path, length_unit=length_unit)
 
 
 def check_motion_output(path: StrPath) -> str:

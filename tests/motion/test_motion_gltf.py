@@ -1,10 +1,11 @@
-"""glTF 2.0 in and out: round trips, the command line, clean errors, FBX's hint, and three.js's GLTFLoader in
-headless Chromium."""
+"""glTF 2.0 in and out: round trips, the command line, clean errors, FBX's hint, and the figure that three.js's
+GLTFLoader (headless Chromium) and Blender's glTF importer (bpy) build from our files, in metres."""
 
 import functools
 import http.server
 import json
 import shutil
+import subprocess
 import threading
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from snnctl.errors import MotionFormatError
 from snnctl.motion import load_bundled, load_motion
 from snnctl.motion.gltf import read_gltf, write_gltf
 from snnctl.motion.kinematics import forward_kinematics, position_error, rotation_error_deg
+from snnctl.motion.units import to_metres
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -23,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize("name", ["walk", "run", "cmu_01_01"])
 @pytest.mark.parametrize("ext", [".glb", ".gltf"])
 def test_round_trip(tmp_path, name, ext):
-    m = load_bundled(name)
+    m = to_metres(load_bundled(name))  # glTF is metres: CMU's lengths are converted, DeepMimic's kept
     path = tmp_path / f"{name}{ext}"
     write_gltf(m, path)
     back = load_motion(path)
@@ -89,22 +91,28 @@ import { GLTFLoader } from "three/addons/loaders/GLTFLoader.js";
 new GLTFLoader().load("/clip.glb", (gltf) => {
   const skinned = [];
   gltf.scene.traverse((o) => { if (o.isSkinnedMesh) skinned.push(o); });
+  const bones = skinned.length ? skinned[0].skeleton.bones : [];
+  const positions = () => {
+    gltf.scene.updateMatrixWorld(true);
+    const out = {};
+    for (const b of bones) { const v = new THREE.Vector3(); b.getWorldPosition(v); out[b.name] = v.toArray(); }
+    return out;
+  };
+  const rest = positions();  // the bind pose, before the animation moves anything
   const clip = gltf.animations[0];
   const mixer = new THREE.AnimationMixer(gltf.scene);
   mixer.clipAction(clip).play();
   mixer.setTime(0.5);
-  gltf.scene.updateMatrixWorld(true);
-  const bones = skinned.length ? skinned[0].skeleton.bones : [];
-  const world = {};
-  for (const b of bones) { const v = new THREE.Vector3(); b.getWorldPosition(v); world[b.name] = v.toArray(); }
   window.result = {skinned: skinned.length, bones: bones.map((b) => b.name), tracks: clip.tracks.length,
-                   duration: clip.duration, world};
+                   duration: clip.duration, rest, world: positions()};
 }, undefined, (e) => { window.result = {error: String(e)}; });
 </script></body></html>
 """
 
 
-def test_threejs_gltfloader_opens_our_glb(tmp_path):
+def _threejs_load(tmp_path, motion):
+    """What three.js's GLTFLoader makes of ``write_gltf(motion)`` in headless Chromium: its skinned meshes, bones,
+    tracks, the bones' world positions in the bind pose (``rest``) and at t = 0.5 s (``world``)."""
     chromium = Path("/usr/bin/chromium")
     if not chromium.exists():
         pytest.skip("!!! BROWSER TEST SKIPPED: /usr/bin/chromium is missing (apt-get install chromium) !!!")
@@ -117,8 +125,7 @@ def test_threejs_gltfloader_opens_our_glb(tmp_path):
     (site / "index.html").write_text(PAGE)
     shutil.copytree(three / "build", site / "three" / "build")
     shutil.copytree(three / "examples" / "jsm", site / "three" / "examples" / "jsm")
-    m = load_bundled("walk")
-    write_gltf(m, site / "clip.glb")
+    write_gltf(motion, site / "clip.glb")
 
     class Quiet(http.server.SimpleHTTPRequestHandler):
         def log_message(self, *args):
@@ -138,6 +145,12 @@ def test_threejs_gltfloader_opens_our_glb(tmp_path):
     finally:
         httpd.shutdown()
     assert "error" not in result, result
+    return result
+
+
+def test_threejs_gltfloader_opens_our_glb(tmp_path):
+    m = load_bundled("walk")
+    result = _threejs_load(tmp_path, m)
     assert result["skinned"] == 1
     assert sorted(result["bones"]) == sorted(m.skeleton.names)
     assert result["duration"] == pytest.approx(m.duration, abs=1e-4)
@@ -147,3 +160,85 @@ def test_threejs_gltfloader_opens_our_glb(tmp_path):
     fk = forward_kinematics(m)[k]
     for i, j in enumerate(m.skeleton.joints):
         np.testing.assert_allclose(result["world"][j.name], fk[i], atol=1e-4)
+
+
+def _height(points):
+    """The vertical extent of a set of points: y in glTF and three.js."""
+    points = np.array(list(points))
+    return float(np.ptp(points[:, 1]))
+
+
+def test_threejs_shows_cmu_at_human_height(tmp_path):
+    """CMU's BVH is in CMU's ASF unit (1/0.45 inch); three.js must get metres, the figure a person's size."""
+    m = load_bundled("cmu_01_01")
+    result = _threejs_load(tmp_path, m)
+    metres = to_metres(m)
+    rest = _height(result["rest"].values())
+    # its joints, toe joint to head end site, span 1.448 m standing in the bind pose: a person of about 1.6 m
+    # (the head above its end site and the sole below the toe joint are not joints); in CMU's raw unit 25.6
+    assert rest == pytest.approx(float(np.ptp(metres.skeleton.rest_pose()[:, 1])), abs=1e-4)
+    assert 1.4 < rest < 2.0, rest
+    k = int(np.argmin(np.abs(m.times - m.times[0] - 0.5)))
+    fk = forward_kinematics(metres)[k]
+    for i, j in enumerate(m.skeleton.joints):
+        np.testing.assert_allclose(result["world"][j.name], fk[i], atol=1e-4)
+    assert 1.2 < _height(result["world"].values()) < 2.0
+
+
+BLENDER_GLTF = r"""
+import json, sys
+import bpy
+out = {}
+for path in sys.argv[1:]:
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    bpy.ops.import_scene.gltf(filepath=path)
+    arm = next(o for o in bpy.data.objects if o.type == "ARMATURE")
+    scene = bpy.context.scene
+    start, end = (int(round(f)) for f in arm.animation_data.action.frame_range)
+
+    def extent():
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        ev = arm.evaluated_get(depsgraph)
+        heads = [list(ev.matrix_world @ b.head) for b in ev.pose.bones]
+        tails = [list(ev.matrix_world @ b.tail) for b in ev.pose.bones]
+        return {"heads": heads, "tails": tails}
+
+    frames = {}
+    for f in range(start, end + 1, max(1, (end - start) // 8)):
+        scene.frame_set(f)
+        frames[f] = extent()
+    arm.data.pose_position = "REST"
+    out[path] = {"rest": extent(), "frames": frames}
+print("RESULT" + json.dumps(out))
+"""
+
+
+@pytest.mark.slow
+def test_blender_imports_cmu_at_human_height(tmp_path, bpy_python):
+    """Blender's glTF importer (bpy) shows the CMU clip as a figure of a person's height (z up in Blender)."""
+    m = load_bundled("cmu_01_01")
+    path = tmp_path / "cmu.glb"
+    assert main(["motion", "convert", "cmu_01_01", str(path)]) == 0
+    script = tmp_path / "measure.py"
+    script.write_text(BLENDER_GLTF)
+    run = subprocess.run([bpy_python, str(script), str(path)], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    line = next(x for x in run.stdout.splitlines() if x.startswith("RESULT"))
+    r = json.loads(line[len("RESULT"):])[str(path)]
+
+    def z_extent(points):
+        return float(np.ptp(np.array(points)[:, 2]))
+
+    # the bones' heads are the joints: 1.448 m from the toe joint to the head end site, as snnctl's own
+    # kinematics in metres; the armature as drawn (heads and tails: Blender gives each end bone a tail, the head's
+    # reaching above its end site) stands 1.92 m in Blender 4.5
+    joints = float(np.ptp(to_metres(m).skeleton.rest_pose()[:, 1]))
+    assert z_extent(r["rest"]["heads"]) == pytest.approx(joints, abs=1e-3)
+    assert 1.5 < z_extent(r["rest"]["heads"] + r["rest"]["tails"]) < 2.0
+    drawn = [z_extent(f["heads"] + f["tails"]) for f in r["frames"].values()]
+    assert len(drawn) >= 8 and 1.5 < float(np.median(drawn)) < 2.0, drawn
+    assert all(1.2 < z_extent(f["heads"]) < 2.0 for f in r["frames"].values())
+
+
+def test_blender_gltf_script_is_python():
+    compile(BLENDER_GLTF, "measure.py", "exec")
