@@ -29,7 +29,7 @@ import numpy as np
 from snnctl._rng import make_rng
 from snnctl.errors import GraphError
 from snnctl.lang.genome import genome_reason, word_to_genome
-from snnctl.lang.parse import MAX_POOL
+from snnctl.lang.parse import MAX_POOL, parse_word
 from snnctl.lang.word import Bus, FbPath, FfPath, Syn, Word, format_word
 from snnctl.limits import MAX_NEURONS, MAX_SYNAPSES, check_limit
 
@@ -64,8 +64,7 @@ def _check_seed(seed: Any) -> None:
 def _check_word(word: Any) -> None:
     """Refuse what the parser never makes: a word built by hand with a bus the grammar does not allow."""
     if not isinstance(word, Word):
-        hint = " (parse its text with snnctl.lang.parse_word)" if isinstance(word, str) else ""
-        raise GraphError(f"word is a {type(word).__name__}: allowed a snnctl.lang.Word{hint}")
+        raise GraphError(f"word is a {type(word).__name__}: allowed a snnctl.lang.Word or a word's text")
     for bus, sign in ((word.plus, "+"), (word.minus, "-")):
         where = f"word: bus {'plus' if sign == '+' else 'minus'}"
         if not isinstance(bus, Bus) or bus.sign != sign:
@@ -80,15 +79,17 @@ def _check_word(word: Any) -> None:
             raise GraphError(f"{where}: pool is {bus.pool!r}: allowed a whole number of MN from 1 to {MAX_POOL}")
 
 
-def word_to_graph(word: Word, *, seed: int | np.random.Generator = 0, gain: float = 1.0, speed: float = 1.0,
+def word_to_graph(word: Word | str, *, seed: int | np.random.Generator = 0, gain: float = 1.0, speed: float = 1.0,
                   scale: float = 1.0) -> nx.DiGraph:
-    """Compile a :class:`~snnctl.lang.word.Word` into its network graph.
+    """Compile a :class:`~snnctl.lang.word.Word`, or a word's text, into its network graph.
 
     Parameters
     ----------
-    word : Word
-        A parsed word (:func:`snnctl.lang.parse_word`); one built by hand is checked for what the grammar
-        allows (two buses ``+`` and ``-``, each with one or more ff paths and a pool of 1 to ``MAX_POOL`` MN).
+    word : Word or str
+        A parsed word (:func:`snnctl.lang.parse_word`) or its text, parsed here (a text the grammar does not
+        accept raises :class:`~snnctl.errors.WordSyntaxError` with its line and column); a word built by hand
+        is checked for what the grammar allows (two buses ``+`` and ``-``, each with one or more ff paths and a
+        pool of 1 to ``MAX_POOL`` MN).
     seed : int or numpy.random.Generator
         Seed of the motor weights W ~ U(0, 1): a whole number from 0 to :data:`MAX_SEED`.
     gain : float
@@ -106,9 +107,19 @@ def word_to_graph(word: Word, *, seed: int | np.random.Generator = 0, gain: floa
 
     Raises
     ------
+    WordSyntaxError
+        For a text that is not a word.
     GraphError
         For a word, seed or gene the graph cannot be built from, naming it and what is allowed.
+
+    Examples
+    --------
+    >>> G = word_to_graph("net theta_d -> theta { bus + { ff eN => syn MN[3] } bus - { ff eN => syn MN[3] } }")
+    >>> count_by_kind(G)["neurons"]
+    {'eN': 2, 'MN': 6}
     """
+    if isinstance(word, str):
+        word = parse_word(word)
     _check_word(word)
     _check_seed(seed)
     check_word_size(word)

@@ -102,3 +102,25 @@ def test_word_size_counts_what_word_to_graph_builds():
     for w in words:
         c = count_by_kind(word_to_graph(w))
         assert word_size(w) == (sum(c["neurons"].values()), sum(c["synapses"].values()))
+
+
+@pytest.mark.parametrize("word", [genome_to_word(PAPER_GENOMES["B2"])] + sample_words(3, seed=4, p_extend=0.4))
+def test_word_text_gives_the_graph_of_the_parsed_word(word):
+    import snnctl
+    from snnctl.lang import format_word
+
+    for layout in ("block", "line"):
+        text = format_word(word, layout=layout)
+        G = snnctl.word_to_graph(text, seed=7, gain=1.5)
+        assert graph_to_json(G) == graph_to_json(word_to_graph(parse_word(text), seed=7, gain=1.5))
+        assert G.graph["word"] == word_to_graph(word).graph["word"]
+
+
+def test_bad_word_text_is_snnctls_parse_error():
+    from snnctl.errors import WordSyntaxError
+
+    with pytest.raises(WordSyntaxError) as exc:
+        word_to_graph("net theta_d -> theta {\n    bus + { ff eN => syn MN[3] }\n    bus * {")
+    assert (exc.value.line, exc.value.source) == (3, "<string>") and "^" in exc.value.context
+    with pytest.raises(GraphError, match="word is a int: allowed a snnctl.lang.Word or a word's text"):
+        word_to_graph(42)  # type: ignore[arg-type]
