@@ -44,7 +44,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from snnctl.errors import ExportError
+from snnctl.errors import ExportError, SimulationInputError
 from snnctl.sim.params import DEFAULT_PARAMS, Params
 
 __all__ = ["brian2_script", "backend_source"]
@@ -191,6 +191,37 @@ if __name__ == "__main__":
 '''
 
 
+def _finite(value: Any, what: str) -> list[float]:
+    """``value`` as a non-empty list of finite floats, or :class:`SimulationInputError` naming ``what``."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise SimulationInputError(f"{what}: expected a sequence of numbers, got {type(value).__name__}") from None
+    if a.ndim != 1 or a.size == 0:
+        raise SimulationInputError(f"{what}: expected a non-empty 1-D sequence of numbers, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise SimulationInputError(f"{what}: value {int(np.argmax(~np.isfinite(a)))} is not finite")
+    return [float(x) for x in a]
+
+
+def _drive_inputs(trigger_times: Any, trigger_values: Any, drive: Any,
+                  theta0: Any) -> tuple[list[float], list[float], list[float] | None]:
+    """The script's trigger times and values (empty when only ``drive`` is given) and drive samples, checked."""
+    if (trigger_times is None) != (trigger_values is None):
+        raise SimulationInputError("brian2_script: give trigger_times and trigger_values together (or neither, "
+                                   "with drive=, a θd array)")
+    if trigger_times is None and drive is None:
+        raise SimulationInputError("brian2_script: give the script's drive: drive= (a θd array, radians, one per "
+                                   "step of dt) or trigger_times= and trigger_values= (its staircase)")
+    times = [] if trigger_times is None else _finite(trigger_times, "trigger_times")
+    values = [] if trigger_values is None else _finite(trigger_values, "trigger_values")
+    if len(times) != len(values):
+        raise SimulationInputError(f"brian2_script: {len(times)} trigger_times but {len(values)} trigger_values")
+    if theta0 is not None:
+        _finite([theta0], "theta0")
+    return times, values, None if drive is None else _finite(drive, "drive")
+
+
 def _plain(value: Any) -> Any:
     """``value`` as plain Python (NumPy scalars and arrays to numbers and lists, tuples to lists), so that its
     ``repr()`` is a literal that needs nothing imported."""
@@ -210,9 +241,9 @@ def _docstring_text(text: str, fallback: str) -> str:
     return out if out.strip("._-") else fallback
 
 
-def brian2_script(graph: Any, *, params: Params = DEFAULT_PARAMS, trigger_times: Sequence[float],
-                  trigger_values: Sequence[float], theta0: float | None = None, meta: dict | None = None,
-                  drive: Any = None, filename: str = "script.py") -> str:
+def brian2_script(graph: Any, *, params: Params = DEFAULT_PARAMS, trigger_times: Sequence[float] | None = None,
+                  trigger_values: Sequence[float] | None = None, theta0: float | None = None,
+                  meta: dict | None = None, drive: Any = None, filename: str = "script.py") -> str:
     """The text of a standalone Brian2 script simulating one controller.
 
     Parameters
@@ -221,26 +252,41 @@ def brian2_script(graph: Any, *, params: Params = DEFAULT_PARAMS, trigger_times:
         The controller's network graph (:func:`snnctl.network.word_to_graph`).
     params : Params
         The model parameters.
-    trigger_times, trigger_values : sequence of float
-        The controller's trigger points (s, radians): the script's default drive is their staircase.
+    trigger_times, trigger_values : sequence of float, optional
+        The controller's trigger points (s, radians): the script's default drive is their staircase. Needed
+        unless ``drive`` is given.
     theta0 : float, optional
-        Initial joint angle of that drive (default: the first trigger value).
+        Initial joint angle of that drive (default: the first trigger value; with ``drive`` and no triggers, the
+        drive's first sample).
     meta : dict, optional
         What the script says about the controller (``dof``, ``word``, genes): its ``CONTROLLER``; the DOF is
         named in its title (through a whitelist of characters; the exact name is ``CONTROLLER["dof"]``).
     drive : sequence of float, optional
-        The default drive's samples (radians, one per step), embedded exactly; default: the staircase of the
-        triggers, computed by the script.
+        The default drive's samples: a plain θd input (radians, one per step of ``params.dt``), embedded
+        exactly; default: the staircase of the triggers, computed by the script.
     filename : str
         The script's file name, for the usage lines of its docstring (through the same whitelist).
 
     Raises
     ------
+    SimulationInputError
+        For neither triggers nor ``drive``, only one of ``trigger_times`` and ``trigger_values``, or values that
+        are not finite numbers.
     ExportError
         If the text would not compile (never expected: it is checked so that no such script is written).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from snnctl.network import genome_graph
+    >>> text = brian2_script(genome_graph([0, 0, 0, 0, 0, 1, 1]), drive=np.linspace(0.0, 0.5, 200))
+    >>> "DRIVE = np.array([0.0, " in text
+    True
     """
     from snnctl import __version__
     from snnctl.sim.reference import Batch, compile_batch
+
+    times, values, samples = _drive_inputs(trigger_times, trigger_values, drive, theta0)
 
     net = compile_batch([graph], params)
     local = list(net.local[0])
@@ -260,14 +306,11 @@ def brian2_script(graph: Any, *, params: Params = DEFAULT_PARAMS, trigger_times:
         shown = _docstring_text(meta["dof"], "(unnamed)")
         title = (f"Brian2 simulation of the snnctl controller of DOF {shown}"
                  + ("" if shown == meta["dof"] else ' (exact name: CONTROLLER["dof"])'))
-    times = [float(x) for x in trigger_times]
-    values = [float(x) for x in trigger_values]
     header = _HEADER.format(title=title, version=_docstring_text(__version__, "?"),
                             script=_docstring_text(filename, "script.py"), params=_plain(asdict(params)))
     footer = _FOOTER.format(meta=meta, neurons=neurons, fields="\n".join(fields), times=times, values=values,
-                            theta0=float(values[0] if theta0 is None else theta0),
-                            drive="None" if drive is None else
-                            f"np.array({[float(x) for x in drive]!r}, dtype=np.float64)")
+                            theta0=(float(theta0) if theta0 is not None else values[0] if values else None),
+                            drive="None" if samples is None else f"np.array({samples!r}, dtype=np.float64)")
     text = header + backend_source() + footer
     try:
         compile(text, _docstring_text(filename, "script.py"), "exec", dont_inherit=True)

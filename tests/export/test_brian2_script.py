@@ -88,3 +88,40 @@ def test_python_script_py_prints_snnctls_spikes(controller_file, tmp_path):
     ref = simulate(net, target[None, :200], theta0=theta0, engine="numpy")
     names = [net.node_ids[0][list(net.local[0]).index(i)] for i in range(len(net.kind))]
     assert printed == [(str(s), names[i]) for s, i in zip(*np.nonzero(ref["spikes"]))] and len(printed) > 50
+
+
+def test_a_plain_theta_d_needs_no_triggers(tmp_path):
+    """A θd array is the script's whole drive: no trigger arguments, and the script gives snnctl's spikes."""
+    from snnctl.export.brian2_script import brian2_script
+    from snnctl.network import genome_graph
+    from snnctl.sim.params import DEFAULT_PARAMS
+
+    graph = genome_graph([1, 0, 1, 1, 0, 15, 15])
+    theta_d = 0.6 * np.sin(np.linspace(0.0, 2 * np.pi, 250))
+    script = tmp_path / "plain.py"
+    script.write_text(brian2_script(graph, drive=theta_d, meta={"dof": "Knee.z"}))
+    runner = ("import runpy, sys; sys.modules['snnctl'] = None; sys.argv = sys.argv[1:]; "
+              "runpy.run_path(sys.argv[0], run_name='__main__')")
+    p = subprocess.run([sys.executable, "-c", runner, str(script), "-o", "out.npz"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    got = np.load(tmp_path / "out.npz")
+    ref = simulate(compile_batch([graph], DEFAULT_PARAMS), theta_d[None], engine="numpy")
+    assert got["spikes"].sum() > 20 and np.array_equal(got["spikes"], ref["spikes"])
+    assert np.array_equal(got["theta"], ref["theta"][0])
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({}, "give the script's drive: drive= .a θd array"),
+    ({"trigger_times": [0.0, 0.1]}, "give trigger_times and trigger_values together"),
+    ({"trigger_times": [0.0, 0.1], "trigger_values": [0.0]}, "2 trigger_times but 1 trigger_values"),
+    ({"drive": [0.0, float("nan")]}, "drive: value 1 is not finite"),
+    ({"drive": []}, "drive: expected a non-empty 1-D sequence"),
+])
+def test_brian2_script_refuses_a_missing_or_bad_drive(kwargs, message):
+    from snnctl.errors import SimulationInputError
+    from snnctl.export.brian2_script import brian2_script
+    from snnctl.network import genome_graph
+
+    with pytest.raises(SimulationInputError, match=message):
+        brian2_script(genome_graph([0, 0, 0, 0, 0, 1, 1]), **kwargs)
