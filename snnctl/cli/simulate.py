@@ -1,8 +1,10 @@
-"""``snnctl simulate``: run one controller word on a desired-angle input and plot θ(t)."""
+"""``snnctl simulate``: run one controller (a word file, or a fitted controller of a controller file) on a
+desired-angle input and plot θ(t)."""
 
 from __future__ import annotations
 
 import argparse
+import difflib
 from pathlib import Path
 
 import numpy as np
@@ -24,61 +26,121 @@ __all__ = ["register"]
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("simulate", help="simulate a word file on an input (step, ramp, sine or CSV)", **command_help(
-        "Simulate one controller word on a desired-angle input θd(t) and print the final angle, the ERR\n"
-        "against θd and the spike counts per population; with -o, plot θ(t), θd(t) and the spike raster\n"
-        "(the paper's Fig. 3 for a step).",
+    p = sub.add_parser("simulate", help="simulate a word file or a fitted controller on an input (step, ramp, sine, "
+                       "CSV or the controller's own keys)", **command_help(
+        "Simulate one controller on a desired-angle input θd(t) and print the final angle, the ERR against θd\n"
+        "and the spike counts per population; with -o, plot θ(t), θd(t) and the spike raster (the paper's\n"
+        "Fig. 3 for a step). The controller is a word file, or a fitted one: --controllers FILE --dof D (its\n"
+        "word, seed, genes and model), driven by default through its own trigger points (the fitted motion's\n"
+        "keys, as reconstruct drives it) or by --input.",
         "snnctl simulate examples/words/fig2_b3.snn --input step:0.5 -o step.png",
         "snnctl simulate examples/words/fig2_b2.snn --input sine:0.4:2 --duration 2 --backend brian2",
-        "snnctl simulate word.snn --input angles.csv --json     # a CSV of time,angle (s, rad)"))
-    p.add_argument("file", metavar="WORD_FILE", help="word file, or - for standard input")
-    p.add_argument("--input", default="step:0.5",
+        "snnctl simulate word.snn --input angles.csv --json     # a CSV of time,angle (s, rad)",
+        "snnctl simulate --controllers walk.json --dof RightKnee.z -o knee.png"))
+    p.add_argument("file", metavar="WORD_FILE", nargs="?", default=None,
+                   help="word file, or - for standard input (or give --controllers and --dof)")
+    p.add_argument("--controllers", metavar="FILE", default=None,
+                   help="controller file from 'snnctl fit': simulate its controller of --dof")
+    p.add_argument("--dof", default=None, help="the DOF whose fitted controller to simulate (with --controllers)")
+    p.add_argument("--input", default=None,
                    help="step:AMP[:T0], ramp:AMP[:T0[:T1]], sine:AMP:FREQ[:PHASE] or a CSV of time,angle "
-                        "(radians, seconds; default step:0.5)")
+                        "(radians, seconds; default step:0.5, or a fitted controller's own keys)")
     p.add_argument("--duration", type=positive_float_arg, default=None,
-                   help="seconds to simulate (default 1.0, or the CSV's length)")
+                   help="seconds to simulate (default 1.0, the CSV's length or the keys' span)")
     p.add_argument("--backend", default="reference", help=BACKENDS_HELP)
-    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the motor weights W (default 0)")
-    p.add_argument("--theta0", type=finite_float_arg, default=None, help="initial joint angle (default: the first θd)")
+    p.add_argument("--seed", type=seed_arg, default=None,
+                   help="seed of the motor weights W of a word file (default 0; a fitted controller has its own)")
+    p.add_argument("--theta0", type=finite_float_arg, default=None,
+                   help="initial joint angle (default: the first θd, or a fitted controller's first key)")
     p.add_argument("-o", "--output", default=None, help="PNG of θ(t), θd(t) and the spike raster")
     p.add_argument("--json", action="store_true", help="print the numbers as JSON")
     p.set_defaults(func=_run)
 
 
+def _fitted(args):
+    """The graph, the model parameters, the controller's own input and θ0 of ``--controllers FILE --dof D``."""
+    from snnctl.errors import ParameterError, UnknownDOFError
+    from snnctl.export import entry_graph, entry_target
+    from snnctl.search import load_controllers
+
+    if args.file is not None:
+        raise ParameterError(f"give a WORD_FILE ({args.file}) or --controllers, not both")
+    if args.seed is not None:
+        raise ParameterError("--seed: a fitted controller has its own seed; --seed is for a word file")
+    cs = load_controllers(check_input_file(args.controllers, "controller file"))
+    allowed = ", ".join(sorted(cs.entries))
+    if args.dof is None:
+        raise ParameterError(f"--controllers {args.controllers}: give --dof, one of its DOFs: {allowed}")
+    if args.dof not in cs.entries:
+        close = difflib.get_close_matches(args.dof, list(cs.entries), n=3, cutoff=0.8)
+        hint = f" (did you mean {', '.join(close)}?)" if close else ""
+        raise UnknownDOFError(f"--dof {args.dof!r}: {args.controllers} has no controller for it{hint}; its DOFs: "
+                              f"{allowed}")
+    entry = cs.entries[args.dof]
+    params = cs.model_params()
+    graph = entry_graph(entry)
+    if args.input is not None:
+        return graph, params, None, None
+    theta_d, theta0 = entry_target(entry, params.dt, args.duration)
+    return graph, params, theta_d, theta0
+
+
 def _run(args):
+    from snnctl.errors import ParameterError
     from snnctl.lang import parse_word
     from snnctl.network import word_to_graph
     from snnctl.sim import DEFAULT_PARAMS, simulate
     from snnctl.sim.inputs import input_from_spec, read_angle_csv
 
     spec = args.input
-    if args.file != "-":
-        check_input_file(args.file, "word file")
+    if args.controllers is None:
+        if args.file is None:
+            raise ParameterError("give a WORD_FILE (or - for standard input), or --controllers FILE --dof D")
+        if args.dof is not None:
+            raise ParameterError(f"--dof {args.dof}: only with --controllers FILE (a word file has one controller)")
+        spec = "step:0.5" if spec is None else spec
+        if args.file != "-":
+            check_input_file(args.file, "word file")
     is_csv = bool(spec) and Path(spec).exists() and check_input_file(spec, "CSV file").is_file()
     if args.output:
-        check_output(args.output, inputs=([] if args.file == "-" else [args.file]) + ([spec] if is_csv else []))
-    text, source = read_text_arg(args.file)
-    word = parse_word(text, source=source)
-    graph = word_to_graph(word, seed=args.seed)
-    dt = DEFAULT_PARAMS.dt
-    if args.duration is not None:  # refuse an over-long run before its input is allocated
+        inputs = [args.controllers] if args.controllers else [] if args.file == "-" else [args.file]
+        check_output(args.output, inputs=inputs + ([spec] if is_csv else []))
+    theta0 = args.theta0
+    if args.controllers is not None:
+        graph, params, own, own_theta0 = _fitted(args)
+        seed = graph.graph.get("seed")
+        if own is not None:
+            theta0 = own_theta0 if theta0 is None else theta0
+    else:
+        text, source = read_text_arg(args.file)
+        seed = 0 if args.seed is None else args.seed
+        graph, params, own = word_to_graph(parse_word(text, source=source), seed=seed), DEFAULT_PARAMS, None
+    dt = params.dt
+    if own is not None:
+        _check_size(graph, len(own))
+    elif args.duration is not None:  # refuse an over-long run before its input is allocated
         _check_size(graph, int(round(args.duration / dt)))
     with np.errstate(all="ignore"):  # a sine of 1e308 Hz is NaN, refused below, not a RuntimeWarning
-        if not is_csv:
+        if own is not None:
+            theta_d = own
+        elif not is_csv:
             theta_d = input_from_spec(spec, duration=1.0 if args.duration is None else args.duration, dt=dt)
         else:
             theta_d = read_angle_csv(spec, duration=args.duration, dt=dt)
-        _check_angles(theta_d, args.theta0)
-    res = simulate(graph, theta_d, backend=args.backend, theta0=args.theta0)
+        _check_angles(theta_d, theta0)
+    res = simulate(graph, theta_d, params=params, backend=args.backend, theta0=theta0)
     theta = res.theta[0]
     rng = float(np.ptp(theta_d)) or 1.0
     summary = {
         "word": graph.graph.get("word"), "genome": graph.graph.get("genome"), "backend": args.backend,
-        "input": spec, "seed": args.seed, "dt": dt, "n_steps": int(len(theta)),
+        "input": spec if own is None else "the controller's own keys", "seed": seed, "dt": dt,
+        "n_steps": int(len(theta)),
         "err": float(np.mean(np.abs(theta - theta_d)) / rng),
         "theta_final": float(theta[-1]), "theta_d_final": float(theta_d[-1]),
         "spike_counts": {k: int(len(v)) for k, v in (res.spikes or [{}])[0].items()},
     }
+    if args.controllers is not None:
+        summary = {"controllers": args.controllers, "dof": args.dof, **summary}
     if args.output:
         atomic_write_bytes(args.output, _plot(res, theta_d, summary))
         summary["output"] = args.output
@@ -88,7 +150,8 @@ def _run(args):
         summary["theta_d"] = theta_d.tolist()
         print_json(summary)
     else:
-        print(f"{args.backend}: {len(theta)} steps, ERR {summary['err']:.4f}, final θ {theta[-1]:.4f} rad "
+        print((f"{args.dof}: " if args.controllers else "")
+              + f"{args.backend}: {len(theta)} steps, ERR {summary['err']:.4f}, final θ {theta[-1]:.4f} rad "
               f"(θd {theta_d[-1]:.4f})" + (f"; wrote {args.output}" if args.output else ""))
     return 0
 
