@@ -1,4 +1,4 @@
-"""Build step for the studio's web assets; all metadata is in pyproject.toml.
+"""Build step for the studio's web assets and the user guides; all metadata is in pyproject.toml.
 
 A wheel carries the three.js files the studio serves (``VENDOR_FILES`` and
 ``LICENSE_FILES`` of ``snnctl/studio/assets.py``) in ``snnctl/studio/vendor/``,
@@ -8,6 +8,14 @@ from ``$SNNCTL_NODE_MODULES`` or the checkout's ``node_modules`` (``npm ci``),
 or, when building from an sdist, from the copy the sdist carries. The version
 found must be the pinned one. An editable install copies nothing: the checkout
 serves its own ``node_modules``.
+
+A wheel also carries the user guides (``docs/*.md`` and the pictures they show) in ``snnctl/docs/``, so that
+what a report or a message points to is there without a checkout (:func:`snnctl._docs.guide`).
+
+Byte-compiling is left to pip, which compiles an installed wheel: the build compiles nothing (bdist_wheel asks for
+no compiling), and under ``PYTHONDONTWRITEBYTECODE`` setuptools would still print "byte-compiling is disabled,
+skipping" for the nothing it had to do, so ``build_py`` and ``install_lib`` skip the call when no compiling was
+asked for.
 """
 
 import ast
@@ -18,10 +26,12 @@ from pathlib import Path
 
 from setuptools import setup
 from setuptools.command.build_py import build_py
+from setuptools.command.install_lib import install_lib
 from setuptools.command.sdist import sdist
 
 ROOT = Path(__file__).resolve().parent
 PACKAGED = Path("snnctl", "studio", "vendor")
+GUIDES = Path("snnctl", "docs")
 
 
 class AssetError(RuntimeError):
@@ -77,11 +87,33 @@ def copy_assets(dest):
         shutil.copyfile(pkg, Path(dest) / "three" / "package.json")
 
 
+def guide_files():
+    """The user guides a wheel carries: ``docs/*.md`` and the pictures beside them, relative to ``docs/``."""
+    return sorted(p.name for p in (ROOT / "docs").iterdir() if p.suffix in (".md", ".png") and p.is_file())
+
+
+def copy_guides(dest):
+    for name in guide_files():
+        Path(dest).mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(ROOT / "docs" / name, Path(dest) / name)
+
+
 class BuildPy(build_py):
     def run(self):
         super().run()
         if not getattr(self, "editable_mode", False):
             copy_assets(Path(self.build_lib) / PACKAGED)
+            copy_guides(Path(self.build_lib) / GUIDES)
+
+    def byte_compile(self, files):
+        if self.compile or self.optimize:
+            super().byte_compile(files)
+
+
+class InstallLib(install_lib):
+    def byte_compile(self, files):
+        if self.compile or self.optimize:
+            super().byte_compile(files)
 
 
 class SDist(sdist):
@@ -91,4 +123,4 @@ class SDist(sdist):
 
 
 if __name__ == "__main__":  # setuptools runs this file as __main__; tests import the helpers above
-    setup(cmdclass={"build_py": BuildPy, "sdist": SDist})
+    setup(cmdclass={"build_py": BuildPy, "install_lib": InstallLib, "sdist": SDist})

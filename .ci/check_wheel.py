@@ -28,7 +28,7 @@ import urllib.request
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-WARNING = re.compile(r"deprecat|BuildBackendWarning|SetuptoolsWarning", re.IGNORECASE)
+WARNING = re.compile(r"deprecat|BuildBackendWarning|SetuptoolsWarning|^\s*warning:", re.IGNORECASE)
 results = []
 
 
@@ -97,8 +97,10 @@ def main():
         tmp = Path(tmp)
         pins = REPO / "constraints" / f"py{sys.version_info[0]}.{sys.version_info[1]}.txt"
         # the build's own isolated environment (setuptools) at the pinned versions too
+        # with PYTHONDONTWRITEBYTECODE, as many shells and CI images set it: setuptools' "byte-compiling is
+        # disabled" warnings then show
         p = run([sys.executable, "-m", "build", "--outdir", str(tmp / "dist"), str(REPO)],
-                env={**os.environ, "PIP_CONSTRAINT": str(pins)})
+                env={**os.environ, "PIP_CONSTRAINT": str(pins), "PYTHONDONTWRITEBYTECODE": "1"})
         log = p.stdout + p.stderr
         wheels = sorted((tmp / "dist").glob("snnctl-*.whl"))
         sdists = sorted((tmp / "dist").glob("snnctl-*.tar.gz"))
@@ -106,7 +108,7 @@ def main():
                      ", ".join(w.name for w in wheels + sdists) or log[-3000:]):
             return 1
         warnings = [ln.strip() for ln in log.splitlines() if WARNING.search(ln)]
-        check("python -m build prints no deprecation warning", not warnings, "; ".join(warnings[:5]))
+        check("python -m build prints no warning", not warnings, "; ".join(warnings[:5]))
 
         venv = tmp / "venv"
         p = run([sys.executable, "-m", "venv", str(venv)])
@@ -139,6 +141,12 @@ def main():
         files = sorted(f.name for f in (work / "out").glob("*")) if (work / "out").is_dir() else []
         check("snnctl demo --out", p.returncode == 0 and "walk_controllers.json" in files
               and "walk_reconstructed.bvh" in files, ", ".join(files) or p.stderr[-3000:])
+        report = work / "out" / "report_walk" / "report.md"
+        link = re.search(r"file://\S+?motion\.md", report.read_text(encoding="utf-8")) if report.is_file() else None
+        guide = Path(urllib.parse.unquote(urllib.parse.urlparse(link.group(0)).path)) if link else None
+        check("the report links the motion guide shipped in the wheel", guide is not None and guide.is_file()
+              and str(venv) in str(guide) and "## Realism" in guide.read_text(encoding="utf-8"),
+              str(guide) if guide else "no file:// link to motion.md in report_walk/report.md")
 
         check_studio(snnctl, env, work)
     passed, failed = sum(results), len(results) - sum(results)

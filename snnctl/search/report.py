@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from snnctl._docs import guide_reference
 from snnctl._io import atomic_write_bytes, atomic_write_text, figure_bytes
 from snnctl._types import StrPath
 from snnctl.motion.baselines import BASELINES
@@ -198,7 +199,8 @@ def write_report(report: dict[str, Any], directory: StrPath, *, n_plot: int = 3)
             "reconstruction; SPARC distance is the mean |SPARC − SPARC_ref| of the segments' speed profiles "
             "(spectral arc length, Balasubramanian et al. 2015)"
             + (f"; velocities are smoothed with a Gaussian of σ = {1e3 * sigma:.1f} ms" if sigma else "")
-            + ". See docs/motion.md. The second table puts the SNN next to everything else through the same "
+            + f". See {guide_reference('motion')}, section Realism"
+            + ". The second table puts the SNN next to everything else through the same "
             "trigger points: its drive alone (the signal it follows, with its own ease, read without its lead), "
             "natural cubic, PCHIP, linear, the auto-clamped Bezier (Blender's Auto Clamped F-curve handles) and "
             "minimum jerk; velocity RMS / range is the RMS of v − v_ref over the range of v_ref.")
