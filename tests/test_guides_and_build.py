@@ -2,12 +2,9 @@
 step prints no setuptools warning. ``.ci/check_wheel.py`` builds the real wheel and follows the link of the demo's
 report inside the installed package."""
 
-import runpy
 import sys
 import urllib.parse
 from pathlib import Path
-
-import pytest
 
 import snnctl._docs as docs
 from snnctl.motion import load_bundled
@@ -42,31 +39,42 @@ def test_the_package_copy_of_a_guide_comes_first(tmp_path, monkeypatch):
     assert docs.guide_reference("model") == "snnctl's model guide (docs/model.md in snnctl's source)"
 
 
-@pytest.fixture(scope="module")
-def build_step():
-    return runpy.run_path(str(ROOT / "setup.py"), run_name="snnctl_build_step")  # defines, does not build
+#: Run in a fresh interpreter: setuptools' commands import its vendored packages through a sys.path entry that
+#: setuptools adds when first imported, which a long test session's worker does not always still have.
+BUILD_CHECK = r"""
+import json, runpy, sys
+from pathlib import Path
+from setuptools.dist import Distribution
 
-
-def test_the_build_step_ships_every_guide_and_its_pictures(build_step, tmp_path):
-    names = build_step["guide_files"]()
-    assert {"motion.md", "model.md", "limits.md", "studio.md", "studio.png"} <= set(names)
-    build_step["copy_guides"](tmp_path / "snnctl" / "docs")
-    assert sorted(p.name for p in (tmp_path / "snnctl" / "docs").iterdir()) == names
-    assert "include docs/*.md docs/*.png" in (ROOT / "MANIFEST.in").read_text()  # the sdist has them to copy
-
-
-@pytest.mark.parametrize("command", ["BuildPy", "InstallLib"])
-def test_no_byte_compiling_warning_when_nothing_is_to_be_compiled(build_step, command, monkeypatch):
-    """bdist_wheel compiles nothing; with PYTHONDONTWRITEBYTECODE setuptools warned it skipped that nothing."""
-    from setuptools.dist import Distribution
-
-    cmd = build_step[command](Distribution({"name": "snnctl"}))
-    cmd.compile, cmd.optimize = 0, 0
+root, dest = Path(sys.argv[1]), Path(sys.argv[2])
+step = runpy.run_path(str(root / "setup.py"), run_name="snnctl_build_step")  # defines, does not build
+out = {"guides": step["guide_files"]()}
+step["copy_guides"](dest)
+out["copied"] = sorted(p.name for p in dest.iterdir())
+sys.dont_write_bytecode = True  # as under PYTHONDONTWRITEBYTECODE
+for name in ("BuildPy", "InstallLib"):
+    cmd = step[name](Distribution({"name": "snnctl"}))
     warned = []
-    monkeypatch.setattr(cmd, "warn", warned.append)
-    monkeypatch.setattr(sys, "dont_write_bytecode", True)
+    cmd.warn = warned.append
+    cmd.compile, cmd.optimize = 0, 0  # what bdist_wheel asks for: nothing
     cmd.byte_compile([])
-    assert warned == []
     cmd.compile = 1  # asked for, and impossible: then it says so
     cmd.byte_compile([])
-    assert warned == ["byte-compiling is disabled, skipping."]
+    out[name] = warned
+print(json.dumps(out))
+"""
+
+
+def test_the_build_step_ships_the_guides_and_does_not_warn_of_byte_compiling(tmp_path):
+    import json
+    import subprocess
+
+    run = subprocess.run([sys.executable, "-c", BUILD_CHECK, str(ROOT), str(tmp_path / "docs")], capture_output=True,
+                         text=True, timeout=120, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr[-3000:]
+    out = json.loads(run.stdout.splitlines()[-1])
+    assert {"motion.md", "model.md", "limits.md", "studio.md", "studio.png"} <= set(out["guides"])
+    assert out["copied"] == out["guides"]
+    assert "include docs/*.md docs/*.png" in (ROOT / "MANIFEST.in").read_text()  # the sdist has them to copy
+    # bdist_wheel compiles nothing; with PYTHONDONTWRITEBYTECODE setuptools warned that it skipped that nothing
+    assert out["BuildPy"] == out["InstallLib"] == ["byte-compiling is disabled, skipping."]

@@ -312,8 +312,7 @@ def test_the_builder_takes_numpy_numbers_as_numbers():
 
 
 @pytest.mark.parametrize("word, words", [
-    (WORD, ["word is a str", "parse_word"]),
-    (None, ["word is a NoneType"]),
+    (None, ["word is a NoneType", "allowed a snnctl.lang.Word or a word's text"]),
     (Word(Bus("+", pool=0), Bus("-")), ["bus plus: pool is 0", "from 1 to 1000"]),
     (Word(Bus("+", pool=True), Bus("-")), ["bus plus: pool is True"]),
     (Word(Bus("+"), Bus("-", ff=())), ["bus minus: ff is ()", "one or more"]),
