@@ -25,7 +25,13 @@ from snnctl.cli._common import (
     print_json,
     seed_arg,
 )
-from snnctl.cli.motion import load_motion_file, motion_input_paths, printable_name
+from snnctl.cli.motion import (
+    add_length_unit_option,
+    check_length_unit,
+    load_motion_file,
+    motion_input_paths,
+    printable_name,
+)
 from snnctl.errors import InputFileNotFoundError, OutputFileError, SearchError
 from snnctl.limits import cpu_count
 
@@ -153,6 +159,7 @@ def register(sub: Any) -> None:
     r.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     _trigger_args(r)
     r.add_argument("--json", action="store_true", help="print the report numbers as JSON")
+    add_length_unit_option(r)
     r.set_defaults(func=_reconstruct)
 
     d = sub.add_parser("demo", help="the main job: fit the bundled walk, reconstruct it and a variant",
@@ -313,6 +320,7 @@ def _reconstruct(args):
     check_output(args.output, inputs=inputs)
     check_motion_output(args.output)
     check_output(keys_path(args.output), inputs=inputs)
+    check_length_unit(args, args.output)
     if args.report:
         if Path(args.report).exists() and not Path(args.report).is_dir():
             raise OutputFileError(f"{args.report}: is not a folder; --report names a folder to write the report in")
@@ -326,7 +334,7 @@ def _reconstruct(args):
     cs = replace(cs, motion=path_text(cs.motion))  # the report is text: a name from a non-UTF-8 file name as \xNN
     full = bool(args.report or args.json)  # the comparison with the baselines only when it is asked for
     rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers, report=full)
-    save_motion(rec, args.output)
+    save_motion(rec, args.output, length_unit=args.length_unit)
     # the trigger points and the controller file beside the motion: what an animation tool needs to show the
     # keys and regenerate the in-betweens (the Blender add-on)
     keys = write_keys(args.output, reconstruction_keys(report), controllers_path=args.controllers, fps=rec.fps)
