@@ -53,7 +53,8 @@ COMMANDS = {
     "parse": ("snnctl.cli.lang", "parse a word file; print its canonical form, genome and counts"),
     "genome": ("snnctl.cli.lang", "print the canonical word of a genome, e.g. 1,0,1,1,0,15,15"),
     "draw": ("snnctl.cli.lang", "draw a word's network (the paper's Fig. 2B style)"),
-    "simulate": ("snnctl.cli.simulate", "simulate a word file or a fitted controller on an input (step, ramp, sine, CSV or the controller's own keys)"),
+    "simulate": ("snnctl.cli.simulate", "simulate a word file or a fitted controller on an input (step, ramp, sine, "
+                 "CSV or the controller's own keys)"),
     "motion": ("snnctl.cli.motion", "inspect, plot and convert motion files"),
     "fit": ("snnctl.cli.fit", "fit one controller per DOF of a motion (Algorithm 2)"),
     "reconstruct": ("snnctl.cli.fit", "drive fitted controllers with a motion's triggers; write BVH or glTF"),
