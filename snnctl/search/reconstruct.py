@@ -206,7 +206,7 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
     smoothing = smoothing_for_fps(motion.fps)
     angles = motion.angles.copy()
     rows = {}
-    tracks = {}
+    tracks: dict[str, Any] = {}
     for task, th in zip(tasks, theta):
         if report:
             row, base = dof_row(task, th, smoothing=smoothing)
