@@ -10,6 +10,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 # A test that skips because a tool is missing (Chromium, three.js, playwright, Blender's bpy) says so in its
 # reason. On CI (.ci/run installs every one of them) such a skip would hide a broken install step, so there it
 # fails instead.
+# runs inside Blender's Python only (it imports bpy), so the doctest collection must not import it
+collect_ignore = ["blender/addon_session.py"]
+
 _MISSING_TOOL = re.compile(r"is missing|not installed|is not set|are needed|could not import", re.IGNORECASE)
 
 
