@@ -13,13 +13,13 @@ import matplotlib.pyplot as plt
 
 from _out import out_dir
 from snnctl.motion import load_bundled, write_bvh
-from snnctl.search import fit_character, format_table, reconstruct
+from snnctl.search import Execution, fit_character, format_table, reconstruct
 
 if __name__ == "__main__":  # worker processes are spawned: keep the work under the main guard
     out = out_dir()
     walk = load_bundled("walk")
-    cs = fit_character(walk, dofs=["RightHip.z", "RightKnee.z", "LeftKnee.z"], workers=2,
-                       out=out / "walk_controllers.json", progress=False)
+    cs = fit_character(walk, dofs=["RightHip.z", "RightKnee.z", "LeftKnee.z"], out=out / "walk_controllers.json",
+                       execution=Execution(workers=2, progress=False))
     motion, report = reconstruct(cs, walk)
     write_bvh(motion, out / "walk_reconstructed.bvh")
     print(format_table(report))

@@ -12,10 +12,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from snnctl.motion import load_bundled
-from snnctl.search import fit_character, reconstruct
+from snnctl.search import Execution, fit_character, reconstruct
 
 dofs = ["RightKnee.z", "LeftKnee.z"]
-cs = fit_character(load_bundled("walk"), dofs=dofs, workers=1, progress=False)
+cs = fit_character(load_bundled("walk"), dofs=dofs, execution=Execution(workers=1, progress=False))
 reports = {}
 for name in ("walk", "turn_left0"):
     _, reports[name] = reconstruct(cs, load_bundled(name))

@@ -13,12 +13,13 @@ import matplotlib.pyplot as plt
 from distributed import Client, LocalCluster
 
 from snnctl.motion import load_bundled
-from snnctl.search import fit_character
+from snnctl.search import Execution, fit_character
 
 if __name__ == "__main__":
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
-        cs = fit_character(load_bundled("walk"), dofs=["RightKnee.z", "LeftKnee.z"], client=client, progress=False)
+        cs = fit_character(load_bundled("walk"), dofs=["RightKnee.z", "LeftKnee.z"],
+                           execution=Execution(client=client, progress=False))
         for d, e in cs.entries.items():
             print(f"{d}: genome {e.genome}, ERR {e.error:.3f}")
 

@@ -19,11 +19,12 @@ import numpy as np
 
 from snnctl.motion import drive_signal, load_bundled
 from snnctl.motion.error import SEARCH_ERROR
-from snnctl.search import fit_character, make_task
+from snnctl.search import Execution, SearchSettings, fit_character, make_task
 
 walk = load_bundled("walk")
 dofs = ["RightKnee.z", "RightHip.z", "RightAnkle.z"]
-fits = {choice: fit_character(walk, dofs=dofs, workers=1, progress=False, limit=60, ease=choice)
+fits = {choice: fit_character(walk, SearchSettings.preset("refine", limit=60, ease=choice), dofs=dofs,
+                              execution=Execution(workers=1, progress=False))
         for choice in ("own", "directional", "shared")}
 for choice, cs in fits.items():
     snn, alone = [], []

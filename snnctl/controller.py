@@ -20,11 +20,15 @@ True
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from snnctl.sim.params import DEFAULT_PARAMS, Params
+from snnctl.spec import ControllerSpec, SpecView
+
+if TYPE_CHECKING:
+    from snnctl.search import Execution, SearchSettings
 
 __all__ = ["Controller"]
 
@@ -32,17 +36,15 @@ __all__ = ["Controller"]
 _NO_TRIGGERS = ((0.0, 1.0), (0.0, 0.5))
 
 
-class Controller:
-    """A spiking joint controller: a word of the grammar, its motor-weight seed and continuous genes.
+class Controller(SpecView):
+    """A spiking joint controller: its :class:`~snnctl.spec.ControllerSpec` (word, seed, continuous genes, unit,
+    drive), the model it runs in, and what it was fitted on.
 
     Parameters
     ----------
-    word : str or Word
-        The controller's word (text of the grammar, or a parsed :class:`~snnctl.lang.word.Word`).
-    seed : int
-        Seed of the motor weights W.
-    gain, speed, scale : float
-        eN drive gain, MN pool strength, radians per controller unit (see :func:`snnctl.network.word_to_graph`).
+    word : str, Word or ControllerSpec
+        The controller's word (text of the grammar, or a parsed :class:`~snnctl.lang.word.Word`), or its whole
+        spec.
     params : Params
         The model parameters.
     dof : str, optional
@@ -51,31 +53,42 @@ class Controller:
         Its trigger points (s, radians), e.g. from a fit: the default drive of :meth:`to_brian2_script`.
     error : float, optional
         Its per-sample ERR on the motion it was fitted on.
-    drive, lead, ease : str, float, two or four floats or None
-        The signal θd it was fitted with (:mod:`snnctl.motion.drive`; ``ease`` for the ``"ease"`` drive only):
-        what :meth:`drive_signal` makes from trigger points. Calling the controller takes θd samples directly,
-        whatever they are.
+    **spec
+        The other fields of its :class:`~snnctl.spec.ControllerSpec` (with a word): ``seed`` of the motor
+        weights W; ``gain``, ``speed`` and ``scale`` (eN drive gain, MN pool strength, radians per controller
+        unit; see :func:`snnctl.network.word_to_graph`); ``drive``, ``lead`` and ``ease``, the signal θd it was
+        fitted with (:mod:`snnctl.motion.drive`; ``ease`` for the ``"ease"`` drive only): what
+        :meth:`drive_signal` makes from trigger points. Calling the controller takes θd samples directly,
+        whatever they are. The spec's fields read as the controller's own (``ctl.gain``).
 
     Every value is checked as a controller file's entry is (:class:`~snnctl.search.ControllerEntry`): a wrong
     type or a value out of range raises :class:`~snnctl.errors.ParameterError` naming it, e.g. a seed that is
     not a whole number from 0 to 2**63 - 1, or a gain that is not a positive number.
     """
 
-    def __init__(self, word: Any, *, seed: int = 0, gain: float = 1.0, speed: float = 1.0, scale: float = 1.0,
-                 params: Params = DEFAULT_PARAMS, dof: str | None = None, triggers: Any = None,
-                 error: float | None = None, drive: str = "staircase", lead: float = 0.0, ease: Any = None) -> None:
+    spec: ControllerSpec
+
+    def __init__(self, word: Any, *, params: Params = DEFAULT_PARAMS, dof: str | None = None, triggers: Any = None,
+                 error: float | None = None, **spec: Any) -> None:
         from snnctl.errors import ParameterError
         from snnctl.lang import Word, format_word, parse_word
+        from snnctl.lang.genome import genome_reason, word_to_genome
         from snnctl.search import ControllerEntry
 
         if dof is not None and (not isinstance(dof, str) or not dof):
             raise ParameterError(f"dof = {dof!r}: allowed None or the DOF's name")
+        if isinstance(word, ControllerSpec):
+            if spec:
+                raise ParameterError(f"give a ControllerSpec or a word with {', '.join(spec)}, not both")
+            spec, word = word.to_dict(), word.word
+            spec.pop("word")
         if isinstance(word, str):
             w = parse_word(word, source=f"controller {dof!r}" if dof else "<word>")
         elif isinstance(word, Word):
             w = word
         else:
-            raise ParameterError(f"word is a {type(word).__name__}: allowed the text of a word or a snnctl.lang.Word")
+            raise ParameterError(f"word is a {type(word).__name__}: allowed the text of a word, a snnctl.lang.Word "
+                                 "or a snnctl.spec.ControllerSpec")
         if not isinstance(params, Params):
             raise ParameterError(f"params is a {type(params).__name__}: allowed a snnctl.sim.Params "
                                  "(Params.from_dict for a mapping)")
@@ -83,15 +96,14 @@ class Controller:
                                      or len(triggers) != 2):
             raise ParameterError(f"triggers = {triggers!r}: allowed None or (times, values)")
         self._word_obj = w
-        self.word: str = format_word(w, layout="line")
+        # the word in its one-line form and the genome it has (None when the genome cannot express it)
+        spec["genome"] = None if genome_reason(w) else tuple(word_to_genome(w))
         times, values = _NO_TRIGGERS if triggers is None else triggers
         # the entry checks every value (types, ranges, the drive's ease) as a controller file's entry is checked
-        e = ControllerEntry(dof=dof or "controller", word=self.word, genome=self.genome, error=error,
-                            trigger_times=times, trigger_values=values, seed=seed, gain=gain, speed=speed,
-                            scale=scale, drive=drive, lead=lead, ease=ease)
-        self.seed, self.gain, self.speed, self.scale = e.seed, e.gain, e.speed, e.scale
+        e = ControllerEntry(dof or "controller", format_word(w, layout="line"), error=error, trigger_times=times,
+                            trigger_values=values, **spec)
+        self.spec = e.spec
         self.params, self.dof, self.error = params, dof, e.error
-        self.drive, self.lead, self.ease = e.drive, e.lead, e.ease
         self.triggers = None if triggers is None else (e.trigger_times, e.trigger_values)
         self.graph = self.to_graph()
 
@@ -101,41 +113,34 @@ class Controller:
         return (f"Controller({what}, gain={self.gain:.4g}, speed={self.speed:.4g}, scale={self.scale:.4g}"
                 + (f", dof={self.dof!r}" if self.dof else "") + ")")
 
-    @property
-    def genome(self) -> tuple | None:
-        """The 7-number genome of the word, or ``None`` for a word the genome cannot express."""
-        from snnctl.lang.genome import genome_reason, word_to_genome
-
-        return None if genome_reason(self._word_obj) else tuple(word_to_genome(self._word_obj))
-
     # ------------------------------------------------------------------ construction
     @classmethod
-    def fit(cls, motion: Any, dof: str, **search_options: Any) -> "Controller":
+    def fit(cls, motion: Any, dof: str, settings: SearchSettings | None = None, *, seed: int = 0,
+            params: Params | None = None, trigger_mode: str = "auto", execution: Execution | None = None
+            ) -> "Controller":
         """Fit a controller to DOF ``dof`` of ``motion`` (Algorithm 2, :func:`snnctl.search.fit_dof`).
 
-        ``search_options`` go to :func:`~snnctl.search.fit_dof` (``search``, ``eps``, ``limit``, ``seed``,
-        ``params``, ...) except ``trigger_mode``, which goes to :func:`~snnctl.search.make_task`.
+        ``settings`` (default ``SEARCH_PRESETS["refine"]``), ``seed``, ``params`` and ``execution`` go to
+        :func:`~snnctl.search.fit_dof`, ``trigger_mode`` to :func:`~snnctl.search.make_task`.
 
         >>> from snnctl.motion import load_bundled
-        >>> ctl = Controller.fit(load_bundled("walk"), "RightKnee.z", limit=3, tune=False)
+        >>> from snnctl.search import SEARCH_PRESETS
+        >>> ctl = Controller.fit(load_bundled("walk"), "RightKnee.z", SEARCH_PRESETS["refine"].replace(limit=3,
+        ...                      tune=False))
         >>> ctl.dof, len(ctl.genome), ctl.error < 1
         ('RightKnee.z', 7, True)
         """
-        from snnctl.search import fit_dof, make_task
-        from snnctl.search.astar import search_settings
+        from snnctl.search import SEARCH_PRESETS, fit_dof, make_task
         from snnctl.sim import ABSOLUTE_PARAMS
 
-        trigger_mode = search_options.pop("trigger_mode", "auto")
-        params = search_options.get("params")
+        settings = SEARCH_PRESETS["refine"] if settings is None else settings
         if params is None:
-            units = search_settings(search_options.get("search", "refine"))["units"]
-            params = ABSOLUTE_PARAMS if units == "absolute" else DEFAULT_PARAMS
-            search_options["params"] = params
+            params = ABSOLUTE_PARAMS if getattr(settings, "units", None) == "absolute" else DEFAULT_PARAMS
         task = make_task(motion, dof, params=params, trigger_mode=trigger_mode)
-        r = fit_dof(task, **search_options)
-        return cls(r.word, seed=r.seed, gain=r.gain, speed=r.speed, scale=r.scale, params=params, dof=dof,
-                   triggers=(task.triggers.times, task.triggers.values), error=r.error, drive=r.drive, lead=r.lead,
-                   ease=r.ease)
+        r = fit_dof(task, settings, seed=seed, params=params, **({} if execution is None else
+                                                                   {"execution": execution}))
+        return cls(r.spec, params=params, dof=dof, triggers=(task.triggers.times, task.triggers.values),
+                   error=r.error)
 
     @classmethod
     def from_file(cls, path: Any, dof: str) -> "Controller":
@@ -152,9 +157,8 @@ class Controller:
     @classmethod
     def from_entry(cls, entry: Any, params: Params = DEFAULT_PARAMS) -> "Controller":
         """The controller of a :class:`~snnctl.search.ControllerEntry`."""
-        return cls(entry.word, seed=entry.seed, gain=entry.gain, speed=entry.speed, scale=entry.scale,
-                   params=params, dof=entry.dof, triggers=(entry.trigger_times, entry.trigger_values),
-                   error=entry.error, drive=entry.drive, lead=entry.lead, ease=entry.ease)
+        return cls(entry.spec, params=params, dof=entry.dof, triggers=(entry.trigger_times, entry.trigger_values),
+                   error=entry.error)
 
     def to_entry(self) -> Any:
         """Its :class:`~snnctl.search.ControllerEntry` (for a :class:`~snnctl.search.ControllerSet` and its file).
@@ -166,10 +170,8 @@ class Controller:
         from snnctl.search import ControllerEntry
 
         times, values = self.triggers if self.triggers else _NO_TRIGGERS
-        return ControllerEntry(dof=self.dof or "controller", word=self.word, genome=self.genome, error=self.error,
-                               trigger_times=tuple(times), trigger_values=tuple(values), seed=self.seed,
-                               gain=self.gain, speed=self.speed, scale=self.scale, drive=self.drive, lead=self.lead,
-                               ease=self.ease)
+        return ControllerEntry(self.dof or "controller", spec=self.spec, error=self.error, trigger_times=tuple(times),
+                               trigger_values=tuple(values))
 
     # ------------------------------------------------------------------ use
     def drive_signal(self, times: Any, values: Any, t: Any) -> np.ndarray:
@@ -203,9 +205,11 @@ class Controller:
         return word_to_graph(self._word_obj, seed=self.seed, gain=self.gain, speed=self.speed, scale=self.scale)
 
     def _meta(self) -> dict:
-        return {"dof": self.dof or "", "word": self.word, "genome": list(self.genome or []), "gain": self.gain,
-                "speed": self.speed, "scale": self.scale, "seed": self.seed, "drive": self.drive, "lead": self.lead,
-                **({} if self.ease is None else {"ease": list(self.ease)})}
+        meta = {"dof": self.dof or "", **self.spec.to_dict()}
+        meta["genome"] = meta["genome"] or []
+        if meta["ease"] is None:
+            del meta["ease"]
+        return meta
 
     def to_nir(self, *, extensions: bool = False) -> Any:
         """Its :class:`nir.NIRGraph` (:func:`snnctl.export.nir.controller_to_nir`)."""

@@ -7,7 +7,7 @@ genomes, reference backend, one untimed warm-up fit of the first DOF, then every
 * **after**: the engine as it is (:mod:`snnctl.sim.kernel`: one controller at a time, event-driven synapses,
   one facilitation per presynaptic neuron, a vectorised MN update that stores spikes only when they are read;
   :func:`snnctl.search.evaluate.candidate_batch` assembles a generation once) and the search as it is: the
-  paper search prunes (``fit_dof(prune=...)``: a candidate's run stops once its summed distance shows it cannot
+  paper search prunes (``Execution(prune=...)``: a candidate's run stops once its summed distance shows it cannot
   rank among the parents and the next 8 genomes, with the same result);
 * **before (baseline)**: the loop it replaced, kept below as :func:`baseline_loop` (every controller at each
   step, every synapse at each step), with one :func:`~snnctl.sim.reference.assemble` per generation — plugged
@@ -39,7 +39,7 @@ import numpy as np
 
 import params as P
 from snnctl.motion import load_bundled
-from snnctl.search import fit_dof, make_task
+from snnctl.search import Execution, SearchSettings, fit_dof, make_task
 from snnctl.search.task import with_drive
 from snnctl.sim import ABSOLUTE_PARAMS, kernel
 from snnctl.sim.reference import NEURON_KINDS, assemble
@@ -315,8 +315,10 @@ def main(argv=None):
     clip = P.crop(load_bundled("walk"), 1.0)
     dofs = P.moving_dofs(clip, P.clip_dofs("walk", args.quick))
     tasks = {d: make_task(clip, d) for d in dofs}
-    opts = dict(search="paper", eps=P.EPS, limit=P.LIMIT, seed=P.SEED)
-    engine_opts = {"after": opts, "before": dict(opts, prune=False)}  # the old search simulated every candidate whole
+    paper = SearchSettings.preset("paper", eps=P.EPS, limit=P.LIMIT)
+    opts = dict(seed=P.SEED)
+    # the old search simulated every candidate whole
+    engine_opts = {"after": opts, "before": dict(opts, execution=Execution(prune=False, progress=False))}
     print(f"{NAME}: {len(dofs)} DOFs of the first {clip.duration:.2f} s of walk, {reps} round(s)")
 
     timers = Timers()
@@ -325,7 +327,7 @@ def main(argv=None):
     ev.candidate_batch.cache_clear()
     for name in ("after", "before"):  # warm-up (as timings.py): compiles the loops, builds the first graphs
         with engine(name, timers):
-            fit_dof(tasks[dofs[0]], **engine_opts[name])
+            fit_dof(tasks[dofs[0]], paper, **engine_opts[name])
     timers.take()
     runs = {name: {d: [] for d in dofs} for name in ("after", "before")}
     parts = {name: {d: None for d in dofs} for name in ("after", "before")}
@@ -337,7 +339,7 @@ def main(argv=None):
             for name in ("after", "before") if (r + dofs.index(d)) % 2 == 0 or r == 0 else ("before", "after"):
                 with engine(name, timers):
                     t0 = time.perf_counter()
-                    res = fit_dof(tasks[d], **engine_opts[name])
+                    res = fit_dof(tasks[d], paper, **engine_opts[name])
                     dt = time.perf_counter() - t0
                 split = timers.take()
                 runs[name][d].append(dt)
@@ -365,7 +367,7 @@ def main(argv=None):
     # -- the loop alone: one 270-genome search's candidates as one batch ---------------------------------------
     big = max(dofs, key=lambda d: (found["after"][d]["n_evaluated"], -dofs.index(d)))
     task = with_drive(tasks[big], "staircase", 0.0)
-    res = fit_dof(tasks[big], **opts)
+    res = fit_dof(tasks[big], paper, **opts)
     tpls = [ev.candidate_template(g, P.SEED, 1.0, 1.0, 1.0, ABSOLUTE_PARAMS) for g, _ in res.trace]
     net = assemble(tpls, ABSOLUTE_PARAMS)
     B, n_steps = len(tpls), task.target.size
@@ -428,7 +430,8 @@ def main(argv=None):
     table = "\n".join(lines)
     print(table)
     data = {"inputs": {"clip": clip.name, "duration_s": clip.duration, "dofs": dofs, "n_steps": n_steps,
-                       "search": opts, "repeats": reps, "loop_batch_dof": big, "loop_batch_candidates": B},
+                       "search": {**paper.to_dict(), **opts}, "repeats": reps, "loop_batch_dof": big,
+                       "loop_batch_candidates": B},
             "search_per_dof": {"after": after, "before": before, "ratio_median": ratio, "ratio_round1": ratio1,
                                "same_results": same, "found": found["after"],
                                "target_ms": TARGET_MS, "reached": after["median_s"] * 1e3 <= TARGET_MS},

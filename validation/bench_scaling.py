@@ -34,7 +34,7 @@ from _figures import plt
 from snnctl.motion import load_bundled
 from snnctl.motion.clean import still_dofs
 from snnctl.network import genome_graph
-from snnctl.search import fit_character, fit_dof, make_task
+from snnctl.search import Execution, SearchSettings, fit_character, fit_dof, make_task
 from snnctl.search.character import shutdown_pool, start_pool, warm_simulator
 from snnctl.sim import ABSOLUTE_PARAMS, simulate
 
@@ -66,10 +66,10 @@ def length_rows(lengths, full_up_to, log):
             row = {"seconds": L, "dof": d, "default_s": t_s, "default_err": r_s.error, "windows": r_s.windows,
                    "n_evaluated": r_s.n_evaluated}
             if L <= full_up_to:
-                t_f, r_f = timed(fit_dof, task, screen=False)
+                t_f, r_f = timed(fit_dof, task, SearchSettings.preset("refine", screen=False))
                 row.update(full_s=t_f, full_err=r_f.error, same_choice=(r_f.genome, r_f.gain, r_f.speed, r_f.lead)
                            == (r_s.genome, r_s.gain, r_s.speed, r_s.lead))
-            t_p, r_p = timed(fit_dof, task, search="paper")
+            t_p, r_p = timed(fit_dof, task, SearchSettings.preset("paper"))
             row.update(paper_s=t_p, paper_n=r_p.n_evaluated)
             if d == DOFS[0]:
                 one = brian2_run_s(task, ABSOLUTE_PARAMS)
@@ -87,8 +87,8 @@ def length_rows(lengths, full_up_to, log):
     return rows
 
 
-def fit_wall(motion, **kw):
-    t, cs = timed(fit_character, motion, progress=False, **kw)
+def fit_wall(motion, dofs=None, **execution):
+    t, cs = timed(fit_character, motion, dofs=dofs, execution=Execution(progress=False, **execution))
     return t, cs
 
 
@@ -154,7 +154,7 @@ def main(argv=None):
     for k in ((1, 2) if quick else (1, 2, 4)):
         t = time.perf_counter()
         for m in walkers[:k]:
-            fit_character(m, workers=2, progress=False)
+            fit_character(m, execution=Execution(workers=2, progress=False))
         rows_batch.append({"clips": k, "wall_s": time.perf_counter() - t})
         log(f"  {k} clips: {rows_batch[-1]['wall_s']:6.2f} s")
 
@@ -167,7 +167,7 @@ def main(argv=None):
         sample = moving[:: max(1, len(moving) // 8)][:8]
         full = {}
         for d in sample:
-            full[d] = fit_dof(make_task(m, d), screen=False).error
+            full[d] = fit_dof(make_task(m, d), SearchSettings.preset("refine", screen=False)).error
         screened = float(np.mean([cs.entries[d].error for d in sample]))
         whole = float(np.mean(list(full.values())))
         long = {"seconds": 36.0, "n_moving_dofs": len(moving), "wall_s": t, "sample": sample,

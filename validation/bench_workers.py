@@ -21,7 +21,7 @@ from pathlib import Path
 
 import params as P
 from snnctl.motion import load_bundled
-from snnctl.search import fit_character
+from snnctl.search import Execution, SearchSettings, fit_character
 from snnctl.search.character import shutdown_pool, start_pool, warm_simulator
 
 NAME = "bench_workers"
@@ -41,13 +41,14 @@ def _cpu(_=None):
     return os.getpid(), time.process_time()
 
 
-def _fit(walk, folder, tag, pool=None, **kw):
+def _fit(walk, folder, tag, pool=None, **execution):
     """Wall time, bytes written and CPU time of the busiest process (this one, or the busiest pool worker)."""
     out = Path(folder) / f"{tag}.json"
     out.unlink(missing_ok=True)
     c0 = dict(pool.map(_cpu, range(32))) if pool is not None else None
     t0, p0 = time.perf_counter(), time.process_time()
-    fit_character(walk, out=out, progress=False, eps=P.EPS, limit=P.LIMIT, seed=P.SEED, **kw)
+    fit_character(walk, SearchSettings.preset("refine", eps=P.EPS, limit=P.LIMIT), out=out, seed=P.SEED,
+                  execution=Execution(progress=False, **execution))
     wall, cpu = time.perf_counter() - t0, time.process_time() - p0
     if pool is not None:
         c1 = dict(pool.map(_cpu, range(32)))

@@ -48,7 +48,7 @@ import params as P
 from _figures import plt
 from snnctl._io import atomic_write_text
 from snnctl.motion import load_bundled, load_motion
-from snnctl.search import fit_character, load_controllers, reconstruct
+from snnctl.search import Execution, fit_character, load_controllers, reconstruct
 
 NAME = "carry"
 DATA = Path(__file__).resolve().parent / "data"
@@ -118,8 +118,8 @@ def fit(names, args, log=print):
         return load_controllers(path), {"seconds": json.loads(marker.read_text())["fit_seconds"], "cached": True}
     path.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    cs = fit_character(motions if len(motions) > 1 else motions[0], dofs=dofs, workers=args.workers,
-                       progress=False, seed=P.SEED, out=path)
+    cs = fit_character(motions if len(motions) > 1 else motions[0], dofs=dofs, seed=P.SEED, out=path,
+                       execution=Execution(workers=args.workers, progress=False))
     seconds = time.perf_counter() - t0
     atomic_write_text(marker, json.dumps({"fit_seconds": seconds, "n_fitted": len(cs.entries)}))
     log(f"  controllers of {'+'.join(names)}: fitted {len(cs.entries)} DOFs in {seconds:.1f} s")

@@ -38,7 +38,7 @@ import numpy as np
 import params as P
 from _figures import plt
 from snnctl.motion import load_bundled, load_motion
-from snnctl.search import fit_character, make_task, reconstruct
+from snnctl.search import Execution, fit_character, make_task, reconstruct
 
 NAME = "generalisation"
 DATA = Path(__file__).resolve().parent / "data"
@@ -202,8 +202,8 @@ def transfer_row(fitted, own, target):
 
 
 def own_fit(name, motion, args, dofs=None):
-    cs = fit_character(motion, dofs=dofs if dofs is not None else dofs_of(motion, args.quick),
-                       workers=args.workers, progress=False, seed=P.SEED)
+    cs = fit_character(motion, dofs=dofs if dofs is not None else dofs_of(motion, args.quick), seed=P.SEED,
+                       execution=Execution(workers=args.workers, progress=False))
     _, rep = reconstruct(cs, motion)
     return cs, rep
 
@@ -239,7 +239,7 @@ def main(argv=None):
         family = [load(w) for w in WALKERS if w != held]
         target = load(held)
         dofs = dofs_of(target, args.quick)
-        fam = fit_character(family, dofs=dofs, workers=args.workers, progress=False, seed=P.SEED)
+        fam = fit_character(family, dofs=dofs, seed=P.SEED, execution=Execution(workers=args.workers, progress=False))
         own, _ = own_fit(held, target, args, dofs)
         row, common = transfer_row(fam, own, target)
         transfer[held] = {"fitted_on": fam.motion, **row, "segment_shape": shape_yardstick(family, target, common),

@@ -220,7 +220,7 @@ def controllers(motion, out, *, dofs=None, workers=WORKERS, log=print, search="p
 
     Returns ``(ControllerSet, info)``; ``info`` says whether the fit was cached and how long it took.
     """
-    from snnctl.search import fit_character, load_controllers
+    from snnctl.search import Execution, SearchSettings, fit_character, load_controllers
 
     dofs = None if dofs is None else sorted(dofs)
     path = Path(out) / "controllers" / f"{motion.name}_{_key(motion, dofs, search)}.json"
@@ -234,8 +234,8 @@ def controllers(motion, out, *, dofs=None, workers=WORKERS, log=print, search="p
     path.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     opts = dict(eps=EPS, limit=LIMIT) if search == "paper" else {}
-    cs = fit_character(motion, dofs=dofs, workers=workers, search=search, seed=SEED, out=path, progress=False,
-                       **opts)
+    cs = fit_character(motion, SearchSettings.preset(search, **opts), dofs=dofs, seed=SEED, out=path,
+                       execution=Execution(workers=workers, progress=False))
     info = {"cached": False, "fit_seconds": time.perf_counter() - t0, "workers": workers,
             "n_fitted": len(cs.entries), "n_skipped": len(cs.skipped), "file": str(path.name)}
     atomic_write_text(marker, json.dumps(info))

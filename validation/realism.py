@@ -31,7 +31,7 @@ import params as P
 from _figures import COLORS, METHODS, plt
 from snnctl.motion import load_bundled
 from snnctl.motion.realism import PositionVelocityError, segment_bounds, smoothing_for_fps, velocity
-from snnctl.search import fit_character, reconstruct
+from snnctl.search import Execution, SearchSettings, fit_character, reconstruct
 
 NAME = "realism"
 CALIBRATION = P.TRAIN_CLIPS
@@ -96,9 +96,8 @@ def weighted_fits(clip, args, walk_variants):
             cs, _ = P.controllers(motion, args.out, dofs=dofs, workers=args.workers)
         else:
             objective = PositionVelocityError(w, smoothing=smoothing_for_fps(motion.fps)) if w > 0 else None
-            cs = fit_character(motion, dofs=dofs, workers=args.workers, search="paper", eps=eps, limit=P.LIMIT,
-                               seed=P.SEED,
-                               progress=False, error=objective)
+            cs = fit_character(motion, SearchSettings.preset("paper", eps=eps, limit=P.LIMIT), dofs=dofs, seed=P.SEED,
+                               error=objective, execution=Execution(workers=args.workers, progress=False))
         seconds = time.perf_counter() - t0
         _, rep = reconstruct(cs, motion)
         entry = {"velocity_weight": w, "eps": eps, "fit_seconds": seconds, "own": pool(list(rep["dofs"].values()))}

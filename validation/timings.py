@@ -31,7 +31,7 @@ import params as P
 from _figures import plt
 from snnctl.motion import load_bundled
 from snnctl.network import genome_graph
-from snnctl.search import evaluate_genomes, fit_character, fit_dof, make_task
+from snnctl.search import Execution, SearchSettings, evaluate_genomes, fit_character, fit_dof, make_task
 from snnctl.search.evaluate import candidate_batch, candidate_template
 from snnctl.sim import DEFAULT_PARAMS, simulate
 
@@ -83,14 +83,15 @@ def main(argv=None):
     dofs = P.moving_dofs(clip, P.clip_dofs("walk", q))
     tasks = {d: make_task(clip, d) for d in dofs}
     # the paper's search (Algorithm 2 as printed), and the default search (refinement and continuous genes)
-    opts = dict(search="paper", eps=P.EPS, limit=P.LIMIT, seed=P.SEED)
+    paper = SearchSettings.preset("paper", eps=P.EPS, limit=P.LIMIT)
+    opts = dict(seed=P.SEED)
     print(f"{NAME}: {len(dofs)} DOFs of the first {clip.duration:.2f} s of walk")
 
     # -- training: batched reference, every DOF ---------------------------------------------------------
-    fit_dof(tasks[dofs[0]], **opts)  # warm-up: builds the graphs (cached per process, as in a worker)
+    fit_dof(tasks[dofs[0]], paper, **opts)  # warm-up: builds the graphs (cached per process, as in a worker)
     ref_fit = {}
     for d in dofs:
-        s, r = timed(fit_dof, tasks[d], **opts)
+        s, r = timed(fit_dof, tasks[d], paper, **opts)
         ref_fit[d] = {"seconds": s, "n_evaluated": r.n_evaluated, "error": r.error, "stopped": r.stopped,
                       "genome": list(r.genome)}
     train_ref = stats([v["seconds"] for v in ref_fit.values()])
@@ -108,7 +109,7 @@ def main(argv=None):
     evaluate_genomes([(0, 0, 0, 0, 0, 1, 1)], tasks[b2_dofs[0]], backend="brian2")  # warm-up
     b2_fit = {}
     for d in b2_dofs:
-        s, r = timed(fit_dof, tasks[d], backend="brian2", **opts)
+        s, r = timed(fit_dof, tasks[d], paper, execution=Execution(backend="brian2", progress=False), **opts)
         b2_fit[d] = {"seconds": s, "n_evaluated": r.n_evaluated, "error": r.error,
                      "same_genome_as_reference": list(r.genome) == ref_fit[d]["genome"]}
     train_b2 = stats([v["seconds"] for v in b2_fit.values()])
@@ -118,7 +119,8 @@ def main(argv=None):
     cap = 3 if q else 12
     seq = {}
     for d in seq_dofs:
-        s, r = timed(fit_dof, tasks[d], backend="brian2", batched=False, eps=P.EPS, limit=cap, seed=P.SEED)
+        s, r = timed(fit_dof, tasks[d], SearchSettings.preset("refine", eps=P.EPS, limit=cap), seed=P.SEED,
+                     execution=Execution(backend="brian2", batched=False, progress=False))
         per = s / r.n_evaluated
         seq[d] = {"measured_candidates": r.n_evaluated, "measured_seconds": s, "seconds_per_candidate": per,
                   "full_search_candidates": ref_fit[d]["n_evaluated"],
@@ -152,7 +154,8 @@ def main(argv=None):
     for w in (1, 2):
         candidate_template.cache_clear()  # both runs start without this process's warm compiled candidates
         candidate_batch.cache_clear()
-        s, cs = timed(fit_character, walk, dofs=P.clip_dofs("walk", q), workers=w, progress=False, **opts)
+        s, cs = timed(fit_character, walk, paper, dofs=P.clip_dofs("walk", q),
+                      execution=Execution(workers=w, progress=False), **opts)
         whole[w] = {"seconds": s, "n_dofs": len(cs.entries)}
     whole_speedup = whole[1]["seconds"] / whole[2]["seconds"]
     pool_startup, _ = timed(pool_start, 2)

@@ -31,7 +31,7 @@ from _figures import plt
 from generalisation import DATA, WALKERS, dofs_of, load, transfer_row
 from snnctl.errors import MotionError
 from snnctl.motion import load_bundled, load_motion
-from snnctl.search import character_dofs, fit_character, make_task, shared_ease
+from snnctl.search import Execution, SearchSettings, character_dofs, fit_character, make_task, shared_ease
 
 NAME = "transfer_bound"
 CALIBRATION = ("walk", "run", "jump", "kick", "punch")
@@ -61,8 +61,8 @@ def main(argv=None):
 
     def fit(motions, policy, dofs):
         ease = fixed if policy == "calibration" else policy
-        return fit_character(motions if len(motions) > 1 else motions[0], dofs=dofs, workers=args.workers,
-                             progress=False, seed=P.SEED, ease=ease)
+        return fit_character(motions if len(motions) > 1 else motions[0], SearchSettings.preset("refine", ease=ease),
+                             dofs=dofs, seed=P.SEED, execution=Execution(workers=args.workers, progress=False))
 
     sharing = {}
     for sources, held in rows:

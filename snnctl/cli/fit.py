@@ -196,12 +196,19 @@ def _ease_arg(text: str) -> str | tuple[float, ...]:
     return tuple(finite_float_arg(x.strip()) for x in parts)
 
 
-def _fit_options(args, objective=None):
-    return dict(dofs=_dofs_arg(args.dofs), backend=args.backend, workers=args.workers, scheduler=args.scheduler,
-                scheduler_timeout=args.scheduler_timeout,
-                search=args.search, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood, tune=args.tune,
-                seed=args.seed, trigger_mode=args.triggers, drive=args.drive, lead=args.lead, screen=args.screen,
-                ease=args.ease, error=objective if objective is not None and objective.velocity_weight > 0 else None)
+def _settings(args: argparse.Namespace) -> Any:
+    """The search settings of the command line: the ``--search`` preset with the options given."""
+    from snnctl.search import SearchSettings
+
+    return SearchSettings.preset(args.search, eps=args.eps, limit=args.limit, neighbourhood=args.neighbourhood,
+                                 tune=args.tune, drive=args.drive, lead=args.lead, screen=args.screen, ease=args.ease)
+
+
+def _execution(args: argparse.Namespace, progress: Any) -> Any:
+    from snnctl.search import Execution
+
+    return Execution(backend=args.backend, workers=args.workers, scheduler=args.scheduler,
+                     scheduler_timeout=args.scheduler_timeout, progress=progress, announce=True)
 
 
 def _fit(args):
@@ -211,6 +218,7 @@ def _fit(args):
 
     get_backend(args.backend)
     objective = PositionVelocityError(args.velocity_weight)  # checks W before the motion is read
+    settings = _settings(args)  # and the search options
     names = list(args.motion)
     if any(not n.strip() for n in names):
         raise InputFileNotFoundError("a motion name is empty; give a motion file, a folder or glob of them, or a "
@@ -219,15 +227,16 @@ def _fit(args):
     files = _batch_files(names[0]) if len(names) == 1 else None
     if files is not None:
         args.motion = names[0]
-        return _fit_batch(args, files)
+        return _fit_batch(args, files, settings)
     check_output(args.output, inputs=motion_input_paths(names))
     motions = [_motion(args, n) for n in names]
     motion = motions[0] if len(motions) == 1 else motions
     if objective.velocity_weight > 0:
         objective = PositionVelocityError(args.velocity_weight, smoothing=smoothing_for_fps(motions[0].fps))
     t0 = time.perf_counter()
-    cs = fit_character(motion, **_fit_options(args, objective), out=args.output, progress=not args.no_progress,
-                       announce=True)
+    cs = fit_character(motion, settings, dofs=_dofs_arg(args.dofs), seed=args.seed, out=args.output,
+                       trigger_mode=args.triggers, error=objective if objective.velocity_weight > 0 else None,
+                       execution=_execution(args, not args.no_progress))
     motion = motions[0]
     errs = [e.error for e in cs.entries.values()]
     print(f"fitted {len(errs)} DOFs of {cs.motion} in {time.perf_counter() - t0:.1f} s; mean ERR "
@@ -244,7 +253,7 @@ def _fit(args):
     return 0
 
 
-def _fit_batch(args, files):
+def _fit_batch(args, files, settings):
     from snnctl.search import character_dofs, fit_character
 
     out = Path(args.output)
@@ -280,8 +289,9 @@ def _fit_batch(args, files):
         bar = tqdm(total=total, unit="DOF", desc=f"fit {len(files)} clips", dynamic_ncols=True)
     t0 = time.perf_counter()
     try:
-        sets = [fit_character(m, **_fit_options(args), out=ctl, progress=bar if bar is not None else False,
-                              announce=True)
+        execution = _execution(args, bar if bar is not None else False)
+        sets = [fit_character(m, settings, dofs=_dofs_arg(args.dofs), seed=args.seed, out=ctl,
+                              trigger_mode=args.triggers, execution=execution)
                 for m, (_, ctl) in zip(motions, targets)]
     finally:
         if bar is not None:
@@ -337,7 +347,7 @@ def _reconstruct(args):
 def _demo(args):
     from snnctl.motion import load_bundled, write_bvh
     from snnctl.motion.datasets import bundled_path
-    from snnctl.search import fit_character, reconstruct, summary_line, write_report
+    from snnctl.search import Execution, fit_character, reconstruct, summary_line, write_report
 
     inputs = [Path(str(bundled_path(name))) for name in ("walk", "turn_left0")]
     out = Path(args.out)
@@ -350,7 +360,7 @@ def _demo(args):
     # the demo owns this file: fit afresh, so a file left by another snnctl version or settings never blocks it
     ctl.unlink(missing_ok=True)
     t0 = time.perf_counter()
-    cs = fit_character(walk, workers=args.workers, out=ctl)
+    cs = fit_character(walk, out=ctl, execution=Execution(workers=args.workers))
     print(f"fitted {len(cs.entries)} DOFs of the bundled walk in {time.perf_counter() - t0:.1f} s -> {ctl}")
     for name, motion in (("walk", walk), ("turn_left0", load_bundled("turn_left0"))):
         rec, report = reconstruct(cs, motion)

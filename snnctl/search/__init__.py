@@ -6,6 +6,7 @@ from snnctl.search.controllers import ControllerEntry, ControllerSet, load_contr
 from snnctl.search.evaluate import evaluate, evaluate_genomes, simulate_controller
 from snnctl.search.reconstruct import lag_seconds, reconstruct, velocity_lag_seconds
 from snnctl.search.report import format_table, summary_line, write_report
+from snnctl.search.settings import Execution, SearchSettings
 from snnctl.search.task import (
     EASE_POLICIES,
     DofTask,
@@ -20,7 +21,7 @@ from snnctl.search.task import (
 
 __all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
            "shared_ease", "directional_ease", "EASE_POLICIES",
-           "fit_dof", "FitResult",
+           "fit_dof", "FitResult", "SearchSettings", "Execution",
            "mutate",
            "START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "tune_genes", "evaluate", "evaluate_genomes",
            "simulate_controller",

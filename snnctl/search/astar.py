@@ -6,8 +6,8 @@ generation** on the chosen backend — and keep a record sorted by error. They s
 most ``eps`` or when ``limit`` genomes have been evaluated (the last generation is cut to the remaining
 budget, in the neighbourhood's fixed order, so the count never exceeds ``limit``).
 
-Searches (``search=``)
-----------------------
+Searches (:data:`SEARCH_PRESETS`)
+---------------------------------
 ``"paper"``
     Algorithm 2 as printed, with the paper's numbers: ε = 0.08, 270 genomes, the paper's 180-offspring
     neighbourhood, absolute units (the controller works in radians, ``scale`` 1) and the model parameters
@@ -51,27 +51,19 @@ import numpy as np
 from snnctl.errors import SearchError
 from snnctl.lang import format_word, genome_to_word, validate_genome
 from snnctl.lang.genome import POOL_SIZES
-from snnctl.motion.drive import DEFAULT_DRIVE, DEFAULT_LEAD, MAX_LEAD, check_drive
+from snnctl.motion.drive import MAX_LEAD
 from snnctl.search.evaluate import evaluate, evaluate_pruned
 from snnctl.search.reconstruct import lag_seconds
 from snnctl.search.screen import FINALISTS, screen_plan, screen_task
+from snnctl.search.settings import NEIGHBOURHOODS, SEARCH_PRESETS, SEARCHES, Execution, SearchSettings
 from snnctl.search.task import _members, with_drive
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
+from snnctl.spec import ControllerSpec, SpecView
 
 __all__ = ["START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "FitResult", "mutate", "fit_dof",
-           "tune_genes", "check_search_options", "search_settings", "GAIN_RANGE", "SPEED_RANGE"]
+           "tune_genes", "GAIN_RANGE", "SPEED_RANGE"]
 
 START = (0, 0, 0, 0, 0, 1, 1)
-NEIGHBOURHOODS = ("paper", "single", "refine")
-SEARCHES = ("refine", "paper")
-
-#: The settings each search implies (``fit_dof`` options left as ``None`` take these).
-SEARCH_PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {"eps": 0.08, "limit": 270, "neighbourhood": "paper", "units": "absolute", "tune": False,
-              "drive": "staircase", "lead": 0.0, "screen": False},
-    "refine": {"eps": 0.0, "limit": 270, "neighbourhood": "refine", "units": "range", "tune": True,
-               "drive": DEFAULT_DRIVE, "lead": DEFAULT_LEAD, "screen": None},
-}
 
 #: Bounds of the continuous genes (factors of the model's k_in and step).
 GAIN_RANGE = (0.25, 4.0)
@@ -89,32 +81,27 @@ _LAG_TIE = 0.01
 #: Pruning keeps this many genomes beyond the parents exact (see fit_dof's ``prune``).
 _PRUNE_KEEP = 8
 #: Whether each search prunes by default. Not a setting of the fit (the result is the same either way), so it is
-#: not among SEARCH_PRESETS, which controller files record.
+#: an :class:`~snnctl.search.settings.Execution` option, which controller files do not record.
 _PRUNES = {"paper": True, "refine": False}
+#: How fit_dof runs when it is not told.
+_EXECUTION = Execution(progress=False)
 
 
 @dataclass(frozen=True, eq=False)
-class FitResult:
-    """The outcome of :func:`fit_dof`."""
+class FitResult(SpecView):
+    """The outcome of :func:`fit_dof`: the controller found (``spec``; its fields read as the result's own,
+    ``r.gain``) and how the search went."""
 
     dof: str
-    genome: tuple
-    word: str
+    spec: ControllerSpec
     error: float
     n_evaluated: int
     trace: tuple
     theta: np.ndarray
-    seed: int
     n_generations: int
     stopped: str  # "eps", "limit", "exhausted" or "cancelled"
-    gain: float = 1.0
-    speed: float = 1.0
-    scale: float = 1.0
     search: str = "refine"
-    drive: str = "staircase"
-    lead: float = 0.0
     windows: int = 0  # screening windows the discrete phase ranked on (0: the whole clip)
-    ease: tuple[float, ...] | None = None  # the "ease" drive's tangents (snnctl.motion.drive)
 
 
 def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
@@ -137,28 +124,6 @@ def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
         raise SearchError(f"neighbourhood {neighbourhood!r} is unknown; allowed: paper, single (and refine "
                           "in a search: paper first, single after)")
     return out
-
-
-def search_settings(search: str = "refine", **overrides: Any) -> dict[str, Any]:
-    """The full settings of ``search`` with ``overrides`` (``None`` values keep the preset)."""
-    if search not in SEARCH_PRESETS:
-        raise SearchError(f"search {search!r} is unknown; allowed: {', '.join(SEARCHES)}")
-    out = dict(SEARCH_PRESETS[search])
-    out.update({k: v for k, v in overrides.items() if v is not None})
-    check_search_options(out["eps"], out["limit"], out["neighbourhood"])
-    out["drive"], out["lead"] = check_drive(out["drive"], out["lead"])
-    return out
-
-
-def check_search_options(eps: Any, limit: Any, neighbourhood: str = "paper") -> None:
-    """Raise :class:`SearchError` for options out of range."""
-    if isinstance(eps, bool) or not isinstance(eps, (int, float)) or not (0.0 <= eps <= 1.0) or eps != eps:
-        raise SearchError(f"eps = {eps!r} is out of range; allowed: 0 to 1 (a per-sample ERR; the paper's 0.08)")
-    if isinstance(limit, bool) or not isinstance(limit, int) or not (1 <= limit <= 1568):
-        raise SearchError(f"limit = {limit!r} is out of range; allowed: a whole number from 1 to 1568 "
-                          "(the number of genomes; default 270)")
-    if neighbourhood not in NEIGHBOURHOODS:
-        raise SearchError(f"neighbourhood {neighbourhood!r} is unknown; allowed: {', '.join(NEIGHBOURHOODS)}")
 
 
 def _first(task: Any) -> Any:
@@ -259,73 +224,71 @@ def _lead_round(genome: tuple, gain: float, speed: float, lead: float, err: floa
     return best, tried[best][0], tried[best][1], n
 
 
-def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", eps: float | None = None,
-            limit: int | None = None, neighbourhood: str | None = None, tune: bool | None = None, seed: int = 0,
-            params: Params | None = None, start: Sequence[int] = START,
-            should_stop: Callable[[], bool] | None = None, batched: bool = True,
-            error: Callable | None = None, drive: str | None = None, lead: float | None = None,
-            screen: bool | None = None, prune: bool | None = None) -> FitResult:
+def fit_dof(task: Any, settings: SearchSettings = SEARCH_PRESETS["refine"], *, seed: int = 0,
+            params: Params | None = None, execution: Execution = _EXECUTION,
+            should_stop: Callable[[], bool] | None = None, error: Callable | None = None,
+            start: Sequence[int] = START) -> FitResult:
     """Search the controller that best reproduces one DOF.
 
     Parameters
     ----------
-    task : DofTask
-    search : {"refine", "paper"}
-        The search and its preset settings (see the module docstring); the options below override them.
-    backend : {"reference", "brian2", "brian2-cython"}
-    eps : float, optional
-        Stop once the best per-sample ERR is at most this (the paper's 0.08; ``refine``: 0).
-    limit : int, optional
-        Evaluate at most this many genomes in the discrete phase (default 270, §4.7).
-    neighbourhood : {"paper", "single", "refine"}, optional
-    tune : bool, optional
-        Tune the continuous genes after the discrete search (``refine``: yes).
+    task : DofTask or FamilyTask
+    settings : SearchSettings
+        The search and its settings (:data:`SEARCH_PRESETS`, see the module docstring and
+        :class:`~snnctl.search.settings.SearchSettings`): ``eps``, ``limit``, ``neighbourhood``, ``units``,
+        ``tune``, the drive (``drive``, ``lead``; the task's target is remade from its triggers when it differs,
+        an ``"ease"`` drive's ease then fitted on the task's reference) and ``screen``. The search fits with the
+        task's ease; ``settings.ease`` is how :func:`~snnctl.search.fit_character` chooses it for its tasks.
+        With ``screen`` (``None``: for clips of at least :data:`~snnctl.search.screen.SCREEN_MIN_S` in the
+        ``refine`` search), candidates are ranked on short windows of the clip and only the finalists scored on
+        the whole clip (:mod:`snnctl.search.screen`); the returned error and θ are always the whole clip's,
+        ``trace`` holds the windows' errors.
     seed : int
         Seed of the motor weights of every candidate.
     params : Params, optional
-        Model parameters (default: the search's own, :data:`~snnctl.sim.ABSOLUTE_PARAMS` for ``paper``,
-        :data:`~snnctl.sim.DEFAULT_PARAMS` for ``refine``).
-    start : sequence of int
-        The first generation (default the shortest word).
+        Model parameters (default: the settings' units' own, :data:`~snnctl.sim.ABSOLUTE_PARAMS` for
+        ``"absolute"``, :data:`~snnctl.sim.DEFAULT_PARAMS` for ``"range"``).
+    execution : Execution
+        How the candidates are simulated: ``backend``, ``batched`` (each generation as one batch, or one
+        simulation per genome, the paper's way) and ``prune``: cut a candidate's simulation in the discrete
+        phase as soon as its error so far shows it cannot rank among the parents and the next
+        :data:`_PRUNE_KEEP` genomes (one clip, the reference backend, the default error, batched). The search's
+        choices, result and ``n_evaluated`` are exactly those without pruning (a genome that is needed as a
+        parent after all is simulated whole first); only a cut genome's ``trace`` error is a lower bound of its
+        ERR. ``None`` takes the search's: ``paper`` prunes (its staircase-driven candidates differ widely, most
+        are cut early: 1.3× faster per DOF), ``refine`` does not (its candidates' errors are close, so few are
+        cut early: no faster, measured by ``validation/bench_kernel.py``).
     should_stop : callable, optional
         Polled before each generation; when it returns true the search ends with ``stopped="cancelled"``.
-    batched : bool
-        Evaluate each generation as one batch (default) or one simulation per genome (the paper's way).
     error : callable, optional
         ``error(task, theta) -> (B,)`` to minimise (default: the per-sample ERR).
-    drive, lead : optional
-        The signal θd the controller is fitted with (:mod:`snnctl.motion.drive`; ``refine``: the eased
-        interpolant 30 ms ahead, with the task's ease, ``paper``: the staircase); the task's target is remade
-        from its triggers when it differs (an ``"ease"`` drive's ease then fitted on the task's reference).
-    screen : bool, optional
-        Rank candidates on short windows of the clip and score only the finalists on the whole clip
-        (:mod:`snnctl.search.screen`): ``None`` (default) takes the search's (``refine``: for clips of at
-        least :data:`~snnctl.search.screen.SCREEN_MIN_S`; ``paper``: never, Algorithm 2 as printed),
-        ``True`` always (at least two windows), ``False`` never.
-        The returned error and θ are always the whole clip's; ``trace`` holds the windows' errors.
-    prune : bool, optional
-        Cut a candidate's simulation in the discrete phase as soon as its error so far shows it cannot rank
-        among the parents and the next :data:`_PRUNE_KEEP` genomes (one clip, the reference backend, the default
-        error, batched). The search's choices, result and ``n_evaluated`` are exactly those without pruning (a
-        genome that is needed as a parent after all is simulated whole first); only a cut genome's ``trace``
-        error is a lower bound of its ERR. ``None`` takes the search's: ``paper`` prunes (its staircase-driven
-        candidates differ widely, most are cut early: 1.3× faster per DOF), ``refine`` does not (its candidates'
-        errors are close, so few are cut early: no faster, measured).
+    start : sequence of int
+        The first generation (default the shortest word).
 
     Returns
     -------
     FitResult
+
+    Examples
+    --------
+    >>> from snnctl.motion import load_bundled
+    >>> from snnctl.search import make_task
+    >>> r = fit_dof(make_task(load_bundled("walk"), "RightKnee.z"), SEARCH_PRESETS["refine"].replace(limit=5,
+    ...             tune=False))
+    >>> r.n_evaluated, r.spec.gain
+    (5, 1.0)
     """
-    opts = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune, drive=drive,
-                           lead=lead)
-    if screen is None:
-        screen = opts["screen"]
-    if prune is None:
-        prune = _PRUNES[search]
-    eps, limit, nb = opts["eps"], opts["limit"], opts["neighbourhood"]
+    if not isinstance(settings, SearchSettings):
+        raise SearchError(f"settings is a {type(settings).__name__}; allowed: a SearchSettings "
+                          "(SEARCH_PRESETS[name], or SearchSettings.preset(name, ...))")
+    if not isinstance(execution, Execution):
+        raise SearchError(f"execution is a {type(execution).__name__}; allowed: a snnctl.search.Execution")
+    backend, batched, screen = execution.backend, execution.batched, settings.screen
+    prune = _PRUNES[settings.search] if execution.prune is None else execution.prune
+    eps, limit, nb = settings.eps, settings.limit, settings.neighbourhood
     if params is None:
-        params = ABSOLUTE_PARAMS if opts["units"] == "absolute" else DEFAULT_PARAMS
-    scale = 1.0 if opts["units"] == "absolute" else float(task.scale)
+        params = ABSOLUTE_PARAMS if settings.units == "absolute" else DEFAULT_PARAMS
+    scale = 1.0 if settings.units == "absolute" else float(task.scale)
     if scale != task.scale:
         from dataclasses import replace
 
@@ -333,9 +296,9 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
             task = replace(task, scale=scale, members=tuple(replace(m, scale=scale) for m in task.members))
         else:
             task = replace(task, scale=scale)
-    task = with_drive(task, opts["drive"], opts["lead"])
+    task = with_drive(task, settings.drive, settings.lead)
     full = task
-    lead = float(opts["lead"])
+    lead = float(settings.lead)
     if screen is None or screen:
         n_win = None if screen is None else max(2, screen_plan(float(_first(full).t[-1])))
         task = screen_task(full, n=n_win)
@@ -425,7 +388,7 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
         order = np.argsort(ferr, kind="stable")
         best, best_err, theta = finalists[order[0]], float(ferr[order[0]]), fth[order[0]]
         top = [finalists[i] for i in order[:_TUNE_TOP]]
-    if opts["tune"] and stopped != "cancelled" and best_err > eps:
+    if settings.tune and stopped != "cancelled" and best_err > eps:
         # tuning is a fine choice between near neighbours: on the whole clip (windows rank only the genomes)
         cut = [False]
         g, a, s, e, row, n_tuned = tune_genes(full, top, seed=seed, params=params, backend=backend, error=error,
@@ -443,8 +406,8 @@ def fit_dof(task: Any, *, search: str = "refine", backend: str = "reference", ep
             n_full += n_lead
             generations += 1
     assert theta is not None  # the best genome's θ is always kept
-    return FitResult(dof=task.dof, genome=best, word=format_word(genome_to_word(best)), error=best_err,
-                     n_evaluated=len(trace) + n_tuned + n_full, trace=tuple(trace), theta=theta, seed=seed,
-                     n_generations=generations, stopped=stopped, gain=gain, speed=speed, scale=scale,
-                     search=search, drive=opts["drive"], lead=lead,
-                     windows=n_windows, ease=full.ease)
+    spec = ControllerSpec(word=format_word(genome_to_word(best)), genome=best, gain=gain, speed=speed, scale=scale,
+                          seed=seed, drive=settings.drive, lead=lead, ease=full.ease)
+    return FitResult(dof=task.dof, spec=spec, error=best_err, n_evaluated=len(trace) + n_tuned + n_full,
+                     trace=tuple(trace), theta=theta, n_generations=generations, stopped=stopped,
+                     search=settings.search, windows=n_windows)

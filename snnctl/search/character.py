@@ -31,13 +31,13 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from snnctl.errors import MotionError, ResourceLimitError, SchedulerError, SearchError
+from snnctl.errors import MotionError, SchedulerError, SearchError, SnnctlError
 from snnctl.limits import check_dof_seconds, cpu_count
 from snnctl.motion.error import SEARCH_ERROR
-from snnctl.search.astar import fit_dof, search_settings
+from snnctl.search.astar import fit_dof
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, merge_controllers
+from snnctl.search.settings import SEARCH_PRESETS, Execution, SearchSettings
 from snnctl.search.task import (
-    check_ease_policy,
     directional_ease,
     make_family_task,
     make_task,
@@ -62,15 +62,12 @@ def character_dofs(motion: Motion, dofs: Iterable[str] | None = None) -> list[st
     return [motion.dof_names[motion.dof_index(d)] for d in dofs]
 
 
-def _fit_one(task, options):
-    r = fit_dof(task, **options)
+def _fit_one(task, settings, options):
+    r = fit_dof(task, settings, **options)
     # the file's error is always the per-sample ERR, whatever objective ranked the candidates
     err = r.error if options.get("error") is None else float(SEARCH_ERROR(task.reference, r.theta))
-    return ControllerEntry(dof=task.dof, word=r.word, genome=r.genome, error=err,
-                           trigger_times=tuple(map(float, task.triggers.times)),
-                           trigger_values=tuple(map(float, task.triggers.values)),
-                           seed=r.seed, n_evaluated=r.n_evaluated, gain=r.gain, speed=r.speed, scale=r.scale,
-                           drive=r.drive, lead=r.lead, ease=r.ease)
+    return ControllerEntry(task.dof, spec=r.spec, error=err, trigger_times=tuple(map(float, task.triggers.times)),
+                           trigger_values=tuple(map(float, task.triggers.values)), n_evaluated=r.n_evaluated)
 
 
 _ADDRESS = re.compile(r"(?:(?P<proto>tcp|tls|ws|wss|inproc|ucx)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+)"
@@ -325,18 +322,39 @@ def shutdown_pool(*, kill: bool = False) -> None:
 atexit.register(shutdown_pool)
 
 
-def _check_resumable(out, cs, wanted):
+_EXTRAS = ("error", "tool")  # a record's keys besides the settings: the objective's repr, the writing tool
+
+
+def _record_settings(record: dict[str, Any]) -> SearchSettings | None:
+    """The settings a file's ``search`` record holds, or ``None`` when it holds no whole settings (a studio's)."""
+    try:
+        return SearchSettings.from_dict({k: v for k, v in record.items() if k not in _EXTRAS})
+    except SnnctlError:
+        return None
+
+
+def _check_resumable(out, have, want, seed):
     """Refuse to resume a controller file fitted with other settings (its DOFs would not match the new ones)."""
-    have = dict(dt=cs.dt, backend=cs.backend, params=cs.params, search=cs.search,
-                seed=next((e.seed for e in cs.entries.values()), wanted["seed"]))
-    diff = [k for k in wanted if have[k] != wanted[k]]
-    if diff:
-        detail = "; ".join(f"{k}: file {have[k]!r}, now {wanted[k]!r}" for k in diff if k != "params")
-        if "params" in diff:
-            changed = [k for k in wanted["params"] if cs.params.get(k) != wanted["params"][k]]
-            detail = "; ".join(filter(None, [detail, "model parameters: " + ", ".join(changed)]))
-        raise SearchError(f"{out} was fitted with other settings ({detail}); resuming would mix controllers of "
-                          "both: choose another output file, or delete it to start again")
+    file_seed = next((e.seed for e in have.entries.values()), seed)
+    detail = [f"{k}: file {getattr(have, k)!r}, now {getattr(want, k)!r}" for k in ("dt", "backend")
+              if getattr(have, k) != getattr(want, k)]
+    mine, theirs = _record_settings(want.search), _record_settings(have.search)
+    if theirs is None:
+        detail.append(f"search: file {have.search!r}, now {want.search!r}")
+    elif theirs != mine:
+        detail.append("search: " + "; ".join(f"{k} file {getattr(theirs, k)!r}, now {getattr(mine, k)!r}"
+                                             for k in SearchSettings.__dataclass_fields__
+                                             if getattr(theirs, k) != getattr(mine, k)))
+    if have.search.get("error") != want.search.get("error"):
+        detail.append(f"objective: file {have.search.get('error')!r}, now {want.search.get('error')!r}")
+    if file_seed != seed:
+        detail.append(f"seed: file {file_seed!r}, now {seed!r}")
+    changed = [k for k in want.params if have.params.get(k) != want.params[k]]
+    if changed:
+        detail.append("model parameters: " + ", ".join(changed))
+    if detail:
+        raise SearchError(f"{out} was fitted with other settings ({'; '.join(detail)}); resuming would mix "
+                          "controllers of both: choose another output file, or delete it to start again")
 
 
 def _family_motion(motions):
@@ -346,19 +364,15 @@ def _family_motion(motions):
     return replace(motions[0], name="+".join(m.name for m in motions))
 
 
-def _new_set(motion, backend, params, settings):
+def _new_set(motion, backend, params, record):
     return ControllerSet(entries={}, motion=motion.name, duration=float(motion.duration), dt=params.dt,
-                         params=asdict(params), backend=backend, search=dict(settings))
+                         params=asdict(params), backend=backend, search=record)
 
 
-def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | None = None,
-                  backend: str = "reference", workers: int | None = None, scheduler: str | None = None,
-                  client: Any = None, search: str = "refine", eps: float | None = None, limit: int | None = None,
-                  neighbourhood: str | None = None, tune: bool | None = None, seed: int = 0,
-                  params: Params | None = None, out: str | os.PathLike[str] | None = None, progress: Any = True,
-                  trigger_mode: str = "auto", scheduler_timeout: float = 10.0, announce: bool | None = None,
-                  error: Callable[..., Any] | None = None, drive: str | None = None, lead: float | None = None,
-                  screen: bool | None = None, ease: Any = None) -> ControllerSet:
+def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = SEARCH_PRESETS["refine"], *,
+                  dofs: Iterable[str] | None = None, seed: int = 0, params: Params | None = None,
+                  out: str | os.PathLike[str] | None = None, trigger_mode: str = "auto",
+                  error: Callable[..., Any] | None = None, execution: Execution = Execution()) -> ControllerSet:
     """Fit one controller per DOF of ``motion`` — or of a family of motions at once.
 
     Parameters
@@ -367,76 +381,65 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
         A list fits one controller per DOF that serves every motion of the family (the mean of their per-sample
         ERRs; see :class:`snnctl.search.FamilyTask`); the controller file is named after the family
         (``walk+turn_left0+turn_right0``).
+    settings : SearchSettings
+        The search and its settings (:data:`~snnctl.search.SEARCH_PRESETS`; see :func:`fit_dof`), stored in the
+        controller file. Its ``ease`` says how the eased drive's tangents are chosen (``drive="ease"`` only):
+        ``"own"`` (default): each DOF's pair, fitted on its motion (a family's pooled over its members).
+        ``"directional"``: each DOF's pair for its rising segments and one for its falling ones
+        (:func:`snnctl.search.task.directional_ease`): a lower ERR, but the drive alone then does about as well
+        as the SNN (docs/model.md, "The drive"). ``"shared"``: one pair for the whole character, fitted on every
+        DOF being fitted (:func:`snnctl.search.task.shared_ease`; a resumed or extended fit keeps the one already
+        in ``out``), a gene shared across DOFs: the own fits are worse, the transfers no better (docs/model.md,
+        "Transfer: what bounds it"). Two or four numbers from 0 to 3 set it
+        (:func:`snnctl.motion.drive.check_ease`), e.g. ``(0, 0)`` for smoothstep.
     dofs : list of str, optional
         DOFs to fit (default: every rotation DOF).
-    workers : int, optional
-        Worker processes on this machine: 1 to the CPU count (default: the CPU count; 1 fits in this process).
-    scheduler : str, optional
-        Address of a Dask scheduler; ``client``: a ``distributed.Client``. Either one sends the DOFs to Dask.
-    search, eps, limit, neighbourhood, tune :
-        The search and its options (see :func:`snnctl.search.fit_dof`; ``None`` keeps the search's preset).
-    params : Params, optional
-        Model parameters (default: the search's own).
     seed : int
         Seed of the motor weights, 0 .. 2**63 - 1.
+    params : Params, optional
+        Model parameters (default: the settings' units' own).
     out : path, optional
         Controller file, written after each finished DOF under a lock (merged with DOFs another fit wrote
         meanwhile); if it exists and holds controllers fitted on the same motion with the same settings, its
         finished DOFs are kept (resume).
-    scheduler_timeout : float
-        Seconds to wait for the scheduler before :class:`SchedulerError`.
-    progress : bool or tqdm-like
-        Show a progress bar (DOFs done, best error so far, time left) on standard error, and a line when the
-        simulator must be compiled; or an existing bar (with ``update``) to advance, e.g. one bar for many clips.
-    announce : bool, optional
-        Say on standard error when the simulator must be compiled first (default: with a progress bar).
     trigger_mode : {"auto", "exact", "robust"}
         Trigger detector per DOF (see :func:`snnctl.search.task.make_task`).
     error : callable, optional
         The search's objective (see :func:`fit_dof`; picklable, e.g.
         :class:`snnctl.motion.realism.PositionVelocityError`); its repr is stored in the file's search settings.
-    drive, lead : optional
-        The signal θd the controllers are fitted with (:mod:`snnctl.motion.drive`; ``None`` keeps the search's).
-    screen : bool, optional
-        Screening windows for long clips (see :func:`fit_dof`; ``None`` keeps the search's).
-    ease : {"own", "directional", "shared"} or numbers, optional
-        The eased drive's tangents (``drive="ease"`` only). ``"own"`` (default): each DOF's pair, fitted on its
-        motion (a family's pooled over its members). ``"directional"``: each DOF's pair for its rising segments
-        and one for its falling ones (:func:`snnctl.search.task.directional_ease`): a lower ERR, but the drive
-        alone then does about as well as the SNN (docs/model.md, "The drive"). ``"shared"``: one pair for the
-        whole character, fitted on every DOF being fitted (:func:`snnctl.search.task.shared_ease`; a resumed or
-        extended fit keeps the one already in ``out``), a gene shared across DOFs: the own fits are worse, the
-        transfers no better (docs/model.md, "Transfer: what bounds it"). Two or four numbers from 0 to 3 set it
-        (:func:`snnctl.motion.drive.check_ease`), e.g. ``(0, 0)`` for smoothstep. The file's search settings
-        record a choice other than ``"own"``.
+    execution : Execution
+        How the fit runs (:class:`~snnctl.search.settings.Execution`): the backend, worker processes or a Dask
+        scheduler, and the progress bar (DOFs fitted, best error so far, time left; DOFs that cannot be fitted
+        are not counted).
 
     Returns
     -------
     ControllerSet
+
+    Examples
+    --------
+    >>> from snnctl.motion import load_bundled
+    >>> cs = fit_character(load_bundled("walk"), SEARCH_PRESETS["refine"].replace(limit=3, tune=False),
+    ...                    dofs=["RightKnee.z", "Neck.z"], execution=Execution(workers=1, progress=False))
+    >>> sorted(cs.entries), sorted(cs.skipped)
+    (['RightKnee.z'], ['Neck.z'])
     """
-    settings = search_settings(search, eps=eps, limit=limit, neighbourhood=neighbourhood, tune=tune, drive=drive,
-                               lead=lead)
-    if screen is not None:
-        settings["screen"] = bool(screen)
-    settings["search"] = search
-    ease = check_ease_policy(ease, settings["drive"])
-    if ease != "own":
-        settings["ease"] = ease if isinstance(ease, str) else list(ease)
+    if not isinstance(settings, SearchSettings):
+        raise SearchError(f"settings is a {type(settings).__name__}; allowed: a SearchSettings "
+                          "(SEARCH_PRESETS[name], or SearchSettings.preset(name, ...))")
+    if not isinstance(execution, Execution):
+        raise SearchError(f"execution is a {type(execution).__name__}; allowed: a snnctl.search.Execution")
+    record = settings.to_dict()
     if error is not None:
-        settings["error"] = repr(error)
+        record["error"] = repr(error)
     if params is None:
-        params = ABSOLUTE_PARAMS if settings["units"] == "absolute" else DEFAULT_PARAMS
+        params = ABSOLUTE_PARAMS if settings.units == "absolute" else DEFAULT_PARAMS
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
         raise SearchError(f"seed = {seed!r}; allowed: a whole number 0 .. 2**63-1")
-    if workers is not None:
-        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-            raise SearchError(f"workers = {workers!r}; allowed: a whole number >= 1")
-        if workers > cpu_count():
-            raise ResourceLimitError(f"workers = {workers}: this machine has {cpu_count()} CPUs; allowed 1 to "
-                                     f"{cpu_count()} (more processes than CPUs only slow the fit down; use a Dask "
-                                     "scheduler to go wider)")
+    backend, workers, scheduler, client = execution.backend, execution.workers, execution.scheduler, execution.client
+    progress, announce = execution.progress, execution.announce
     if scheduler is not None and client is None:
-        check_scheduler(scheduler, scheduler_timeout)  # before anything is written
+        check_scheduler(scheduler, execution.scheduler_timeout)  # before anything is written
     family: list[Motion] | None = None
     if isinstance(motion, (list, tuple)):  # one controller per DOF that serves every motion of the family
         family = list(motion)
@@ -456,13 +459,13 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
     names = character_dofs(one, dofs)
     check_dof_seconds(one.name, dofs=len(names), duration=sum(m.duration for m in family) if family else one.duration)
     existing = load_controllers(out) if out is not None and Path(out).exists() else None
+    if existing is not None and not existing.fitted_on(one):
+        raise SearchError(f"{out} holds controllers of motion {existing.motion!r} ({existing.duration:g} s), "
+                          f"not of {one.name!r} ({one.duration:g} s); choose another output file")
+    new = _new_set(one, backend, params, record)
     if existing is not None:
-        if not existing.fitted_on(one):
-            raise SearchError(f"{out} holds controllers of motion {existing.motion!r} ({existing.duration:g} s), "
-                              f"not of {one.name!r} ({one.duration:g} s); choose another output file")
-        _check_resumable(out, existing, dict(dt=params.dt, backend=backend, params=asdict(params),
-                                             search=settings, seed=seed))
-    cs = existing if existing is not None else _new_set(one, backend, params, settings)
+        _check_resumable(out, existing, new, seed)
+    cs = existing if existing is not None else new
     tasks: list[Any] = []
     for d in names:
         if d in cs.entries or d in cs.skipped:
@@ -470,12 +473,13 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
         try:
             if family is None:
                 tasks.append(make_task(one, d, params=params, trigger_mode=trigger_mode,
-                                       drive=settings["drive"], lead=settings["lead"]))
+                                       drive=settings.drive, lead=settings.lead))
             else:
                 tasks.append(make_family_task(family, d, params=params, trigger_mode=trigger_mode,
-                                              drive=settings["drive"], lead=settings["lead"]))
+                                              drive=settings.drive, lead=settings.lead))
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
+    ease = settings.ease
     if ease == "directional":
         tasks = [with_drive(t, "ease", t.lead, directional_ease(t)) for t in tasks]
     elif ease != "own" and tasks:
@@ -485,22 +489,31 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
         else:
             pair = ease
         tasks = [with_drive(t, "ease", t.lead, pair) for t in tasks]
-    options = dict(search=search, backend=backend, eps=settings["eps"], limit=settings["limit"],
-                   neighbourhood=settings["neighbourhood"], tune=settings["tune"], seed=seed, params=params,
-                   error=error, drive=settings["drive"], lead=settings["lead"], screen=settings["screen"])
+    # what each DOF's search needs: no client, bar or scheduler travels to a worker
+    options = dict(seed=seed, params=params, error=error,
+                   execution=Execution(backend=backend, batched=execution.batched, prune=execution.prune,
+                                       progress=False))
     if out is not None:
         cs = merge_controllers(out, cs)
+    # the bar counts the DOFs that get a controller: those already in the file, then each one fitted
+    to_fit = [d for d in names if d not in cs.skipped]
+    done_before = sum(d in cs.entries for d in to_fit)
     bar: Any = None
     own_bar = False
     if hasattr(progress, "update"):
         bar = progress
-        bar.update(len(names) - len(tasks))
+        n_skipped = len(names) - len(to_fit)
+        if n_skipped and getattr(bar, "total", None) is not None:
+            bar.total -= n_skipped
+            if hasattr(bar, "refresh"):
+                bar.refresh()
+        bar.update(done_before)
     if not tasks:
         return cs
 
     own_client = None
     if scheduler is not None and client is None:
-        client = own_client = connect(scheduler, timeout=scheduler_timeout)
+        client = own_client = connect(scheduler, timeout=execution.scheduler_timeout)
     n_local = min(workers or cpu_count(), len(tasks))
     if client is None and backend == "reference":
         # compile here once; the workers then load it from the cache
@@ -515,7 +528,7 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
     if progress and bar is None:
         from tqdm import tqdm
 
-        bar, own_bar = tqdm(total=len(names), initial=len(names) - len(tasks), unit="DOF",
+        bar, own_bar = tqdm(total=len(to_fit), initial=done_before, unit="DOF",
                             desc=f"fit {one.name}", dynamic_ncols=True), True
     best = min((e.error for e in cs.entries.values() if e.error is not None), default=None)
 
@@ -533,9 +546,9 @@ def fit_character(motion: Motion | Sequence[Motion], *, dofs: Iterable[str] | No
     try:
         if executor is None:
             for task in tasks:
-                done(_fit_one(task, options))
+                done(_fit_one(task, settings, options))
         else:
-            futures = [executor.submit(_fit_one, task, options) for task in tasks]
+            futures = [executor.submit(_fit_one, task, settings, options) for task in tasks]
             try:
                 for fut in cf.as_completed(futures):
                     done(fut.result())

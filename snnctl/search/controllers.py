@@ -70,10 +70,9 @@ snnctl.errors.ControllerFileError: walk.json: params: missing field 'k_in'; the 
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
-import math
-import numbers
 import os
 import tempfile
 from collections.abc import Callable, Mapping
@@ -83,16 +82,18 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from snnctl import _rules
 from snnctl._io import atomic_write_text
+from snnctl._rules import Bad as _Bad
+from snnctl._rules import show as _show
 from snnctl._types import StrPath
 from snnctl._version import __version__
 from snnctl.errors import ControllerFileError, InputFileNotFoundError, OutputFileError, ParameterError, SnnctlError
-from snnctl.lang import parse_word, validate_genome, word_to_genome
-from snnctl.motion.drive import check_drive, check_ease
-from snnctl.network import MAX_SEED
-from snnctl.search.astar import NEIGHBOURHOODS, SEARCHES, check_search_options
+from snnctl.lang import parse_word, word_to_genome
+from snnctl.search.settings import SearchSettings, record_rule
 from snnctl.search.task import check_ease_policy
 from snnctl.sim import DEFAULT_PARAMS, Params
+from snnctl.spec import SPEC_FIELDS, ControllerSpec, SpecView
 
 if TYPE_CHECKING:
     from filelock import BaseFileLock
@@ -111,177 +112,43 @@ FILE_FIELDS = ("format", "schema", "snnctl_version", "motion", "duration", "dt",
                "dofs", "skipped")
 
 _DOF_1 = ("genome", "word", "error", "triggers", "seed", "n_evaluated")
-#: The fields of one DOF's entry in each schema: a file of that schema holds exactly these.
+_SPEC = {fl.name: fl for fl in dataclasses.fields(ControllerSpec)}
+#: The fields of one DOF's entry in each schema: a file of that schema holds exactly these (the fields of a
+#: :class:`~snnctl.spec.ControllerSpec` each from the schema its metadata names; schema 5 changed what ``ease``
+#: may hold, not which fields there are).
 DOF_FIELDS: dict[int, tuple[str, ...]] = {
-    1: _DOF_1,
-    2: _DOF_1 + ("gain", "speed", "scale"),
-    3: _DOF_1 + ("gain", "speed", "scale", "drive", "lead"),
-    4: _DOF_1 + ("gain", "speed", "scale", "drive", "lead", "ease"),
-    5: _DOF_1 + ("gain", "speed", "scale", "drive", "lead", "ease"),
-}
+    schema: _DOF_1 + tuple(n for n, fl in _SPEC.items() if n not in _DOF_1 and fl.metadata["since"] <= schema)
+    for schema in range(1, SCHEMA + 1)}
 
 #: The value of a field in the schemas before it existed: ``field: (first schema that holds it, value)``.
-IMPLIED: dict[str, tuple[int, Any]] = {"gain": (2, 1.0), "speed": (2, 1.0), "scale": (2, 1.0),
-                                       "drive": (3, "staircase"), "lead": (3, 0.0), "ease": (4, None)}
+IMPLIED: dict[str, tuple[int, Any]] = {n: (fl.metadata["since"], fl.metadata["implied"]) for n, fl in _SPEC.items()
+                                       if fl.metadata["since"] > 1}
 
 _TRIGGER_FIELDS = ("times", "values")
 
 
-class _Bad(Exception):
-    """A value a rule refuses; ``tail`` completes the field's name into the message (`` is 'x'; expected ...``)."""
-
-    def __init__(self, tail: str) -> None:
-        super().__init__(tail)
-        self.tail = tail
-
-
-def _show(v: Any) -> str:
-    r = repr(v)
-    return r if len(r) <= 40 else r[:37] + "..."
-
-
-def _expected(v: Any, allowed: str) -> _Bad:
-    return _Bad(f" is {_show(v)}; expected {allowed}")
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _is_whole(v: Any) -> bool:
-    return isinstance(v, numbers.Integral) and not isinstance(v, bool)
-
-
-# ---------------------------------------------------------------------------------------------- field rules
-# Each rule takes a value and returns it normalised, or raises _Bad: the file reader and the dataclasses below
-# apply the same rules, the reader naming the file, the DOF and the field.
-
-def _text(v: Any) -> str:
-    if not isinstance(v, str):
-        raise _expected(v, "a string")
-    return v
-
-
-def _name(v: Any) -> str:
-    if not isinstance(v, str) or not v:
-        raise _expected(v, "a non-empty string")
-    return v
-
-
-def _object(v: Any) -> dict[str, Any]:
-    if not isinstance(v, dict):
-        raise _expected(v, "an object {...}")
-    return v
-
-
-def _positive(v: Any) -> float:
-    if not (_is_number(v) and v > 0):
-        raise _expected(v, "a positive finite number")
-    return float(v)
-
-
-def _seed(v: Any) -> int:
-    if not (_is_whole(v) and 0 <= v <= MAX_SEED):
-        raise _expected(v, "a whole number >= 0 (and below 2**63)")
-    return int(v)
-
-
-def _count(v: Any) -> int:
-    if not (_is_whole(v) and v >= 0):
-        raise _expected(v, "a whole number >= 0")
-    return int(v)
-
-
-def _error(v: Any) -> float | None:
-    if v is None:
-        return None
-    if not (_is_number(v) and v >= 0):
-        raise _expected(v, "null or a finite number >= 0")
-    return float(v)
-
-
-def _genome(v: Any) -> tuple[int, ...] | None:
-    if v is None:
-        return None
-    if not isinstance(v, (list, tuple)) or not all(_is_whole(x) for x in v):
-        raise _expected(v, "null or a list of 7 whole numbers")
-    try:
-        return validate_genome(v)
-    except SnnctlError as exc:
-        raise _Bad(f": {exc}") from None
+_text, _object, _positive, _count, _error = _rules.text, _rules.json_object, _rules.positive, _rules.count, \
+    _rules.error
+_is_whole = _rules.is_whole
+_apply = _rules.apply
 
 
 def _triggers(times: Any, values: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
     times, values = (x.tolist() if isinstance(x, np.ndarray) and x.ndim == 1 else x for x in (times, values))
     if (not isinstance(times, (list, tuple)) or not isinstance(values, (list, tuple)) or len(times) != len(values)
-            or len(times) < 2 or not all(_is_number(x) for x in (*times, *values))):
+            or len(times) < 2 or not all(_rules.is_number(x) for x in (*times, *values))):
         raise _Bad(": times and values must be lists of the same length (at least 2) of finite numbers")
     if any(b <= a for a, b in zip(times, times[1:])):
         raise _Bad(".times must be strictly increasing")
     return tuple(float(x) for x in times), tuple(float(x) for x in values)
 
 
-def _drive(drive: Any, lead: Any) -> tuple[str, float]:
-    try:
-        return check_drive(drive, lead)
-    except ParameterError as exc:
-        raise _Bad(f": {exc}") from None
-
-
-def _ease(drive: str, ease: Any) -> tuple[float, ...] | None:
-    try:
-        return check_ease(drive, ease)
-    except ParameterError as exc:
-        raise _Bad(f": {exc}") from None
-
-
-def _in(allowed: tuple[str, ...]) -> Callable[[Any], Any]:
-    def rule(v: Any) -> Any:
-        if not isinstance(v, str) or v not in allowed:
-            raise _expected(v, f"one of {', '.join(allowed)}")
-        return v
-    return rule
-
-
-def _flag(v: Any) -> bool:
-    if not isinstance(v, bool):
-        raise _expected(v, "true or false")
-    return v
-
-
-def _flag_or_null(v: Any) -> bool | None:
-    if v is not None and not isinstance(v, bool):
-        raise _expected(v, "true, false or null")
-    return v
-
-
-def _eps(v: Any) -> float:
-    try:
-        check_search_options(v, 1)
-    except SnnctlError:
-        raise _expected(v, "a number from 0 to 1") from None
-    return float(v)
-
-
-def _limit(v: Any) -> int:
-    try:
-        check_search_options(0.0, v)
-    except SnnctlError:
-        raise _expected(v, "a whole number from 1 to 1568") from None
-    return int(v)
-
-
-def _lead(v: Any) -> float:
-    _drive("staircase", v)
-    return float(v)
-
-
 #: The keys of a file's ``search`` record (how its controllers were fitted: the settings of
 #: :func:`snnctl.search.fit_character`, or the studio's), each with its rule. ``ease`` is checked with ``drive``.
 SEARCH_FIELDS: dict[str, Callable[[Any], Any]] = {
-    "search": _in(SEARCHES), "eps": _eps, "limit": _limit, "neighbourhood": _in(NEIGHBOURHOODS),
-    "units": _in(("absolute", "range")), "tune": _flag, "drive": _in(("staircase", "pchip", "linear", "ease")),
-    "lead": _lead, "screen": _flag_or_null, "ease": lambda v: v, "error": _text, "tool": _text,
+    "search": record_rule("search"),
+    **{fl.name: record_rule(fl.name) for fl in dataclasses.fields(SearchSettings) if fl.name not in ("search", "ease")},
+    "ease": lambda v: v, "error": _text, "tool": _text,
 }
 
 
@@ -319,45 +186,45 @@ def _apply(what: str, rule: Callable[..., Any], *values: Any) -> Any:
         raise ParameterError(f"{what}{bad.tail}") from None
 
 
-@dataclass(frozen=True)
-class ControllerEntry:
-    """One DOF's controller. Every field is checked where it is made (:class:`ParameterError` naming it);
-    ``word`` is checked to be text here and parsed where it is used (a file's is parsed when it is read)."""
+@dataclass(frozen=True, init=False)
+class ControllerEntry(SpecView):
+    """One DOF's controller in a controller file: its :class:`~snnctl.spec.ControllerSpec` (whose fields read as
+    the entry's own, ``entry.gain``), its error, the trigger points it was fitted through and the candidates the
+    fit evaluated.
+
+    Give the spec, ``ControllerEntry(dof, spec=spec, error=..., trigger_times=..., trigger_values=...)``, or its
+    fields directly, ``ControllerEntry(dof, word, genome, error, times, values, seed=0, gain=1.5, ...)``. Every
+    field is checked where it is made (:class:`ParameterError` naming the DOF and the field).
+    """
 
     dof: str
-    word: str
-    genome: tuple | None
+    spec: ControllerSpec
     error: float | None
     trigger_times: tuple
     trigger_values: tuple
-    seed: int = 0
-    n_evaluated: int = 0
-    gain: float = 1.0
-    speed: float = 1.0
-    scale: float = 1.0
-    drive: str = "staircase"
-    lead: float = 0.0
-    ease: tuple[float, ...] | None = None
+    n_evaluated: int
 
-    def __post_init__(self) -> None:
-        what = f"controller {self.dof!r}" if isinstance(self.dof, str) else "controller"
+    def __init__(self, dof: str, word: str | None = None, genome: Any = None, error: float | None = None,
+                 trigger_times: Any = None, trigger_values: Any = None, seed: int = 0, n_evaluated: int = 0, *,
+                 spec: ControllerSpec | None = None, **genes: Any) -> None:
+        what = f"controller {dof!r}" if isinstance(dof, str) else "controller"
         put = object.__setattr__
-        put(self, "dof", _apply(f"{what}: dof", _name, self.dof))
-        put(self, "word", _apply(f"{what}: word", _name, self.word))
-        put(self, "genome", _apply(f"{what}: genome", _genome, self.genome))
-        put(self, "error", _apply(f"{what}: error", _error, self.error))
-        times, values = _apply(f"{what}: triggers", _triggers, self.trigger_times, self.trigger_values)
+        put(self, "dof", _apply(f"{what}: dof", _rules.name, dof))
+        if spec is None:
+            unknown = [k for k in genes if k not in SPEC_FIELDS]
+            if unknown:
+                raise ParameterError(f"{what}: unknown field {unknown[0]!r}; allowed: {', '.join(SPEC_FIELDS)}")
+            spec = ControllerSpec(word=word, genome=genome, seed=seed, **genes, where=what)  # type: ignore[arg-type]
+        elif word is not None or genome is not None or seed != 0 or genes:
+            raise ParameterError(f"{what}: give the spec or its fields, not both")
+        elif not isinstance(spec, ControllerSpec):
+            raise ParameterError(f"{what}: spec is a {type(spec).__name__}; allowed: a snnctl.spec.ControllerSpec")
+        put(self, "spec", spec)
+        put(self, "error", _apply(f"{what}: error", _error, error))
+        times, values = _apply(f"{what}: triggers", _triggers, trigger_times, trigger_values)
         put(self, "trigger_times", times)
         put(self, "trigger_values", values)
-        put(self, "seed", _apply(f"{what}: seed", _seed, self.seed))
-        put(self, "n_evaluated", _apply(f"{what}: n_evaluated", _count, self.n_evaluated))
-        for key in ("gain", "speed", "scale"):
-            put(self, key, _apply(f"{what}: {key}", _positive, getattr(self, key)))
-        drive, lead = _apply(what, _drive, self.drive, self.lead)
-        put(self, "drive", drive)
-        put(self, "lead", lead)
-        # the "ease" drive needs its tangents, the other drives have none
-        put(self, "ease", _apply(f"{what}: ease", _ease, drive, self.ease))
+        put(self, "n_evaluated", _apply(f"{what}: n_evaluated", _count, n_evaluated))
 
 
 @dataclass(frozen=True)
@@ -413,19 +280,21 @@ class ControllerSet:
         return Params.from_dict(self.params, where="ControllerSet.params")
 
 
+def _entry_data(e: ControllerEntry) -> dict[str, Any]:
+    spec = e.spec.to_dict()
+    # the entry's own fields sit among the spec's where every schema put them: the same entry, the same bytes
+    return {"genome": spec.pop("genome"), "word": spec.pop("word"), "error": e.error,
+            "triggers": {"times": list(e.trigger_times), "values": list(e.trigger_values)},
+            "seed": spec.pop("seed"), "n_evaluated": e.n_evaluated, **spec}
+
+
 def controllers_to_data(cs: ControllerSet) -> dict[str, Any]:
     """The JSON-ready dict of a :class:`ControllerSet`; DOFs in sorted order, so equal sets give equal bytes."""
     return {
         "format": FORMAT, "schema": SCHEMA, "snnctl_version": cs.snnctl_version, "motion": cs.motion,
         "duration": cs.duration, "dt": cs.dt, "backend": cs.backend, "search": dict(cs.search),
         "params": dict(cs.params),
-        "dofs": {e.dof: {"genome": None if e.genome is None else list(e.genome), "word": e.word,
-                         "error": e.error,
-                         "triggers": {"times": list(e.trigger_times), "values": list(e.trigger_values)},
-                         "seed": e.seed, "n_evaluated": e.n_evaluated, "gain": e.gain, "speed": e.speed,
-                         "scale": e.scale, "drive": e.drive, "lead": e.lead,
-                         "ease": None if e.ease is None else list(e.ease)}
-                 for e in (cs.entries[d] for d in sorted(cs.entries))},
+        "dofs": {d: _entry_data(cs.entries[d]) for d in sorted(cs.entries)},
         "skipped": {d: cs.skipped[d] for d in sorted(cs.skipped)},
     }
 
@@ -632,7 +501,7 @@ def _entry(r: _Reader, dof: str, d: Any, schema: int) -> ControllerEntry:
         w = parse_word(word, source=f"{r.source}: {where}.word")
     except SnnctlError as exc:
         raise ControllerFileError(str(exc)) from None
-    genome = r.get(d, "genome", _genome, where)
+    genome = r.get(d, "genome", _rules.genome, where)
     if genome is not None:
         try:
             same = word_to_genome(w) == genome
@@ -640,33 +509,24 @@ def _entry(r: _Reader, dof: str, d: Any, schema: int) -> ControllerEntry:
             same = False
         if not same:
             raise r.fail(where, f": genome {list(genome)} does not match its word")
-    values: dict[str, Any] = {"error": r.get(d, "error", _error, where)}
+    error = r.get(d, "error", _error, where)
     tr = r.get(d, "triggers", _object, where)
     r.keys(tr, _TRIGGER_FIELDS, f"{where}.triggers")
     try:
         times, trigger_values = _triggers(tr["times"], tr["values"])
     except _Bad as bad:
         raise r.fail(f"{where}.triggers", bad.tail) from None
-    values["seed"] = r.get(d, "seed", _seed, where)
-    values["n_evaluated"] = r.get(d, "n_evaluated", _count, where)
-    for key, (since, implied) in IMPLIED.items():
-        values[key] = implied if schema < since else d[key]
-    for key in ("gain", "speed", "scale"):
-        values[key] = r.get(values, key, _positive, where)
-    try:
-        values["drive"], values["lead"] = _drive(values["drive"], values["lead"])
-    except _Bad as bad:
-        raise r.fail(where, bad.tail) from None
+    n_evaluated = r.get(d, "n_evaluated", _count, where)
+    # the spec's fields: the file's own, or the value its schema implied for those it predates
+    values = {key: (IMPLIED[key][1] if key in IMPLIED and schema < IMPLIED[key][0] else d[key])
+              for key in SPEC_FIELDS}
     if schema == 4 and isinstance(values["ease"], list) and len(values["ease"]) != 2:
         raise r.fail(f"{where}.ease", f" has {len(values['ease'])} numbers; a schema 4 file's ease is one pair "
                                       "(four need schema 5)")
+    spec = ControllerSpec.from_dict(values, source=f"{r.source}: {where}")
     try:
-        values["ease"] = _ease(values["drive"], values["ease"])
-    except _Bad as bad:
-        raise r.fail(f"{where}.ease", bad.tail) from None
-    try:
-        return ControllerEntry(dof=dof, word=word, genome=genome, trigger_times=times,
-                               trigger_values=trigger_values, **values)
+        return ControllerEntry(dof, spec=spec, error=error, trigger_times=times, trigger_values=trigger_values,
+                               n_evaluated=n_evaluated)
     except ParameterError as exc:
         raise ControllerFileError(f"{r.source}: {where}: {exc}") from None
 

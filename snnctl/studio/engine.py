@@ -14,8 +14,8 @@ file's parameters): the studio has no time step of its own.
 
 Functions
 ---------
-fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop) -> Outcome
-simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed) -> Outcome
+fit(motion, dof, trigger_times, trigger_values, settings, *, params, seed, should_stop) -> Outcome
+simulate(motion, dof, word, trigger_times, trigger_values, settings, *, params, spec) -> Outcome
 save_session(path, motion, entries, *, params)
 session_text(motion, entries, *, params) -> str
 load_session(path, motion) -> LoadedSession
@@ -41,7 +41,9 @@ import numpy as np
 import snnctl.search as search
 from snnctl.errors import ControllerFileError, SnnctlError
 from snnctl.search.controllers import controllers_from_data, controllers_to_data
+from snnctl.search.settings import SearchSettings
 from snnctl.sim import Params
+from snnctl.spec import SPEC_FIELDS, ControllerSpec, SpecView
 from snnctl.studio import _motion
 
 if TYPE_CHECKING:
@@ -59,11 +61,11 @@ PLOT_POINTS = 600
 
 
 @dataclass(frozen=True)
-class Outcome:
-    """One DOF's controller after a fit or a simulation."""
+class Outcome(SpecView):
+    """One DOF's controller after a fit or a simulation: its spec (whose fields read as the outcome's own) and
+    what it does on the motion."""
 
-    word: str                 # canonical text
-    genome: tuple | None      # None for a word the 7-number genome cannot express
+    spec: ControllerSpec      # the controller (its word canonical text; its seed, genes, unit and drive)
     error: float | None       # per-sample mean ERR on the controller grid
     theta: np.ndarray         # reconstruction on the motion's frame times
     plot_t: np.ndarray        # decimated controller grid (clip clock)
@@ -71,20 +73,15 @@ class Outcome:
     n_evaluated: int
     seconds: float
     stopped: str = ""         # why a fit ended: "eps", "limit", "exhausted", "cancelled" ("" for a simulation)
-    gain: float = 1.0         # the continuous genes and the controller's unit (radians), as in controller files
-    speed: float = 1.0
-    scale: float = 1.0
     measures: dict | None = None  # per method (snn, cubic, pchip, linear): ERR and the realism measures
-    drive: str = "staircase"  # the signal θd the controller was driven with (snnctl.motion.drive)
-    lead: float = 0.0
-    ease: tuple | None = None  # the "ease" drive's tangents
 
 
 @dataclass(frozen=True)
 class LoadedSession:
     """A controller file as the studio uses it.
 
-    ``entries`` are dicts with the fields of ``snnctl.search.ControllerEntry``;
+    ``entries`` are dicts: the DOF, its error, trigger points and candidates evaluated, and the fields of its
+    :class:`~snnctl.spec.ControllerSpec`;
     for a file fitted on another motion (``same_motion`` false) their trigger
     times are ``None``: the studio keeps the loaded motion's own triggers and
     runs the controllers on them, as ``snnctl.search.reconstruct`` does.
@@ -103,7 +100,7 @@ class LoadedSession:
 def drive_of(search_name: str, drive: str | None = None, lead: float | None = None) -> tuple[str, float]:
     """The drive ``(name, lead)`` of a session: the given one, or the search's own."""
     preset = search.SEARCH_PRESETS[search_name]
-    return (preset["drive"] if drive is None else drive), float(preset["lead"] if lead is None else lead)
+    return (preset.drive if drive is None else drive), float(preset.lead if lead is None else lead)
 
 
 def _task(motion, dof, times, values, params, drive, ease=None):
@@ -114,8 +111,7 @@ def _task(motion, dof, times, values, params, drive, ease=None):
                             ease=ease if drive[0] == "ease" else None)
 
 
-def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, started, stopped="", gain=1.0,
-             speed=1.0, scale=1.0, lead=None):
+def _outcome(motion, task, theta_grid, spec, *, error, n_evaluated, started, stopped=""):
     t = np.asarray(task.t, dtype=float)
     theta_grid = np.asarray(theta_grid, dtype=float)
     frame_t = _motion.clip_time(motion)
@@ -123,11 +119,9 @@ def _outcome(motion, task, theta_grid, *, word, genome, error, n_evaluated, star
     step = max(1, int(np.ceil(t.size / PLOT_POINTS)))
     idx = np.unique(np.r_[np.arange(0, t.size, step), t.size - 1])
     measures = dof_panel_measures(motion, task, theta_grid)
-    return Outcome(word=word, genome=None if genome is None else tuple(int(g) for g in genome),
-                   error=None if error is None else float(error), theta=theta, plot_t=t[idx],
+    return Outcome(spec=spec, error=None if error is None else float(error), theta=theta, plot_t=t[idx],
                    plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started,
-                   stopped=stopped, gain=float(gain), speed=float(speed), scale=float(scale), measures=measures,
-                   drive=task.drive, lead=float(task.lead if lead is None else lead), ease=task.ease)
+                   stopped=stopped, measures=measures)
 
 
 def dof_panel_measures(motion: Motion, task: Any, theta_grid: np.ndarray) -> dict[str, Any]:
@@ -153,46 +147,43 @@ def dof_panel_measures(motion: Motion, task: Any, theta_grid: np.ndarray) -> dic
             for name, tr in tracks.items()}
 
 
-def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: ArrayLike, *, params: Params, limit: int,
-        eps: float | None,
-        seed: int, should_stop: Callable[[], bool], search_name: str = "refine", drive: str | None = None,
-        lead: float | None = None, ease: Any = None) -> Outcome:
+def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: ArrayLike, settings: SearchSettings, *,
+        params: Params, seed: int, should_stop: Callable[[], bool]) -> Outcome:
     """The search for one DOF with the given triggers; ``should_stop()`` is polled between generations.
 
-    ``ease`` (the ``"ease"`` drive only): ``None`` fits the DOF's pair through these triggers, ``"directional"``
-    a pair per direction (:func:`snnctl.search.directional_ease`), numbers are used as they are.
+    ``settings.ease`` (the ``"ease"`` drive only): ``"own"`` fits the DOF's pair through these triggers,
+    ``"directional"`` a pair per direction (:func:`snnctl.search.directional_ease`), numbers are used as they are.
     """
     started = time.perf_counter()
-    dr = drive_of(search_name, drive, lead)
-    task = _task(motion, dof, trigger_times, trigger_values, params, dr, None if ease == "directional" else ease)
-    if dr[0] == "ease" and ease == "directional":
+    ease = settings.ease
+    task = _task(motion, dof, trigger_times, trigger_values, params, (settings.drive, settings.lead),
+                 None if isinstance(ease, str) else ease)
+    if settings.drive == "ease" and ease == "directional":
         task = search.with_drive(task, "ease", task.lead, search.directional_ease(task))
-    res = search.fit_dof(task, search=search_name, eps=eps, limit=limit, seed=seed, params=params,
-                         should_stop=should_stop, drive=dr[0], lead=dr[1])
-    return _outcome(motion, task, res.theta, word=res.word, genome=res.genome, error=res.error,
-                    n_evaluated=res.n_evaluated, started=started, stopped=res.stopped, gain=res.gain,
-                    speed=res.speed, scale=res.scale, lead=res.lead)
+    res = search.fit_dof(task, settings, seed=seed, params=params, should_stop=should_stop)
+    return _outcome(motion, task, res.theta, res.spec, error=res.error, n_evaluated=res.n_evaluated,
+                    started=started, stopped=res.stopped)
 
 
-def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, trigger_values: ArrayLike, *,
-             params: Params, seed: int,
-             gain: float = 1.0, speed: float = 1.0, scale: float | None = None,
-             search_name: str = "refine", drive: str | None = None, lead: float | None = None,
-             ease: Any = None) -> Outcome:
+def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, trigger_values: ArrayLike,
+             settings: SearchSettings, *, params: Params, spec: ControllerSpec | None = None) -> Outcome:
     """Run the controller ``word`` (a :class:`snnctl.lang.Word`) on the target of the given triggers.
 
-    ``scale`` (radians per controller unit) defaults to the DOF's range for the range-normalised search and to
-    1 for the paper's (absolute) one; the ``"ease"`` drive's ``ease`` to the one fitted on the DOF through these
-    triggers.
+    Its seed, genes, unit, lead and ease are ``spec``'s (e.g. the DOF's controller before the word was edited);
+    without one, seed 0, neutral genes, the settings' lead, the ``"ease"`` drive's ease fitted on the DOF through
+    these triggers, and a ``scale`` (radians per controller unit) of the DOF's range for the range-normalised
+    units, 1 for the absolute ones.
     """
     from snnctl.errors import NotRepresentableError
     from snnctl.lang import format_word, word_to_genome
     from snnctl.motion.error import SEARCH_ERROR
 
     started = time.perf_counter()
-    task = _task(motion, dof, trigger_times, trigger_values, params, drive_of(search_name, drive, lead), ease)
-    if scale is None:
-        scale = task.scale if search.SEARCH_PRESETS[search_name]["units"] == "range" else 1.0
+    lead = settings.lead if spec is None else spec.lead
+    ease = spec.ease if spec is not None and settings.drive == "ease" else None
+    task = _task(motion, dof, trigger_times, trigger_values, params, (settings.drive, lead), ease)
+    seed, gain, speed = (0, 1.0, 1.0) if spec is None else (spec.seed, spec.gain, spec.speed)
+    scale = spec.scale if spec is not None else (task.scale if settings.units == "range" else 1.0)
     theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed, params=params,
                                        gain=gain, speed=speed, scale=scale)
     try:
@@ -200,8 +191,9 @@ def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, tri
     except NotRepresentableError:
         genome = None
     error = float(SEARCH_ERROR(task.reference, np.asarray(theta)))
-    return _outcome(motion, task, theta, word=format_word(word), genome=genome, error=error, n_evaluated=1,
-                    started=started, gain=gain, speed=speed, scale=scale)
+    made = ControllerSpec(word=format_word(word), genome=genome, gain=gain, speed=speed, scale=scale, seed=seed,
+                          drive=task.drive, lead=task.lead, ease=task.ease)
+    return _outcome(motion, task, theta, made, error=error, n_evaluated=1, started=started)
 
 
 def _controller_set(motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params, search_name: str,
@@ -218,15 +210,16 @@ def _controller_set(motion: Motion, entries: Sequence[dict[str, Any]], *, params
             return tuple(float(m) for m in e["ease"])
         return _task(motion, e["dof"], e["trigger_times"], e["trigger_values"], params, dr).ease
 
+    def entry(e):
+        spec = {k: e[k] for k in SPEC_FIELDS if k in e}
+        spec.update(drive=dr[0], lead=dr[1] if e.get("lead") is None else e["lead"], ease=ease_of(e))
+        return search.ControllerEntry(e["dof"], error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
+                                      trigger_values=tuple(map(float, e["trigger_values"])),
+                                      n_evaluated=int(e["n_evaluated"]), **spec)
+
     try:
         cs = search.ControllerSet(
-            entries={e["dof"]: search.ControllerEntry(
-                dof=e["dof"], word=e["word"], genome=None if e["genome"] is None else tuple(e["genome"]),
-                error=e["error"], trigger_times=tuple(map(float, e["trigger_times"])),
-                trigger_values=tuple(map(float, e["trigger_values"])), seed=int(e["seed"]),
-                n_evaluated=int(e["n_evaluated"]), gain=float(e.get("gain", 1.0)), speed=float(e.get("speed", 1.0)),
-                scale=float(e.get("scale", 1.0)), drive=dr[0],
-                lead=float(dr[1] if e.get("lead") is None else e["lead"]), ease=ease_of(e)) for e in entries},
+            entries={e["dof"]: entry(e) for e in entries},
             motion=motion.name, duration=float(motion.duration), dt=float(params.dt), params=asdict(params),
             search={"tool": "snnctl studio", "search": search_name,
                     **({} if ease_choice is None else {"ease": ease_choice})})
@@ -285,11 +278,9 @@ def read_session(doc: Any, motion: Motion, *, source: str) -> LoadedSession:
 
 def _loaded(cs: search.ControllerSet, motion: Motion, source: str) -> LoadedSession:
     own = cs.fitted_on(motion)
-    entries = [dict(dof=e.dof, genome=e.genome, word=e.word, error=e.error,
-                    trigger_times=list(e.trigger_times) if own else None,
-                    trigger_values=list(e.trigger_values) if own else None, seed=e.seed, n_evaluated=e.n_evaluated,
-                    gain=e.gain, speed=e.speed, scale=e.scale, lead=e.lead,
-                    ease=None if e.ease is None else list(e.ease))
+    entries = [dict(dof=e.dof, error=e.error, trigger_times=list(e.trigger_times) if own else None,
+                    trigger_values=list(e.trigger_values) if own else None, n_evaluated=e.n_evaluated,
+                    **e.spec.to_dict())
                for e in cs.entries.values()]
     name = cs.search.get("search")
     if name not in search.SEARCH_PRESETS:  # files from before the refine search: absolute controllers
@@ -319,5 +310,5 @@ def warm_up(motion: Motion, params: Params) -> int:
         return 0
     n = max(2, min(motion.n_frames, int(round(2.0 * motion.fps)) + 1))
     task = search.task_from_track(dof, np.asarray(motion.times[:n], dtype=float), values[:n], params=params)
-    res = search.fit_dof(task, limit=270, eps=1e-6, seed=0, params=params)
+    res = search.fit_dof(task, search.SEARCH_PRESETS["refine"].replace(limit=270, eps=1e-6), seed=0, params=params)
     return int(res.n_evaluated)

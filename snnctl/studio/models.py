@@ -150,6 +150,7 @@ class DofDetail(BaseModel):
     gain: float = Field(default=1.0, description="the controller's drive gain (a continuous gene)")
     speed: float = Field(default=1.0, description="the controller's pool speed (a continuous gene)")
     scale: float | None = Field(default=None, description="radians per controller unit")
+    seed: int | None = Field(default=None, description="the seed of the controller's motor weights")
     drive: str = Field(default="staircase", description="the drive the target is: staircase, ease, pchip or linear")
     lead: float = Field(default=0.0, description="how far ahead (s) the drive reads its interpolant")
     ease: list[float] | None = Field(default=None, description="the ease drive's tangents (leaving a key, "

@@ -43,8 +43,9 @@ from snnctl.errors import (
     UnknownDOFError,
     WordSyntaxError,
 )
-from snnctl.motion.drive import MAX_LEAD, check_ease
+from snnctl.search.settings import SEARCH_PRESETS, SearchSettings
 from snnctl.sim import DEFAULT_PARAMS, Params
+from snnctl.spec import SPEC_FIELDS, ControllerSpec
 from snnctl.studio import _motion
 from snnctl.studio.models import (
     MAX_ANGLE,
@@ -88,32 +89,27 @@ class DofState:
 
     trigger_times: tuple
     trigger_values: tuple
-    word: str | None = None
-    genome: tuple | None = None
+    spec: ControllerSpec | None = None    # its controller (None: none yet)
     error: float | None = None
     theta: np.ndarray | None = None       # frame times
     plot_t: np.ndarray | None = None
     plot_theta: np.ndarray | None = None
     n_evaluated: int = 0
-    seed: int = 0
     stale: bool = False                   # triggers edited since the reconstruction was made
     seconds: float | None = None
     stopped: str = ""
-    gain: float = 1.0                     # the continuous genes and the controller's unit (radians)
-    speed: float = 1.0
-    scale: float | None = None
-    lead: float | None = None             # the drive's lead (s) of its controller (None: the search's own)
-    ease: tuple | None = None             # the "ease" drive's tangents of its controller (None: fitted)
     measures: dict | None = None          # ERR and realism of the SNN and the baselines (the DOF panel)
 
-    def with_outcome(self, out: Any, *, seed: int) -> "DofState":
-        return replace(self, word=out.word, genome=out.genome, error=out.error, theta=np.asarray(out.theta),
+    @property
+    def word(self) -> str | None:
+        """Its controller's word (``None``: no controller yet)."""
+        return None if self.spec is None else self.spec.word
+
+    def with_outcome(self, out: Any) -> "DofState":
+        return replace(self, spec=out.spec, error=out.error, theta=np.asarray(out.theta),
                        plot_t=np.asarray(out.plot_t), plot_theta=np.asarray(out.plot_theta),
-                       n_evaluated=out.n_evaluated, seed=seed, stale=False, seconds=out.seconds,
-                       stopped=out.stopped, gain=float(getattr(out, "gain", 1.0)),
-                       speed=float(getattr(out, "speed", 1.0)), scale=getattr(out, "scale", None),
-                       lead=getattr(out, "lead", None), ease=getattr(out, "ease", None),
-                       measures=getattr(out, "measures", None))
+                       n_evaluated=out.n_evaluated, stale=False, seconds=out.seconds, stopped=out.stopped,
+                       measures=out.measures)
 
 
 def _loaded_drive(loaded: Any) -> str | None:
@@ -280,38 +276,33 @@ class StudioState:
     # --- basics ------------------------------------------------------------------------------------
     def drive_signal(self) -> str:
         """The session's drive: its controllers', or the search's own."""
-        from snnctl.search import SEARCH_PRESETS
-
-        return self.drive if self.drive is not None else str(SEARCH_PRESETS[self.search]["drive"])
+        return self.drive if self.drive is not None else SEARCH_PRESETS[self.search].drive
 
     def lead_of(self, st: DofState) -> float:
         """A DOF's lead (s): its controller's, or the search's own."""
-        from snnctl.search import SEARCH_PRESETS
+        return SEARCH_PRESETS[self.search].lead if st.spec is None else st.spec.lead
 
-        return float(SEARCH_PRESETS[self.search]["lead"]) if st.lead is None else float(st.lead)
+    def settings(self, **overrides: Any) -> SearchSettings:
+        """The session's search settings (its search, its drive), with ``overrides`` (``None`` keeps the search's).
 
-    def _drive_kw(self, st: DofState | None = None, lead: float | None = None) -> dict:
-        return {"drive": self.drive_signal(), "lead": self.lead_of(st) if st is not None else lead}
-
-    def _fit_ease_kw(self) -> dict:
-        """How a retrain chooses the ease: as the session's controllers were fitted (``snnctl fit --ease``)."""
+        A fit chooses the ease as the session's controllers were fitted (``snnctl fit --ease``): ``"shared"`` is
+        the one pair they share.
+        """
+        ease: Any = "own"
         c = self.ease_choice
-        if self.drive_signal() != "ease" or c is None or c == "own":
-            return {}
-        if c == "shared":  # the one pair the controllers share
-            with self.lock:
-                pair = next((s.ease for s in self.dofs.values() if s.ease is not None), None)
-            return {} if pair is None else {"ease": tuple(pair)}
-        return {"ease": c if isinstance(c, str) else tuple(c)}
+        if self.drive_signal() == "ease" and c is not None and c != "own":
+            if c == "shared":
+                with self.lock:
+                    pair = next((s.spec.ease for s in self.dofs.values() if s.spec is not None
+                                 and s.spec.ease is not None), None)
+                ease = "own" if pair is None else tuple(pair)
+            else:
+                ease = c if isinstance(c, str) else tuple(c)
+        return SearchSettings.preset(self.search, drive=self.drive_signal(), ease=ease, **overrides)
 
-    def _save_ease_kw(self) -> dict:
-        return {} if self.ease_choice is None else {"ease_choice": self.ease_choice}
-
-    def _ease_kw(self, st: DofState | None = None, ease: Any = None) -> dict:
-        """The controller's own ease for a simulation (``None``: fitted through the DOF's triggers)."""
-        if self.drive_signal() != "ease":
-            return {}
-        return {"ease": st.ease if st is not None else ease}
+    def _save_kw(self) -> dict:
+        return {"search_name": self.search, "drive": self.drive_signal(), "lead": None,
+                **({} if self.ease_choice is None else {"ease_choice": self.ease_choice})}
 
     def check_dof(self, dof: str) -> str:
         """``dof`` if the motion has it, else :class:`~snnctl.errors.UnknownDOFError` with close matches."""
@@ -377,21 +368,24 @@ class StudioState:
             can_undo = bool(self.undo_stack)
         t = _motion.clip_time(m)
         ease = None
+        spec = s.spec
         if self.drive_signal() == "ease":  # the controller's own, or (no controller yet) the one a fit would give
-            ease = s.ease if s.ease is not None else _motion.fitted_ease(s.trigger_times, s.trigger_values, t,
-                                                                         m.dof(dof))
+            ease = spec.ease if spec is not None and spec.ease is not None else \
+                _motion.fitted_ease(s.trigger_times, s.trigger_values, t, m.dof(dof))
         return DofDetail(
             dof=dof, revision=rev, generation=gen, times=_floats(t), reference=_floats(m.dof(dof)),
             trigger_times=list(s.trigger_times), trigger_values=list(s.trigger_values),
             target=_floats(_motion.drive_target(s.trigger_times, s.trigger_values, t, self.drive_signal(),
                                                 self.lead_of(s), ease)),
-            has_controller=s.word is not None, stale=s.stale, word=s.word,
-            genome=None if s.genome is None else list(s.genome), error=s.error, n_evaluated=s.n_evaluated,
+            has_controller=spec is not None, stale=s.stale, word=s.word,
+            genome=None if spec is None or spec.genome is None else list(spec.genome), error=s.error,
+            n_evaluated=s.n_evaluated,
             theta=None if s.theta is None else _floats(s.theta),
             plot_t=None if s.plot_t is None else _floats(s.plot_t),
             plot_theta=None if s.plot_theta is None else _floats(s.plot_theta), seconds=s.seconds,
-            stopped=s.stopped, can_undo=can_undo, gain=s.gain, speed=s.speed, scale=s.scale,
-            drive=self.drive_signal(), lead=self.lead_of(s),
+            stopped=s.stopped, can_undo=can_undo, gain=1.0 if spec is None else spec.gain,
+            speed=1.0 if spec is None else spec.speed, scale=None if spec is None else spec.scale,
+            seed=None if spec is None else spec.seed, drive=self.drive_signal(), lead=self.lead_of(s),
             ease=None if ease is None else list(ease),
             measures=None if s.stale else s.measures)
 
@@ -484,13 +478,11 @@ class StudioState:
             with self.lock:
                 st = self.dofs[dof]
             out = self.engine.simulate(self.motion, dof, word, st.trigger_times, st.trigger_values,
-                                       params=self.params, seed=st.seed, gain=st.gain, speed=st.speed,
-                                       scale=st.scale, search_name=self.search, **self._drive_kw(st),
-                                       **self._ease_kw(st))
+                                       self.settings(), params=self.params, spec=st.spec)
         finally:
             self.sim_slots.release()
         try:
-            self.commit(dof, st.with_outcome(out, seed=st.seed), generation=gen)
+            self.commit(dof, st.with_outcome(out), generation=gen)
         except Superseded:
             raise StudioConflict(f"the word edit of {dof} was superseded by a newer edit; result discarded") from None
         return self.detail(dof)
@@ -506,7 +498,7 @@ class StudioState:
             with self.lock:
                 st = self.dofs[dof]
             seconds = req.seconds if req.seconds is not None else self.retrain_seconds
-            ease_kw = self._fit_ease_kw()
+            settings = self.settings(limit=req.limit, eps=req.eps)
 
             def should_stop():
                 return self.closing or self.generation[dof] != gen or budget_box[0].spent()
@@ -514,9 +506,8 @@ class StudioState:
             def job():
                 self.warm.wait()  # the budget counts the search, not the one-off warm-up
                 budget_box.append(TimeBudget(seconds))
-                return self.engine.fit(self.motion, dof, st.trigger_times, st.trigger_values, params=self.params,
-                                       limit=req.limit, eps=req.eps, seed=req.seed, should_stop=should_stop,
-                                       search_name=self.search, **self._drive_kw(), **ease_kw)
+                return self.engine.fit(self.motion, dof, st.trigger_times, st.trigger_values, settings,
+                                       params=self.params, seed=req.seed, should_stop=should_stop)
 
             out = await asyncio.get_running_loop().run_in_executor(self.pool(), job)
         finally:
@@ -524,7 +515,7 @@ class StudioState:
         if budget_box and budget_box[0].hit and out.stopped == "cancelled":
             out = replace(out, stopped="time")
         try:
-            self.commit(dof, st.with_outcome(out, seed=req.seed), generation=gen)
+            self.commit(dof, st.with_outcome(out), generation=gen)
         except Superseded:
             raise StudioConflict(f"the retrain of {dof} was superseded by a newer edit of {dof}; "
                                  "its result was discarded") from None
@@ -576,11 +567,11 @@ class StudioState:
                     st = self.dofs[dof]
                 try:
                     out = self.engine.fit(
-                        self.motion, dof, st.trigger_times, st.trigger_values, params=self.params, limit=270,
-                        eps=None, seed=seed, search_name=self.search, **self._drive_kw(), **self._fit_ease_kw(),
+                        self.motion, dof, st.trigger_times, st.trigger_values, self.settings(limit=270),
+                        params=self.params, seed=seed,
                         should_stop=lambda d=dof, g=gen: (self.closing or self._fit_all_cancel.is_set()
                                                           or self.generation[d] != g))
-                    self.commit(dof, st.with_outcome(out, seed=seed), generation=gen)
+                    self.commit(dof, st.with_outcome(out), generation=gen)
                     fitted.append(dof)
                 except Superseded:
                     skipped[dof] = "edited while it was being fitted"
@@ -610,11 +601,9 @@ class StudioState:
     # --- sessions ----------------------------------------------------------------------------------
     def entries(self) -> list[dict]:
         with self.lock:
-            return [dict(dof=d, genome=s.genome, word=s.word, error=s.error, trigger_times=list(s.trigger_times),
-                         trigger_values=list(s.trigger_values), seed=s.seed, n_evaluated=s.n_evaluated,
-                         gain=s.gain, speed=s.speed, scale=1.0 if s.scale is None else s.scale, lead=s.lead,
-                         ease=None if s.ease is None else list(s.ease))
-                    for d, s in self.dofs.items() if s.word is not None]
+            return [dict(dof=d, error=s.error, trigger_times=list(s.trigger_times),
+                         trigger_values=list(s.trigger_values), n_evaluated=s.n_evaluated, **s.spec.to_dict())
+                    for d, s in self.dofs.items() if s.spec is not None]
 
     def _refuse_other_motion(self, path: Path) -> None:
         """:class:`StudioConflict` if ``path`` holds controllers fitted on another motion (Save would lose them)."""
@@ -640,8 +629,7 @@ class StudioState:
 
     def _write(self, path: Path) -> SessionResult:
         entries = self.entries()
-        self.engine.save_session(path, self.motion, entries, params=self.params, search_name=self.search,
-                                 **self._drive_kw(), **self._save_ease_kw())
+        self.engine.save_session(path, self.motion, entries, params=self.params, **self._save_kw())
         return SessionResult(path=str(path), n_controllers=len(entries), revision=self.revision)
 
     def save(self) -> SessionResult:
@@ -671,8 +659,8 @@ class StudioState:
 
     def download(self) -> bytes:
         """The controller file Save would write, as bytes (checked the same way)."""
-        return self.engine.session_text(self.motion, self.entries(), params=self.params, search_name=self.search,
-                                        **self._drive_kw(), **self._save_ease_kw()).encode("utf-8")
+        return self.engine.session_text(self.motion, self.entries(), params=self.params,
+                                        **self._save_kw()).encode("utf-8")
 
     def load(self, doc: dict, *, name: str | None = None) -> SessionResult:
         """Apply an uploaded controller file (its JSON content, from the file ``name``); every entry is simulated,
@@ -717,9 +705,6 @@ class StudioState:
                     raise ControllerFileError(f"controller for {exc}") from None
             if not isinstance(e.get("word"), str):
                 raise ControllerFileError(f"controller for {dof}: 'word' must be the text of a word")
-            seed = e.get("seed", 0)
-            if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**63:
-                raise ControllerFileError(f"controller for {dof}: 'seed' must be a whole number >= 0, got {seed!r}")
             if e.get("trigger_times") is None:  # fitted on another motion: keep this motion's triggers
                 with self.lock:
                     times, values = self.dofs[dof].trigger_times, self.dofs[dof].trigger_values
@@ -732,28 +717,26 @@ class StudioState:
                 word = self._parse(e["word"], f"<controller {dof}>")
             except (WordSyntaxError, ParameterError) as exc:
                 raise ControllerFileError(f"controller for {dof}: {exc}") from None
-            genes = {}
-            for key in ("gain", "speed", "scale"):
-                v = e.get(key, 1.0)
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
-                    raise ControllerFileError(f"controller for {dof}: {key!r} must be a positive number, got {v!r}")
-                genes[key] = float(v)
-            lead = e.get("lead")
-            if lead is not None and (isinstance(lead, bool) or not isinstance(lead, (int, float))
-                                     or not 0.0 <= lead <= MAX_LEAD):
-                raise ControllerFileError(f"controller for {dof}: 'lead' must be 0 to {MAX_LEAD} s, got {lead!r}")
-            ease = e.get("ease")
-            try:
-                ease = check_ease(self.drive_signal(), ease) if ease is not None else None
-            except ParameterError as exc:
-                raise ControllerFileError(f"controller for {dof}: {exc}") from None
-            prepared.append((dof, times, values, word, seed, genes, lead, ease))
+            spec = self._entry_spec(e, dof)
+            prepared.append((dof, times, values, word, spec))
         results = []
-        for dof, times, values, word, seed, genes, lead, ease in prepared:
-            out = self.engine.simulate(self.motion, dof, word, times, values, params=self.params, seed=seed,
-                                       search_name=self.search, **self._drive_kw(lead=lead),
-                                       **self._ease_kw(ease=ease), **genes)
-            results.append((dof, DofState(times, values).with_outcome(out, seed=seed)))
+        settings = self.settings()
+        for dof, times, values, word, spec in prepared:
+            out = self.engine.simulate(self.motion, dof, word, times, values, settings, params=self.params,
+                                       spec=spec)
+            results.append((dof, DofState(times, values).with_outcome(out)))
         for dof, st in results:
             self.commit(dof, st, undoable=undoable)
         return len(results)
+
+    def _entry_spec(self, e: Mapping[str, Any], dof: str) -> ControllerSpec:
+        """The spec of a controller-file entry, driven as this session drives its controllers."""
+        values = {k: e[k] for k in SPEC_FIELDS if e.get(k) is not None}
+        values.setdefault("seed", 0)
+        values.update(drive=self.drive_signal(), lead=values.get("lead", SEARCH_PRESETS[self.search].lead))
+        if values["drive"] != "ease":
+            values.pop("ease", None)
+        try:
+            return ControllerSpec(**values, where=f"controller for {dof}")
+        except (ParameterError, TypeError) as exc:
+            raise ControllerFileError(str(exc)) from None

@@ -15,6 +15,7 @@ import pytest
 from bad_input_cases import case_timeout, fitted_fixture, word_file_fixture  # noqa: F401 - fixtures
 
 from snnctl.cli import main
+from snnctl.search import Execution
 
 DOFS = "RightKnee.z,LeftHip.z,RightHip.z,LeftKnee.z"
 FIT = ["fit", "walk", "--dofs", DOFS, "--limit", "30", "--no-progress"]
@@ -164,7 +165,7 @@ def test_workers_over_the_cpu_count_refused_in_the_library():
     from snnctl.search import fit_character
 
     with pytest.raises(ResourceLimitError, match="CPUs"):
-        fit_character(load_bundled("walk"), workers=cpu_count() + 1, progress=False)
+        fit_character(load_bundled("walk"), execution=Execution(workers=cpu_count() + 1, progress=False))
 
 
 def test_simulate_refuses_before_allocating():

@@ -7,15 +7,15 @@ import snnctl
 from snnctl.errors import SearchError
 from snnctl.export import entry_graph, entry_target
 from snnctl.motion import load_bundled
-from snnctl.search import fit_dof, load_controllers, make_task, simulate_controller, with_drive
+from snnctl.search import SearchSettings, fit_dof, load_controllers, make_task, simulate_controller, with_drive
 from snnctl.sim import DEFAULT_PARAMS
 
 
 def test_fit_is_fit_dof_and_call_is_simulate_controller():
     walk = load_bundled("walk")
-    ctl = snnctl.Controller.fit(walk, "LeftKnee.z", limit=12)
+    ctl = snnctl.Controller.fit(walk, "LeftKnee.z", SearchSettings.preset("refine", limit=12))
     task = make_task(walk, "LeftKnee.z")
-    r = fit_dof(task, limit=12)
+    r = fit_dof(task, SearchSettings.preset("refine", limit=12))
     assert (ctl.genome, ctl.gain, ctl.speed, ctl.scale, ctl.error, ctl.lead) == \
         (r.genome, r.gain, r.speed, r.scale, r.error, r.lead)
     task = with_drive(task, r.drive, r.lead)  # the drive the fit chose (its lead is tuned)

@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 from snnctl.motion import bundled_path, read_bvh, read_deepmimic, write_bvh
 from snnctl.motion.deepmimic import choose_euler_order
 from snnctl.motion.kinematics import forward_kinematics, local_rotations, position_error, rotation_error_deg
+from snnctl.search import Execution, SearchSettings
 
 
 def _turned(tmp_path, axis, turns=2.0):
@@ -80,7 +81,8 @@ def test_reconstruction_reports_joint_rotation_error(tmp_path):
     path, _ = _turned(tmp_path, "y")
     m = read_deepmimic(path)
     dofs = [d for d in m.dof_names if d.startswith("Root.")]
-    cs = fit_character(m, dofs=dofs, workers=1, limit=3, progress=False)
+    cs = fit_character(m, SearchSettings.preset("refine", limit=3), dofs=dofs,
+                       execution=Execution(workers=1, progress=False))
     rec, report = reconstruct(cs, m)
     err = report["joints"]["Root"]["rotation_error_deg"]
     assert err == pytest.approx(rotation_error_deg(m, rec)["Root"]) and 0 < err < 180

@@ -21,6 +21,7 @@ from snnctl.motion import (
 )
 from snnctl.motion.clean import drop_rest_frames, rest_frames, still_dofs, still_tolerance
 from snnctl.motion.triggers import trigger_noise_ratio
+from snnctl.search import Execution, SearchSettings
 
 
 def _synthetic(noise_deg=0.0, seed=0):
@@ -115,8 +116,8 @@ def fitted(tmp_path_factory):
     from snnctl.search import fit_character
 
     out = tmp_path_factory.mktemp("fit") / "c.json"
-    cs = fit_character(load_bundled("walk"), dofs=["RightKnee.z", "RightElbow.z"], workers=1, limit=3,
-                       progress=False, out=out)
+    cs = fit_character(load_bundled("walk"), SearchSettings.preset("refine", limit=3),
+                       dofs=["RightKnee.z", "RightElbow.z"], out=out, execution=Execution(workers=1, progress=False))
     return cs, out
 
 

@@ -9,7 +9,19 @@ from snnctl.errors import SearchError
 from snnctl.lang import POOL_SIZES
 from snnctl.motion import cubic, load_bundled
 from snnctl.motion.error import err_mean
-from snnctl.search import START, astar, evaluate, evaluate_genomes, fit_dof, make_task, mutate, tune_genes, with_drive
+from snnctl.search import (
+    START,
+    Execution,
+    SearchSettings,
+    astar,
+    evaluate,
+    evaluate_genomes,
+    fit_dof,
+    make_task,
+    mutate,
+    tune_genes,
+    with_drive,
+)
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +63,7 @@ class _Fake:
 def test_best_first_logic_on_a_known_landscape(monkeypatch, knee):
     fake = _Fake((1, 0, 0, 0, 0, 50, 50))
     monkeypatch.setattr(astar, "evaluate", fake)
-    r = fit_dof(knee, eps=0.0, limit=400, neighbourhood="single", tune=False)
+    r = fit_dof(knee, SearchSettings.preset("refine", eps=0.0, limit=400, neighbourhood="single", tune=False))
     # every generation is one batch, and no genome is evaluated twice
     flat = [g for call in fake.calls for g in call]
     assert len(flat) == len(set(flat)) == r.n_evaluated <= 400
@@ -70,28 +82,28 @@ def test_best_first_logic_on_a_known_landscape(monkeypatch, knee):
 def test_limit_is_exact_and_eps_stops(monkeypatch, knee):
     monkeypatch.setattr(astar, "evaluate", _Fake((1, 1, 1, 1, 1, 50, 50)))
     # (a fake error landscape has no simulation to cut: prune=False sends every generation to it)
-    r = fit_dof(knee, search="paper", eps=0.0, limit=270, prune=False)
+    r = fit_dof(knee, SearchSettings.preset("paper", eps=0.0, limit=270), execution=Execution(prune=False))
     assert r.n_evaluated == 270 and r.stopped == "limit" and r.n_generations == 3
     monkeypatch.setattr(astar, "evaluate", _Fake(START))
-    r = fit_dof(knee, search="paper", eps=0.05, limit=270, prune=False)
+    r = fit_dof(knee, SearchSettings.preset("paper", eps=0.05, limit=270), execution=Execution(prune=False))
     assert r.n_evaluated == 1 and r.stopped == "eps"
 
 
 def test_refine_expands_wide_once_then_by_single_value_changes(monkeypatch, knee):
     fake = _Fake((1, 0, 1, 0, 0, 35, 20))
     monkeypatch.setattr(astar, "evaluate", fake)
-    r = fit_dof(knee, search="refine", tune=False)
+    r = fit_dof(knee, SearchSettings.preset("refine", tune=False))
     assert fake.calls[0] == [START] and len(fake.calls[1]) == 180
     assert all(len(c) <= 17 for c in fake.calls[2:]) and r.n_evaluated == 270
     # the paper's neighbourhood never changes a pool size alone, so only refinement reaches the optimum
     assert r.genome == (1, 0, 1, 0, 0, 35, 20) and r.error == pytest.approx(0.01)
-    p = fit_dof(knee, search="paper", eps=0.0, prune=False)
+    p = fit_dof(knee, SearchSettings.preset("paper", eps=0.0), execution=Execution(prune=False))
     assert p.error > r.error
 
 
 def test_cancellation_between_generations(monkeypatch, knee):
     monkeypatch.setattr(astar, "evaluate", _Fake((1, 1, 1, 1, 1, 50, 50)))
-    r = fit_dof(knee, eps=0.0, limit=1000, should_stop=lambda: True)
+    r = fit_dof(knee, SearchSettings.preset("refine", eps=0.0, limit=1000), should_stop=lambda: True)
     assert r.stopped == "cancelled" and r.n_evaluated == 1
 
 
@@ -104,12 +116,12 @@ def test_cancellation_between_generations(monkeypatch, knee):
 ])
 def test_bad_options(kw, message, knee):
     with pytest.raises(SearchError, match=message):
-        fit_dof(knee, **kw)
+        fit_dof(knee, SearchSettings.preset(**kw))
 
 
 def test_real_search_is_seeded_and_consistent(knee):
-    a = fit_dof(knee, limit=60, seed=3)
-    b = fit_dof(knee, limit=60, seed=3)
+    a = fit_dof(knee, SearchSettings.preset("refine", limit=60), seed=3)
+    b = fit_dof(knee, SearchSettings.preset("refine", limit=60), seed=3)
     assert a.trace == b.trace and a.genome == b.genome and (a.gain, a.speed) == (b.gain, b.speed)
     assert a.error <= min(e for _, e in a.trace) and a.scale == knee.scale
     # the stored reconstruction is the chosen controller's, and its error is what the result says
@@ -140,7 +152,7 @@ def test_tuning_never_worsens_and_stays_in_bounds(knee):
 
 
 def test_paper_search_works_in_radians_with_its_own_parameters(knee):
-    r = fit_dof(knee, search="paper")
+    r = fit_dof(knee, SearchSettings.preset("paper"))
     assert r.scale == 1.0 and (r.gain, r.speed) == (1.0, 1.0) and r.stopped in ("eps", "limit")
     paper_task = with_drive(replace(knee, scale=1.0), "staircase", 0.0)  # Algorithm 1's staircase, as printed
     assert r.drive == "staircase" and r.lead == 0.0

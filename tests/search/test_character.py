@@ -13,11 +13,19 @@ import pytest
 
 from snnctl.errors import ControllerFileError, SchedulerError, SearchError, UnknownDOFError
 from snnctl.motion import load_bundled
-from snnctl.search import fit_character, load_controllers, reconstruct, save_controllers, write_report
+from snnctl.search import (
+    Execution,
+    SearchSettings,
+    fit_character,
+    load_controllers,
+    reconstruct,
+    save_controllers,
+    write_report,
+)
 from snnctl.search.controllers import SCHEMA, controllers_to_data
 
 DOFS = ["RightKnee.z", "LeftKnee.z", "RightElbow.z"]
-FAST = dict(limit=40, tune=False, progress=False)
+FAST = SearchSettings.preset("refine", limit=40, tune=False)
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +36,7 @@ def walk():
 @pytest.fixture(scope="module")
 def fitted(walk, tmp_path_factory):
     out = tmp_path_factory.mktemp("fit") / "c.json"
-    cs = fit_character(walk, dofs=DOFS, workers=1, out=out, **FAST)
+    cs = fit_character(walk, FAST, dofs=DOFS, out=out, execution=Execution(workers=1, progress=False))
     return cs, out
 
 
@@ -46,13 +54,13 @@ def test_fit_writes_a_complete_controller_file(fitted, walk):
 
 def test_workers_and_dask_give_the_same_controllers(fitted, walk, tmp_path):
     cs, _ = fitted
-    two = fit_character(walk, dofs=DOFS, workers=2, **FAST)
+    two = fit_character(walk, FAST, dofs=DOFS, execution=Execution(workers=2, progress=False))
     assert two.entries == cs.entries
     from distributed import Client, LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
             Client(cluster) as client:
-        via_dask = fit_character(walk, dofs=DOFS, client=client, **FAST)
+        via_dask = fit_character(walk, FAST, dofs=DOFS, execution=Execution(client=client, progress=False))
     assert via_dask.entries == cs.entries
 
 
@@ -66,8 +74,8 @@ def test_resume_keeps_finished_dofs(fitted, walk, tmp_path):
 
     orig = ch._fit_one
     try:
-        ch._fit_one = lambda task, options: calls.append(task.dof) or orig(task, options)
-        resumed = fit_character(walk, dofs=DOFS, workers=1, out=out, **FAST)
+        ch._fit_one = lambda task, settings, options: calls.append(task.dof) or orig(task, settings, options)
+        resumed = fit_character(walk, FAST, dofs=DOFS, out=out, execution=Execution(workers=1, progress=False))
     finally:
         ch._fit_one = orig
     assert sorted(calls) == ["LeftKnee.z", "RightElbow.z"]
@@ -76,20 +84,64 @@ def test_resume_keeps_finished_dofs(fitted, walk, tmp_path):
 
 def test_resume_refuses_a_file_fitted_with_other_settings(fitted, walk):
     _, out = fitted
-    with pytest.raises(SearchError, match=r"fitted with other settings \(search: .*'eps': 0.0.*'eps': 0.05"):
-        fit_character(walk, dofs=DOFS, workers=1, out=out, eps=0.05, **FAST)
+    with pytest.raises(SearchError, match=r"fitted with other settings \(search: eps file 0.0, now 0.05\)"):
+        fit_character(walk, FAST.replace(eps=0.05), dofs=DOFS, out=out, execution=Execution(workers=1, progress=False))
     with pytest.raises(SearchError, match="seed: file 0, now 4"):
-        fit_character(walk, dofs=DOFS, workers=1, out=out, seed=4, **FAST)
+        fit_character(walk, FAST, dofs=DOFS, out=out, seed=4, execution=Execution(workers=1, progress=False))
     from snnctl.sim import DEFAULT_PARAMS
 
     with pytest.raises(SearchError, match="model parameters: k_in"):
-        fit_character(walk, dofs=DOFS, workers=1, out=out, params=DEFAULT_PARAMS.replace(k_in=5.0), **FAST)
+        fit_character(walk, FAST, dofs=DOFS, out=out, params=DEFAULT_PARAMS.replace(k_in=5.0),
+                      execution=Execution(workers=1, progress=False))
+
+
+class _Bar:
+    """A tqdm-like bar that records what a fit tells it."""
+
+    def __init__(self, total):
+        self.total, self.n = total, 0
+
+    def update(self, n=1):
+        self.n += n
+
+    def refresh(self):
+        pass
+
+    def set_postfix_str(self, text):
+        pass
+
+
+def test_the_progress_counts_the_dofs_that_get_a_controller(walk, tmp_path):
+    """A DOF that never moves is skipped: the bar neither counts it as done nor waits for it."""
+    dofs = ["RightKnee.z", "Neck.z", "Neck.x"]
+    bar = _Bar(total=len(dofs))
+    out = tmp_path / "c.json"
+    cs = fit_character(walk, FAST.replace(limit=5), dofs=dofs, out=out, execution=Execution(workers=1, progress=bar))
+    assert sorted(cs.skipped) == ["Neck.x", "Neck.z"] and list(cs.entries) == ["RightKnee.z"]
+    assert (bar.n, bar.total) == (1, 1)
+    # resumed, with one more DOF: the one in the file counts as done, the skipped ones still not at all
+    bar = _Bar(total=len(dofs) + 1)
+    cs = fit_character(walk, FAST.replace(limit=5), dofs=[*dofs, "LeftKnee.z"], out=out,
+                       execution=Execution(workers=1, progress=bar))
+    assert (bar.n, bar.total) == (2, 2) == (len(cs.entries), len(cs.entries))
+
+
+def test_the_command_line_bar_ends_at_the_dofs_it_fitted(tmp_path, capsys):
+    from snnctl.cli import main
+
+    out = tmp_path / "c.json"
+    assert main(["fit", "walk", "--dofs", "RightKnee.z,Neck.z", "--limit", "3", "--no-tune", "--workers", "1",
+                 "-o", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert "fitted 1 DOFs" in captured.out
+    bar = captured.err.replace("\r", "\n").splitlines()
+    assert any("1/1" in line for line in bar) and not any("/2" in line for line in bar), captured.err
 
 
 def test_interrupted_fit_resumes(tmp_path):
     out = tmp_path / "c.json"
-    code = ("from snnctl.motion import load_bundled; from snnctl.search import fit_character;"
-            f"fit_character(load_bundled('walk'), workers=1, out={str(out)!r}, progress=False)")
+    code = ("from snnctl.motion import load_bundled; from snnctl.search import Execution, fit_character;"
+            f"fit_character(load_bundled('walk'), out={str(out)!r}, execution=Execution(workers=1, progress=False))")
     p = subprocess.Popen([sys.executable, "-c", code])
     deadline = time.time() + 120
     while time.time() < deadline:
@@ -100,7 +152,8 @@ def test_interrupted_fit_resumes(tmp_path):
     p.wait(timeout=60)
     done = json.loads(out.read_text())["dofs"]  # never half-written
     assert len(done) >= 2
-    cs = fit_character(load_bundled("walk"), workers=1, out=out, progress=False, dofs=list(done)[:2])
+    cs = fit_character(load_bundled("walk"), out=out, dofs=list(done)[:2],
+                       execution=Execution(workers=1, progress=False))
     assert all(cs.entries[d].genome == tuple(done[d]["genome"]) for d in list(done)[:2])
 
 
@@ -144,12 +197,13 @@ def test_bad_controller_files(fitted, tmp_path, mutate, message):
 
 def test_bad_character_inputs(walk, fitted):
     with pytest.raises(UnknownDOFError, match="RightKnee.z"):
-        fit_character(walk, dofs=["RightKnee.q"], **FAST)
+        fit_character(walk, FAST, dofs=["RightKnee.q"], execution=Execution(progress=False))
     with pytest.raises(SearchError, match="eps"):
-        fit_character(walk, dofs=DOFS, eps=2.0, **FAST)
+        fit_character(walk, FAST.replace(eps=2.0), dofs=DOFS, execution=Execution(progress=False))
     t0 = time.perf_counter()
     with pytest.raises(SchedulerError, match="cannot reach the Dask scheduler"):
-        fit_character(walk, dofs=DOFS, scheduler="tcp://127.0.0.1:9", scheduler_timeout=2, **FAST)
+        fit_character(walk, FAST, dofs=DOFS,
+                      execution=Execution(scheduler="tcp://127.0.0.1:9", scheduler_timeout=2, progress=False))
     assert time.perf_counter() - t0 < 15
     cmu = load_bundled("cmu_01_01")
     with pytest.raises(SearchError, match="has no DOF"):
@@ -160,7 +214,8 @@ def test_a_dof_that_never_moves_is_reported_not_fitted(walk):
     angles = walk.angles.copy()
     i = walk.dof_index("RightElbow.z")
     angles[:, i] = 0.3
-    cs = fit_character(walk.with_angles(angles), dofs=["RightElbow.z", "RightKnee.z"], workers=1, **FAST)
+    cs = fit_character(walk.with_angles(angles), FAST, dofs=["RightElbow.z", "RightKnee.z"],
+                       execution=Execution(workers=1, progress=False))
     assert "RightElbow.z" in cs.skipped and "never moves" in cs.skipped["RightElbow.z"]
     assert list(cs.entries) == ["RightKnee.z"]
 
@@ -201,7 +256,8 @@ def test_a_family_fit_serves_every_member():
     from snnctl.search import evaluate, make_family_task
 
     family = [load_bundled("turn_left0"), load_bundled("turn_right0")]
-    cs = fit_character(family, dofs=["RightKnee.z"], workers=1, limit=20, tune=False, progress=False)
+    cs = fit_character(family, SearchSettings.preset("refine", limit=20, tune=False), dofs=["RightKnee.z"],
+                       execution=Execution(workers=1, progress=False))
     e = cs.entries["RightKnee.z"]
     assert cs.motion == "turn_left0+turn_right0"
     ft = make_family_task(family, "RightKnee.z")
@@ -225,7 +281,8 @@ def test_check_scheduler_and_connect_against_a_real_scheduler_and_its_worker(wal
         client = connect(address, timeout=5)
         try:
             assert client.submit(sum, [1, 2]).result() == 3
-            via_dask = fit_character(walk, dofs=["RightKnee.z"], client=client, **FAST)
+            via_dask = fit_character(walk, FAST, dofs=["RightKnee.z"],
+                                     execution=Execution(client=client, progress=False))
         finally:
             client.close()
         assert "RightKnee.z" in via_dask.entries

@@ -48,7 +48,7 @@ def _set(**changes):
                            gain=1.19, speed=0.84, scale=2.09, drive="ease", lead=0.03, ease=(0.42, 1.37, 0.3, 0.9))
     hip = ControllerEntry(HIP, TWO_PATHS, None, None, (0.0, 1.0), (0.0, -0.3), seed=3, n_evaluated=12, gain=0.5,
                           speed=2.0, scale=0.7, drive="pchip", lead=0.02)
-    search = {**SEARCH_PRESETS["refine"], "search": "refine", "ease": "directional"}
+    search = SEARCH_PRESETS["refine"].replace(ease="directional").to_dict()
     kw = dict(entries={KNEE: knee, HIP: hip}, motion="walk", duration=1.27, dt=0.001,
               params=DEFAULT_PARAMS.replace(k_in=5.5).to_dict(), backend="reference", search=search,
               skipped={"Hips.Xposition": "never moves"}, snnctl_version="0.1.0")
@@ -234,7 +234,7 @@ def test_the_base_file_loads_to_its_controllers(tmp_path):
 
 def test_every_search_setting_a_fit_records_is_known():
     for preset in SEARCH_PRESETS.values():
-        assert set(preset) | {"search", "ease", "error", "tool"} <= set(SEARCH_FIELDS)
+        assert set(preset.to_dict()) | {"search", "ease", "error", "tool"} <= set(SEARCH_FIELDS)
 
 
 # ---------------------------------------------------------------------------------------------- older schemas

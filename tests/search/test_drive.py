@@ -14,6 +14,8 @@ from snnctl.motion.baselines import pchip
 from snnctl.motion.drive import fit_ease
 from snnctl.search import (
     SEARCH_PRESETS,
+    Execution,
+    SearchSettings,
     fit_character,
     fit_dof,
     load_controllers,
@@ -78,7 +80,7 @@ def walk():
 
 def test_task_target_is_its_drive(walk):
     task = make_task(walk, DOF)
-    assert (task.drive, task.lead) == (SEARCH_PRESETS["refine"]["drive"], SEARCH_PRESETS["refine"]["lead"])
+    assert (task.drive, task.lead) == (SEARCH_PRESETS["refine"].drive, SEARCH_PRESETS["refine"].lead)
     assert task.ease == fit_ease([(task.triggers, task.t, task.reference)])
     np.testing.assert_array_equal(task.target, drive_signal(task.triggers, task.t, task.drive, task.lead, task.ease))
     st = with_drive(task, "staircase", 0.0)
@@ -94,7 +96,7 @@ def test_task_target_is_its_drive(walk):
 def test_each_search_fits_with_its_own_drive_and_the_result_replays(walk):
     task = make_task(walk, DOF)
     for search, drive in (("paper", "staircase"), ("refine", "ease")):
-        r = fit_dof(task, search=search, limit=20, tune=False)
+        r = fit_dof(task, SearchSettings.preset(search, limit=20, tune=False))
         assert r.drive == drive and (r.ease is None) == (drive != "ease")
         # the fitted θ is the controller driven by its own drive, from the task's triggers
         replay = simulate_controller(parse_word(r.word),
@@ -106,8 +108,8 @@ def test_each_search_fits_with_its_own_drive_and_the_result_replays(walk):
 
 def test_the_default_drive_fits_the_walk_knee_better_than_the_staircase(walk):
     task = make_task(walk, DOF)
-    pc = fit_dof(task, limit=60, tune=False)
-    st = fit_dof(task, limit=60, tune=False, drive="staircase", lead=0.0)
+    pc = fit_dof(task, SearchSettings.preset("refine", limit=60, tune=False))
+    st = fit_dof(task, SearchSettings.preset("refine", limit=60, tune=False, drive="staircase", lead=0.0))
     assert pc.error < st.error
 
 
@@ -157,8 +159,8 @@ def test_near_equal_leads_are_told_apart_by_their_lag(walk, monkeypatch):
 # ---------------------------------------------------------------- files, reconstruction, synthesis
 @pytest.fixture(scope="module")
 def linear_set(walk):
-    return fit_character(walk, dofs=[DOF, "LeftHip.z"], workers=1, progress=False, limit=20, tune=False,
-                         drive="linear", lead=0.02)
+    return fit_character(walk, SearchSettings.preset("refine", limit=20, tune=False, drive="linear", lead=0.02),
+                         dofs=[DOF, "LeftHip.z"], execution=Execution(workers=1, progress=False))
 
 
 def test_the_file_keeps_the_drive_and_reconstruction_uses_it(linear_set, walk, tmp_path):

@@ -12,6 +12,8 @@ from snnctl.motion import Triggers, drive_signal, load_bundled
 from snnctl.motion.drive import EASE_LINEAR, EASE_RANGE, check_ease, ease_interpolant, fit_ease
 from snnctl.search import (
     ControllerEntry,
+    Execution,
+    SearchSettings,
     fit_character,
     load_controllers,
     make_family_task,
@@ -149,7 +151,8 @@ def test_a_family_has_one_ease_fitted_on_all_its_members(walkers):
 
 @pytest.fixture(scope="module")
 def family_set(walkers):
-    return fit_character(walkers[:2], dofs=["RightKnee.z", "LeftHip.z"], workers=1, progress=False, limit=20)
+    return fit_character(walkers[:2], SearchSettings.preset("refine", limit=20), dofs=["RightKnee.z", "LeftHip.z"],
+                         execution=Execution(workers=1, progress=False))
 
 
 def test_transfer_keeps_the_controllers_own_ease(family_set, walkers):
@@ -249,8 +252,9 @@ def make_task_from(tr, t, ease, amplitude):
 @pytest.fixture(scope="module")
 def shared_set():
     walk = load_bundled("walk")
-    return walk, fit_character(walk, dofs=["RightKnee.z", "RightHip.z", "LeftShoulder.z"], workers=1,
-                               progress=False, limit=20, ease="shared")
+    return walk, fit_character(walk, SearchSettings.preset("refine", limit=20, ease="shared"),
+                               dofs=["RightKnee.z", "RightHip.z", "LeftShoulder.z"], execution=Execution(workers=1,
+                               progress=False))
 
 
 def test_a_shared_ease_is_one_ease_for_every_dof_and_the_file_says_so(shared_set, tmp_path):
@@ -267,16 +271,19 @@ def test_a_shared_ease_is_one_ease_for_every_dof_and_the_file_says_so(shared_set
 def test_an_extended_shared_fit_keeps_the_files_ease(shared_set, tmp_path):
     walk, cs = shared_set
     save_controllers(tmp_path / "s.json", cs)
-    more = fit_character(walk, dofs=[*cs.entries, "LeftKnee.z"], workers=1, progress=False, limit=20,
-                         ease="shared", out=tmp_path / "s.json")
+    more = fit_character(walk, SearchSettings.preset("refine", limit=20, ease="shared"),
+                         dofs=[*cs.entries, "LeftKnee.z"], out=tmp_path / "s.json", execution=Execution(workers=1,
+                         progress=False))
     assert {e.ease for e in more.entries.values()} == {cs.entries["RightKnee.z"].ease}
     with pytest.raises(Exception, match="other settings"):  # an own-ease fit must not resume it
-        fit_character(walk, dofs=["LeftHip.z"], workers=1, progress=False, limit=20, out=tmp_path / "s.json")
+        fit_character(walk, SearchSettings.preset("refine", limit=20), dofs=["LeftHip.z"], out=tmp_path / "s.json",
+                      execution=Execution(workers=1, progress=False))
 
 
 def test_a_given_ease_drives_every_dof_with_it():
     walk = load_bundled("walk")
-    cs = fit_character(walk, dofs=["RightKnee.z"], workers=1, progress=False, limit=20, ease=(0, 0))
+    cs = fit_character(walk, SearchSettings.preset("refine", limit=20, ease=(0, 0)), dofs=["RightKnee.z"],
+                       execution=Execution(workers=1, progress=False))
     e = cs.entries["RightKnee.z"]
     assert e.ease == (0.0, 0.0) and cs.search["ease"] == [0.0, 0.0]
     task = make_task(walk, "RightKnee.z", lead=e.lead, ease=(0.0, 0.0))
@@ -288,8 +295,8 @@ def test_a_given_ease_drives_every_dof_with_it():
 def test_a_directional_fit_gives_each_dof_a_pair_per_direction(walkers, tmp_path):
     from snnctl.search import directional_ease
 
-    cs = fit_character(walkers[:2], dofs=["RightKnee.z", "LeftHip.z"], workers=1, progress=False, limit=20,
-                       ease="directional")
+    cs = fit_character(walkers[:2], SearchSettings.preset("refine", limit=20, ease="directional"),
+                       dofs=["RightKnee.z", "LeftHip.z"], execution=Execution(workers=1, progress=False))
     assert cs.search["ease"] == "directional"
     for dof, e in cs.entries.items():
         assert len(e.ease) == 4 and e.ease == directional_ease(make_family_task(walkers[:2], dof))
@@ -306,8 +313,8 @@ def test_a_directional_fit_gives_each_dof_a_pair_per_direction(walkers, tmp_path
 ])
 def test_bad_ease_choices_are_refused_before_anything_is_fitted(kwargs, words, tmp_path):
     with pytest.raises(ParameterError) as exc:
-        fit_character(load_bundled("walk"), dofs=["RightKnee.z"], workers=1, progress=False,
-                      out=tmp_path / "x.json", **kwargs)
+        fit_character(load_bundled("walk"), SearchSettings.preset("refine", **kwargs), dofs=["RightKnee.z"],
+                      out=tmp_path / "x.json", execution=Execution(workers=1, progress=False))
     assert all(w in str(exc.value) for w in words), str(exc.value)
     assert not (tmp_path / "x.json").exists()
 

@@ -10,7 +10,17 @@ from snnctl.errors import SearchError
 from snnctl.motion import load_bundled
 from snnctl.motion.error import err_mean as track_error
 from snnctl.motion.realism import PositionVelocityError, velocity_error
-from snnctl.search import START, evaluate_genomes, fit_character, fit_dof, make_task, mutate, with_drive
+from snnctl.search import (
+    START,
+    Execution,
+    SearchSettings,
+    evaluate_genomes,
+    fit_character,
+    fit_dof,
+    make_task,
+    mutate,
+    with_drive,
+)
 
 DOF = "RightKnee.z"
 
@@ -40,23 +50,26 @@ def test_evaluate_genomes_ranks_by_the_given_objective(task):
 
 def test_fit_dof_minimises_the_objective_and_defaults_to_err(task):
     objective = PositionVelocityError(0.5, smoothing=0.0167)
-    r = fit_dof(task, limit=60, error=objective, tune=False)
+    r = fit_dof(task, SearchSettings.preset("refine", limit=60, tune=False), error=objective)
     assert r.error == pytest.approx(float(objective(task, r.theta[None, :])[0]))
     assert r.error == min(e for _, e in r.trace) and r.stopped == "limit"  # ERR + w·v never reaches ε = 0.08
-    plain = fit_dof(task, limit=60, tune=False)
+    plain = fit_dof(task, SearchSettings.preset("refine", limit=60, tune=False))
     assert plain.error == pytest.approx(float(track_error(task.reference, plain.theta)))
-    assert fit_dof(task, limit=60, error=PositionVelocityError(0.0), tune=False).genome == plain.genome
+    assert fit_dof(task, SearchSettings.preset("refine", limit=60, tune=False),
+                   error=PositionVelocityError(0.0)).genome == plain.genome
 
 
 def test_fit_character_keeps_err_in_the_file_and_the_objective_in_its_settings(walk, tmp_path):
     out = tmp_path / "c.json"
     objective = PositionVelocityError(0.5, smoothing=0.0167)
-    cs = fit_character(walk, dofs=[DOF], workers=1, limit=30, progress=False, out=out, error=objective)
+    cs = fit_character(walk, SearchSettings.preset("refine", limit=30), dofs=[DOF], out=out, error=objective,
+                       execution=Execution(workers=1, progress=False))
     entry = cs.entries[DOF]
     assert cs.search["error"] == repr(objective)
     assert entry.error < 0.5  # the per-sample ERR, not ERR + 0.5 · velocity error
     with pytest.raises(SearchError, match="other settings"):
-        fit_character(walk, dofs=[DOF, "LeftHip.z"], workers=1, limit=30, progress=False, out=out)
+        fit_character(walk, SearchSettings.preset("refine", limit=30), dofs=[DOF, "LeftHip.z"], out=out,
+                      execution=Execution(workers=1, progress=False))
 
 
 def test_cli_velocity_weight(tmp_path, capsys):

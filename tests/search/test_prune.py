@@ -10,7 +10,7 @@ from snnctl.lang import genome_to_word
 from snnctl.lang.genome import POOL_SIZES
 from snnctl.motion import load_bundled
 from snnctl.network import word_to_graph
-from snnctl.search import fit_dof, make_task
+from snnctl.search import Execution, SearchSettings, fit_dof, make_task
 from snnctl.search.task import with_drive
 from snnctl.sim.kernel import PRUNE_MARGIN, simulate_compiled, simulate_pruned
 from snnctl.sim.reference import compile_batch
@@ -79,7 +79,8 @@ def _same(a, b):
 def test_the_paper_search_prunes_by_default_and_finds_exactly_the_same():
     cut = 0
     for task in _tasks():
-        a, b = fit_dof(task, search="paper"), fit_dof(task, search="paper", prune=False)
+        a, b = fit_dof(task, SearchSettings.preset("paper")), fit_dof(task, SearchSettings.preset("paper"),
+                       execution=Execution(prune=False))
         cut += _same(a, b)
     assert cut > 100  # it did cut (the 270-genome searches of 4 DOFs)
 
@@ -101,8 +102,8 @@ def test_more_parents_than_kept_are_made_exact_first(monkeypatch):
     m = load_bundled("walk")
     for d in ("RightKnee.z", "LeftHip.z"):
         task = make_task(m, d)
-        a = fit_dof(task, search="refine", prune=True, tune=False)
-        b = fit_dof(task, search="refine", prune=False, tune=False)
+        a = fit_dof(task, SearchSettings.preset("refine", tune=False), execution=Execution(prune=True))
+        b = fit_dof(task, SearchSettings.preset("refine", tune=False), execution=Execution(prune=False))
         _same(a, b)
     assert made_whole  # the lazy path ran
 
@@ -115,11 +116,14 @@ def test_no_pruning_for_a_custom_error_a_family_or_the_default_search():
     def my_error(t, theta):
         return np.abs(theta - t.reference).mean(axis=1)
 
-    a = fit_dof(task, search="paper", error=my_error)
-    assert a.trace == fit_dof(task, search="paper", error=my_error, prune=False).trace
+    a = fit_dof(task, SearchSettings.preset("paper"), error=my_error)
+    assert a.trace == fit_dof(task, SearchSettings.preset("paper"), error=my_error,
+                              execution=Execution(prune=False)).trace
     m = load_bundled("walk")
-    a = fit_dof(make_task(m, "RightKnee.z"), tune=False)  # refine: no pruning by default
-    assert a.trace == fit_dof(make_task(m, "RightKnee.z"), tune=False, prune=False).trace
+    a = fit_dof(make_task(m, "RightKnee.z"),
+                SearchSettings.preset("refine", tune=False))  # refine: no pruning by default
+    assert a.trace == fit_dof(make_task(m, "RightKnee.z"), SearchSettings.preset("refine", tune=False),
+                              execution=Execution(prune=False)).trace
     fam = make_family_task([load_bundled("turn_left0"), load_bundled("turn_right0")], "RightKnee.z")
-    a = fit_dof(fam, search="paper", limit=60)
-    assert a.trace == fit_dof(fam, search="paper", limit=60, prune=False).trace
+    a = fit_dof(fam, SearchSettings.preset("paper", limit=60))
+    assert a.trace == fit_dof(fam, SearchSettings.preset("paper", limit=60), execution=Execution(prune=False)).trace

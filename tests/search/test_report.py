@@ -8,7 +8,7 @@ import pytest
 from snnctl.motion import load_bundled
 from snnctl.motion.baselines import BASELINES
 from snnctl.motion.realism import MEASURES
-from snnctl.search import fit_character, reconstruct, summary_line, write_report
+from snnctl.search import Execution, SearchSettings, fit_character, reconstruct, summary_line, write_report
 from snnctl.search.reconstruct import METHODS, REPORT_MEASURES, summarize
 from snnctl.search.report import _figure
 
@@ -18,7 +18,8 @@ DOFS = ["RightKnee.z", "LeftHip.z", "RightElbow.z"]
 @pytest.fixture(scope="module")
 def report():
     walk = load_bundled("walk")
-    cs = fit_character(walk, dofs=DOFS, workers=1, limit=40, progress=False)
+    cs = fit_character(walk, SearchSettings.preset("refine", limit=40), dofs=DOFS,
+                       execution=Execution(workers=1, progress=False))
     return reconstruct(cs, load_bundled("turn_left0"))[1]
 
 

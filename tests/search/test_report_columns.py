@@ -10,7 +10,16 @@ from snnctl.motion import load_bundled
 from snnctl.motion.baselines import BASELINES, INBETWEENERS
 from snnctl.motion.drive import drive_signal
 from snnctl.motion.error import SEARCH_ERROR
-from snnctl.search import fit_character, make_task, reconstruct, save_controllers, summary_line, write_report
+from snnctl.search import (
+    Execution,
+    SearchSettings,
+    fit_character,
+    make_task,
+    reconstruct,
+    save_controllers,
+    summary_line,
+    write_report,
+)
 from snnctl.search.reconstruct import YARDSTICKS, summarize, velocity_rms_error
 
 DOFS = ["RightKnee.z", "LeftHip.z", "RightElbow.z", "Chest.z"]
@@ -18,7 +27,8 @@ DOFS = ["RightKnee.z", "LeftHip.z", "RightElbow.z", "Chest.z"]
 
 @pytest.fixture(scope="module")
 def fitted():
-    return fit_character(load_bundled("walk"), dofs=DOFS, workers=1, limit=40, progress=False)
+    return fit_character(load_bundled("walk"), SearchSettings.preset("refine", limit=40), dofs=DOFS,
+                         execution=Execution(workers=1, progress=False))
 
 
 @pytest.fixture(scope="module")

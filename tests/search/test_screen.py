@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from snnctl.motion import load_bundled
-from snnctl.search import evaluate, fit_dof, make_task
+from snnctl.search import Execution, SearchSettings, evaluate, fit_dof, make_task
 from snnctl.search.screen import BURN_IN_S, MIN_FRACTION, SCREEN_MIN_S, screen_plan, screen_task
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "validation"))
@@ -53,7 +53,7 @@ def test_the_windowed_error_pools_the_scored_samples_over_the_whole_range(long_t
 
 
 def test_a_screened_fit_reports_the_exact_whole_clip_error(long_task):
-    r = fit_dof(long_task, limit=40)
+    r = fit_dof(long_task, SearchSettings.preset("refine", limit=40))
     assert r.windows == len(screen_task(long_task).windows)
     e, th = evaluate([(r.genome, r.gain, r.speed, r.lead)], long_task)
     assert e[0] == r.error and np.array_equal(th[0], r.theta) and r.theta.size == long_task.t.size
@@ -70,7 +70,7 @@ def test_windows_rank_only_the_genomes_tuning_and_the_lead_see_the_whole_clip(lo
         return real(cands, task, **kw)
 
     monkeypatch.setattr(astar, "evaluate", spy)
-    r = fit_dof(long_task, limit=30)
+    r = fit_dof(long_task, SearchSettings.preset("refine", limit=30))
     assert r.windows > 0 and any(w for _, w in seen)  # the discrete phase ran on the windows
     assert any(tuned for tuned, _ in seen)
     assert all(not w for tuned, w in seen if tuned)    # every tuned gene or lead on the whole clip
@@ -79,12 +79,14 @@ def test_windows_rank_only_the_genomes_tuning_and_the_lead_see_the_whole_clip(lo
 def test_short_clips_are_not_screened():
     task = make_task(load_bundled("walk"), "RightKnee.z")
     assert task.t[-1] < SCREEN_MIN_S and screen_task(task) is task
-    a, b = fit_dof(task, limit=30), fit_dof(task, limit=30, screen=False)
+    a, b = fit_dof(task, SearchSettings.preset("refine", limit=30)), fit_dof(task,
+                   SearchSettings.preset("refine", limit=30, screen=False))
     assert a.windows == 0 and a.genome == b.genome and a.error == b.error
 
 
 def test_screening_is_deterministic(long_task):
-    a, b = fit_dof(long_task, limit=30), fit_dof(long_task, limit=30)
+    a, b = fit_dof(long_task, SearchSettings.preset("refine", limit=30)), fit_dof(long_task,
+                   SearchSettings.preset("refine", limit=30))
     assert (a.genome, a.gain, a.speed, a.error) == (b.genome, b.gain, b.speed, b.error)
 
 
@@ -92,11 +94,12 @@ def test_fit_character_passes_the_screen_choice(long_task):
     from snnctl.search import fit_character
 
     m = _long(12.0)
-    cs = fit_character(m, dofs=[DOF], workers=1, progress=False, limit=20, screen=False)
-    assert cs.entries[DOF].error == fit_dof(long_task, limit=20, screen=False).error
+    cs = fit_character(m, SearchSettings.preset("refine", limit=20, screen=False), dofs=[DOF],
+                       execution=Execution(workers=1, progress=False))
+    assert cs.entries[DOF].error == fit_dof(long_task, SearchSettings.preset("refine", limit=20, screen=False)).error
     assert cs.search["screen"] is False
 
 
 def test_the_paper_search_never_screens(long_task):
-    r = fit_dof(long_task, search="paper", limit=20)
+    r = fit_dof(long_task, SearchSettings.preset("paper", limit=20))
     assert r.windows == 0 and r.drive == "staircase"

@@ -18,6 +18,7 @@ import numpy as np
 from snnctl.errors import ControllerFileError
 from snnctl.lang import format_word, genome_to_word, word_to_genome
 from snnctl.sim import DEFAULT_PARAMS
+from snnctl.spec import ControllerSpec
 from snnctl.studio import _motion
 from snnctl.studio.engine import LoadedSession, Outcome
 
@@ -58,26 +59,34 @@ def _run(motion, dof, pool, times, values, dt):
     return t, theta, err
 
 
-def _outcome(motion, t, theta, genome, err, n, t0):
-    return Outcome(word=format_word(genome_to_word(genome)), genome=tuple(genome), error=err,
-                   theta=np.interp(_motion.clip_time(motion), t, theta), plot_t=t[::5], plot_theta=theta[::5],
-                   n_evaluated=n, seconds=time.perf_counter() - t0,
-                   stopped="")
+def _spec(settings, word, genome, seed, spec=None):
+    """The outcome's controller: the given word, driven as the session drives (a made-up ease for "ease")."""
+    ease = None
+    if settings.drive == "ease":
+        ease = spec.ease if spec is not None and spec.ease is not None else (1.0, 1.0)
+    return ControllerSpec(word=word, genome=genome, seed=seed, drive=settings.drive,
+                          lead=settings.lead if spec is None else spec.lead, ease=ease,
+                          **({} if spec is None else dict(gain=spec.gain, speed=spec.speed, scale=spec.scale)))
 
 
-def fit(motion, dof, trigger_times, trigger_values, *, params, limit, eps, seed, should_stop, search_name="refine",
-        drive=None, lead=None, ease=None):
+def _outcome(motion, t, theta, spec, err, n, t0):
+    return Outcome(spec=spec, error=err, theta=np.interp(_motion.clip_time(motion), t, theta), plot_t=t[::5],
+                   plot_theta=theta[::5], n_evaluated=n, seconds=time.perf_counter() - t0, stopped="")
+
+
+def fit(motion, dof, trigger_times, trigger_values, settings, *, params, seed, should_stop):
     t0 = time.perf_counter()
     running.set()
     started.set()
     try:
-        return _fit(motion, dof, trigger_times, trigger_values, params=params, limit=limit, should_stop=should_stop,
-                    t0=t0)
+        return _fit(motion, dof, trigger_times, trigger_values, settings, params=params, seed=seed,
+                    should_stop=should_stop, t0=t0)
     finally:
         running.clear()
 
 
-def _fit(motion, dof, trigger_times, trigger_values, *, params, limit, should_stop, t0):
+def _fit(motion, dof, trigger_times, trigger_values, settings, *, params, seed, should_stop, t0):
+    limit = settings.limit
     best = None
     n = 0
     stopped = "limit"
@@ -94,14 +103,14 @@ def _fit(motion, dof, trigger_times, trigger_values, *, params, limit, should_st
         t, theta, err = _run(motion, dof, 1, trigger_times, trigger_values, params.dt)
         best = (1, (t, theta), err)
     pool, (t, theta), err = best
-    out = _outcome(motion, t, theta, (0, 0, 0, 0, 0, pool, pool), err, n, t0)
+    genome = (0, 0, 0, 0, 0, pool, pool)
+    out = _outcome(motion, t, theta, _spec(settings, format_word(genome_to_word(genome)), genome, seed), err, n, t0)
     last_fit.clear()
     last_fit.update(dof=dof, tried=n, stopped=stopped)
     return Outcome(**{**out.__dict__, "stopped": stopped})
 
 
-def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed, gain=1.0, speed=1.0, scale=None,
-             search_name="refine", drive=None, lead=None, ease=None):
+def simulate(motion, dof, word, trigger_times, trigger_values, settings, *, params, spec=None):
     t0 = time.perf_counter()
     try:
         genome = word_to_genome(word)
@@ -110,8 +119,8 @@ def simulate(motion, dof, word, trigger_times, trigger_values, *, params, seed, 
         genome = (0, 0, 0, 0, 0, pool, pool)
     pool = max(1, int(genome[5]))
     t, theta, err = _run(motion, dof, pool, trigger_times, trigger_values, params.dt)
-    out = _outcome(motion, t, theta, genome, err, 1, t0)
-    return Outcome(**{**out.__dict__, "word": format_word(word)})
+    return _outcome(motion, t, theta, _spec(settings, format_word(word), genome, 0 if spec is None else spec.seed,
+                                            spec), err, 1, t0)
 
 
 def session_text(motion, entries, *, params, search_name="refine", drive=None, lead=None, ease_choice=None):

@@ -5,6 +5,8 @@ import json
 import numpy as np
 import pytest
 
+from snnctl.search import Execution, SearchSettings
+
 DOF = "RightKnee.z"
 
 
@@ -287,7 +289,8 @@ def test_a_retrain_chooses_the_ease_as_the_sessions_controllers_were_fitted(walk
     from snnctl.studio.app import create_app
 
     path = tmp_path / "walk.controllers.json"
-    cs = fit_character(walk, dofs=[DOF, "LeftKnee.z"], workers=1, progress=False, limit=20, ease=choice)
+    cs = fit_character(walk, SearchSettings.preset("refine", limit=20, ease=choice), dofs=[DOF, "LeftKnee.z"],
+                       execution=Execution(workers=1, progress=False))
     save_controllers(path, cs)
     with authed(create_app(walk, controllers=path, engine=engine, warm_up=False)) as c:
         d = c.post("/api/dofs/LeftHip.z/retrain", json={"limit": 5}).json()

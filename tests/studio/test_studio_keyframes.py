@@ -10,7 +10,7 @@ from conftest import authed
 from snnctl.cli.studio import _from_keyframes
 from snnctl.errors import SearchError
 from snnctl.motion import load_bundled
-from snnctl.search import fit_character
+from snnctl.search import Execution, SearchSettings, fit_character
 from snnctl.studio.app import create_app
 
 DOFS = ["RightKnee.z", "RightHip.z"]
@@ -22,7 +22,8 @@ KEYS = "time,dof,value\n0.0,RightKnee.z,-10\n0.4,RightKnee.z,-60\n0.8,RightKnee.
 def files(tmp_path_factory):
     d = tmp_path_factory.mktemp("keys")
     ctl = d / "walk.json"
-    fit_character(load_bundled("walk"), dofs=DOFS, workers=1, limit=30, tune=False, progress=False, out=ctl)
+    fit_character(load_bundled("walk"), SearchSettings.preset("refine", limit=30, tune=False), dofs=DOFS, out=ctl,
+                  execution=Execution(workers=1, progress=False))
     keys = d / "keys.csv"
     keys.write_text(KEYS)
     return ctl, keys
