@@ -131,14 +131,15 @@ class Controller(SpecView):
         ('RightKnee.z', 7, True)
         """
         from snnctl.search import SEARCH_PRESETS, fit_dof, make_task
+        from snnctl.search.settings import Execution
         from snnctl.sim import ABSOLUTE_PARAMS
 
         settings = SEARCH_PRESETS["refine"] if settings is None else settings
         if params is None:
             params = ABSOLUTE_PARAMS if getattr(settings, "units", None) == "absolute" else DEFAULT_PARAMS
         task = make_task(motion, dof, params=params, trigger_mode=trigger_mode)
-        r = fit_dof(task, settings, seed=seed, params=params, **({} if execution is None else
-                                                                   {"execution": execution}))
+        r = fit_dof(task, settings, seed=seed, params=params,
+                    execution=Execution(progress=False) if execution is None else execution)
         return cls(r.spec, params=params, dof=dof, triggers=(task.triggers.times, task.triggers.values),
                    error=r.error)
 

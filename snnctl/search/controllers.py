@@ -178,14 +178,6 @@ def _strings(v: Any) -> dict[str, str]:
     return v
 
 
-def _apply(what: str, rule: Callable[..., Any], *values: Any) -> Any:
-    """``rule(*values)`` for a dataclass field ``what``: a refusal is a :class:`ParameterError`."""
-    try:
-        return rule(*values)
-    except _Bad as bad:
-        raise ParameterError(f"{what}{bad.tail}") from None
-
-
 @dataclass(frozen=True, init=False)
 class ControllerEntry(SpecView):
     """One DOF's controller in a controller file: its :class:`~snnctl.spec.ControllerSpec` (whose fields read as

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any
 
 from snnctl import _rules
 from snnctl.errors import ParameterError, ResourceLimitError, SearchError, SnnctlError
@@ -80,7 +80,7 @@ def _check_flag(what: str, none: bool = False) -> Any:
     def check(v: Any) -> bool | None:
         if not (isinstance(v, bool) or (none and v is None)):
             raise ParameterError(f"{what} = {v!r}; allowed: true or false" + (" or None (automatic)" if none else ""))
-        return cast("bool | None", v)
+        return v
     return check
 
 

@@ -2,6 +2,7 @@
 controller file it started from when it saves elsewhere), also through a link; and Save never writes a file
 that the controller-file reader refuses."""
 
+import copy
 import dataclasses
 import json
 import os
@@ -100,7 +101,12 @@ def test_save_refuses_controllers_the_reader_would_refuse_and_writes_nothing(cli
     saved = (tmp_path / "walk.controllers.json").read_bytes()
     st = client.app.state.studio
     with st.lock:
-        st.dofs[DOF] = dataclasses.replace(st.dofs[DOF], **{field: value})
+        if field == "error":
+            st.dofs[DOF] = dataclasses.replace(st.dofs[DOF], error=value)
+        else:  # past the spec's own check, as a bug could put it there
+            spec = copy.copy(st.dofs[DOF].spec)
+            object.__setattr__(spec, field, value)
+            st.dofs[DOF] = dataclasses.replace(st.dofs[DOF], spec=spec)
     for method, url, body in (("post", "/api/session/save", None),
                               ("post", "/api/session/save-as", {"name": "other.json"}),
                               ("get", "/api/session/controllers.json", None)):
