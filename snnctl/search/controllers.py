@@ -10,7 +10,8 @@ Schema 5 (``"format": "snnctl-controllers"``)::
       "duration": 1.27,                 # its duration (s), to recognise it again
       "dt": 0.001,                      # controller time step (s)
       "backend": "reference",
-      "search": {"search": "refine", "eps": 0.0, "limit": 270, "neighbourhood": "refine", ...},
+      "search": {"eps": 0.0, "limit": 270, "neighbourhood": "refine", ..., "search": "refine"},
+                                        # the fit's SearchSettings (to_dict; "error": the objective's repr)
       "params": {...},                  # the model parameter set: every snnctl.sim.Params field
       "dofs": {
         "RightKnee.z": {
@@ -143,8 +144,9 @@ def _triggers(times: Any, values: Any) -> tuple[tuple[float, ...], tuple[float, 
     return tuple(float(x) for x in times), tuple(float(x) for x in values)
 
 
-#: The keys of a file's ``search`` record (how its controllers were fitted: the settings of
-#: :func:`snnctl.search.fit_character`, or the studio's), each with its rule. ``ease`` is checked with ``drive``.
+#: The keys of a file's ``search`` record (how its controllers were fitted: a
+#: :class:`~snnctl.search.SearchSettings`, or the studio's ``tool`` and ``search``), each with its rule, which is
+#: the setting's own check (:func:`~snnctl.search.settings.record_rule`); ``ease`` is checked with ``drive``.
 SEARCH_FIELDS: dict[str, Callable[[Any], Any]] = {
     "search": record_rule("search"),
     **{fl.name: record_rule(fl.name) for fl in dataclasses.fields(SearchSettings) if fl.name not in ("search", "ease")},
