@@ -21,7 +21,7 @@ import snnctl
 from _out import out_dir
 from snnctl.motion import load_bundled
 from snnctl.motion.load import save_motion
-from snnctl.search import ControllerSet, save_controllers
+from snnctl.search import SEARCH_PRESETS, ControllerSet, save_controllers
 from snnctl.search.synthesize import read_keyframes, synthesize
 
 out = out_dir()
@@ -29,7 +29,8 @@ walk = load_bundled("walk")
 
 # %%
 # Four controllers, fitted quickly on the bundled walk (a short search: ``limit=40`` genomes each).
-ctls = {d: snnctl.Controller.fit(walk, d, limit=40) for d in ("RightKnee.z", "LeftKnee.z", "RightHip.z", "LeftHip.z")}
+quick = SEARCH_PRESETS["refine"].replace(limit=40)
+ctls = {d: snnctl.Controller.fit(walk, d, quick) for d in ("RightKnee.z", "LeftKnee.z", "RightHip.z", "LeftHip.z")}
 for ctl in ctls.values():
     print(ctl, f"ERR {ctl.error:.3f}")
 cs = ControllerSet({d: c.to_entry() for d, c in ctls.items()}, motion="walk", duration=walk.duration)
