@@ -12,7 +12,7 @@ from snnctl.search.reconstruct import lag_seconds, reconstruct, velocity_lag_sec
 
 __all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
            "shared_ease", "directional_ease", "EASE_POLICIES",
-           "fit_dof", "FitResult",
+           "fit_dof", "FitResult", "SearchSettings", "Execution",
            "mutate",
            "START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "tune_genes", "evaluate", "evaluate_genomes",
            "simulate_controller",
@@ -26,6 +26,7 @@ __getattr__, __dir__ = lazy_exports(__name__, {
     "snnctl.search.character": ("character_dofs", "connect", "fit_character"),
     "snnctl.search.controllers": ("ControllerEntry", "ControllerSet", "load_controllers", "save_controllers"),
     "snnctl.search.report": ("format_table", "summary_line", "write_report"),
+    "snnctl.search.settings": ("Execution", "SearchSettings"),
     "snnctl.search.task": ("EASE_POLICIES", "DofTask", "FamilyTask", "directional_ease", "make_family_task",
                            "make_task", "shared_ease", "task_from_track", "with_drive"),
 })
@@ -44,6 +45,7 @@ if TYPE_CHECKING:
     from snnctl.search.character import character_dofs, connect, fit_character
     from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, save_controllers
     from snnctl.search.report import format_table, summary_line, write_report
+    from snnctl.search.settings import Execution, SearchSettings
     from snnctl.search.task import (
         EASE_POLICIES,
         DofTask,
