@@ -36,7 +36,7 @@ from pathlib import Path
 import params as P
 from snnctl.motion import read_bvh
 from snnctl.motion.load import save_motion
-from snnctl.search import fit_character, reconstruct
+from snnctl.search import Execution, fit_character, reconstruct
 
 NAME = "bench_cli"
 CLIP = P.HERE / "data" / "cmu_01_01_test.bvh"
@@ -165,7 +165,8 @@ def main(argv=None):
         controllers = tmp / "C.json"
         dofs = list(QUICK_DOFS) if args.quick else None
         t0 = time.perf_counter()
-        cs = fit_character(motion, dofs=dofs, workers=args.workers, seed=P.SEED, out=controllers, progress=False)
+        cs = fit_character(motion, dofs=dofs, seed=P.SEED, out=controllers,
+                           execution=Execution(workers=args.workers, progress=False))
         fit_s = time.perf_counter() - t0
         n_dofs = sum(1 for d in cs.entries)
         print(f"fitted {n_dofs} DOFs of {motion.name} ({motion.duration:.2f} s) in {fit_s:.1f} s "
@@ -207,7 +208,8 @@ def main(argv=None):
 
         def fit_in_process():
             no_file()
-            fit_character(clip1_motion, dofs=[FIT_DOF], workers=1, seed=P.SEED, out=one, progress=False)
+            fit_character(clip1_motion, dofs=[FIT_DOF], seed=P.SEED, out=one,
+                          execution=Execution(workers=1, progress=False))
 
         engine = {"reconstruct": _median_in_process(rec_in_process, repeats),
                   "simulation": _median_in_process(_simulation_alone(cs, motion), repeats),

@@ -32,7 +32,7 @@ import params as P
 from snnctl._io import atomic_write_text
 from snnctl.motion.drive import drive_signal, fit_ease
 from snnctl.motion.triggers import detect_triggers
-from snnctl.search import fit_character, reconstruct
+from snnctl.search import Execution, SearchSettings, fit_character, reconstruct
 
 NAME = "carry_probes"
 ALPHAS = (1.0, 0.75, 0.5, 0.25)
@@ -101,8 +101,8 @@ def tracking(source_name, target_name, alpha, workers, dofs=None):
     """Question 2 for one pair (``dofs``: only these, else every DOF that moves)."""
     source = carry.load(source_name)
     t0 = time.perf_counter()
-    cs = fit_character(_synthetic(source, alpha), dofs=dofs, workers=workers, progress=False, seed=P.SEED,
-                       ease="directional")
+    cs = fit_character(_synthetic(source, alpha), SearchSettings.preset("refine", ease="directional"), dofs=dofs,
+                       seed=P.SEED, execution=Execution(workers=workers, progress=False))
     fit_s = time.perf_counter() - t0
     _, rep = reconstruct(cs, carry.load(target_name))
     col = {k: [] for k in ("track", "ripple_share", "snn", "drive", "linear", *(f"splice_{w}" for w in SPLICE_S))}
