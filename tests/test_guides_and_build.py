@@ -8,7 +8,7 @@ from pathlib import Path
 
 import snnctl._docs as docs
 from snnctl.motion import load_bundled
-from snnctl.search import fit_character, reconstruct, write_report
+from snnctl.search import Execution, SearchSettings, fit_character, reconstruct, write_report
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -20,7 +20,8 @@ def _linked_guide(md_text):
 
 def test_the_report_links_the_motion_guide_by_a_file_that_exists(tmp_path):
     walk = load_bundled("walk")
-    cs = fit_character(walk, dofs=["RightKnee.z"], workers=1, limit=5, progress=False)
+    cs = fit_character(walk, SearchSettings.preset("refine", limit=5), dofs=["RightKnee.z"],
+                       execution=Execution(workers=1, progress=False))
     write_report(reconstruct(cs, walk)[1], tmp_path)
     md = (tmp_path / "report.md").read_text()
     assert "See docs/motion.md." not in md  # a path a wheel user does not have

@@ -7,14 +7,15 @@ import pytest
 
 from snnctl.cli import main
 from snnctl.motion import load_bundled, read_bvh
-from snnctl.search import fit_character, reconstruct
+from snnctl.search import Execution, SearchSettings, fit_character, reconstruct
 
 
 @pytest.fixture(scope="module")
 def fitted(tmp_path_factory):
     out = tmp_path_factory.mktemp("brief") / "c.json"
-    return fit_character(load_bundled("walk"), dofs=["RightKnee.z", "LeftHip.z"], limit=20, workers=1,
-                         out=out, progress=False), out
+    return fit_character(load_bundled("walk"), SearchSettings.preset("refine", limit=20),
+                         dofs=["RightKnee.z", "LeftHip.z"], out=out,
+                         execution=Execution(workers=1, progress=False)), out
 
 
 def test_no_report_is_the_same_motion_with_the_same_err(fitted):
