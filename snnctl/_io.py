@@ -84,6 +84,13 @@ class Interrupted(KeyboardInterrupt):
     ----------
     signum : int
         The signal; the command line exits with ``128 + signum`` (130 for SIGINT, 143 for SIGTERM).
+
+    Examples
+    --------
+    >>> import signal
+    >>> e = Interrupted(signal.SIGTERM)
+    >>> int(e.signum), str(e), isinstance(e, KeyboardInterrupt)
+    (15, 'SIGTERM', True)
     """
 
     def __init__(self, signum: int) -> None:
@@ -246,7 +253,18 @@ def _whole() -> Iterator[None]:
 
 
 def atomic_write_bytes(path: StrPath, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
+    """Write ``data`` to ``path`` through a temporary file and a rename.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "sub" / "a.bin"
+    >>> atomic_write_bytes(p, b"abc")
+    >>> p.read_bytes(), [f.name for f in p.parent.iterdir()]
+    (b'abc', ['a.bin'])
+    >>> d.cleanup()
+    """
     path = Path(path)
     with _whole():
         try:
@@ -270,12 +288,29 @@ def atomic_write_bytes(path: StrPath, data: bytes) -> None:
 
 
 def atomic_write_text(path: StrPath, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    """Write ``text`` (UTF-8) to ``path`` atomically.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "a.txt"
+    >>> atomic_write_text(p, "θ = 0.5")
+    >>> p.read_text(encoding="utf-8"), len(p.read_bytes())
+    ('θ = 0.5', 8)
+    >>> d.cleanup()
+    """
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def same_file(a: StrPath, b: StrPath) -> bool:
-    """Whether paths ``a`` and ``b`` name the same file (following links; a missing file by its full path)."""
+    """Whether paths ``a`` and ``b`` name the same file (following links; a missing file by its full path).
+
+    Examples
+    --------
+    >>> same_file(".", "./."), same_file("a.txt", "./a.txt"), same_file("a.txt", "b.txt")
+    (True, True, False)
+    """
     pa, pb = Path(a), Path(b)
     try:
         return os.path.samefile(pa, pb)
@@ -322,7 +357,19 @@ def _kind(mode: int) -> str:
 
 
 def check_output(path: StrPath, *, inputs: Iterable[StrPath | None] = ()) -> None:
-    """Refuse an output ``path`` before any work starts (see the module docstring for what is refused)."""
+    """Refuse an output ``path`` before any work starts (see the module docstring for what is refused).
+
+    Examples
+    --------
+    >>> check_output("")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.OutputFileError: the output file name is empty; give a file name to write
+    >>> check_output("out/")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.OutputFileError: out/: ends with a path separator, so it names a folder; give a file name to ...
+    """
     text = os.fspath(path)
     if not text:
         raise OutputFileError("the output file name is empty; give a file name to write")
@@ -369,7 +416,21 @@ def check_input_file(path: StrPath, what: str = "file") -> Path:
 
 
 def check_writable_folder(folder: StrPath, what: StrPath | None = None) -> None:
-    """Refuse, before any work, a folder that cannot be created or written in (probed with a temporary file)."""
+    """Refuse, before any work, a folder that cannot be created or written in (probed with a temporary file).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> check_writable_folder(d.name + "/not/yet/made")
+    >>> open(d.name + "/f", "w").close()
+    >>> try:
+    ...     check_writable_folder(d.name + "/f/sub", "out.json")
+    ... except OutputFileError as e:
+    ...     print(str(e).split(" (")[0])
+    out.json: cannot write
+    >>> d.cleanup()
+    """
     what = folder if what is None else what
     f = Path(folder)
     while not f.exists() and f != f.parent:
@@ -385,7 +446,22 @@ def check_writable_folder(folder: StrPath, what: StrPath | None = None) -> None:
 
 def make_output_folder(folder: StrPath, *, not_a_folder: str) -> Path:
     """Create the output folder ``folder`` (refusing a file there, with ``not_a_folder`` as the reason, or a place
-    one cannot write to) and return it."""
+    one cannot write to) and return it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> make_output_folder(d.name + "/run", not_a_folder="not a folder").is_dir()
+    True
+    >>> open(d.name + "/f", "w").close()
+    >>> try:
+    ...     make_output_folder(d.name + "/f", not_a_folder="is a file; give a folder")
+    ... except OutputFileError as e:
+    ...     print(str(e).endswith("/f: is a file; give a folder"))
+    True
+    >>> d.cleanup()
+    """
     if not os.fspath(folder):
         raise OutputFileError("the output folder name is empty; give a folder")
     f = Path(folder)
@@ -400,7 +476,15 @@ def make_output_folder(folder: StrPath, *, not_a_folder: str) -> Path:
 
 
 def figure_bytes(fig: Figure, *, format: str = "png", dpi: int = 100, tight: bool = False) -> bytes:
-    """The encoded image of a matplotlib figure; a pyplot figure is closed afterwards (no figure piles up)."""
+    """The encoded image of a matplotlib figure; a pyplot figure is closed afterwards (no figure piles up).
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> png = figure_bytes(Figure(figsize=(1, 1)), dpi=20)
+    >>> png[1:4]
+    b'PNG'
+    """
     import io
 
     buf = io.BytesIO()
@@ -415,6 +499,17 @@ def figure_bytes(fig: Figure, *, format: str = "png", dpi: int = 100, tight: boo
 
 
 def save_figure(fig: Figure, path: StrPath, *, format: str | None = None, dpi: int = 100, tight: bool = False) -> None:
-    """Write a matplotlib figure to ``path`` atomically (the format from the file's extension by default)."""
+    """Write a matplotlib figure to ``path`` atomically (the format from the file's extension by default).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from matplotlib.figure import Figure
+    >>> d = tempfile.TemporaryDirectory()
+    >>> save_figure(Figure(figsize=(1, 1)), pathlib.Path(d.name) / "f.svg")
+    >>> (pathlib.Path(d.name) / "f.svg").read_text().startswith("<?xml")
+    True
+    >>> d.cleanup()
+    """
     fmt = format or Path(path).suffix.lower().lstrip(".") or "png"
     atomic_write_bytes(path, figure_bytes(fig, format=fmt, dpi=dpi, tight=tight))

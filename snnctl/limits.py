@@ -125,7 +125,13 @@ _JSON_INT_CHARS = 300
 
 
 def cpu_count() -> int:
-    """CPUs this process may use (its affinity mask where the platform has one)."""
+    """CPUs this process may use (its affinity mask where the platform has one).
+
+    Examples
+    --------
+    >>> cpu_count() >= 1
+    True
+    """
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):  # pragma: no cover - not Linux
@@ -153,6 +159,14 @@ def check_limit(what: str, value: float, limit: float, hint: str = "", *, source
 
     ``what`` names the quantity, ``source`` the file, ``unit`` the unit of both numbers, ``hint`` what to do
     instead.
+
+    Examples
+    --------
+    >>> check_limit("frames of the motion", 100, MAX_FRAMES)
+    >>> check_limit("DOFs", 500, 300, "keep fewer joints", source="take.bvh")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ResourceLimitError: take.bvh: DOFs: 500 is over the limit of 300; keep fewer joints
     """
     if not value <= limit:
         where = f"{source}: " if source else ""
@@ -236,6 +250,14 @@ def check_motion_size(source: str, *, frames: int, duration: float, dofs: int, v
     values : int, optional
         The numbers its frames hold (default ``frames * dofs``): every channel of a BVH, every column of a
         table, every key value of a glTF file.
+
+    Examples
+    --------
+    >>> check_motion_size("walk.bvh", frames=40, duration=1.3, dofs=28)
+    >>> check_motion_size("long.bvh", frames=100, duration=1e4, dofs=3)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ResourceLimitError: long.bvh: duration of the motion: 10,000 s is over the limit of 240 s; cut the ...
     """
     cut = f"cut it into takes of at most {_show(MAX_DURATION, 's')} (docs/limits.md)"
     check_limit("frames of the motion", frames, MAX_FRAMES, "resample it to a lower frame rate or " + cut,
