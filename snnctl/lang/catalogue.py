@@ -93,7 +93,19 @@ def _parse_fn() -> Callable[[str], Any]:
 
 
 def label_for(exc: Any, text: str) -> str | None:
-    """Return the catalogue label whose examples fail like ``exc`` does, or ``None``."""
+    """Return the catalogue label whose examples fail like ``exc`` does, or ``None``.
+
+    Examples
+    --------
+    >>> import lark
+    >>> from snnctl.lang.parse import parser
+    >>> text = "net theta_d -> theta { bus - { ff eN => syn MN[1] } bus + { ff eN => syn MN[1] } }"
+    >>> try:
+    ...     parser().parse(text)
+    ... except lark.UnexpectedInput as exc:
+    ...     print(label_for(exc, text))
+    the first bus is 'bus +' (it increases theta) and the second 'bus -' (rule 2)
+    """
     try:
         label: str | None = exc.match_examples(_parse_fn(), CATALOGUE, use_accepts=True)
         return label

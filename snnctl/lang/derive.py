@@ -31,7 +31,14 @@ __all__ = ["genome_words", "sample_text", "sample_words"]
 
 
 def genome_words() -> Iterator[tuple[tuple[int, ...], Word]]:
-    """Yield ``(genome, word)`` for all 1,568 genomes."""
+    """Yield ``(genome, word)`` for all 1,568 genomes.
+
+    Examples
+    --------
+    >>> pairs = list(genome_words())
+    >>> len(pairs), pairs[0][0], pairs[0][1].plus.pool
+    (1568, (0, 0, 0, 0, 0, 1, 1), 1)
+    """
     for g in all_genomes():
         yield g, genome_to_word(g)
 
@@ -87,6 +94,13 @@ def sample_text(*, seed: int | np.random.Generator | None = None, max_depth: int
         Largest pool size drawn when the size is not one of the genome's.
     p_genome_pool : float
         Probability that a pool size is one of the genome's seven.
+
+    Examples
+    --------
+    >>> sample_text(seed=1)
+    'net theta_d -> theta { bus + { ff eN => syn fac MN [ 50 ] } bus - { ff eN => syn MN [ 10 ] } }'
+    >>> parse_word(sample_text(seed=1)).minus.pool
+    10
     """
     rng = make_rng(seed)
     rules, terminals, shortest = _grammar_tables()
@@ -113,6 +127,15 @@ def sample_text(*, seed: int | np.random.Generator | None = None, max_depth: int
 
 
 def sample_words(n: int, *, seed: int | np.random.Generator | None = None, **options: Any) -> list[Word]:
-    """Return ``n`` random words (parsed derivations of :func:`sample_text`); options as there."""
+    """Return ``n`` random words (parsed derivations of :func:`sample_text`); options as there.
+
+    Examples
+    --------
+    >>> words = sample_words(5, seed=0)
+    >>> [(w.plus.pool, w.minus.pool) for w in words] == [(w.plus.pool, w.minus.pool) for w in sample_words(5, seed=0)]
+    True
+    >>> [w.plus.pool for w in words]
+    [49, 35, 1, 20, 10]
+    """
     rng = make_rng(seed)
     return [parse_word(sample_text(seed=rng, **options)) for _ in range(n)]

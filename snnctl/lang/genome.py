@@ -87,7 +87,14 @@ def parse_genome(text: str) -> tuple[int, ...]:
 
 
 def genome_to_word(genome: Iterable[Any]) -> Word:
-    """Return the canonical :class:`Word` of a genome."""
+    """Return the canonical :class:`Word` of a genome.
+
+    Examples
+    --------
+    >>> w = genome_to_word([0, 1, 0, 0, 1, 5, 10])
+    >>> w.plus.ff[0].syn, w.minus.ff[0].syn, (w.plus.pool, w.minus.pool), w.plus.fb
+    (Syn(fac=True, adapt=False), Syn(fac=False, adapt=True), (5, 10), None)
+    """
     speed, fac_p, fac_m, ad_p, ad_m, n_p, n_m = validate_genome(genome)
     fb = FbPath() if speed else None
     return Word(Bus("+", (FfPath(Syn(bool(fac_p), bool(ad_p))),), fb, n_p),
@@ -95,7 +102,17 @@ def genome_to_word(genome: Iterable[Any]) -> Word:
 
 
 def genome_reason(word: Word) -> str | None:
-    """Why ``word`` has no genome, or ``None`` when it has one."""
+    """Why ``word`` has no genome, or ``None`` when it has one.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> w = genome_to_word([1, 0, 0, 0, 0, 1, 1])
+    >>> genome_reason(w) is None
+    True
+    >>> genome_reason(replace(w, minus=replace(w.minus, fb=None)))
+    "only bus + has a speed feedback path; the genome's speed gene puts one on both buses"
+    """
     reasons = []
     for b in word.buses:
         if len(b.ff) != 1:
@@ -110,7 +127,19 @@ def genome_reason(word: Word) -> str | None:
 
 
 def word_to_genome(word: Word) -> tuple[int, ...]:
-    """Return the genome of ``word``, or raise :class:`NotRepresentableError` saying why there is none."""
+    """Return the genome of ``word``, or raise :class:`NotRepresentableError` saying why there is none.
+
+    Examples
+    --------
+    >>> word_to_genome(genome_to_word(PAPER_GENOMES["B2"]))
+    (1, 0, 1, 1, 0, 15, 15)
+    >>> from snnctl.lang import parse_word
+    >>> word_to_genome(parse_word("net theta_d -> theta { bus + { ff eN => syn ff eN => syn MN[1] } "
+    ...                           "bus - { ff eN => syn MN[1] } }"))
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.NotRepresentableError: this word has no genome: bus + has 2 feed-forward paths; the genome ...
+    """
     reason = genome_reason(word)
     if reason:
         raise NotRepresentableError(f"this word has no genome: {reason}")
@@ -120,12 +149,25 @@ def word_to_genome(word: Word) -> tuple[int, ...]:
 
 
 def all_genomes() -> Iterator[tuple[int, ...]]:
-    """Iterate over all 2^5 · 7^2 = 1,568 genomes, in lexicographic order."""
+    """Iterate over all 2^5 · 7^2 = 1,568 genomes, in lexicographic order.
+
+    Examples
+    --------
+    >>> g = list(all_genomes())
+    >>> len(g), g[0], g[-1]
+    (1568, (0, 0, 0, 0, 0, 1, 1), (1, 1, 1, 1, 1, 50, 50))
+    """
     for bits in itertools.product((0, 1), repeat=5):
         for n_p, n_m in itertools.product(POOL_SIZES, repeat=2):
             yield (*bits, n_p, n_m)
 
 
 def format_genome(genome: Iterable[Any]) -> str:
-    """``(1, 0, ...)`` → ``"[1,0,...]"``."""
+    """``(1, 0, ...)`` → ``"[1,0,...]"``.
+
+    Examples
+    --------
+    >>> format_genome((1, 0, 1, 1, 0, 15, 15))
+    '[1,0,1,1,0,15,15]'
+    """
     return "[" + ",".join(str(int(g)) for g in genome) + "]"

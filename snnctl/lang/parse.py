@@ -42,18 +42,36 @@ _TERMINAL_WORDS = {
 
 
 def grammar_path() -> Path:
-    """Path of the ``.lark`` file the parser is built from."""
+    """Path of the ``.lark`` file the parser is built from.
+
+    Examples
+    --------
+    >>> grammar_path().name
+    'snnctl.lark'
+    """
     return Path(__file__).with_name(_GRAMMAR_FILE)
 
 
 def grammar_text() -> str:
-    """Text of the grammar (the source of truth of the language)."""
+    """Text of the grammar (the source of truth of the language).
+
+    Examples
+    --------
+    >>> "theta_d" in grammar_text()
+    True
+    """
     return grammar_path().read_text(encoding="utf-8")
 
 
 @functools.cache
 def parser() -> lark.Lark:
-    """The shared LALR :class:`lark.Lark` parser (built once)."""
+    """The shared LALR :class:`lark.Lark` parser (built once).
+
+    Examples
+    --------
+    >>> parser() is parser(), parser().options.parser
+    (True, 'lalr')
+    """
     return lark.Lark.open(_GRAMMAR_FILE, rel_to=__file__, parser="lalr", propagate_positions=True,
                           maybe_placeholders=False)
 
@@ -102,7 +120,18 @@ def _syntax_error(exc: lark.UnexpectedInput, text: str, source: str) -> WordSynt
 
 
 def parse_tree(text: str, *, source: str = "<string>") -> lark.Tree[lark.Token]:
-    """Parse ``text`` into lark's derivation tree (rule names as in the grammar)."""
+    """Parse ``text`` into lark's derivation tree (rule names as in the grammar).
+
+    Examples
+    --------
+    >>> tree = parse_tree("net theta_d -> theta { bus + { ff eN => syn MN[1] } bus - { ff eN => syn MN[1] } }")
+    >>> str(tree.data)
+    'start'
+    >>> parse_tree("net theta_d -> theta }", source="w.snn")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.WordSyntaxError: w.snn:1:22: unexpected ...
+    """
     try:
         return parser().parse(text)
     except lark.UnexpectedInput as exc:
@@ -234,7 +263,23 @@ def parse_word(text: str, *, source: str = "<string>") -> Word:
 
 
 def read_word(path: str | os.PathLike[str]) -> Word:
-    """Read and parse a word file (``.snn``); errors name the file."""
+    """Read and parse a word file (``.snn``); errors name the file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from snnctl.lang import format_word, genome_to_word
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "b1.snn"
+    >>> _ = p.write_text(format_word(genome_to_word([0, 0, 0, 0, 0, 1, 1])), encoding="utf-8")
+    >>> read_word(p) == genome_to_word([0, 0, 0, 0, 0, 1, 1])
+    True
+    >>> d.cleanup()
+    >>> read_word("no-such.snn")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.InputFileNotFoundError: no-such.snn: no such word file
+    """
     p = Path(path)
     if not p.is_file():
         raise InputFileNotFoundError(f"{path}: no such word file")
