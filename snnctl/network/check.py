@@ -117,6 +117,17 @@ def check_graph(G: Any, *, source: str = "graph") -> None:
     G : networkx.DiGraph
     source : str
         What the messages call the graph (a file name, ``"graph 3"``).
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> G = genome_graph([0, 0, 0, 0, 0, 1, 1])
+    >>> check_graph(G)
+    >>> del G.nodes["+/eN0"]["kind"]
+    >>> check_graph(G, source="b1.json")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.GraphError: b1.json: node '+/eN0': missing field 'kind': allowed eN, dN, PSI, MN, input, joint
     """
     if not isinstance(G, nx.DiGraph) or G.is_multigraph():
         raise GraphError(f"{source}: a {type(G).__name__} is not a network graph: allowed a networkx.DiGraph "

@@ -48,7 +48,19 @@ def _arrow(ax: Axes, a: tuple[float, float], b: tuple[float, float], *, inhibito
 
 
 def draw_graph(G: nx.DiGraph, *, ax: Axes | None = None, title: str | None = None) -> Figure:
-    """Draw ``G`` and return the matplotlib Figure (:class:`~snnctl.errors.GraphError` for a malformed graph)."""
+    """Draw ``G`` and return the matplotlib Figure (:class:`~snnctl.errors.GraphError` for a malformed graph).
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from snnctl.network import genome_graph
+    >>> fig = draw_graph(genome_graph([1, 0, 1, 1, 0, 5, 5]))
+    >>> fig.axes[0].get_title()
+    'genome [1, 0, 1, 1, 0, 5, 5]'
+    >>> plt.close(fig)
+    """
     import matplotlib.pyplot as plt
 
     from snnctl.network.check import check_graph
@@ -139,7 +151,19 @@ def _legend(ax: Axes, *, dn: bool = True, psi: bool = True, fac: bool = True) ->
 
 
 def save_drawing(G: nx.DiGraph, path: StrPath, *, title: str | None = None, dpi: float = 120) -> None:
-    """Draw ``G`` and write a PNG atomically."""
+    """Draw ``G`` and write a PNG atomically.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from snnctl.network import genome_graph
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "b1.png"
+    >>> save_drawing(genome_graph([0, 0, 0, 0, 0, 1, 1]), p, dpi=20)
+    >>> p.read_bytes()[1:4]
+    b'PNG'
+    >>> d.cleanup()
+    """
     import io
 
     import matplotlib

@@ -195,7 +195,19 @@ def word_size(word: Word) -> tuple[int, int]:
 
 
 def check_word_size(word: Word) -> None:
-    """Refuse a word whose network is over :data:`~snnctl.limits.MAX_NEURONS` or ``MAX_SYNAPSES``."""
+    """Refuse a word whose network is over :data:`~snnctl.limits.MAX_NEURONS` or ``MAX_SYNAPSES``.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from snnctl.lang import genome_to_word
+    >>> w = genome_to_word([0, 0, 0, 0, 0, 50, 50])
+    >>> check_word_size(w)
+    >>> check_word_size(replace(w, plus=replace(w.plus, pool=10**6)))
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ResourceLimitError: neurons of the word's network: 1,000,052 is over the limit of 10,000; use ...
+    """
     n_neurons, n_synapses = word_size(word)
     hint = "use fewer ff paths or a smaller MN pool (see docs/limits.md)"
     check_limit("neurons of the word's network", n_neurons, MAX_NEURONS, hint)
@@ -207,7 +219,16 @@ def _list(pos: Sequence[Any] | None) -> list[Any] | None:
 
 
 def neurons(G: nx.DiGraph, kind: str | None = None) -> list[str]:
-    """Neuron node ids of ``G`` (optionally of one ``kind``), in insertion order."""
+    """Neuron node ids of ``G`` (optionally of one ``kind``), in insertion order.
+
+    Examples
+    --------
+    >>> G = genome_graph([1, 0, 0, 1, 0, 1, 1])
+    >>> neurons(G)
+    ['+/MN0', '+/eN0', '+/PSI0', '+/dN', '-/MN0', '-/eN0', '-/dN']
+    >>> neurons(G, "PSI")
+    ['+/PSI0']
+    """
     return [n for n, k in G.nodes(data="kind") if k in NEURON_KINDS and (kind is None or k == kind)]
 
 
@@ -216,6 +237,16 @@ def count_by_kind(G: nx.DiGraph) -> dict[str, dict[str, int]]:
 
     Only synapses between neurons and the joint's actuation count as synapses; the analog ``input``,
     ``feedback`` and ``derivative`` drives are counted under ``"drives"``.
+
+    Examples
+    --------
+    >>> counts = count_by_kind(genome_graph([1, 0, 0, 1, 0, 5, 1]))
+    >>> counts["neurons"]
+    {'eN': 2, 'dN': 2, 'PSI': 1, 'MN': 6}
+    >>> counts["synapses"]
+    {'speed': 2, 'static': 1, 'motor': 6, 'presynaptic': 1, 'actuation': 6}
+    >>> counts["drives"]
+    {'input': 2, 'feedback': 2, 'derivative': 2}
     """
     n = Counter(k for _, k in G.nodes(data="kind") if k in NEURON_KINDS)
     e = Counter(k for _, _, k in G.edges(data="kind"))

@@ -23,7 +23,15 @@ __all__ = ["graph_to_data", "graph_from_data", "graph_to_json", "graph_from_json
 
 
 def graph_to_data(G: nx.DiGraph) -> dict[str, Any]:
-    """Node-link dict of ``G`` (JSON-serialisable)."""
+    """Node-link dict of ``G`` (JSON-serialisable).
+
+    Examples
+    --------
+    >>> from snnctl.network.graph import genome_graph
+    >>> data = graph_to_data(genome_graph([0, 0, 0, 0, 0, 1, 1]))
+    >>> sorted(data), data["graph"]["schema"] == SCHEMA, len(data["nodes"])
+    (['directed', 'edges', 'graph', 'multigraph', 'nodes'], True, 6)
+    """
     data: dict[str, Any] = nx.node_link_data(G, edges="edges")
     return data
 
@@ -32,6 +40,18 @@ def graph_from_data(data: Any, *, source: str = "<data>") -> nx.DiGraph:
     """Rebuild a graph from :func:`graph_to_data` output, checked against the schema (:func:`check_graph`).
 
     Raises :class:`~snnctl.errors.GraphError` naming ``source``, the node or edge, the field and what is allowed.
+
+    Examples
+    --------
+    >>> from snnctl.network.graph import genome_graph
+    >>> data = graph_to_data(genome_graph([0, 0, 0, 0, 0, 1, 1]))
+    >>> sorted(graph_from_data(data).nodes) == sorted(genome_graph([0, 0, 0, 0, 0, 1, 1]).nodes)
+    True
+    >>> data["edges"].append(dict(data["edges"][0]))
+    >>> graph_from_data(data, source="b1.json")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.GraphError: b1.json: edge 'theta_d' -> '+/eN0' is listed twice: allowed one edge per pair of nodes
     """
     if not isinstance(data, dict) or "nodes" not in data or "edges" not in data:
         raise GraphError(f"{source}: not a snnctl network graph (expected node-link JSON with 'nodes' and 'edges')")
@@ -101,12 +121,32 @@ def _show(v: Any) -> str:
 
 
 def graph_to_json(G: nx.DiGraph, *, indent: int | None = None) -> str:
-    """JSON text of ``G``."""
+    """JSON text of ``G``.
+
+    Examples
+    --------
+    >>> from snnctl.network.graph import genome_graph
+    >>> text = graph_to_json(genome_graph([0, 0, 0, 0, 0, 1, 1]))
+    >>> json.loads(text)["directed"], text.count('"kind": "MN"')
+    (True, 2)
+    """
     return json.dumps(graph_to_data(G), indent=indent)
 
 
 def graph_from_json(text: str | bytes, *, source: str = "<json>") -> nx.DiGraph:
-    """Graph from JSON text; a malformed document raises :class:`GraphError` (see :func:`graph_from_data`)."""
+    """Graph from JSON text; a malformed document raises :class:`GraphError` (see :func:`graph_from_data`).
+
+    Examples
+    --------
+    >>> from snnctl.network.graph import genome_graph
+    >>> G = genome_graph([1, 1, 1, 1, 1, 5, 5])
+    >>> graph_from_json(graph_to_json(G)).graph["genome"]
+    [1, 1, 1, 1, 1, 5, 5]
+    >>> graph_from_json('{"nodes": [', source="g.json")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.GraphError: g.json:1:12: not valid JSON (Expecting value)
+    """
     try:
         data = json.loads(text)
     except UnicodeDecodeError:
