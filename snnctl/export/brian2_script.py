@@ -55,7 +55,16 @@ _STUBS = ("BackendError", "DEFAULT_PARAMS", "Batch", "compile_batch")
 
 def backend_source() -> str:
     """The source of :mod:`snnctl.sim.brian2_backend` without its docstring, its imports from snnctl and its
-    ``if TYPE_CHECKING:`` block."""
+    ``if TYPE_CHECKING:`` block.
+
+    Examples
+    --------
+    >>> src = backend_source()
+    >>> "from snnctl" in src, "if TYPE_CHECKING:" in src, "def build_network(" in src
+    (False, False, True)
+    >>> compile(src, "brian2_backend.py", "exec").co_filename
+    'brian2_backend.py'
+    """
     from snnctl.sim import brian2_backend
 
     src = inspect.getsource(brian2_backend)

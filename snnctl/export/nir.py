@@ -366,6 +366,13 @@ def nir_bytes(graph: Any) -> bytes:
 
     Everything a file holds is checked here, before anything is written: a DOF name, a motion name or any other
     text of the metadata that HDF5 cannot store raises :class:`~snnctl.errors.ExportError` naming it.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> data = nir_bytes(controller_to_nir(genome_graph([0, 0, 0, 0, 0, 1, 1])))
+    >>> data[1:4], len(data) > 1000
+    (b'HDF', True)
     """
     import io
 
@@ -390,14 +397,39 @@ def _meta_name(graph: Any) -> Any:
 
 
 def write_nir(path: Any, graph: Any) -> None:
-    """Write a NIR graph to ``path`` (HDF5, :func:`nir.write`) atomically: a finished file or none."""
+    """Write a NIR graph to ``path`` (HDF5, :func:`nir.write`) atomically: a finished file or none.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from snnctl.network import genome_graph
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "b1.nir"
+    >>> write_nir(p, controller_to_nir(genome_graph([0, 0, 0, 0, 0, 1, 1]), name="knee"))
+    >>> read_nir(p).metadata["snnctl"]["name"]
+    'knee'
+    >>> d.cleanup()
+    """
     from snnctl._io import atomic_write_bytes
 
     atomic_write_bytes(path, nir_bytes(graph))
 
 
 def read_nir(path: Any) -> Any:
-    """Read a NIR file (:func:`nir.read`)."""
+    """Read a NIR file (:func:`nir.read`).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from snnctl.network import genome_graph
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "b1.nir"
+    >>> g = controller_to_nir(genome_graph([0, 0, 0, 0, 0, 1, 1]))
+    >>> write_nir(p, g)
+    >>> sorted(read_nir(p).nodes) == sorted(g.nodes)
+    True
+    >>> d.cleanup()
+    """
     import nir
 
     return nir.read(str(path), type_check=False)
@@ -414,6 +446,15 @@ def step_order(graph: Any) -> list[str]:
     """The nodes of ``graph`` in the order one step evaluates them: topological, with every Delay cut.
 
     Raises :class:`~snnctl.errors.ExportError` if a cycle has no Delay (NIR then has no step to take).
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> order = step_order(controller_to_nir(genome_graph([0, 0, 0, 0, 0, 1, 1])))
+    >>> order[0], order[-1]
+    ('theta_d', 'theta_prev')
+    >>> order.index("err_d") < order.index("drive_eN") < order.index("eN")
+    True
     """
     import nir
 

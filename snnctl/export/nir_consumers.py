@@ -135,6 +135,16 @@ def run_in_consumer(graph: Any, theta_d: Any, consumer: str, *, theta0: float | 
     ------
     ExportError
         For an unknown consumer or a node type the wiring does not know.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> from snnctl.export.nir import controller_to_nir
+    >>> g = controller_to_nir(genome_graph([0, 0, 0, 0, 0, 1, 1]))
+    >>> run_in_consumer(g, np.zeros(10), "norse")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ExportError: NIR consumer 'norse' is unknown: allowed snntorch, spyx
     """
     import nir
 
