@@ -62,6 +62,16 @@ class Joint:
         in :attr:`Motion.joint_positions`; they are not DOFs.
     end_site : bool
         True for a BVH ``End Site`` (no channels, no children).
+
+    Examples
+    --------
+    >>> j = Joint("LeftArm", "Spine", (1, 0, 0), ("Zrotation", "Yrotation", "Xrotation"))
+    >>> j.offset, j.rotation_order, j.dof_names
+    ((1.0, 0.0, 0.0), 'ZYX', ('LeftArm.z', 'LeftArm.y', 'LeftArm.x'))
+    >>> Joint("Left Arm", None, (0, 0, 0))
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: joint name 'Left Arm': must be a non-empty string without spaces or control characters
     """
 
     name: str
@@ -99,17 +109,35 @@ class Joint:
 
     @property
     def rotation_channels(self) -> tuple[str, ...]:
-        """The rotation channels, in file (= Euler) order."""
+        """The rotation channels, in file (= Euler) order.
+
+        Examples
+        --------
+        >>> Joint("Hip", None, (0, 0, 0), ("Xposition", "Zrotation", "Xrotation")).rotation_channels
+        ('Zrotation', 'Xrotation')
+        """
         return self._rot
 
     @property
     def rotation_order(self) -> str:
-        """Euler order as upper-case axes, e.g. ``"ZYX"`` (empty if none)."""
+        """Euler order as upper-case axes, e.g. ``"ZYX"`` (empty if none).
+
+        Examples
+        --------
+        >>> Joint("Hip", None, (0, 0, 0), ("Xposition", "Zrotation", "Xrotation")).rotation_order
+        'ZX'
+        """
         return "".join(c[0] for c in self._rot)
 
     @property
     def dof_names(self) -> tuple[str, ...]:
-        """DOF names ``Joint.axis`` of this joint, in channel order."""
+        """DOF names ``Joint.axis`` of this joint, in channel order.
+
+        Examples
+        --------
+        >>> Joint("Hip", None, (0, 0, 0), ("Xposition", "Zrotation", "Xrotation")).dof_names
+        ('Hip.z', 'Hip.x')
+        """
         return self._dofs
 
 
@@ -121,6 +149,19 @@ class Skeleton:
     ----------
     joints : tuple of Joint
         Every parent comes before its children; names are unique.
+
+    Examples
+    --------
+    >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+    >>> sk = Skeleton((hip,
+    ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+    ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+    >>> sk.dof_names, sk.children("Hip")
+    (('Hip.z', 'Hip.x', 'Knee.z'), ('Knee',))
+    >>> Skeleton((Joint("Knee", "Hip", (0, -1, 0)),))
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: joint 'Knee': parent 'Hip' must come before it (depth-first order)
     """
 
     joints: tuple[Joint, ...]
@@ -153,21 +194,65 @@ class Skeleton:
 
     @property
     def names(self) -> tuple[str, ...]:
-        """Joint names in skeleton order (end sites included)."""
+        """Joint names in skeleton order (end sites included).
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> sk.names
+        ('Hip', 'Knee', 'Foot')
+        """
         return tuple(j.name for j in self.joints)
 
     @property
     def roots(self) -> tuple[str, ...]:
-        """Names of the joints without a parent."""
+        """Names of the joints without a parent.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> sk.roots
+        ('Hip',)
+        """
         return tuple(j.name for j in self.joints if j.parent is None)
 
     @property
     def dof_names(self) -> tuple[str, ...]:
-        """All rotation DOFs ``Joint.axis`` in skeleton and channel order."""
+        """All rotation DOFs ``Joint.axis`` in skeleton and channel order.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> sk.dof_names
+        ('Hip.z', 'Hip.x', 'Knee.z')
+        """
         return self._dof_names
 
     def joint(self, name: str) -> Joint:
-        """Return the joint called ``name``; raise :class:`MotionError` listing close names."""
+        """Return the joint called ``name``; raise :class:`MotionError` listing close names.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> sk.joint("Knee").offset
+        (0.0, -1.0, 0.0)
+        >>> sk.joint("Kne")
+        Traceback (most recent call last):
+        ...
+        snnctl.errors.MotionError: no joint 'Kne' in the skeleton; did you mean Knee?
+        """
         try:
             return self.joints[self._index[name]]
         except KeyError:
@@ -176,18 +261,46 @@ class Skeleton:
             raise MotionError(f"no joint {name!r} in the skeleton{hint}") from None
 
     def children(self, name: str) -> tuple[str, ...]:
-        """Names of the direct children of ``name`` (end sites included)."""
+        """Names of the direct children of ``name`` (end sites included).
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> sk.children("Hip"), sk.children("Foot")
+        (('Knee',), ())
+        """
         self.joint(name)
         return self._children.get(name, ())
 
     @property
     def position_joints(self) -> tuple[str, ...]:
-        """Names of the non-root joints that have position channels (kept, carried to output, never fitted)."""
+        """Names of the non-root joints that have position channels (kept, carried to output, never fitted).
+
+        Examples
+        --------
+        >>> sk = Skeleton((Joint("Hip", None, (0, 0, 0), ("Xposition", "Zrotation")),
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Xposition", "Zrotation"))))
+        >>> sk.position_joints
+        ('Knee',)
+        """
         return tuple(j.name for j in self.joints
                      if j.parent is not None and any(c in POSITION_CHANNELS for c in j.channels))
 
     def rest_pose(self) -> np.ndarray:
-        """World positions of every joint at rest (all rotations zero), shape ``(n_joints, 3)``."""
+        """World positions of every joint at rest (all rotations zero), shape ``(n_joints, 3)``.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> sk.rest_pose().tolist()
+        [[0.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, -2.0, 0.0]]
+        """
         pos = np.zeros((len(self.joints), 3))
         for i, j in enumerate(self.joints):
             parent = pos[self._index[j.parent]] if j.parent is not None else 0.0
@@ -195,7 +308,18 @@ class Skeleton:
         return pos
 
     def select(self, dofs: Iterable[str]) -> Skeleton:
-        """A skeleton keeping every joint but only the rotation channels named in ``dofs``."""
+        """A skeleton keeping every joint but only the rotation channels named in ``dofs``.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> small = sk.select(["Knee.z"])
+        >>> small.dof_names, small.joint("Hip").channels
+        (('Knee.z',), ('Xposition', 'Yposition', 'Zposition'))
+        """
         keep = set(dofs)
         out = []
         for j in self.joints:
@@ -264,6 +388,19 @@ class Motion:
     length_unit_m : float, optional
         Metres per length unit of offsets and positions when the format fixes it
         (1.0 for DeepMimic and glTF); ``None`` when unknown (BVH, CSV).
+
+    Examples
+    --------
+    >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+    >>> sk = Skeleton((hip,
+    ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+    ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+    >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+    >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+    >>> m.n_frames, m.n_dofs, m.rotation_orders
+    (3, 3, {'Hip': 'ZX', 'Knee': 'Z'})
+    >>> m.dof("Knee.z").tolist()
+    [0.0, 0.5, 1.0]
     """
 
     name: str
@@ -326,21 +463,73 @@ class Motion:
 
     @property
     def n_frames(self) -> int:
-        """Number of frames."""
+        """Number of frames.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+        >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+        >>> m.n_frames
+        3
+        """
         return int(self.times.size)
 
     @property
     def n_dofs(self) -> int:
-        """Number of rotation DOFs."""
+        """Number of rotation DOFs.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+        >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+        >>> m.n_dofs
+        3
+        """
         return len(self.dof_names)
 
     @property
     def duration(self) -> float:
-        """Time from the first to the last frame, in seconds."""
+        """Time from the first to the last frame, in seconds.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+        >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+        >>> m.duration
+        0.2
+        """
         return float(self.times[-1] - self.times[0])
 
     def dof_index(self, name: str) -> int:
-        """Column of DOF ``name`` in :attr:`angles`; raise :class:`UnknownDOFError` with close matches."""
+        """Column of DOF ``name`` in :attr:`angles`; raise :class:`UnknownDOFError` with close matches.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+        >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+        >>> m.dof_index("Knee.z")
+        2
+        >>> m.dof_index("Knee.y")
+        Traceback (most recent call last):
+        ...
+        snnctl.errors.UnknownDOFError: motion 'demo' has no DOF 'Knee.y'; close matches: Knee.z (3 DOFs, named ...
+        """
         try:
             return self._index[name]
         except (KeyError, TypeError):
@@ -350,16 +539,53 @@ class Motion:
                                   f"({self.n_dofs} DOFs, named Joint.axis)") from None
 
     def dof(self, name: str) -> np.ndarray:
-        """The angle track of DOF ``name`` (radians, read-only 1-D array)."""
+        """The angle track of DOF ``name`` (radians, read-only 1-D array).
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+        >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+        >>> m.dof("Hip.z").tolist()
+        [0.0, 0.1, 0.2]
+        """
         return self.angles[:, self.dof_index(name)]
 
     def dof_range(self, name: str) -> tuple[float, float]:
-        """``(min, max)`` of DOF ``name`` in radians."""
+        """``(min, max)`` of DOF ``name`` in radians.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+        >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+        >>> m.dof_range("Knee.z")
+        (0.0, 1.0)
+        """
         track = self.dof(name)
         return float(track.min()), float(track.max())
 
     def with_angles(self, angles: np.ndarray) -> Motion:
-        """A new motion with the same skeleton, times and root path and new ``angles``."""
+        """A new motion with the same skeleton, times and root path and new ``angles``.
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+        >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+        >>> m2 = m.with_angles(m.angles * 2)
+        >>> m2.dof("Knee.z").tolist(), np.array_equal(m2.times, m.times)
+        ([0.0, 1.0, 2.0], True)
+        """
         return replace(self, angles=angles)
 
     def take_frames(self, index: Any) -> Motion:
@@ -379,7 +605,20 @@ class Motion:
                        rotation_orders=None)
 
     def select(self, dofs: Iterable[str]) -> Motion:
-        """A new motion with only the DOFs in ``dofs`` (skeleton channels reduced to match)."""
+        """A new motion with only the DOFs in ``dofs`` (skeleton channels reduced to match).
+
+        Examples
+        --------
+        >>> hip = Joint("Hip", None, (0, 0, 0), ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation"))
+        >>> sk = Skeleton((hip,
+        ...                Joint("Knee", "Hip", (0, -1, 0), ("Zrotation",)),
+        ...                Joint("Foot", "Knee", (0, -1, 0), end_site=True)))
+        >>> angles = [[0, 0, 0], [0.1, 0, 0.5], [0.2, 0, 1]]
+        >>> m = Motion("demo", sk, ("Hip.z", "Hip.x", "Knee.z"), angles, [0, 0.1, 0.2], fps=10)
+        >>> knee = m.select(["Knee.z"])
+        >>> knee.dof_names, knee.angles.tolist()
+        (('Knee.z',), [[0.0], [0.5], [1.0]])
+        """
         cols = [self.dof_index(d) for d in dofs]
         sk = self.skeleton.select(dofs)
         order = {d: c for d, c in zip(dofs, cols)}
