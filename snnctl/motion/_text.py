@@ -35,7 +35,17 @@ def shown(text: str, n: int = 40) -> str:
 
 
 def decode_text(data: bytes, source: str, kind: str) -> str:
-    """``data`` as UTF-8 text (a byte order mark skipped); :class:`MotionFormatError` naming the line otherwise."""
+    """``data`` as UTF-8 text (a byte order mark skipped); :class:`MotionFormatError` naming the line otherwise.
+
+    Examples
+    --------
+    >>> decode_text("ROOT Hip".encode("utf-8"), "a.bvh", "BVH")
+    'ROOT Hip'
+    >>> decode_text(b"ok\\n\\xff", "a.bvh", "BVH")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionFormatError: a.bvh:2: not a UTF-8 text file (byte 3); expected a BVH file
+    """
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise MotionFormatError(f"{source}:1: the file is UTF-16 text; save it as UTF-8 (expected a {kind} file)")
     try:
@@ -49,7 +59,22 @@ def decode_text(data: bytes, source: str, kind: str) -> str:
 
 def read_text(path: StrPath, kind: str, *, limit: int | None = None) -> str:
     """The text of motion file ``path`` (at most ``limit`` bytes, by default
-    :data:`~snnctl.limits.MAX_MOTION_BYTES`): clear errors for a missing, too large or non-UTF-8 file."""
+    :data:`~snnctl.limits.MAX_MOTION_BYTES`): clear errors for a missing, too large or non-UTF-8 file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "a.bvh"
+    >>> _ = p.write_bytes(b"HIERARCHY")
+    >>> read_text(p, "BVH")
+    'HIERARCHY'
+    >>> read_text(p, "BVH", limit=4)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ResourceLimitError: ...a.bvh: size of the BVH file: 9 bytes is over the limit of 4 bytes; ...
+    >>> d.cleanup()
+    """
     data = read_bytes(path, MAX_MOTION_BYTES if limit is None else limit, what=f"{kind} file",
                       hint="cut the motion into shorter takes (docs/limits.md)")
     return decode_text(data, str(path), kind)
@@ -72,7 +97,21 @@ def sniff(text: str, expected: str | None = None) -> str:
 
 
 def quirk(strict: bool, where: str, problem: str, action: str, stacklevel: int = 3) -> None:
-    """Warn that ``problem`` at ``where`` was handled by ``action``, or refuse it when ``strict``."""
+    """Warn that ``problem`` at ``where`` was handled by ``action``, or refuse it when ``strict``.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as got:
+    ...     warnings.simplefilter("always")
+    ...     quirk(False, "a.bvh:7", "a tab in a name", "read as a space")
+    >>> str(got[0].message)
+    'a.bvh:7: a tab in a name; read as a space'
+    >>> quirk(True, "a.bvh:7", "a tab in a name", "read as a space")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionFormatError: a.bvh:7: a tab in a name (refused: strict reading)
+    """
     if strict:
         raise MotionFormatError(f"{where}: {problem} (refused: strict reading)")
     warnings.warn(MotionWarning(f"{where}: {problem}; {action}"), stacklevel=stacklevel)
@@ -83,6 +122,14 @@ def lines_from(text: str, pos: int, line: int = 1, *, source: str = "<string>") 
 
     Yields ``(line number, offset of the line's end, line)``; blank lines are skipped without a Python step each.
     A line over :data:`~snnctl.limits.MAX_LINE_CHARS` is refused before it is copied.
+
+    Examples
+    --------
+    >>> text = "HIERARCHY\\n\\nROOT Hip\\n"
+    >>> list(lines_from(text, 0))
+    [(1, 9, 'HIERARCHY'), (3, 19, 'ROOT Hip')]
+    >>> list(lines_from(text, 11, 3))
+    [(3, 19, 'ROOT Hip')]
     """
     last = pos
     for m in _LINE.finditer(text, pos):

@@ -60,7 +60,19 @@ def _times(triggers, t):
 
 
 def cubic(triggers: Triggers, t: ArrayLike, *, bc_type: str = "natural") -> np.ndarray:
-    """Cubic spline through the trigger points, evaluated at ``t``."""
+    """Cubic spline through the trigger points, evaluated at ``t``.
+
+    Examples
+    --------
+    >>> from snnctl.motion.triggers import Triggers
+    >>> tr = Triggers([0.0, 1.0, 2.0], [0.0, 1.0, 0.0], [0, 1, 2])
+    >>> cubic(tr, np.array([0.5, 1.0, 3.0])).tolist()
+    [0.6875, 1.0, 0.0]
+    >>> cubic(tr, [0.5], bc_type="quadratic")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: cubic: bc_type must be 'not-a-knot', 'natural', 'clamped' or 'periodic', got 'quadratic'
+    """
     if bc_type not in ("not-a-knot", "natural", "clamped", "periodic"):
         raise MotionError(f"cubic: bc_type must be 'not-a-knot', 'natural', 'clamped' or 'periodic', got {bc_type!r}")
     if bc_type == "periodic" and triggers.values[0] != triggers.values[-1]:
@@ -71,14 +83,30 @@ def cubic(triggers: Triggers, t: ArrayLike, *, bc_type: str = "natural") -> np.n
 
 
 def pchip(triggers: Triggers, t: ArrayLike) -> np.ndarray:
-    """Shape-preserving piecewise cubic (PCHIP) through the trigger points."""
+    """Shape-preserving piecewise cubic (PCHIP) through the trigger points.
+
+    Examples
+    --------
+    >>> from snnctl.motion.triggers import Triggers
+    >>> tr = Triggers([0.0, 1.0, 2.0], [0.0, 1.0, 1.0], [0, 1, 2])
+    >>> pchip(tr, np.array([0.5, 1.5])).round(4).tolist()
+    [0.6875, 1.0]
+    """
     from scipy.interpolate import PchipInterpolator
 
     return PchipInterpolator(triggers.times, triggers.values)(_times(triggers, t))
 
 
 def linear(triggers: Triggers, t: ArrayLike) -> np.ndarray:
-    """Piecewise-linear interpolation through the trigger points."""
+    """Piecewise-linear interpolation through the trigger points.
+
+    Examples
+    --------
+    >>> from snnctl.motion.triggers import Triggers
+    >>> tr = Triggers([0.0, 1.0, 2.0], [0.0, 1.0, 0.0], [0, 1, 2])
+    >>> linear(tr, np.array([-1.0, 0.25, 1.5])).tolist()
+    [0.0, 0.25, 0.5]
+    """
     return np.interp(_times(triggers, t), triggers.times, triggers.values)
 
 

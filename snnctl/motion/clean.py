@@ -60,21 +60,45 @@ REST_JUMP = 1.5
 
 
 def still_tolerance(motion: Motion) -> float:
-    """Range (radians) at or below which a DOF of ``motion`` does not move."""
+    """Range (radians) at or below which a DOF of ``motion`` does not move.
+
+    Examples
+    --------
+    >>> from snnctl.motion import load_bundled
+    >>> round(float(np.degrees(still_tolerance(load_bundled("walk")))), 3)
+    0.074
+    """
     if motion.n_dofs == 0:
         return FLAT_RANGE
     return max(FLAT_RANGE, STILL_RELATIVE * float(np.ptp(motion.angles, axis=0).max()))
 
 
 def still_dofs(motion: Motion) -> dict:
-    """DOF name → range (radians) for every DOF of ``motion`` that does not move."""
+    """DOF name → range (radians) for every DOF of ``motion`` that does not move.
+
+    Examples
+    --------
+    >>> from snnctl.motion import load_bundled
+    >>> still_dofs(load_bundled("walk"))
+    {'Neck.z': 0.0, 'Neck.y': 0.0, 'Neck.x': 0.0}
+    """
     tol = still_tolerance(motion)
     ranges = np.ptp(motion.angles, axis=0) if motion.n_frames else np.zeros(motion.n_dofs)
     return {d: float(r) for d, r in zip(motion.dof_names, ranges) if r <= tol}
 
 
 def rest_frames(motion: Motion) -> int:
-    """Number of rest (all-zero, T-pose) frames at the start of ``motion`` (0 if none)."""
+    """Number of rest (all-zero, T-pose) frames at the start of ``motion`` (0 if none).
+
+    Examples
+    --------
+    >>> from snnctl.motion import load_bundled
+    >>> m = load_bundled("walk")
+    >>> rest_frames(m)
+    0
+    >>> rest_frames(m.with_angles(np.vstack([np.zeros((2, m.n_dofs)), m.angles[2:]])))
+    2
+    """
     if motion.n_frames < 3 or motion.n_dofs == 0:
         return 0
     root = motion.skeleton.roots[0]
@@ -94,6 +118,16 @@ def drop_rest_frames(motion: Motion) -> Motion:
     """``motion`` without its leading rest frames (:func:`rest_frames`), or ``motion`` itself if it has none.
 
     The kept frames keep their times; the clip then starts at the first kept frame.
+
+    Examples
+    --------
+    >>> from snnctl.motion import load_bundled
+    >>> m = load_bundled("walk")
+    >>> drop_rest_frames(m) is m
+    True
+    >>> cut = drop_rest_frames(m.with_angles(np.vstack([np.zeros((1, m.n_dofs)), m.angles[1:]])))
+    >>> cut.n_frames, float(cut.times[0]) == float(m.times[1])
+    (38, True)
     """
     k = rest_frames(motion)
     return motion if k == 0 else motion.take_frames(np.s_[k:])
