@@ -101,6 +101,16 @@ class Triggers:
         The target angle at each trigger (radians).
     indices : ndarray of int
         Frame index each trigger was found at, or -1 for a user-placed or moved trigger.
+
+    Examples
+    --------
+    >>> tr = Triggers([0.0, 0.5, 1.0], [0.0, 1.0, 0.0], [0, 5, 10])
+    >>> len(tr), tr.values.tolist()
+    (3, [0.0, 1.0, 0.0])
+    >>> Triggers([0.0, 1.0], [1.0, 2.0, 3.0], [0, 1])
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: triggers: times, values and indices must have the same length, got 2, 3, 2
     """
 
     times: np.ndarray
@@ -150,6 +160,13 @@ def find_triggers(times: np.ndarray, values: np.ndarray) -> Triggers:
     Returns
     -------
     Triggers
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 9)
+    >>> tr = find_triggers(t, np.sin(2 * np.pi * t))
+    >>> tr.indices.tolist(), tr.values.round(3).tolist()
+    ([0, 2, 6, 8], [0.0, 1.0, -1.0, -0.0])
     """
     times, values = _check_track(times, values)
     s = np.sign(np.diff(values))
@@ -215,6 +232,14 @@ def find_triggers_robust(times: np.ndarray, values: np.ndarray, *, smooth_s: flo
     -------
     Triggers
         Start, end and the confirmed extrema, with the raw track's values.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 121)
+    >>> clean = 0.3 * np.sin(2 * np.pi * t)
+    >>> noisy = clean + np.random.default_rng(0).normal(0.0, np.deg2rad(0.2), t.size)
+    >>> len(find_triggers(t, noisy)), find_triggers_robust(t, noisy).indices.tolist()
+    (18, [0, 29, 90, 120])
     """
     times, values = _check_track(times, values)
     for label, v in (("smooth_s", smooth_s), ("min_excursion", min_excursion),
@@ -279,6 +304,17 @@ def detect_triggers(times: np.ndarray, values: np.ndarray, *, mode: str = "auto"
     """Trigger points of a track with the detector ``mode`` (one of :data:`TRIGGER_MODES`).
 
     ``"auto"`` asks :func:`choose_trigger_mode`; use that function to learn which detector was used.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 121)
+    >>> noisy = 0.3 * np.sin(2 * np.pi * t) + np.random.default_rng(0).normal(0.0, np.deg2rad(0.2), t.size)
+    >>> len(detect_triggers(t, noisy, mode="exact")), len(detect_triggers(t, noisy))
+    (18, 4)
+    >>> detect_triggers(t, noisy, mode="smooth")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: trigger mode 'smooth' is unknown; allowed: exact, robust, auto
     """
     if mode not in TRIGGER_MODES:
         raise MotionError(f"trigger mode {mode!r} is unknown; allowed: {', '.join(TRIGGER_MODES)}")
@@ -288,7 +324,14 @@ def detect_triggers(times: np.ndarray, values: np.ndarray, *, mode: str = "auto"
 
 
 def target_staircase(triggers: Triggers, t: np.ndarray) -> np.ndarray:
-    """The target angle at times ``t``: between trigger k and k+1, the value at trigger k+1."""
+    """The target angle at times ``t``: between trigger k and k+1, the value at trigger k+1.
+
+    Examples
+    --------
+    >>> tr = Triggers([0.0, 0.5, 1.0], [0.0, 1.0, 0.0], [0, 5, 10])
+    >>> target_staircase(tr, np.array([0.0, 0.25, 0.5, 0.75, 2.0])).tolist()
+    [1.0, 1.0, 0.0, 0.0, 0.0]
+    """
     t = np.asarray(t, dtype=float)
     k = np.searchsorted(triggers.times, t, side="right")
     return triggers.values[np.minimum(k, len(triggers) - 1)]
@@ -323,6 +366,19 @@ def add_trigger(tr: Triggers, time: float, value: float | None = None, *, times:
 
     ``value`` defaults to the track (``times``, ``values``) interpolated at ``time``; without a track it is
     required.
+
+    Examples
+    --------
+    >>> tr = Triggers([0.0, 0.5, 1.0], [0.0, 1.0, 0.0], [0, 5, 10])
+    >>> tr2 = add_trigger(tr, 0.25, 0.4)
+    >>> tr2.times.tolist(), tr2.values.tolist(), tr2.indices.tolist()
+    ([0.0, 0.25, 0.5, 1.0], [0.0, 0.4, 1.0, 0.0], [0, -1, 5, 10])
+    >>> add_trigger(tr, 0.75, times=np.array([0.0, 1.0]), values=np.array([0.0, 2.0])).values.tolist()
+    [0.0, 1.0, 1.5, 0.0]
+    >>> add_trigger(tr, 1.0, 0.0)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: add_trigger: time 1.0 s must be strictly inside the clip (0.0, 1.0) s; the start ...
     """
     time = float(time)
     t0, t1 = float(tr.times[0]), float(tr.times[-1])
@@ -343,6 +399,19 @@ def move_trigger(tr: Triggers, index: int, time: float | None = None, value: flo
     The new time must lie strictly between the neighbouring triggers; the first and last triggers keep their
     times (the clip's start and end) but may take a new value. ``value=None`` interpolates the track if given,
     else keeps the old value.
+
+    Examples
+    --------
+    >>> tr = Triggers([0.0, 0.5, 1.0], [0.0, 1.0, 0.0], [0, 5, 10])
+    >>> tr2 = move_trigger(tr, 1, time=0.6)
+    >>> tr2.times.tolist(), tr2.values.tolist(), tr2.indices.tolist()
+    ([0.0, 0.6, 1.0], [0.0, 1.0, 0.0], [0, -1, 10])
+    >>> move_trigger(tr, -1, value=0.2).values.tolist()
+    [0.0, 1.0, 0.2]
+    >>> move_trigger(tr, 0, time=0.1)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: move_trigger: trigger 0 is the clip's start; its time cannot move (its value can)
     """
     k = _check_index(tr, index)
     old_t = float(tr.times[k])
@@ -366,7 +435,18 @@ def move_trigger(tr: Triggers, index: int, time: float | None = None, value: flo
 
 
 def remove_trigger(tr: Triggers, index: int) -> Triggers:
-    """A new :class:`Triggers` without trigger ``index`` (never the first or the last)."""
+    """A new :class:`Triggers` without trigger ``index`` (never the first or the last).
+
+    Examples
+    --------
+    >>> tr = Triggers([0.0, 0.5, 1.0], [0.0, 1.0, 0.0], [0, 5, 10])
+    >>> remove_trigger(tr, 1).times.tolist()
+    [0.0, 1.0]
+    >>> remove_trigger(tr, 0)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: remove_trigger: trigger 0 is the clip's start and cannot be removed
+    """
     k = _check_index(tr, index)
     if k in (0, len(tr) - 1):
         raise MotionError(f"remove_trigger: trigger {k} is the clip's {'start' if k == 0 else 'end'} and cannot "
