@@ -55,12 +55,28 @@ BUNDLED = {
 
 
 def list_bundled() -> list[str]:
-    """Names of the bundled clips, sorted."""
+    """Names of the bundled clips, sorted.
+
+    Examples
+    --------
+    >>> list_bundled()[:4], "walk" in list_bundled()
+    (['0walk_forward', 'cmu_01_01', 'jump', 'kick'], True)
+    """
     return sorted(BUNDLED)
 
 
 def bundled_path(name: str) -> Traversable:
-    """Path of the bundled clip ``name`` inside the installed package."""
+    """Path of the bundled clip ``name`` inside the installed package.
+
+    Examples
+    --------
+    >>> bundled_path("cmu_01_01").name
+    'cmu_01_01.bvh'
+    >>> bundled_path("wlak")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: no bundled clip 'wlak'; did you mean walk? (bundled: 0walk_forward, cmu_01_01, ...
+    """
     try:
         fname = BUNDLED[name]
     except (KeyError, TypeError):
@@ -71,7 +87,14 @@ def bundled_path(name: str) -> Traversable:
 
 
 def load_bundled(name: str) -> Motion:
-    """Load the bundled clip ``name`` as a :class:`~snnctl.motion.model.Motion` named ``name``."""
+    """Load the bundled clip ``name`` as a :class:`~snnctl.motion.model.Motion` named ``name``.
+
+    Examples
+    --------
+    >>> m = load_bundled("walk")
+    >>> m.name, m.n_frames, m.n_dofs, round(m.fps)
+    ('walk', 39, 31, 30)
+    """
     from snnctl.motion.load import load_motion
 
     with resources.as_file(bundled_path(name)) as path:

@@ -240,6 +240,20 @@ def drive_signal(triggers: Triggers, t: ArrayLike, drive: str = "staircase", lea
     ``"staircase"``: the angle at the next trigger (Algorithm 1); ``"pchip"`` / ``"linear"``: the
     interpolant through the triggers; ``"ease"``: the eased interpolant of ``ease`` (:func:`ease_interpolant`;
     required for it, refused for the others). Before the first trigger and after the last, the end values hold.
+
+    Examples
+    --------
+    >>> from snnctl.motion.triggers import Triggers
+    >>> tr = Triggers([0.0, 1.0, 2.0], [0.0, 1.0, 0.0], [0, 1, 2])
+    >>> t = np.array([0.0, 0.5, 1.5])
+    >>> drive_signal(tr, t).tolist(), drive_signal(tr, t, "linear").tolist()
+    ([1.0, 1.0, 0.0], [0.0, 0.5, 0.5])
+    >>> drive_signal(tr, t, "linear", lead=0.25).tolist()
+    [0.25, 0.75, 0.25]
+    >>> drive_signal(tr, t, "ease")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: ease None is not allowed; allowed: two numbers (leaving, arriving tangent) or ...
     """
     from snnctl.motion.triggers import target_staircase
 

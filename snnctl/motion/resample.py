@@ -32,6 +32,16 @@ def check_track(times: ArrayLike, values: ArrayLike, what: str, *, one_d: bool =
 
     ``one_d``: ``values`` must have the shape of ``times``; ``min_samples``: the fewest samples allowed. Raises
     :class:`~snnctl.errors.MotionError` starting with ``what``.
+
+    Examples
+    --------
+    >>> t, v = check_track([0, 1, 2], [0.0, 0.5, 1.0], "knee")
+    >>> t.dtype, v.tolist()
+    (dtype('float64'), [0.0, 0.5, 1.0])
+    >>> check_track([0, 2, 1], [0.0, 0.5, 1.0], "knee")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: knee: times must be strictly increasing
     """
     times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float)
@@ -75,6 +85,12 @@ def resample(times: np.ndarray, values: np.ndarray, dt: float) -> tuple[np.ndarr
     t_grid : ndarray, shape (m,)
         ``times[0] + dt * arange(m)``, covering ``[times[0], times[-1]]``.
     values_grid : ndarray, shape (m,) or (m, k)
+
+    Examples
+    --------
+    >>> t, v = resample(np.array([0.0, 0.1, 0.25]), np.array([0.0, 1.0, 4.0]), 0.05)
+    >>> t.round(3).tolist(), v.round(3).tolist()
+    ([0.0, 0.05, 0.1, 0.15, 0.2, 0.25], [0.0, 0.5, 1.0, 2.0, 3.0, 4.0])
     """
     times, values = check_track(times, values, "resample")
     dt = float(dt)
@@ -87,7 +103,14 @@ def resample(times: np.ndarray, values: np.ndarray, dt: float) -> tuple[np.ndarr
 
 
 def to_frame_times(t_grid: np.ndarray, values: np.ndarray, times: ArrayLike) -> np.ndarray:
-    """Interpolate grid ``values`` (shape ``(m,)`` or ``(m, k)``) back onto frame ``times``."""
+    """Interpolate grid ``values`` (shape ``(m,)`` or ``(m, k)``) back onto frame ``times``.
+
+    Examples
+    --------
+    >>> t_grid = np.arange(5) * 0.001
+    >>> to_frame_times(t_grid, t_grid * 1000.0, [0.0, 0.0025, 0.004]).tolist()
+    [0.0, 2.5, 4.0]
+    """
     t_grid, values = check_track(t_grid, values, "to_frame_times")
     times = np.asarray(times, dtype=float)
     if times.ndim != 1 or not np.all(np.isfinite(times)):
