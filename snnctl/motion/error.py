@@ -95,6 +95,14 @@ def err_sum(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
     Returns
     -------
     float or ndarray
+
+    Examples
+    --------
+    >>> theta = np.array([0.0, 1.0, 2.0, 1.0])
+    >>> err_sum(theta, theta + 0.5)
+    1.0
+    >>> err_sum(theta, np.stack([theta, theta + 0.5])).tolist()
+    [0.0, 1.0]
     """
     diff, rng = _abs_error(theta, theta_c, dof, flat_tolerance)
     return _finite(diff.sum(axis=-1) / rng, dof)
@@ -102,7 +110,14 @@ def err_sum(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
 
 def err_mean(theta: ArrayLike, theta_c: ArrayLike, *, dof: str | None = None,
              flat_tolerance: float | None = None) -> float | np.ndarray:
-    """Per-sample mean of Eq. 5: ``mean|θ − θc| / (max θ − min θ)``; what the search uses."""
+    """Per-sample mean of Eq. 5: ``mean|θ − θc| / (max θ − min θ)``; what the search uses.
+
+    Examples
+    --------
+    >>> theta = np.array([0.0, 1.0, 2.0, 1.0])
+    >>> err_mean(theta, theta + 0.5), err_mean(theta, theta)
+    (0.25, 0.0)
+    """
     diff, rng = _abs_error(theta, theta_c, dof, flat_tolerance)
     return _finite(diff.mean(axis=-1) / rng, dof)
 

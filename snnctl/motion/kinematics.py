@@ -45,6 +45,16 @@ def local_rotations(motion: Motion) -> dict:
 
     A joint without rotation channels gets the identity; a joint with fewer
     than three is the product of its own axes in its channel order.
+
+    Examples
+    --------
+    >>> from snnctl.motion.model import Joint, Motion, Skeleton
+    >>> sk = Skeleton((Joint("Hip", None, (0, 0, 0), ("Zrotation",)), Joint("Knee", "Hip", (1, 0, 0), ("Zrotation",)),
+    ...                Joint("Toe", "Knee", (1, 0, 0), end_site=True)))
+    >>> m = Motion("bend", sk, ("Hip.z", "Knee.z"), [[0.0, 0.0], [np.pi / 2, 0.0]], [0.0, 0.1], fps=10)
+    >>> rot = local_rotations(m)
+    >>> sorted(rot), np.degrees(rot["Hip"].magnitude()).round(6).tolist()
+    (['Hip', 'Knee'], [0.0, 90.0])
     """
     n = motion.n_frames
     out = {}
@@ -65,6 +75,16 @@ def forward_kinematics(motion: Motion) -> np.ndarray:
 
     Lengths are in the file's unit: metres for DeepMimic and glTF, CMU's ASF unit (1/0.45 inch) for the CMU BVH
     clips; :func:`snnctl.motion.units.to_metres` converts a motion to metres.
+
+    Examples
+    --------
+    >>> from snnctl.motion.model import Joint, Motion, Skeleton
+    >>> sk = Skeleton((Joint("Hip", None, (0, 0, 0), ("Zrotation",)), Joint("Knee", "Hip", (1, 0, 0), ("Zrotation",)),
+    ...                Joint("Toe", "Knee", (1, 0, 0), end_site=True)))
+    >>> m = Motion("bend", sk, ("Hip.z", "Knee.z"), [[0.0, 0.0], [np.pi / 2, 0.0]], [0.0, 0.1], fps=10)
+    >>> pos = forward_kinematics(m)
+    >>> pos.shape, pos[1, 2].round(6).tolist()
+    ((2, 3, 3), [0.0, 2.0, 0.0])
     """
     sk = motion.skeleton
     n = motion.n_frames
@@ -113,6 +133,16 @@ def rotation_error_deg(a: Motion, b: Motion, *, reduce: str = "mean") -> dict:
     -------
     dict
         Joint name → error (only joints with rotation channels in either motion).
+
+    Examples
+    --------
+    >>> from snnctl.motion.model import Joint, Motion, Skeleton
+    >>> sk = Skeleton((Joint("Hip", None, (0, 0, 0), ("Zrotation",)), Joint("Knee", "Hip", (1, 0, 0), ("Zrotation",)),
+    ...                Joint("Toe", "Knee", (1, 0, 0), end_site=True)))
+    >>> m = Motion("bend", sk, ("Hip.z", "Knee.z"), [[0.0, 0.0], [np.pi / 2, 0.0]], [0.0, 0.1], fps=10)
+    >>> bent = m.with_angles([[0.0, 0.0], [np.pi / 2, np.pi / 2]])
+    >>> rotation_error_deg(m, bent), rotation_error_deg(m, bent, reduce="max")
+    ({'Hip': 0.0, 'Knee': 45.0}, {'Hip': 0.0, 'Knee': 90.0})
     """
     _check_pair(a, b)
     ra, rb = local_rotations(a), local_rotations(b)
@@ -126,6 +156,17 @@ def rotation_error_deg(a: Motion, b: Motion, *, reduce: str = "mean") -> dict:
 
 
 def position_error(a: Motion, b: Motion) -> float:
-    """Mean distance between corresponding joints of ``a`` and ``b`` over every joint and frame (file units)."""
+    """Mean distance between corresponding joints of ``a`` and ``b`` over every joint and frame (file units).
+
+    Examples
+    --------
+    >>> from snnctl.motion.model import Joint, Motion, Skeleton
+    >>> sk = Skeleton((Joint("Hip", None, (0, 0, 0), ("Zrotation",)), Joint("Knee", "Hip", (1, 0, 0), ("Zrotation",)),
+    ...                Joint("Toe", "Knee", (1, 0, 0), end_site=True)))
+    >>> m = Motion("bend", sk, ("Hip.z", "Knee.z"), [[0.0, 0.0], [np.pi / 2, 0.0]], [0.0, 0.1], fps=10)
+    >>> bent = m.with_angles([[0.0, 0.0], [np.pi / 2, np.pi / 2]])
+    >>> round(position_error(m, bent), 6)
+    0.235702
+    """
     _check_pair(a, b)
     return float(np.linalg.norm(forward_kinematics(a) - forward_kinematics(b), axis=-1).mean())
