@@ -111,6 +111,18 @@ def velocity(theta: np.ndarray, dt: float, *, smoothing: float) -> np.ndarray:
     of σ = ``smoothing`` s.
 
     ``smoothing=0`` takes plain central differences (:func:`numpy.gradient`).
+
+    Examples
+    --------
+    >>> t = np.arange(0, 0.1, 1e-3)
+    >>> velocity(3.0 * t, 1e-3, smoothing=0)[:3].round(6).tolist()
+    [3.0, 3.0, 3.0]
+    >>> round(float(velocity(3.0 * t, 1e-3, smoothing=0.002)[50]), 6)
+    3.0
+    >>> velocity(t, 0.0, smoothing=0)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: dt = 0.0 s; allowed: a positive time step
     """
     theta = _track(theta, "velocity")
     _check(dt, smoothing)
@@ -123,7 +135,17 @@ def velocity(theta: np.ndarray, dt: float, *, smoothing: float) -> np.ndarray:
 
 
 def velocity_error(reference: np.ndarray, theta: np.ndarray, dt: float, *, smoothing: float) -> float | np.ndarray:
-    """``mean|v − v_ref| / mean|v_ref|`` along the last axis (float for one track, array for a batch)."""
+    """``mean|v − v_ref| / mean|v_ref|`` along the last axis (float for one track, array for a batch).
+
+    Examples
+    --------
+    >>> t = np.arange(0, 1, 1e-3)
+    >>> ref = np.sin(2 * np.pi * t)
+    >>> round(velocity_error(ref, 0.8 * ref, 1e-3, smoothing=0.01), 6)
+    0.2
+    >>> velocity_error(ref, np.stack([ref, 2 * ref]), 1e-3, smoothing=0).round(6).tolist()
+    [0.0, 1.0]
+    """
     reference = _track(reference, "velocity_error")
     theta = _track(theta, "velocity_error")
     if theta.shape[-1] != reference.shape[-1]:
@@ -153,7 +175,14 @@ def segment_bounds(trigger_times: np.ndarray, n_samples: int, dt: float, *, min_
 
 
 def peak_fractions(speed: np.ndarray, bounds: np.ndarray) -> np.ndarray:
-    """Where in each segment ``|speed|`` peaks, as a fraction of the segment (..., n_seg)."""
+    """Where in each segment ``|speed|`` peaks, as a fraction of the segment (..., n_seg).
+
+    Examples
+    --------
+    >>> speed = np.array([0.0, 1.0, 3.0, 1.0, 0.0, 0.0, 2.0, 5.0, 9.0])
+    >>> peak_fractions(speed, np.array([[0, 5], [4, 9]])).tolist()
+    [0.5, 1.0]
+    """
     speed = np.abs(np.asarray(speed, dtype=float))
     out = np.empty(speed.shape[:-1] + (len(bounds),))
     for k, (a, b) in enumerate(bounds):
@@ -163,7 +192,19 @@ def peak_fractions(speed: np.ndarray, bounds: np.ndarray) -> np.ndarray:
 
 def peak_timing_error(reference: np.ndarray, theta: np.ndarray, dt: float, bounds: np.ndarray, *,
                       smoothing: float) -> float | np.ndarray:
-    """Mean over segments of ``|peak fraction − the reference's|`` (see :func:`peak_fractions`)."""
+    """Mean over segments of ``|peak fraction − the reference's|`` (see :func:`peak_fractions`).
+
+    Examples
+    --------
+    >>> t = np.arange(0, 1, 1e-3)
+    >>> ref = 0.5 * (1 - np.cos(np.pi * t))
+    >>> bounds = segment_bounds([0.0, 0.999], t.size, 1e-3)
+    >>> peak_timing_error(ref, ref, 1e-3, bounds, smoothing=0.01)
+    0.0
+    >>> late = 0.5 * (1 - np.cos(np.pi * t ** 2))
+    >>> round(peak_timing_error(ref, late, 1e-3, bounds, smoothing=0.01), 2)
+    0.26
+    """
     f_ref = peak_fractions(velocity(reference, dt, smoothing=smoothing), bounds)
     f = peak_fractions(velocity(theta, dt, smoothing=smoothing), bounds)
     out = np.mean(np.abs(f - f_ref), axis=-1) if len(bounds) else np.full(f.shape[:-1], np.nan)
@@ -202,7 +243,14 @@ def sparc(speed: np.ndarray, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, thre
 
 
 def ldlj(vel: np.ndarray, dt: float) -> float | np.ndarray:
-    """Log dimensionless jerk of a velocity profile (..., n): ``−ln(T³ / v_peak² · ∫ (d²v/dt²)² dt)``."""
+    """Log dimensionless jerk of a velocity profile (..., n): ``−ln(T³ / v_peak² · ∫ (d²v/dt²)² dt)``.
+
+    Examples
+    --------
+    >>> t = np.arange(0, 1.001, 1e-3)
+    >>> round(float(ldlj(30 * t**2 * (1 - t)**2, 1e-3)), 2), ldlj(np.zeros(10), 1e-3)
+    (-5.32, nan)
+    """
     vel = _track(vel, "ldlj")
     duration = (vel.shape[-1] - 1) * dt
     jerk = np.gradient(np.gradient(vel, dt, axis=-1, edge_order=2), dt, axis=-1, edge_order=2)
@@ -215,7 +263,22 @@ def ldlj(vel: np.ndarray, dt: float) -> float | np.ndarray:
 
 
 def segment_smoothness(vel: np.ndarray, dt: float, bounds: np.ndarray, *, measure: str = "sparc") -> np.ndarray:
-    """SPARC or LDLJ of every segment's speed (..., n_seg)."""
+    """SPARC or LDLJ of every segment's speed (..., n_seg).
+
+    Examples
+    --------
+    >>> t = np.arange(0, 2.001, 1e-3)
+    >>> vel = np.sin(np.pi * t) ** 2
+    >>> bounds = segment_bounds([0.0, 1.0, 2.0], t.size, 1e-3)
+    >>> segment_smoothness(vel, 1e-3, bounds).round(2).tolist()
+    [-1.4, -1.4]
+    >>> segment_smoothness(vel, 1e-3, bounds, measure="ldlj").round(2).tolist()
+    [-5.27, -5.27]
+    >>> segment_smoothness(vel, 1e-3, bounds, measure="jerk")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: smoothness measure 'jerk' is unknown; allowed: sparc, ldlj
+    """
     fn = {"sparc": lambda v: sparc(np.abs(v), dt), "ldlj": lambda v: ldlj(v, dt)}.get(measure)
     if fn is None:
         raise ParameterError(f"smoothness measure {measure!r} is unknown; allowed: sparc, ldlj")
