@@ -485,6 +485,23 @@ def read_bvh(path: StrPath, *, name: str | None = None, strict: bool = False) ->
         If ``path`` is not a file.
     MotionFormatError
         For any defect, naming file and line.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "hip.bvh"
+    >>> text = "HIERARCHY\\nROOT Hip\\n{\\nOFFSET 0 0 0\\nCHANNELS 1 Zrotation\\n}\\n"
+    >>> text += "MOTION\\nFrames: 2\\nFrame Time: 0.1\\n0\\n90\\n"
+    >>> _ = p.write_text(text, encoding="utf-8")
+    >>> m = read_bvh(p)
+    >>> m.name, m.dof_names, np.degrees(m.dof("Hip.z")).tolist(), m.fps
+    ('hip', ('Hip.z',), [0.0, 90.0], 10.0)
+    >>> d.cleanup()
+    >>> read_bvh("no-such.bvh")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.InputFileNotFoundError: no-such.bvh: no such file
     """
     return parse_bvh(read_text(path, "BVH"), source=str(path), name=name, strict=strict)
 
@@ -582,5 +599,18 @@ def write_bvh(motion: Motion, path: StrPath) -> None:
 
     Frames are written at the median frame step of ``motion.times``. A root
     translation is written as ``X/Y/Zposition`` channels on the root.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "hip.bvh"
+    >>> text = "HIERARCHY\\nROOT Hip\\n{\\nOFFSET 0 0 0\\nCHANNELS 1 Zrotation\\n}\\n"
+    >>> text += "MOTION\\nFrames: 2\\nFrame Time: 0.1\\n0\\n90\\n"
+    >>> write_bvh(parse_bvh(text), p)
+    >>> lines = p.read_text().splitlines()
+    >>> lines[4].split(), lines[-2:]
+    (['CHANNELS', '3', 'Zrotation', 'Xrotation', 'Yrotation'], ['0 0 0', '90 0 0'])
+    >>> d.cleanup()
     """
     atomic_write_text(path, format_bvh(motion))
