@@ -123,6 +123,14 @@ def humanoid3d_skeleton(orders: dict[str, str] | None = None) -> Skeleton:
     """The DeepMimic humanoid3d skeleton (metres, y up, facing +x).
 
     ``orders`` maps quaternion joints to their Euler order (default :data:`EULER_ORDER` for every one).
+
+    Examples
+    --------
+    >>> sk = humanoid3d_skeleton()
+    >>> sk.roots, len(sk.dof_names), sk.joint("RightKnee").dof_names, sk.joint("Chest").rotation_order
+    (('Root',), 31, ('RightKnee.z',), 'ZYX')
+    >>> humanoid3d_skeleton({"Chest": "XYZ"}).joint("Chest").rotation_order
+    'XYZ'
     """
     orders = orders or {}
     joints = []
@@ -154,7 +162,22 @@ def _show(v):
 
 def parse_deepmimic(text: str, *, source: str = "<string>", name: str | None = None, strict: bool = False,
                     euler: str = "auto") -> Motion:
-    """Parse the JSON text of a DeepMimic clip; see :func:`read_deepmimic`."""
+    """Parse the JSON text of a DeepMimic clip; see :func:`read_deepmimic`.
+
+    Examples
+    --------
+    >>> import json
+    >>> q = [1.0, 0.0, 0.0, 0.0]
+    >>> frame = [0.5, 0.0, 0.9, 0.0] + q * 4 + [0.3] + q * 2 + [0.0] + q + [0.3] + q * 2 + [0.0]
+    >>> text = json.dumps({"Loop": "wrap", "Frames": [frame, frame]})
+    >>> m = parse_deepmimic(text, name="still")
+    >>> m.n_frames, m.loop, m.fps, m.dof("RightKnee.z").tolist(), m.root_positions[0].tolist()
+    (2, True, 2.0, [0.3, 0.3], [0.0, 0.9, 0.0])
+    >>> parse_deepmimic(json.dumps({"Frames": [frame[:40]]}), source="clip.txt")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionFormatError: clip.txt: frame 0: expected a list of 44 numbers (duration, root position, ...
+    """
     if euler != "auto" and euler not in EULER_ORDERS:
         raise MotionError(f"euler={euler!r}: allowed: auto, {', '.join(EULER_ORDERS)}")
     doc = load_json(text, source=source, what="a DeepMimic clip", hint=sniff(text, "json"))
@@ -268,6 +291,13 @@ def read_deepmimic(path: StrPath, *, name: str | None = None, strict: bool = Fal
     ------
     MotionFormatError
         Naming the file, the frame and the value that is wrong.
+
+    Examples
+    --------
+    >>> from snnctl.motion.datasets import bundled_path
+    >>> m = read_deepmimic(bundled_path("walk"), name="walk")
+    >>> m.n_frames, m.n_dofs, m.loop, m.length_unit_m
+    (39, 31, True, 1.0)
     """
     return parse_deepmimic(read_text(path, "DeepMimic JSON", limit=MAX_JSON_BYTES), source=str(path), name=name,
                            strict=strict, euler=euler)
