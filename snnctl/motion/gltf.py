@@ -535,6 +535,21 @@ def read_gltf(path: StrPath, *, name: str | None = None) -> Motion:
         are not finite and increasing, a GLB whose lengths do not match its bytes.
     ResourceLimitError
         A motion over the limits of :mod:`snnctl.limits`, found from the accessors' counts before any is read.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from snnctl.motion.model import Joint, Motion, Skeleton
+    >>> hip, knee = Joint("Hip", None, (0, 0, 0), ("Zrotation",)), Joint("Knee", "Hip", (0, -0.5, 0), ("Zrotation",))
+    >>> sk = Skeleton((hip, knee))
+    >>> m = Motion("leg", sk, ("Hip.z", "Knee.z"), [[0.0, 0.0], [0.2, 0.4]], [0.0, 0.1], fps=10, length_unit_m=1.0)
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "leg.glb"
+    >>> write_gltf(m, p)
+    >>> back = read_gltf(p)
+    >>> back.skeleton.names, back.times.round(6).tolist(), np.allclose(back.dof("Knee.z"), [0.0, 0.4])
+    (('Hip', 'Knee'), [0.0, 0.1], True)
+    >>> d.cleanup()
     """
     source = str(path)
     doc, blob = _container(path, source)
