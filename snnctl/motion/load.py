@@ -49,7 +49,17 @@ FBX_HINT = ("blender -b --python-expr \"import bpy; bpy.ops.wm.read_factory_sett
 
 
 def format_for_path(path: StrPath) -> str:
-    """The format name for ``path``'s extension; :class:`MotionFormatError` if unknown."""
+    """The format name for ``path``'s extension; :class:`MotionFormatError` if unknown.
+
+    Examples
+    --------
+    >>> format_for_path("walk.BVH"), format_for_path("clip.json"), format_for_path("keys.csv")
+    ('bvh', 'deepmimic', 'table')
+    >>> format_for_path("take.mov")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionFormatError: take.mov: unknown motion file extension '.mov'; expected one of .bvh, .txt, ...
+    """
     suffix = Path(path).suffix.lower()
     if suffix == ".fbx":
         raise MotionFormatError(f"{path}: FBX cannot be read: it is Autodesk's closed format, readable only with "
@@ -80,6 +90,21 @@ def load_motion(path: StrPath, *, format: str | None = None, units: str | None =
         Refuse the quirks the BVH and DeepMimic readers otherwise accept with a
         :class:`~snnctl.errors.MotionWarning` (frame-count mismatch, joint
         position channels, CRLF or tab layout, non-unit quaternions).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "keys.csv"
+    >>> _ = p.write_text("time,Knee.z\\n0,0\\n0.5,90\\n", encoding="utf-8")
+    >>> m = load_motion(p, units="deg")
+    >>> m.name, m.dof_names, m.dof("Knee.z").round(4).tolist()
+    ('keys', ('Knee.z',), [0.0, 1.5708])
+    >>> load_motion(p)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionError: ...keys.csv: a joint-angle table needs units='deg' or units='rad' (--units at the ...
+    >>> d.cleanup()
     """
     if not Path(path).is_file():
         raise InputFileNotFoundError(f"{path}: no such file")
@@ -110,6 +135,23 @@ def save_motion(motion: Motion, path: StrPath, *, length_unit: str | float | Non
     BVH keeps the motion's own length unit; glTF is written in metres, converted from ``length_unit`` (see
     :func:`snnctl.motion.units.length_unit`, which chooses it when it is not given). ``length_unit`` with a
     ``.bvh`` path is refused, since it would change nothing.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from snnctl.motion.bvh import parse_bvh
+    >>> text = "HIERARCHY\\nROOT Hip\\n{\\nOFFSET 0 0 0\\nCHANNELS 1 Zrotation\\n}\\n"
+    >>> m = parse_bvh(text + "MOTION\\nFrames: 1\\nFrame Time: 0.1\\n5\\n")
+    >>> d = tempfile.TemporaryDirectory()
+    >>> save_motion(m, pathlib.Path(d.name) / "hip.bvh")
+    >>> import math
+    >>> round(math.degrees(load_motion(pathlib.Path(d.name) / "hip.bvh").dof("Hip.z")[0]), 6)
+    5.0
+    >>> save_motion(m, pathlib.Path(d.name) / "hip.bvh", length_unit="cm")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: ...hip.bvh: a length unit only applies to glTF output (.glb, .gltf), which is ...
+    >>> d.cleanup()
     """
     if check_motion_output(path) == ".bvh":
         if length_unit is not None:
