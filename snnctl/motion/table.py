@@ -86,7 +86,18 @@ def _cell_error(source, line, header, row):
 
 def parse_table(text: str, *, units: str, time_column: str = "time", source: str = "<string>",
                 name: str | None = None) -> Motion:
-    """Parse CSV ``text``; see :func:`read_table`."""
+    """Parse CSV ``text``; see :func:`read_table`.
+
+    Examples
+    --------
+    >>> m = parse_table("time,Knee.z,Hip.x,Hip.z\\n0,0,10,0\\n0.5,90,20,45\\n", units="deg", name="keys")
+    >>> m.dof_names, m.dof("Knee.z").round(4).tolist(), m.fps
+    (('Knee.z', 'Hip.x', 'Hip.z'), [0.0, 1.5708], 2.0)
+    >>> parse_table("t,Knee.z\\n0,0\\n", units="deg", source="keys.csv")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.MotionFormatError: keys.csv:1: no time column 'time'; the header has 't', 'Knee.z'
+    """
     _check_units(units)
     if text.startswith("\ufeff"):
         text = text[1:]
@@ -238,6 +249,17 @@ def read_table(path: StrPath, *, units: str, time_column: str = "time", name: st
         Missing time column, a bad column name, a row with missing columns, a
         non-numeric or non-finite cell, non-monotonic time, zero rows; the
         message names the file, line and column.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = tempfile.TemporaryDirectory()
+    >>> p = pathlib.Path(d.name) / "keys.csv"
+    >>> _ = p.write_text("time,Knee.z\\n0,0\\n0.5,1.0\\n1.0,0.5\\n", encoding="utf-8")
+    >>> m = read_table(p, units="rad")
+    >>> m.name, m.n_frames, m.dof("Knee.z").tolist()
+    ('keys', 3, [0.0, 1.0, 0.5])
+    >>> d.cleanup()
     """
     _check_units(units)
     return parse_table(read_text(path, "CSV"), units=units, time_column=time_column, source=str(path), name=name)

@@ -58,7 +58,17 @@ _ALLOWED = "m, cm, mm, inch, cmu (CMU's ASF unit, 1/0.45 inch) or a positive num
 
 
 class LengthUnit(NamedTuple):
-    """A file's length unit: ``metres`` per unit, its ``name`` (``"custom"`` for a number) and why it was chosen."""
+    """A file's length unit: ``metres`` per unit, its ``name`` (``"custom"`` for a number) and why it was chosen.
+
+    Examples
+    --------
+    >>> from snnctl.motion.datasets import load_bundled
+    >>> unit = length_unit(load_bundled("walk"))
+    >>> unit.metres, unit.name
+    (1.0, 'm')
+    >>> length_unit(load_bundled("walk"), "cm")
+    LengthUnit(metres=0.01, name='cm', reason='given as cm')
+    """
 
     metres: float
     name: str
