@@ -193,6 +193,8 @@ def catch_signals(*, grace: float = 2.0) -> Iterator[_Signals]:
     compiled code to release the GIL, as the simulator's numba kernel does, ``nogil=True``.) No file is being
     written then: a write holds the signal back in Python code, where the handler runs.
 
+    Examples
+    --------
     >>> with catch_signals() as got:
     ...     pass
     >>> got.signum is None
@@ -323,6 +325,8 @@ def path_text(text: StrPath) -> str:
     that is not UTF-8 (which Python decodes to lone surrogates) written ``\\xNN``, as is any other character
     UTF-8 cannot encode.
 
+    Examples
+    --------
     >>> import os
     >>> path_text(os.fsdecode(b"walk\\xff.bvh"))
     'walk\\\\xff.bvh'
@@ -338,6 +342,8 @@ def names_a_folder(path: StrPath) -> bool:
     """Whether the text of ``path`` names a folder whatever exists there: it ends with a path separator or is
     ``.`` or ``..``, or ends with ``/.`` or ``/..`` (which :class:`pathlib.Path` would otherwise drop).
 
+    Examples
+    --------
     >>> names_a_folder("out/"), names_a_folder("out/."), names_a_folder("out.json")
     (True, True, False)
     """
@@ -398,6 +404,8 @@ def check_input_file(path: StrPath, what: str = "file") -> Path:
     """Refuse an input that exists but is a folder, a device, a fifo or a socket (reading a fifo would wait for
     a writer forever); return it as a :class:`~pathlib.Path`. A missing one is left to the reader.
 
+    Examples
+    --------
     >>> check_input_file("/")
     Traceback (most recent call last):
     ...

@@ -178,6 +178,8 @@ def record_bytes(n_controllers: int, n_steps: int, n_neurons: int, *, spikes: bo
                  n_variables: int = 0) -> int:
     """Bytes a simulation records (see :data:`MAX_RECORD_BYTES`).
 
+    Examples
+    --------
     >>> record_bytes(1, 1000, 35)
     296000
     """
@@ -189,6 +191,8 @@ def check_frame_time(frame_time: float, *, source: str, what: str = "frame time"
     """Refuse a frame time (s) that is not a positive number (:class:`MotionFormatError`) or outside
     [:data:`MIN_FRAME_TIME`, :data:`MAX_FRAME_TIME`] (:class:`ResourceLimitError`).
 
+    Examples
+    --------
     >>> check_frame_time(1 / 120, source="a.bvh")
     >>> check_frame_time(60, source="a.bvh", what="Frame Time")
     Traceback (most recent call last):
@@ -209,6 +213,8 @@ def check_fps(fps: float, *, source: str = "", what: str = "frame rate") -> None
     """Refuse a frame rate outside [:data:`MIN_FPS`, :data:`MAX_FPS`] (a non-positive one as
     :class:`~snnctl.errors.MotionError`).
 
+    Examples
+    --------
     >>> check_fps(1e9, what="--fps")
     Traceback (most recent call last):
     ...
@@ -229,6 +235,8 @@ def check_fps(fps: float, *, source: str = "", what: str = "frame rate") -> None
 def check_duration(duration: float, *, source: str = "", what: str = "duration of the motion") -> None:
     """Refuse a duration (s) over :data:`MAX_DURATION`.
 
+    Examples
+    --------
     >>> check_duration(1e9, what="--duration")
     Traceback (most recent call last):
     ...
@@ -275,6 +283,8 @@ def check_dof_seconds(source: str, *, dofs: int, duration: float, what: str = "f
     Readers do not apply it: a long take with many DOFs can still be read, converted and fitted a few DOFs at a
     time (``--dofs``).
 
+    Examples
+    --------
     >>> check_dof_seconds("walk", dofs=28, duration=1.3)
     >>> check_dof_seconds("take.bvh", dofs=93, duration=120.0)
     Traceback (most recent call last):
@@ -290,6 +300,8 @@ def read_bytes(path: str | os.PathLike[str], limit: int, *, what: str, hint: str
 
     ``what`` names the file's kind for the message (``"motion file"``).
 
+    Examples
+    --------
     >>> import tempfile
     >>> p = Path(tempfile.mkdtemp()) / "a.txt"
     >>> _ = p.write_bytes(b"12345")
@@ -316,6 +328,8 @@ def read_bytes(path: str | os.PathLike[str], limit: int, *, what: str, hint: str
 def read_stream(stream: IO[bytes], limit: int, *, source: str, what: str, hint: str = "") -> bytes:
     """At most ``limit`` bytes of a binary stream (standard input); more is refused without reading it all.
 
+    Examples
+    --------
     >>> import io
     >>> read_stream(io.BytesIO(b"x" * 10), 5, source="<stdin>", what="standard input")
     Traceback (most recent call last):
@@ -352,6 +366,8 @@ def json_depth(data: bytes, stop: int = MAX_JSON_DEPTH) -> int:
 
     Linear in the size, without recursion, in chunks of 4 MB; returns as soon as the depth exceeds ``stop``.
 
+    Examples
+    --------
     >>> json_depth(b'{"a": [1, [2, "[[["]]}')
     3
     """
@@ -432,6 +448,8 @@ def load_json(data: str | bytes, *, source: str, what: str, hint: str = "", limi
     error; a malformed document raises ``error``, an over-large one :class:`ResourceLimitError`. A UTF-8 byte
     order mark is skipped.
 
+    Examples
+    --------
     >>> load_json('{"Frames": [[0.1, 1e999]]}', source="a.txt", what="a clip")
     {'Frames': [[0.1, a number of 5 digits]]}
     >>> load_json('{"a": 1, "a": 2}', source="a.txt", what="a clip")

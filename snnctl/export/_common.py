@@ -20,6 +20,8 @@ INDEX = "snnctl-export.json"
 def entry_graph(entry: Any) -> Any:
     """The network graph of a :class:`~snnctl.search.ControllerEntry` (word, seed and continuous genes).
 
+    Examples
+    --------
     >>> from snnctl.search import ControllerEntry
     >>> e = ControllerEntry("Knee.z", "net theta_d -> theta { bus + { ff eN => syn MN[1] } "
     ...                     "bus - { ff eN => syn MN[1] } }", None, None, (0.0, 1.0), (0.0, 0.5))
@@ -39,6 +41,8 @@ def entry_target(entry: Any, dt: float, duration: float | None = None) -> tuple[
     The grid is ``n * dt`` from the first trigger up to the last (or ``duration``); θ0 is the first
     trigger's value.
 
+    Examples
+    --------
     >>> from snnctl.search import ControllerEntry
     >>> e = ControllerEntry("Knee.z", "w", None, None, (0.0, 0.002, 0.004), (0.1, 0.2, 0.3))
     >>> target, theta0 = entry_target(e, 0.001)
@@ -61,6 +65,8 @@ def script_drive(entry: Any, dt: float) -> np.ndarray | None:
     """The drive a standalone script embeds: :func:`entry_target`'s samples, or ``None`` for Algorithm 1's
     staircase (lead 0), which the script computes from the triggers itself.
 
+    Examples
+    --------
     >>> from snnctl.search import ControllerEntry
     >>> e = ControllerEntry("Knee.z", "w", None, None, (0.0, 0.002), (0.1, 0.2))
     >>> script_drive(e, 0.001) is None, script_drive(ControllerEntry("Knee.z", "w", None, None, (0.0, 0.002),
@@ -76,6 +82,8 @@ def safe_name(dof: str) -> str:
     """A file name for a DOF: letters, digits, ``.``, ``-`` and ``_`` kept, anything else ``_``; no leading dot or
     dash (a hidden file, an option to a shell command).
 
+    Examples
+    --------
     >>> safe_name("RightKnee.z"), safe_name("a/b c"), safe_name("..")
     ('RightKnee.z', 'a_b_c', 'dof')
     """
@@ -110,6 +118,8 @@ def export_file_names(dofs: Iterable[str], suffix: str) -> dict[str, str]:
     metadata. Two names that would still be one file on a case-insensitive file system (``Knee.z``, ``knee.z``)
     are refused with :class:`ExportError`.
 
+    Examples
+    --------
     >>> names = export_file_names(["RightKnee.z", "A#", "A$", "A_"], ".py")
     >>> names["RightKnee.z"], names["A_"], names["A#"] != names["A$"], names["A#"].startswith("A_-")
     ('RightKnee.z.py', 'A_.py', True, True)

@@ -105,6 +105,8 @@ def tau_for_decay(decay: float, dt: float) -> float:
 
     The exact (exponential) reading of a decay, for simulators that discretise NIR that way (see docs/nir.md).
 
+    Examples
+    --------
     >>> tau = tau_for_decay(0.98, 0.001)
     >>> float(np.exp(-0.001 / tau)) == 0.98
     True
@@ -140,6 +142,8 @@ def euler_tau(decay: float, dt: float) -> tuple[float, float]:
     Exactly in float64, ``1 - dt/τ == decay`` and ``(dt/τ)·r == 1``, wherever a float64 τ and *r* give that
     (every decay from 0.5 up; below, ``1 - dt/τ`` may be one rounding step off ``decay``).
 
+    Examples
+    --------
     >>> tau, r = euler_tau(0.98, 0.001)
     >>> 1 - 0.001 / tau == 0.98, (0.001 / tau) * r == 1.0
     (True, True)
@@ -175,6 +179,8 @@ def dynamic_factors(graph: Any, params: Params = DEFAULT_PARAMS, theta_d: Any = 
     the ``motor`` node; 1 for static synapses and where the eN never spikes. Without ``theta_d``, ``f = 1``
     and ``g = g_max``.
 
+    Examples
+    --------
     >>> from snnctl.network import genome_graph
     >>> m = dynamic_factors(genome_graph([1, 0, 1, 1, 0, 5, 5]), theta_d=np.linspace(0, 0.5, 300))
     >>> m.shape, bool(np.all(m > 0))

@@ -53,6 +53,8 @@ _SNNTORCH_DT = 1e-4
 def consumer_version(consumer: str) -> str:
     """The installed version of a consumer's package.
 
+    Examples
+    --------
     >>> consumer_version("snntorch")  # doctest: +SKIP
     '1.0.0'
     """

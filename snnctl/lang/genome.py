@@ -44,6 +44,8 @@ PAPER_GENOMES = {"B1": (0, 0, 0, 0, 0, 1, 1), "B2": (1, 0, 1, 1, 0, 15, 15), "B3
 def validate_genome(genome: Iterable[Any]) -> tuple[int, ...]:
     """Return ``genome`` as a tuple of 7 ints, or raise :class:`GenomeError` naming the bad gene.
 
+    Examples
+    --------
     >>> validate_genome([0, 0, 0, 0, 0, 1, 2])
     Traceback (most recent call last):
     ...
@@ -72,6 +74,8 @@ def validate_genome(genome: Iterable[Any]) -> tuple[int, ...]:
 def parse_genome(text: str) -> tuple[int, ...]:
     """Parse ``"1,0,1,1,0,15,15"`` (brackets and spaces allowed) into a valid genome tuple.
 
+    Examples
+    --------
     >>> parse_genome("[1, 0, 1, 1, 0, 15, 15]")
     (1, 0, 1, 1, 0, 15, 15)
     """

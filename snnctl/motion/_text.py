@@ -28,6 +28,8 @@ _LINE = re.compile(r"^[^\S\n]*\S[^\n]*", re.MULTILINE)
 def shown(text: str, n: int = 40) -> str:
     """``repr`` of ``text``, cut to ``n`` characters for a message.
 
+    Examples
+    --------
     >>> shown("x" * 100, 5)
     "'xxxxx'... (100 characters)"
     """
@@ -83,6 +85,8 @@ def read_text(path: StrPath, kind: str, *, limit: int | None = None) -> str:
 def sniff(text: str, expected: str | None = None) -> str:
     """A hint naming the format ``text`` looks like (if not ``expected``), for wrong-extension errors.
 
+    Examples
+    --------
     >>> sniff('  {"Frames": []}')
     ' (the file looks like JSON, e.g. a DeepMimic clip: use a .txt/.json name)'
     """

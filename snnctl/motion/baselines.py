@@ -188,6 +188,8 @@ def auto_clamped_bezier(triggers: Triggers, t: ArrayLike) -> np.ndarray:
     This is Blender's rule for F-curves whose auto smoothing is "None"; Blender's default for new F-curves,
     "Continuous Acceleration", instead solves all handles at once for a continuous second derivative.
 
+    Examples
+    --------
     >>> import numpy as np
     >>> from snnctl.motion.triggers import Triggers
     >>> tr = Triggers([0.0, 1.0, 2.0, 3.0], [0.0, 1.0, 2.0, 0.0], [0, 1, 2, 3])
@@ -216,6 +218,8 @@ def minimum_jerk(triggers: Triggers, t: ArrayLike) -> np.ndarray:
     τ is the fraction of the segment; velocity and acceleration are zero at every key (the point-to-point
     movement of least squared jerk, Flash & Hogan 1985).
 
+    Examples
+    --------
     >>> import numpy as np
     >>> from snnctl.motion.triggers import Triggers
     >>> tr = Triggers([0.0, 2.0], [0.0, 1.0], [0, 2])

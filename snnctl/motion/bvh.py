@@ -531,6 +531,8 @@ def format_bvh(motion: Motion) -> str:
     Every joint gets three rotation channels, the ones it lacks written as 0
     (see the module docstring), so that Blender's importer reads the file.
 
+    Examples
+    --------
     >>> from snnctl.motion.datasets import load_bundled
     >>> lines = [l.strip() for l in format_bvh(load_bundled("walk")).splitlines()]
     >>> lines[lines.index("JOINT RightKnee") + 3]

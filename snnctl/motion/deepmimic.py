@@ -105,6 +105,8 @@ def choose_euler_order(rotations: Rotation, *, default: str = EULER_ORDER, limit
     ``default`` unless its middle angle exceeds ``limit_deg`` somewhere in the clip; then the order of
     :data:`EULER_ORDERS` whose largest middle angle is smallest.
 
+    Examples
+    --------
     >>> import numpy as np
     >>> from scipy.spatial.transform import Rotation
     >>> spin = Rotation.from_euler("Y", np.linspace(0, 2 * np.pi, 50)[:, None])  # a full turn about y

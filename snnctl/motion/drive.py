@@ -96,6 +96,8 @@ MAX_LEAD = 0.5
 def check_drive(drive: Any, lead: Any) -> tuple[str, float]:
     """``(drive, lead)`` checked: a name in :data:`DRIVES` and a lead from 0 to :data:`MAX_LEAD` seconds.
 
+    Examples
+    --------
     >>> check_drive("pchip", 0.03)
     ('pchip', 0.03)
     """
@@ -113,6 +115,8 @@ def check_ease(drive: str, ease: Any) -> tuple[float, ...] | None:
     Two numbers ``(m_out, m_in)`` ease every segment alike; four ``(m_out, m_in, m_out', m_in')`` ease the
     rising segments (the angle grows from key to key) with the first pair and the falling ones with the second.
 
+    Examples
+    --------
     >>> check_ease("ease", [0.5, 1])
     (0.5, 1.0)
     >>> check_ease("ease", (0.5, 1, 0, 0.25))
@@ -147,6 +151,8 @@ def ease_interpolant(triggers: Triggers, t: ArrayLike, ease: Any) -> np.ndarray:
     A piecewise cubic whose segment k leaves θ_k at ``m_out`` times and reaches θ_{k+1} at ``m_in`` times the
     segment's mean speed.
 
+    Examples
+    --------
     >>> import numpy as np
     >>> from snnctl.motion import Triggers
     >>> tr = Triggers(np.array([0.0, 2.0]), np.array([0.0, 1.0]), np.array([0, 2]))
@@ -185,6 +191,8 @@ def fit_ease(tracks: Any, *, directional: bool = False) -> tuple[float, ...]:
     triggers' clock. Every sample between the first and last trigger counts once. Tracks whose triggers do
     not move get the linear ease.
 
+    Examples
+    --------
     >>> import numpy as np
     >>> from snnctl.motion import Triggers
     >>> tr = Triggers(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 0.0]), np.array([0, 10, 20]))

@@ -168,6 +168,8 @@ def save_motion(motion: Motion, path: StrPath, *, length_unit: str | float | Non
 def check_motion_output(path: StrPath) -> str:
     """The format :func:`save_motion` would write to ``path`` (its extension), or a clear error before any work.
 
+    Examples
+    --------
     >>> check_motion_output("walk.GLB")
     '.glb'
     """

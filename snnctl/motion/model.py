@@ -335,6 +335,8 @@ def unwrap_columns(angles: np.ndarray) -> np.ndarray:
     A few columns at a time, so that unwrap's temporaries stay a few MB for a motion of millions of values; the
     result is the same as one call on the whole array.
 
+    Examples
+    --------
     >>> a = np.array([[3.0, 0.0], [-3.0, 1.0]])
     >>> unwrap_columns(a).round(4).tolist()
     [[3.0, 0.0], [3.2832, 1.0]]
@@ -593,6 +595,8 @@ class Motion:
 
         Times keep their values (a clip cut at the start begins later); use :func:`numpy.s_` for slices.
 
+        Examples
+        --------
         >>> import numpy as np
         >>> from snnctl.motion import load_bundled
         >>> load_bundled("walk").take_frames(np.s_[1:]).n_frames

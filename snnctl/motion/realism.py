@@ -82,6 +82,8 @@ MEASURES = ("velocity_error", "peak_timing_error", "sparc_error")
 def smoothing_for_fps(fps: float) -> float:
     """The velocity smoothing σ (s) for motion sampled at ``fps``: ``max(0.5 / fps, 0.010)``.
 
+    Examples
+    --------
     >>> [round(smoothing_for_fps(f), 4) for f in (30, 60, 120)]
     [0.0167, 0.01, 0.01]
     """
@@ -165,6 +167,8 @@ def segment_bounds(trigger_times: np.ndarray, n_samples: int, dt: float, *, min_
     Trigger times are on the track's clock (0 at its first sample); segments shorter than ``min_samples`` are
     left out.
 
+    Examples
+    --------
     >>> segment_bounds([0.0, 0.01, 0.02], 21, 1e-3).tolist()
     [[0, 10], [10, 21]]
     """
@@ -217,6 +221,8 @@ def sparc(speed: np.ndarray, dt: float, *, cutoff: float = SPARC_CUTOFF_HZ, thre
 
     NaN for a profile that is zero throughout.
 
+    Examples
+    --------
     >>> t = np.arange(0, 1.001, 1e-3)
     >>> round(float(sparc(30 * t**2 * (1 - t)**2, 1e-3)), 2)   # minimum jerk
     -1.4
@@ -361,6 +367,8 @@ class PositionVelocityError:
     Called as ``objective(task, theta)`` by :func:`snnctl.search.evaluate.evaluate_genomes` (``error=``); it is
     picklable, so it travels to worker processes. ``velocity_weight=0`` is the search's own ERR.
 
+    Examples
+    --------
     >>> from snnctl.search import make_task
     >>> from snnctl.motion import load_bundled
     >>> task = make_task(load_bundled("walk"), "RightKnee.z")

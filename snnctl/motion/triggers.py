@@ -279,6 +279,8 @@ AUTO_ROBUST_RATIO = 4.0
 def trigger_noise_ratio(times: np.ndarray, values: np.ndarray) -> float:
     """The track's noise level: exact triggers per robust trigger (1 for a clean track; see the module notes).
 
+    Examples
+    --------
     >>> import numpy as np
     >>> t = np.linspace(0.0, 2.0, 241)
     >>> trigger_noise_ratio(t, np.sin(2 * np.pi * t))
@@ -290,6 +292,8 @@ def trigger_noise_ratio(times: np.ndarray, values: np.ndarray) -> float:
 def choose_trigger_mode(times: np.ndarray, values: np.ndarray) -> str:
     """``"robust"`` if :func:`trigger_noise_ratio` exceeds :data:`AUTO_ROBUST_RATIO`, else ``"exact"``.
 
+    Examples
+    --------
     >>> import numpy as np
     >>> t = np.linspace(0.0, 2.0, 241)
     >>> clean = 0.3 * np.sin(2 * np.pi * t)  # 17° amplitude at 120 fps

@@ -78,6 +78,8 @@ class LengthUnit(NamedTuple):
 def parse_length_unit(value: str | float) -> float:
     """Metres per file unit from a name of :data:`LENGTH_UNITS` or a positive number (of metres per unit).
 
+    Examples
+    --------
     >>> parse_length_unit("inch")
     0.0254
     >>> parse_length_unit("furlong")
@@ -108,6 +110,8 @@ def skeleton_size(skeleton: Skeleton) -> float:
     """The rest pose's largest extent along x, y or z, in file units (a standing figure's height, or a T-pose's
     arm span, which is about the same for a human; the axis need not be y).
 
+    Examples
+    --------
     >>> from snnctl.motion import load_bundled
     >>> round(skeleton_size(load_bundled("walk").skeleton), 3)
     1.489
@@ -119,6 +123,8 @@ def skeleton_size(skeleton: Skeleton) -> float:
 def guess_length_unit(skeleton: Skeleton) -> LengthUnit:
     """The unit of :data:`LENGTH_UNITS` that makes ``skeleton`` nearest :data:`HUMAN_HEIGHT_M` tall, by ratio.
 
+    Examples
+    --------
     >>> from snnctl.motion import load_bundled
     >>> guess_length_unit(load_bundled("cmu_01_01").skeleton).reason
     "the skeleton spans 26.1 file units; CMU's ASF unit (0.0564 m) makes it 1.47 m, nearest a human's 1.7 m"
@@ -137,6 +143,8 @@ def guess_length_unit(skeleton: Skeleton) -> LengthUnit:
 def length_unit(motion: Motion, override: str | float | None = None) -> LengthUnit:
     """The length unit of ``motion``: ``override`` if given, else the file format's, else :func:`guess_length_unit`.
 
+    Examples
+    --------
     >>> from snnctl.motion import load_bundled
     >>> length_unit(load_bundled("cmu_01_01"), "cm")
     LengthUnit(metres=0.01, name='cm', reason='given as cm')
@@ -158,6 +166,8 @@ def to_metres(motion: Motion, override: str | float | None = None) -> Motion:
 
     Angles and times are unchanged; a motion already in metres is returned as it is.
 
+    Examples
+    --------
     >>> from snnctl.motion import load_bundled
     >>> m = to_metres(load_bundled("cmu_01_01"))
     >>> m.length_unit_m, round(skeleton_size(m.skeleton), 2)

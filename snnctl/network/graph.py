@@ -171,6 +171,8 @@ def genome_graph(genome: Iterable[int], *, seed: int | np.random.Generator = 0, 
                  speed: float = 1.0, scale: float = 1.0) -> nx.DiGraph:
     """The graph of a 7-number genome's canonical word: ``word_to_graph(genome_to_word(genome), ...)``.
 
+    Examples
+    --------
     >>> genome_graph([0, 0, 0, 0, 0, 1, 1]).graph["genome"]
     [0, 0, 0, 0, 0, 1, 1]
     """
@@ -180,6 +182,8 @@ def genome_graph(genome: Iterable[int], *, seed: int | np.random.Generator = 0, 
 def word_size(word: Word) -> tuple[int, int]:
     """``(neurons, synapses)`` of the network :func:`word_to_graph` would build, counted from the word alone.
 
+    Examples
+    --------
     >>> from snnctl.lang import genome_to_word
     >>> word_size(genome_to_word([1, 0, 1, 1, 0, 15, 15]))
     (35, 64)
