@@ -51,6 +51,14 @@ class SimResult:
         Recorded variable name → tuple (per controller) of (n_steps, n_neurons) arrays (value after the step).
     backend : str
     params : Params
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from snnctl.network import genome_graph
+    >>> res = simulate(genome_graph([0, 0, 0, 0, 0, 1, 1]), np.full(50, 0.5), theta0=0.0, record=["v"])
+    >>> res.nodes[0], res.states["v"][0].shape, res.t[:3].tolist()
+    (('+/eN0', '-/eN0', '+/MN0', '-/MN0'), (50, 4), [0.0, 0.001, 0.002])
     """
 
     t: np.ndarray
@@ -64,6 +72,16 @@ class SimResult:
 
     @property
     def n_ctrl(self) -> int:
+        """Number of controllers simulated (the rows of ``theta``).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from snnctl.network import genome_graph
+        >>> g = genome_graph([0, 0, 0, 0, 0, 1, 1])
+        >>> simulate([g, g, g], np.zeros(5), spikes=False).n_ctrl
+        3
+        """
         return int(self.theta.shape[0])
 
 
@@ -93,6 +111,21 @@ def simulate(graphs: Any, theta_d: ArrayLike, *, params: Params = DEFAULT_PARAMS
     Returns
     -------
     SimResult
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from snnctl.network import genome_graph
+    >>> graphs = [genome_graph([0, 0, 0, 0, 0, n, n]) for n in (1, 5)]
+    >>> res = simulate(graphs, np.full(50, 0.5), theta0=0.0, spikes=False)
+    >>> res.theta[:, -1].round(4).tolist()  # the pool of 5 moves the joint faster than the pool of 1
+    [0.0094, 0.0276]
+    >>> res.spikes is None, res.backend
+    (True, 'reference')
+    >>> simulate(graphs, np.zeros(5), params={"dt": 0.001})
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: params is a dict: allowed a snnctl.sim.Params (Params.from_dict for a mapping)
     """
     run = get_backend(backend)
     if not isinstance(params, Params):

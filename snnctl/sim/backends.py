@@ -31,7 +31,20 @@ __all__ = ["BackendRun", "register_backend", "get_backend", "available_backends"
 
 
 class BackendRun(Protocol):
-    """The run function of a backend: a compiled batch and its inputs in, the reference-style dict out."""
+    """The run function of a backend: a compiled batch and its inputs in, the reference-style dict out.
+
+    Examples
+    --------
+    >>> run = get_backend("reference")
+    >>> import numpy as np
+    >>> from snnctl.network import genome_graph
+    >>> from snnctl.sim import DEFAULT_PARAMS
+    >>> from snnctl.sim.reference import compile_batch
+    >>> out = run(compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1])]), np.full((1, 50), 0.5),
+    ...           params=DEFAULT_PARAMS, theta0=0.0, record=(), spikes=True)
+    >>> out["theta"].shape, out["spikes"].shape
+    ((1, 50), (50, 4))
+    """
 
     def __call__(self, net: Batch, theta_d: Any, *, params: Params, theta0: Any, record: Sequence[str],
                  spikes: bool) -> dict[str, Any]: ...
@@ -41,13 +54,32 @@ _REGISTRY: dict[str, BackendRun] = {}
 
 
 def register_backend(name: str, run: BackendRun) -> BackendRun:
-    """Register ``run`` under ``name`` (replacing an earlier registration of that name)."""
+    """Register ``run`` under ``name`` (replacing an earlier registration of that name).
+
+    Examples
+    --------
+    >>> run = get_backend("reference")
+    >>> register_backend("reference", run) is run  # registering again replaces, keeping the order
+    True
+    >>> available_backends()
+    ('reference', 'brian2', 'brian2-cython')
+    """
     _REGISTRY[str(name)] = run
     return run
 
 
 def get_backend(name: str) -> BackendRun:
-    """Return the run function of backend ``name``; :class:`~snnctl.errors.BackendError` if unknown."""
+    """Return the run function of backend ``name``; :class:`~snnctl.errors.BackendError` if unknown.
+
+    Examples
+    --------
+    >>> get_backend("brian2").__name__
+    'brian2_numpy'
+    >>> get_backend(None)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.BackendError: unknown simulator backend None: allowed 'reference', 'brian2', 'brian2-cython'
+    """
     try:
         return _REGISTRY[name]
     except (KeyError, TypeError):
@@ -56,7 +88,13 @@ def get_backend(name: str) -> BackendRun:
 
 
 def available_backends() -> tuple[str, ...]:
-    """Names of the registered backends, in registration order."""
+    """Names of the registered backends, in registration order.
+
+    Examples
+    --------
+    >>> "reference" in available_backends()
+    True
+    """
     return tuple(_REGISTRY)
 
 

@@ -39,7 +39,17 @@ _ARITY = {"step": (1, 2), "ramp": (1, 3), "sine": (2, 3)}
 
 
 def n_steps_for(duration: float, dt: float) -> int:
-    """Number of steps of a run of ``duration`` seconds; ``ParameterError`` unless both are positive."""
+    """Number of steps of a run of ``duration`` seconds; ``ParameterError`` unless both are positive.
+
+    Examples
+    --------
+    >>> n_steps_for(0.25, 0.001)
+    250
+    >>> n_steps_for(0.0, 0.001)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: duration = 0.0 s is out of range: allowed a positive, finite time in seconds
+    """
     for name, value in (("duration", duration), ("dt", dt)):
         try:
             value = float(value)
@@ -51,7 +61,15 @@ def n_steps_for(duration: float, dt: float) -> int:
 
 
 def input_from_spec(spec: str, *, duration: float, dt: float = 1e-3) -> NDArray[np.float64]:
-    """Return θd as an array of shape (n_steps,) for ``spec`` (see the module docstring)."""
+    """Return θd as an array of shape (n_steps,) for ``spec`` (see the module docstring).
+
+    Examples
+    --------
+    >>> input_from_spec("ramp:1:0:0.004", duration=0.005).tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0]
+    >>> input_from_spec("sine:1:250", duration=0.004).round(3).tolist()
+    [0.0, 1.0, 0.0, -1.0]
+    """
     n = n_steps_for(duration, dt)
     text = str(spec).strip()
     kind, _, rest = text.partition(":")
@@ -97,6 +115,16 @@ def read_angle_csv(path: StrPath, *, duration: float | None = None, dt: float = 
     ``duration`` defaults to the last time plus one step. Times must increase;
     NaN or a row without exactly two numbers is a
     :class:`~snnctl.errors.SimulationInputError` naming the file and line.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp, "angle.csv")
+    ...     _ = path.write_text("time,angle\\n0.0,0.0\\n0.004,0.4\\n")
+    ...     read_angle_csv(path, dt=0.001).round(3).tolist()
+    [0.0, 0.1, 0.2, 0.3, 0.4]
     """
     p = Path(path)
     if not p.is_file():
@@ -151,6 +179,8 @@ def check_theta_d(theta_d: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
     Accepts (n_steps,) (the same input for every controller, returned as a broadcast view of it) or
     (B, n_steps).
 
+    Examples
+    --------
     >>> check_theta_d([0.0, 1.0], 3).shape
     (3, 2)
     >>> check_theta_d([[0.0, float("nan")]], 1)
@@ -182,6 +212,8 @@ def check_theta_d(theta_d: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
 def check_theta0(theta0: ArrayLike, n_graphs: int) -> NDArray[np.float64]:
     """Return the initial angles ``theta0`` (one for all, or one per controller) as a float64 array (B,).
 
+    Examples
+    --------
     >>> check_theta0(0.5, 2).tolist()
     [0.5, 0.5]
     >>> check_theta0([0.0, 1.0, 2.0], 2)

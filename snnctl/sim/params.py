@@ -61,6 +61,16 @@ class Params:
     field, the value and the allowed range.
 
     Use :meth:`replace` to derive a variant.
+
+    Examples
+    --------
+    >>> p = Params(dt=0.002)
+    >>> p.dt, p.k_in, p == DEFAULT_PARAMS
+    (0.002, 4.0, False)
+    >>> Params(dt="1 ms")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: Params.dt = '1 ms' is not a number: allowed a float 0 < dt <= 0.1
     """
 
     dt: float = _f(1e-3, "s", 0.0, 0.1, "the fixed time step of Eq. 1; 1 ms resolves MN rates up to 1 kHz",
@@ -159,6 +169,8 @@ class Params:
         A missing field is never filled with today's default, which could change what a stored model means;
         it, an unknown field and a bad value raise :class:`~snnctl.errors.ParameterError` naming ``where``.
 
+        Examples
+        --------
         >>> Params.from_dict(DEFAULT_PARAMS.to_dict()) == DEFAULT_PARAMS
         True
         >>> Params.from_dict({"dt": 0.001})
@@ -183,7 +195,17 @@ class Params:
             raise ParameterError(f"{where}: {exc}") from None
 
     def replace(self, **changes: float) -> Params:
-        """Return a copy with ``changes`` applied (validated again)."""
+        """Return a copy with ``changes`` applied (validated again).
+
+        Examples
+        --------
+        >>> DEFAULT_PARAMS.replace(k_in=2.0).k_in
+        2.0
+        >>> DEFAULT_PARAMS.replace(kin=2.0)
+        Traceback (most recent call last):
+        ...
+        snnctl.errors.ParameterError: Params has no field 'kin': allowed U_PSI, U_fac, d_PSI, d_fac, dt, du_MN, ...
+        """
         names = {fl.name for fl in dataclasses.fields(self)}
         for key in changes:
             if key not in names:
@@ -193,6 +215,8 @@ class Params:
     def neuron(self, kind: str) -> tuple[float, float, float]:
         """Return ``(d_u, d_v, v_th)`` of neuron ``kind`` (one of :data:`NEURON_KINDS`).
 
+        Examples
+        --------
         >>> DEFAULT_PARAMS.neuron("MN")
         (0.78, 0.7, 1.0)
         """
@@ -201,13 +225,22 @@ class Params:
         return (getattr(self, f"du_{kind}"), getattr(self, f"dv_{kind}"), getattr(self, f"vth_{kind}"))
 
     def to_dict(self) -> dict[str, float]:
-        """The fields as a plain ``dict``."""
+        """The fields as a plain ``dict``.
+
+        Examples
+        --------
+        >>> d = DEFAULT_PARAMS.to_dict()
+        >>> len(d), d["dt"], d["vth_PSI"]
+        (26, 0.001, 1.6)
+        """
         return dataclasses.asdict(self)
 
 
 def params_difference(a: Params, b: Params) -> str:
     """The fields in which ``a`` and ``b`` differ, as text (``"dt 0.001 against 0.002, ..."``).
 
+    Examples
+    --------
     >>> params_difference(DEFAULT_PARAMS, DEFAULT_PARAMS.replace(dt=0.002))
     'dt 0.001 against 0.002'
     """
@@ -233,6 +266,8 @@ def _range_text(name: str, m: Mapping[str, Any]) -> str:
 def param_table() -> list[tuple[str, str, float, str, str]]:
     """Rows ``(name, unit, default, allowed, why)`` for the documentation.
 
+    Examples
+    --------
     >>> param_table()[0][:3]
     ('dt', 's', 0.001)
     """

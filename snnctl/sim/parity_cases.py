@@ -30,7 +30,13 @@ def _walk_knee() -> tuple[np.ndarray, np.ndarray, Any, tuple[float, ...]]:
 
 
 def knee_angle(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
-    """The right-knee angle of the bundled walk, linearly resampled to ``n_steps`` steps (wrapping)."""
+    """The right-knee angle of the bundled walk, linearly resampled to ``n_steps`` steps (wrapping).
+
+    Examples
+    --------
+    >>> knee_angle(5).round(4).tolist()
+    [-0.2491, -0.2506, -0.252, -0.2535, -0.255]
+    """
     t, x, _, _ = _walk_knee()
     tt = (np.arange(n_steps) * dt) % t[-1]
     return np.asarray(np.interp(tt, t, x), dtype=np.float64)
@@ -38,7 +44,14 @@ def knee_angle(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
 
 def eased_knee_drive(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
     """The default drive of the bundled walk's right knee (the eased interpolant through its triggers, its ease
-    fitted on the knee, read 30 ms ahead), on ``n_steps`` steps (wrapping)."""
+    fitted on the knee, read 30 ms ahead), on ``n_steps`` steps (wrapping).
+
+    Examples
+    --------
+    >>> x = eased_knee_drive(5)
+    >>> x.shape, bool(np.all(np.isfinite(x)))
+    ((5,), True)
+    """
     from snnctl.motion import DEFAULT_LEAD, drive_signal
 
     t, _, tr, ease = _walk_knee()
@@ -48,7 +61,16 @@ def eased_knee_drive(n_steps: int, *, dt: float = 1e-3) -> np.ndarray:
 
 def make_inputs(n_steps: int, *, seed: int = 0, dt: float = 1e-3) -> list[np.ndarray]:
     """Seeded desired angles: steps (up, down, small), ramps, sinusoids, a random walk, a recorded knee and the
-    default (eased) drive of that knee."""
+    default (eased) drive of that knee.
+
+    Examples
+    --------
+    >>> a, b = make_inputs(50, seed=1), make_inputs(50, seed=1)
+    >>> all(np.array_equal(x, y) for x, y in zip(a, b))  # seeded: the same inputs every time
+    True
+    >>> bool(a[0][0] == 0.0 and a[0][-1] > 0), bool(a[1][-1] < 0)  # a step up, a step down
+    (True, True)
+    """
     rng = np.random.default_rng(seed)
     t = np.arange(n_steps) * dt
     t0 = int(rng.integers(5, max(6, n_steps // 5)))
@@ -71,6 +93,12 @@ def compare(graphs: Any, theta_d: np.ndarray, *, backend: str = "brian2", params
     """Run the reference and ``backend`` on the same batch; count identical cases.
 
     A case is identical when every neuron spikes at the same steps and θ is bit for bit the same.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> compare([genome_graph([0, 0, 0, 0, 0, 1, 1])], np.r_[np.zeros(5), np.full(45, 0.5)], backend="reference")
+    {'cases': 1, 'identical': 1, 'max_theta_diff': 0.0, 'n_spikes': 88, 'failed': []}
     """
     from snnctl.sim import DEFAULT_PARAMS, simulate
 
