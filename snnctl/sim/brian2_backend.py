@@ -112,7 +112,17 @@ isyn_post += weff
 
 
 def cache_dir() -> Path:
-    """Brian2's Cython cache: ``$SNNCTL_CACHE`` or ``~/.cache/snnctl/brian2`` (never inside the repository)."""
+    """Brian2's Cython cache: ``$SNNCTL_CACHE`` or ``~/.cache/snnctl/brian2`` (never inside the repository).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from unittest import mock
+    >>> with tempfile.TemporaryDirectory() as tmp, mock.patch.dict(os.environ, {"SNNCTL_CACHE": tmp}):
+    ...     path = cache_dir()
+    ...     path.parent == Path(tmp), path.name, path.is_dir()
+    (True, 'brian2', True)
+    """
     base = os.environ.get("SNNCTL_CACHE")
     if base:
         path = Path(base) / "brian2"
@@ -148,6 +158,18 @@ def build_network(net: Batch | Sequence[Any], theta_d: Any, *, params: Params = 
     (B, n_steps). Returns ``(network, objects)``, where ``objects`` is a dict of the
     named objects above plus ``batch`` (the compiled layout) and the monitors ``spikemon``, ``thetamon``
     (and ``statemon`` when ``record``).
+
+    Examples
+    --------
+    Brian2 is imported and its network built, so this example is not run by the doctests (a Brian2 import
+    takes seconds); ``tests/sim/test_parity.py`` runs the same comparison.
+
+    >>> from snnctl.network import genome_graph
+    >>> from snnctl.sim import reference
+    >>> net = reference.compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1])])
+    >>> network, objects = build_network(net, np.full((1, 20), 0.5), theta0=0.0)  # doctest: +SKIP
+    >>> sorted(objects)  # doctest: +SKIP
+    ['act', 'batch', 'dt', 'joint', 'n_steps', 'neurons', 'spikemon', 'syn', 'theta_d', 'thetamon']
     """
     import brian2 as b2
 
@@ -228,7 +250,21 @@ def build_network(net: Batch | Sequence[Any], theta_d: Any, *, params: Params = 
 
 
 def run_network(network: Any, objects: dict[str, Any]) -> dict[str, Any]:
-    """Run a network from :func:`build_network` for its ``n_steps``; return the reference-style dict."""
+    """Run a network from :func:`build_network` for its ``n_steps``; return the reference-style dict.
+
+    Examples
+    --------
+    Not run by the doctests (a Brian2 import takes seconds); ``tests/sim/test_parity.py`` runs the same.
+
+    >>> from snnctl.network import genome_graph
+    >>> from snnctl.sim import reference
+    >>> net = reference.compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1])])
+    >>> theta_d = np.full((1, 20), 0.5)
+    >>> out = run_network(*build_network(net, theta_d, theta0=0.0))  # doctest: +SKIP
+    >>> spec = reference.simulate(net, theta_d, theta0=0.0)
+    >>> np.array_equal(out["theta"], spec["theta"]), np.array_equal(out["spikes"], spec["spikes"])  # doctest: +SKIP
+    (True, True)
+    """
     import brian2 as b2
 
     n_steps = objects["n_steps"]
@@ -250,7 +286,19 @@ def run_network(network: Any, objects: dict[str, Any]) -> dict[str, Any]:
 
 def simulate(net: Batch | Sequence[Any], theta_d: Any, *, params: Params = DEFAULT_PARAMS, theta0: Any = None,
              record: Sequence[str] = (), target: str = "numpy") -> dict[str, Any]:
-    """Build and run one Network for the batch; return the same dict as :func:`snnctl.sim.reference.simulate`."""
+    """Build and run one Network for the batch; return the same dict as :func:`snnctl.sim.reference.simulate`.
+
+    Examples
+    --------
+    Not run by the doctests (a Brian2 import takes seconds); ``tests/sim/test_parity.py`` runs the same.
+
+    >>> from snnctl.network import genome_graph
+    >>> from snnctl.sim import reference
+    >>> net = reference.compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1])])
+    >>> out = simulate(net, np.full((1, 20), 0.5), theta0=0.0, record=["v"])  # doctest: +SKIP
+    >>> sorted(out), out["v"].shape  # doctest: +SKIP
+    (['spikes', 'theta', 'v'], (20, 4))
+    """
     import brian2 as b2
 
     b2.start_scope()

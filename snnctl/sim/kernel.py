@@ -347,12 +347,26 @@ _compiled = numba.njit(cache=True, fastmath=False, nogil=True)(_loop)
 
 
 def is_compiled() -> bool:
-    """Whether the loop is compiled (or loaded from numba's cache) in this process."""
+    """Whether the loop is compiled (or loaded from numba's cache) in this process.
+
+    Examples
+    --------
+    >>> ensure_compiled()
+    >>> is_compiled()
+    True
+    """
     return bool(_compiled.signatures)
 
 
 def ensure_compiled() -> None:
-    """Compile (or load from the on-disk cache) the loop now, on a one-controller batch."""
+    """Compile (or load from the on-disk cache) the loop now, on a one-controller batch.
+
+    Examples
+    --------
+    >>> ensure_compiled()  # compiles, or loads numba's cache, once per process
+    >>> ensure_compiled(), is_compiled()  # then does nothing
+    (None, True)
+    """
     if is_compiled():
         return
     from snnctl.lang import genome_to_word
@@ -367,6 +381,18 @@ def simulate_compiled(net: Any, theta_d: Any, *, theta0: Any = None, spikes: boo
     """Run ``net`` (a :class:`~snnctl.sim.reference.Batch`) like :func:`snnctl.sim.reference.simulate`.
 
     Returns the same dict (``theta`` (B, n_steps), ``spikes`` (n_steps, N) or ``None``); records no state.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> from snnctl.sim import reference
+    >>> net = reference.compile_batch([genome_graph([0, 0, 0, 0, 0, n, n]) for n in (1, 5)])
+    >>> out = simulate_compiled(net, np.full(50, 0.5), theta0=0.0)
+    >>> out["theta"][:, -1].round(4).tolist(), out["spikes"].shape
+    ([0.0094, 0.0276], (50, 16))
+    >>> spec = reference.simulate(net, np.full((2, 50), 0.5), theta0=0.0, engine="numpy")
+    >>> bool(np.array_equal(out["theta"], spec["theta"]) and np.array_equal(out["spikes"], spec["spikes"]))
+    True
     """
     td, rows, th0 = _inputs(theta_d, net.n_ctrl, theta0)
     theta, spk, _, _ = _compiled(td, rows, th0, net.kernel, bool(spikes), _NO_REF, 0, _NO_REF)
@@ -413,6 +439,8 @@ def simulate_pruned(net: Any, theta_d: Any, reference: Any, *, keep: int, best: 
     Returns ``(theta (B, n_steps), sums (B,), steps (B,))``: a run with ``steps == n_steps`` is whole (its sum
     is the sequential sum of its distances); a cut run's sum is a lower bound of its whole-run sum.
 
+    Examples
+    --------
     >>> from snnctl.lang import genome_to_word
     >>> from snnctl.network import word_to_graph
     >>> from snnctl.sim.reference import compile_batch

@@ -102,7 +102,15 @@ _KIND_CODE = {k: i for i, k in enumerate(NEURON_KINDS)}
 
 
 class KernelArrays(NamedTuple):
-    """The arrays and constants the compiled loop reads: one structure, built once per batch."""
+    """The arrays and constants the compiled loop reads: one structure, built once per batch.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> k = compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1])]).kernel
+    >>> type(k).__name__, k.n_en, k.mn_lo, k.kind_table.shape
+    ('KernelArrays', 2, 2, (4, 3))
+    """
 
     du: np.ndarray
     dv: np.ndarray
@@ -158,6 +166,15 @@ class Batch(NamedTuple):
     *b*'s neurons in the order of ``node_ids[b]``. Synapses are the neuron-to-neuron edges (motor, speed,
     static), sorted by (post, pre); ``slots[k]`` maps every neuron to its k-th incoming synapse (or to ``S``,
     a zero pad).
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> net = compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1]), genome_graph([0, 0, 0, 0, 0, 5, 5])])
+    >>> net.n_ctrl, len(net.ctrl), [len(ids) for ids in net.node_ids]
+    (2, 16, [4, 12])
+    >>> net.node_ids[0], net.local[0].tolist()
+    (('+/eN0', '-/eN0', '+/MN0', '-/MN0'), [0, 1, 4, 5])
     """
 
     n_ctrl: int
@@ -202,7 +219,15 @@ class Batch(NamedTuple):
 
 
 class State(NamedTuple):
-    """Simulation state between steps (see the module docstring for the meaning)."""
+    """Simulation state between steps (see the module docstring for the meaning).
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> state = init_state(compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1])]), 0.0)
+    >>> state.u.shape, bool(state.s.any()), state.theta.tolist()
+    ((4,), False, [0.0])
+    """
 
     u: np.ndarray            # (N,)
     v: np.ndarray            # (N,)
@@ -215,7 +240,15 @@ class State(NamedTuple):
 
 
 class Template(NamedTuple):
-    """One graph compiled on its own: neurons sorted by (kind, bus, index, id), synapses with local indices."""
+    """One graph compiled on its own: neurons sorted by (kind, bus, index, id), synapses with local indices.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> tpl = graph_template(genome_graph([0, 0, 0, 0, 0, 1, 1]))
+    >>> tpl.ids, len(tpl.W), tpl.jstep
+    (('+/eN0', '-/eN0', '+/MN0', '-/MN0'), 2, 0.0002)
+    """
 
     kind: np.ndarray
     a_in: np.ndarray
@@ -237,6 +270,13 @@ def graph_template(g: Any, params: Params = DEFAULT_PARAMS, *, source: str = "gr
 
     The graph is checked first (:func:`snnctl.network.check_graph`: :class:`~snnctl.errors.GraphError` naming
     ``source``, the node or edge and the field), so what follows reads only what the schema guarantees.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> tpl = graph_template(genome_graph([0, 0, 0, 0, 0, 5, 5]))
+    >>> len(tpl.ids), tpl.params is DEFAULT_PARAMS
+    (12, True)
     """
     check_graph(g, source=source)
     p = params
@@ -301,6 +341,8 @@ def graph_digest(g: Any) -> bytes | None:
     as the same value and type (``1``, ``1.0``, ``true``, ``-0.0`` differ), so two graphs share a digest only when
     their content is the same.
 
+    Examples
+    --------
     >>> from snnctl.network import genome_graph
     >>> a, b = genome_graph([0, 0, 0, 0, 0, 1, 1]), genome_graph([0, 0, 0, 0, 0, 1, 1])
     >>> graph_digest(a) == graph_digest(b)
@@ -352,6 +394,14 @@ def compile_batch(graphs: Sequence[Any], params: Params = DEFAULT_PARAMS) -> Bat
     Each graph's :class:`Template` is cached on the graph's content (a digest of its attributes, nodes and edges)
     and on ``params``, so the same controllers compile once, and a graph edited in place compiles afresh. Raises
     :class:`~snnctl.errors.GraphError` for a graph the schema does not allow.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> g = genome_graph([0, 0, 0, 0, 0, 1, 1])
+    >>> net = compile_batch([g, g])
+    >>> net.n_ctrl, net.joint_step.tolist(), net.params is DEFAULT_PARAMS
+    (2, [0.0002, 0.0002], True)
     """
     return assemble([_cached_template(b, g, params) for b, g in enumerate(graphs)], params)
 
@@ -361,6 +411,18 @@ def assemble(templates: Sequence[Template], params: Params = DEFAULT_PARAMS) -> 
 
     The templates must have been compiled with the same ``params`` (:class:`~snnctl.errors.ParameterError`
     naming the first that was not, and the fields that differ).
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> g = genome_graph([0, 0, 0, 0, 0, 1, 1])
+    >>> tpl = graph_template(g)
+    >>> assemble([tpl, tpl]).local[1].tolist()
+    [2, 3, 6, 7]
+    >>> assemble([graph_template(g, DEFAULT_PARAMS.replace(dt=0.002))])
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: template 0 was compiled with other parameters than the batch's (dt 0.002 against ...
     """
     p = params
     tpl = list(templates)
@@ -504,7 +566,16 @@ def _controller_layout(B: int, N: int, counts: np.ndarray, kind_start: np.ndarra
 
 
 def init_state(net: Batch, theta0: Any) -> State:
-    """The state before step 0: everything at rest, f = f0, θ = θ_prev = ``theta0`` (shape (B,))."""
+    """The state before step 0: everything at rest, f = f0, θ = θ_prev = ``theta0`` (shape (B,)).
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> g = genome_graph([0, 0, 0, 0, 0, 1, 1])
+    >>> state = init_state(compile_batch([g, g]), 0.25)
+    >>> state.theta.tolist(), state.theta_prev.tolist(), float(state.v.sum())
+    ([0.25, 0.25], [0.25, 0.25], 0.0)
+    """
     n = len(net.ctrl)
     theta0 = np.array(np.broadcast_to(np.asarray(theta0, dtype=np.float64), (net.n_ctrl,)))
     return State(u=np.zeros(n), v=np.zeros(n), s=np.zeros(n, dtype=bool), isyn=np.zeros(n),
@@ -516,6 +587,18 @@ def step(state: State, theta_d: np.ndarray, net: Batch) -> State:
 
     Pure: returns a new :class:`State`. This function is the model's specification (see the module
     docstring); the compiled loop and the Brian2 backend are checked against it.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> net = compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1])])
+    >>> s1 = step(init_state(net, 0.0), np.array([0.5]), net)
+    >>> s1.u.tolist(), s1.s.tolist()  # the + eN is driven up and spikes, the - eN down
+    ([2.0, -2.0, 0.0, 0.0], [True, False, False, False])
+    >>> for _ in range(10):
+    ...     s1 = step(s1, np.array([0.5]), net)
+    >>> s1.theta.tolist()
+    [0.0018000000000000004]
     """
     theta, E, D = state.theta, net.n_en, net.n_dn
     # 1. neurons (Eq. 1) with the drives
@@ -556,6 +639,19 @@ def simulate(net: Batch, theta_d: Any, *, theta0: Any = None, record: Sequence[s
     ``engine``: ``"numpy"`` iterates :func:`step` (the specification); ``"numba"`` runs
     :mod:`snnctl.sim.kernel`, the same operations compiled (bit-identical, several times faster);
     ``"auto"`` (default) uses numba unless state is recorded.
+
+    Examples
+    --------
+    >>> from snnctl.network import genome_graph
+    >>> net = compile_batch([genome_graph([0, 0, 0, 0, 0, 1, 1])])
+    >>> spec = simulate(net, np.full((1, 50), 0.5), theta0=0.0, engine="numpy", record=["v"])
+    >>> fast = simulate(net, np.full((1, 50), 0.5), theta0=0.0, engine="numba")
+    >>> bool(np.array_equal(spec["theta"], fast["theta"])), spec["v"].shape, fast["spikes"].shape
+    (True, (50, 4), (50, 4))
+    >>> simulate(net, np.zeros((1, 5)), engine="numba", record=["v"])
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: engine 'numba' records no state: use engine='numpy' with record=
     """
     if engine not in ENGINES:
         raise ParameterError(f"engine {engine!r} is unknown: allowed {', '.join(ENGINES)}")
