@@ -262,8 +262,10 @@ def run_network(network: Any, objects: dict[str, Any]) -> dict[str, Any]:
     >>> theta_d = np.full((1, 20), 0.5)
     >>> out = run_network(*build_network(net, theta_d, theta0=0.0))  # doctest: +SKIP
     >>> spec = reference.simulate(net, theta_d, theta0=0.0)
-    >>> np.array_equal(out["theta"], spec["theta"]), np.array_equal(out["spikes"], spec["spikes"])  # doctest: +SKIP
-    (True, True)
+    >>> bool(np.array_equal(out["theta"], spec["theta"]))  # doctest: +SKIP
+    True
+    >>> bool(np.array_equal(out["spikes"], spec["spikes"]))  # doctest: +SKIP
+    True
     """
     import brian2 as b2
 
