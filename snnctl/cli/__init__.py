@@ -78,6 +78,8 @@ def build_parser(command: str | None = None, *, lazy: bool = False) -> argparse.
     listed by its line of :data:`COMMANDS`: all that ``snnctl --help`` shows and argparse needs to pick the
     command.
 
+    Examples
+    --------
     >>> build_parser("genome", lazy=True).parse_args(["genome", "0,0,0,0,0,5,5"]).command
     'genome'
     """
@@ -123,6 +125,8 @@ def one_line(text: str) -> str:
     """``text`` as one printable line: control characters escaped (``\\n``, ``\\x00``), non-UTF-8 bytes of a file
     name as ``\\xNN``.
 
+    Examples
+    --------
     >>> one_line("bad\\nname.bvh: no such file")
     'bad\\\\nname.bvh: no such file'
     """
@@ -160,7 +164,22 @@ def _say(line: str) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status."""
+    """Run the command line; return the exit status.
+
+    Examples
+    --------
+    >>> main(["genome", "0,0,0,0,0,1,1", "--line"])
+    net theta_d -> theta { bus + { ff eN => syn MN[1] } bus - { ff eN => syn MN[1] } }
+    0
+
+    A user's mistake is one line on standard error (shown here on standard output) and status 2:
+
+    >>> import contextlib
+    >>> with contextlib.redirect_stderr(sys.stdout):
+    ...     main(["genome", "0,0,0,0,0,2,2"])
+    snnctl genome: error: gene 6 (n+) is 2; allowed pool sizes are 1, 5, 10, 15, 20, 35, 50
+    2
+    """
     with catch_signals() as got:
         args: argparse.Namespace | None = None
         try:

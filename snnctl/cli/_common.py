@@ -28,6 +28,8 @@ BACKENDS_HELP = ("simulator backend: reference (batched NumPy, default), brian2 
 def command_help(description: str, *examples: str) -> dict:
     """Keyword arguments of ``add_parser``: `description` and an ``examples:`` epilog, laid out as written.
 
+    Examples
+    --------
     >>> kw = command_help("Parse a word.", "snnctl parse word.snn")
     >>> print(kw["epilog"])
     examples:
@@ -56,6 +58,8 @@ def _whole(text, what):
 def seed_arg(text: str) -> int:
     """argparse type: a seed, 0 .. 2**63 - 1.
 
+    Examples
+    --------
     >>> seed_arg("7")
     7
     """
@@ -68,6 +72,8 @@ def seed_arg(text: str) -> int:
 def int_arg(text: str) -> int:
     """argparse type: a whole number of at most 20 digits (its range is checked where it is used).
 
+    Examples
+    --------
     >>> int_arg("-3")
     -3
     """
@@ -75,7 +81,17 @@ def int_arg(text: str) -> int:
 
 
 def positive_int_arg(text: str) -> int:
-    """argparse type: a whole number >= 1 (of at most 20 digits)."""
+    """argparse type: a whole number >= 1 (of at most 20 digits).
+
+    Examples
+    --------
+    >>> positive_int_arg("12")
+    12
+    >>> positive_int_arg("0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: 0 is out of range: allowed a whole number >= 1
+    """
     n = _whole(text, "a whole number >= 1")
     if n < 1:
         raise argparse.ArgumentTypeError(f"{n} is out of range: allowed a whole number >= 1")
@@ -83,7 +99,17 @@ def positive_int_arg(text: str) -> int:
 
 
 def finite_float_arg(text: str) -> float:
-    """argparse type: a finite number."""
+    """argparse type: a finite number.
+
+    Examples
+    --------
+    >>> finite_float_arg("-0.5")
+    -0.5
+    >>> finite_float_arg("nan")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: 'nan' is not a finite number
+    """
     try:
         x = float(text) if len(text) <= 64 else math.nan
     except ValueError:
@@ -94,7 +120,17 @@ def finite_float_arg(text: str) -> float:
 
 
 def positive_float_arg(text: str) -> float:
-    """argparse type: a finite number > 0."""
+    """argparse type: a finite number > 0.
+
+    Examples
+    --------
+    >>> positive_float_arg("2.5")
+    2.5
+    >>> positive_float_arg("-1")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: -1 is out of range: allowed a number > 0
+    """
     x = finite_float_arg(text)
     if x <= 0:
         raise argparse.ArgumentTypeError(f"{text} is out of range: allowed a number > 0")
@@ -103,7 +139,18 @@ def positive_float_arg(text: str) -> float:
 
 def read_text_arg(path: str) -> tuple[str, str]:
     """Read a text file named on the command line, ``-`` meaning standard input, as UTF-8 (a byte order mark
-    skipped); at most :data:`~snnctl.limits.MAX_TEXT_BYTES` bytes either way, refused before the rest is read."""
+    skipped); at most :data:`~snnctl.limits.MAX_TEXT_BYTES` bytes either way, refused before the rest is read.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp, "word.snn")
+    ...     _ = path.write_bytes("\ufeffnet theta_d -> theta { }".encode("utf-8"))
+    ...     text, source = read_text_arg(str(path))
+    >>> text, source == str(path)  # the byte order mark is skipped
+    ('net theta_d -> theta { }', True)
+    """
     from snnctl.limits import MAX_TEXT_BYTES, read_bytes, read_stream
 
     hint = "a word file is a few hundred characters (docs/limits.md)"
@@ -124,7 +171,17 @@ def read_text_arg(path: str) -> tuple[str, str]:
 
 
 def existing_path(path: str) -> Path:
-    """Return ``Path(path)`` or raise a clear error if it is not a file."""
+    """Return ``Path(path)`` or raise a clear error if it is not a file.
+
+    Examples
+    --------
+    >>> existing_path(__file__).name
+    '_common.py'
+    >>> existing_path("no-such-file.snn")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.InputFileNotFoundError: no-such-file.snn: no such file
+    """
     p = Path(path)
     if not p.is_file():
         raise InputFileNotFoundError(f"{path}: no such file")
@@ -132,12 +189,36 @@ def existing_path(path: str) -> Path:
 
 
 def print_json(obj: Any) -> None:
+    """Print ``obj`` on standard output as JSON, indented by two spaces, and a newline.
+
+    Examples
+    --------
+    >>> print_json({"dof": "RightKnee.z", "genome": [0, 0]})
+    {
+      "dof": "RightKnee.z",
+      "genome": [
+        0,
+        0
+      ]
+    }
+    """
     json.dump(obj, sys.stdout, indent=2, sort_keys=False)
     sys.stdout.write("\n")
 
 
 def load_motion_arg(file: str, units: str | None = None, strict: bool = False) -> Motion:
-    """Load a motion named on the command line: a file, or else the name of a bundled clip."""
+    """Load a motion named on the command line: a file, or else the name of a bundled clip.
+
+    Examples
+    --------
+    >>> m = load_motion_arg("walk")  # no file of that name: the bundled clip
+    >>> m.name, m.n_frames, m.n_dofs
+    ('walk', 39, 31)
+    >>> load_motion_arg("nowhere.bvh")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.InputFileNotFoundError: nowhere.bvh: no such file, and not a bundled clip (0walk_forward, ...
+    """
     from snnctl.motion.datasets import BUNDLED, list_bundled, load_bundled
     from snnctl.motion.load import load_motion
 

@@ -19,6 +19,17 @@ SUFFIX = {"nir": ".nir", "brian2": ".py", "graph": ".json"}
 
 
 def register(sub: Any) -> None:
+    """Add the ``export`` command to ``sub`` (the sub-parsers of ``snnctl``).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> sub = argparse.ArgumentParser(prog="snnctl").add_subparsers(dest="command")
+    >>> register(sub)
+    >>> args = sub.choices["export"].parse_args(["walk.json", "--format", "nir", "-o", "walk_nir"])
+    >>> args.controllers, args.format, args.output, args.dof
+    ('walk.json', 'nir', 'walk_nir', None)
+    """
     p = sub.add_parser("export", help="export fitted controllers: NIR graphs, Brian2 scripts or graph JSON",
                        **command_help(
         "Export every controller of a controller file (or the --dof ones) into the folder OUT, one file per\n"
@@ -78,6 +89,23 @@ def export_controllers(cs: Any, fmt: str, out: Any, *, dofs: Any = None, extensi
     output is checked (none may be one of ``inputs``, e.g. the controller file itself, under any name or link)
     and every controller is converted and serialised, so a controller that the format refuses, or a DOF name it
     cannot store, leaves nothing behind. Returns the paths of the controllers' files written (not the index).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from snnctl import Controller
+    >>> from snnctl.search import ControllerSet
+    >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+    >>> entry = Controller(word, dof="Knee.z").to_entry()
+    >>> cs = ControllerSet(entries={"Knee.z": entry}, motion="walk", duration=1.0)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     written = export_controllers(cs, "graph", tmp)
+    ...     [p.name for p in written], sorted(p.name for p in Path(tmp).iterdir())
+    (['Knee.z.json'], ['Knee.z.json', 'snnctl-export.json'])
+    >>> export_controllers(cs, "graph", "unused", dofs=["Hip.x"])
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.SearchError: no controller for DOF 'Hip.x'; the controller file has: 'Knee.z'
     """
     from snnctl._io import atomic_write_bytes, atomic_write_text
     from snnctl.export import INDEX, entry_graph, entry_target, export_file_names, script_drive

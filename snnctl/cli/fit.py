@@ -77,6 +77,28 @@ def _motion(args, name=None):
 
 
 def register(sub: Any) -> None:
+    """Add the ``fit``, ``reconstruct`` and ``demo`` commands to ``sub`` (the sub-parsers of ``snnctl``).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> sub = argparse.ArgumentParser(prog="snnctl").add_subparsers(dest="command")
+    >>> register(sub)
+    >>> sorted(sub.choices)
+    ['demo', 'fit', 'reconstruct']
+    >>> args = sub.choices["fit"].parse_args(["walk", "-o", "walk.json", "--dofs", "RightKnee.z"])
+    >>> args.motion, args.output, args.dofs
+    (['walk'], 'walk.json', 'RightKnee.z')
+
+    A bad option is refused before any work:
+
+    >>> import contextlib, sys
+    >>> from snnctl.cli import main
+    >>> with contextlib.redirect_stderr(sys.stdout):
+    ...     main(["fit", "walk", "-o", "walk.json", "--dofs", ","])
+    snnctl fit: error: --dofs ',' names no DOF; give comma-separated DOF names, e.g. RightKnee.z,LeftKnee.z (snnctl ...
+    2
+    """
     f = sub.add_parser("fit", help="fit one controller per DOF of a motion (Algorithm 2)", **command_help(
         "Fit one controller per DOF of a motion: find its trigger points (Algorithm 1), then search the genome\n"
         "whose network best follows the DOF between them (Algorithm 2). The controller file is written after\n"

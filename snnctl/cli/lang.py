@@ -14,6 +14,20 @@ _POOLS = ", ".join(map(str, POOL_SIZES[:-1])) + f" or {POOL_SIZES[-1]}"
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``parse``, ``genome`` and ``draw`` commands to ``sub`` (the sub-parsers of ``snnctl``).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> sub = argparse.ArgumentParser(prog="snnctl").add_subparsers(dest="command")
+    >>> register(sub)
+    >>> sorted(sub.choices)
+    ['draw', 'genome', 'parse']
+    >>> from snnctl.cli import main
+    >>> main(["genome", "0,0,0,0,0,5,5", "--line"])
+    net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }
+    0
+    """
     p = sub.add_parser("parse", help="parse a word file; print its canonical form, genome and counts", **command_help(
         "Parse a controller word (plain text, free layout, # comments; the grammar is grammar/snnctl.lark)\n"
         "and print its canonical text, its genome (or why it has none) and its neuron and synapse counts.\n"

@@ -36,12 +36,29 @@ def _length_unit_arg(text: str) -> str:
 
 
 def add_length_unit_option(parser: argparse.ArgumentParser) -> None:
-    """Add ``--length-unit`` (the input's length unit, for glTF output) to a command that writes a motion."""
+    """Add ``--length-unit`` (the input's length unit, for glTF output) to a command that writes a motion.
+
+    Examples
+    --------
+    >>> parser = argparse.ArgumentParser()
+    >>> add_length_unit_option(parser)
+    >>> parser.parse_args(["--length-unit", "cm"]).length_unit
+    'cm'
+    """
     parser.add_argument("--length-unit", type=_length_unit_arg, metavar="UNIT", help=LENGTH_UNIT_HELP)
 
 
 def check_length_unit(args: argparse.Namespace, output: str) -> None:
-    """Refuse ``--length-unit`` with a ``.bvh`` output before any work: BVH keeps the input's units."""
+    """Refuse ``--length-unit`` with a ``.bvh`` output before any work: BVH keeps the input's units.
+
+    Examples
+    --------
+    >>> check_length_unit(argparse.Namespace(length_unit="cm"), "out.glb")  # glTF: accepted
+    >>> check_length_unit(argparse.Namespace(length_unit="cm"), "out.bvh")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: --length-unit cm: applies to glTF output (.glb, .gltf), which is in metres; ...
+    """
     from snnctl.errors import ParameterError
 
     if args.length_unit is not None and Path(output).suffix.lower() == ".bvh":
@@ -50,7 +67,14 @@ def check_length_unit(args: argparse.Namespace, output: str) -> None:
 
 
 def load_motion_file(file: str, units: str | None = None, strict: bool = False) -> Any:
-    """The motion a command line names (a file, or else a bundled clip), refusing a folder, a device or a fifo."""
+    """The motion a command line names (a file, or else a bundled clip), refusing a folder, a device or a fifo.
+
+    Examples
+    --------
+    >>> m = load_motion_file("walk")  # no file of that name: the bundled clip
+    >>> m.name, m.n_dofs
+    ('walk', 31)
+    """
     if Path(file).exists():
         check_input_file(file, "motion file")
     return load_motion_arg(file, units, strict)
@@ -58,7 +82,17 @@ def load_motion_file(file: str, units: str | None = None, strict: bool = False) 
 
 def printable_name(motion: Any) -> Any:
     """``motion``, its name (made from a file name) with the bytes of a name that is not UTF-8 as ``\\xNN``: for
-    outputs that must hold text, a plot's title or a report (a controller file keeps the name as it was)."""
+    outputs that must hold text, a plot's title or a report (a controller file keeps the name as it was).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> m = load_motion_file("walk")
+    >>> printable_name(m) is m  # a printable name: the same motion
+    True
+    >>> printable_name(replace(m, name="walk\\udcff")).name  # a file name's byte 0xff that is not UTF-8
+    'walk\\\\xff'
+    """
     from dataclasses import replace
 
     name = path_text(motion.name)
@@ -70,7 +104,13 @@ _load = load_motion_file
 
 def motion_input_paths(names: Iterable[str]) -> list[Path]:
     """The files the motions ``names`` of a command line are read from (a bundled clip's own file too), each
-    checked to be a file: the command's outputs are checked against them."""
+    checked to be a file: the command's outputs are checked against them.
+
+    Examples
+    --------
+    >>> [p.name for p in motion_input_paths(["walk"])]  # the bundled clip's file
+    ['humanoid3d_walk.txt']
+    """
     from snnctl.motion.datasets import BUNDLED, bundled_path
 
     paths = []
@@ -182,7 +222,16 @@ def _convert(args):
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Add the ``motion`` command and its actions to ``subparsers``."""
+    """Add the ``motion`` command and its actions to ``subparsers``.
+
+    Examples
+    --------
+    >>> sub = argparse.ArgumentParser(prog="snnctl").add_subparsers(dest="command")
+    >>> register(sub)
+    >>> args = sub.choices["motion"].parse_args(["convert", "walk", "walk.glb", "--length-unit", "cm"])
+    >>> args.motion_command, args.input, args.output, args.length_unit
+    ('convert', 'walk', 'walk.glb', 'cm')
+    """
     p = subparsers.add_parser("motion", help="inspect, plot and convert motion files", **command_help(
         "Inspect motion files, plot a DOF's trigger points, convert to BVH. Formats read: .bvh, DeepMimic\n"
         ".txt/.json, .csv joint-angle tables (with --units). Wherever a FILE is expected, the name of a\n"

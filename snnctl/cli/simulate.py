@@ -26,6 +26,16 @@ __all__ = ["register"]
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``simulate`` command to ``sub`` (the sub-parsers of ``snnctl``).
+
+    Examples
+    --------
+    >>> sub = argparse.ArgumentParser(prog="snnctl").add_subparsers(dest="command")
+    >>> register(sub)
+    >>> args = sub.choices["simulate"].parse_args(["word.snn", "--input", "sine:0.4:2", "--duration", "0.5"])
+    >>> args.file, args.input, args.duration, args.backend, args.seed
+    ('word.snn', 'sine:0.4:2', 0.5, 'reference', None)
+    """
     p = sub.add_parser("simulate", help="simulate a word file or a fitted controller on an input (step, ramp, sine, "
                        "CSV or the controller's own keys)", **command_help(
         "Simulate one controller on a desired-angle input θd(t) and print the final angle, the ERR against θd\n"

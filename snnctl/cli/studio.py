@@ -15,6 +15,16 @@ DEMO_CONTROLLERS = Path("out") / "walk_controllers.json"
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``studio`` command to ``subparsers`` (the sub-parsers of ``snnctl``).
+
+    Examples
+    --------
+    >>> sub = argparse.ArgumentParser(prog="snnctl").add_subparsers(dest="command")
+    >>> register(sub)
+    >>> args = sub.choices["studio"].parse_args(["walk", "--port", "0"])
+    >>> args.motion, args.host, args.port, args.func is run
+    ('walk', '127.0.0.1', 0, True)
+    """
     p = subparsers.add_parser(
         "studio", help="open the interactive studio (3D reference and reconstruction, trigger editing, retraining)",
         **command_help(
@@ -52,6 +62,19 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``snnctl studio``: check the options, load the motion and controllers, serve the studio until stopped.
+
+    Examples
+    --------
+    Options are checked before the server starts (here no server starts):
+
+    >>> import contextlib
+    >>> from snnctl.cli import main
+    >>> with contextlib.redirect_stderr(sys.stdout):
+    ...     main(["studio", "--port", "70000"])
+    snnctl studio: error: --port 70000: must be between 0 and 65535
+    2
+    """
     import uvicorn
 
     from snnctl.errors import SearchError

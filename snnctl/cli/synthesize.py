@@ -22,6 +22,17 @@ __all__ = ["register"]
 
 
 def register(sub: Any) -> None:
+    """Add the ``synthesize`` command to ``sub`` (the sub-parsers of ``snnctl``).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> sub = argparse.ArgumentParser(prog="snnctl").add_subparsers(dest="command")
+    >>> register(sub)
+    >>> args = sub.choices["synthesize"].parse_args(["walk.json", "keys.csv", "-o", "keys.bvh", "--units", "rad"])
+    >>> args.controllers, args.keyframes, args.output, args.units, args.length_unit
+    ('walk.json', 'keys.csv', 'keys.bvh', 'rad', None)
+    """
     p = sub.add_parser("synthesize", help="motion from keyframes: the controllers make the in-betweens",
                        **command_help(
         "Make a new motion from a handful of keyframes: each keyed DOF's fitted controller follows\n"
