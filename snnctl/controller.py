@@ -64,6 +64,19 @@ class Controller(SpecView):
     Every value is checked as a controller file's entry is (:class:`~snnctl.search.ControllerEntry`): a wrong
     type or a value out of range raises :class:`~snnctl.errors.ParameterError` naming it, e.g. a seed that is
     not a whole number from 0 to 2**63 - 1, or a gain that is not a positive number.
+
+    Examples
+    --------
+    >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+    >>> ctl = Controller(word, dof="Knee.z", gain=2.0)
+    >>> ctl
+    Controller(genome=[0, 0, 0, 0, 0, 5, 5], gain=2, speed=1, scale=1, dof='Knee.z')
+    >>> ctl.gain == ctl.spec.gain == 2.0, ctl.triggers
+    (True, None)
+    >>> Controller(word, seed=-1)
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: controller 'controller': seed is -1; expected a whole number >= 0 (and below 2**63)
     """
 
     spec: ControllerSpec
@@ -123,6 +136,8 @@ class Controller(SpecView):
         ``settings`` (default ``SEARCH_PRESETS["refine"]``), ``seed``, ``params`` and ``execution`` go to
         :func:`~snnctl.search.fit_dof`, ``trigger_mode`` to :func:`~snnctl.search.make_task`.
 
+        Examples
+        --------
         >>> from snnctl.motion import load_bundled
         >>> from snnctl.search import SEARCH_PRESETS
         >>> ctl = Controller.fit(load_bundled("walk"), "RightKnee.z", SEARCH_PRESETS["refine"].replace(limit=3,
@@ -145,7 +160,25 @@ class Controller(SpecView):
 
     @classmethod
     def from_file(cls, path: Any, dof: str) -> "Controller":
-        """The controller of DOF ``dof`` in a controller file (:func:`snnctl.search.load_controllers`)."""
+        """The controller of DOF ``dof`` in a controller file (:func:`snnctl.search.load_controllers`).
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> from snnctl.search import ControllerSet, save_controllers
+        >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+        >>> ctl = Controller(word, dof="Knee.z", gain=2.0)
+        >>> with tempfile.TemporaryDirectory() as tmp:
+        ...     path = Path(tmp, "knee.json")
+        ...     save_controllers(path, ControllerSet(entries={"Knee.z": ctl.to_entry()}, motion="walk", duration=1.0))
+        ...     back = Controller.from_file(path, "Knee.z")
+        ...     Controller.from_file(path, "Hip.x")
+        Traceback (most recent call last):
+        ...
+        snnctl.errors.SearchError: ...knee.json: no controller for DOF 'Hip.x'; the file has: Knee.z
+        >>> back.spec == ctl.spec, back.dof
+        (True, 'Knee.z')
+        """
         from snnctl.errors import SearchError
         from snnctl.search import load_controllers
 
@@ -157,13 +190,24 @@ class Controller(SpecView):
 
     @classmethod
     def from_entry(cls, entry: Any, params: Params = DEFAULT_PARAMS) -> "Controller":
-        """The controller of a :class:`~snnctl.search.ControllerEntry`."""
+        """The controller of a :class:`~snnctl.search.ControllerEntry`.
+
+        Examples
+        --------
+        >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+        >>> ctl = Controller(word, dof="Knee.z", triggers=([0.0, 0.5], [0.0, 0.3]))
+        >>> back = Controller.from_entry(ctl.to_entry())
+        >>> back.spec == ctl.spec, back.dof, back.triggers
+        (True, 'Knee.z', ((0.0, 0.5), (0.0, 0.3)))
+        """
         return cls(entry.spec, params=params, dof=entry.dof, triggers=(entry.trigger_times, entry.trigger_values),
                    error=entry.error)
 
     def to_entry(self) -> Any:
         """Its :class:`~snnctl.search.ControllerEntry` (for a :class:`~snnctl.search.ControllerSet` and its file).
 
+        Examples
+        --------
         >>> Controller("net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }",
         ...            dof="Knee.z").to_entry().genome
         (0, 0, 0, 0, 0, 5, 5)
@@ -178,6 +222,8 @@ class Controller(SpecView):
     def drive_signal(self, times: Any, values: Any, t: Any) -> np.ndarray:
         """Its drive θd at times ``t`` through trigger points ``times``, ``values`` (s, radians).
 
+        Examples
+        --------
         >>> ctl = Controller("net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }")
         >>> ctl.drive_signal([0.0, 1.0], [0.0, 0.5], [0.0, 0.5]).tolist()
         [0.5, 0.5]
@@ -200,7 +246,15 @@ class Controller(SpecView):
                                    speed=self.speed, scale=self.scale, params=self.params, backend=backend)
 
     def to_graph(self) -> Any:
-        """Its network graph (:func:`snnctl.network.word_to_graph`)."""
+        """Its network graph (:func:`snnctl.network.word_to_graph`).
+
+        Examples
+        --------
+        >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+        >>> g = Controller(word).to_graph()
+        >>> g.number_of_nodes(), g.graph["genome"]
+        (14, [0, 0, 0, 0, 0, 5, 5])
+        """
         from snnctl.network import word_to_graph
 
         return word_to_graph(self._word_obj, seed=self.seed, gain=self.gain, speed=self.speed, scale=self.scale)
@@ -213,7 +267,15 @@ class Controller(SpecView):
         return meta
 
     def to_nir(self, *, extensions: bool = False) -> Any:
-        """Its :class:`nir.NIRGraph` (:func:`snnctl.export.nir.controller_to_nir`)."""
+        """Its :class:`nir.NIRGraph` (:func:`snnctl.export.nir.controller_to_nir`).
+
+        Examples
+        --------
+        >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+        >>> graph = Controller(word, dof="Knee.z").to_nir()
+        >>> type(graph).__name__, type(graph.nodes["MN"]).__name__
+        ('NIRGraph', 'CubaLIF')
+        """
         from snnctl.export.nir import controller_to_nir
 
         return controller_to_nir(self.graph, self.params, name=self.dof or "controller", extensions=extensions,
@@ -224,6 +286,20 @@ class Controller(SpecView):
 
         Its default drive is its own drive through :attr:`triggers` (a step to 0.5 rad for 1 s when there are
         none). With ``path``, the script is also written there.
+
+        Examples
+        --------
+        Writing the script does not import Brian2; running it does.
+
+        >>> import tempfile
+        >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+        >>> ctl = Controller(word, dof="Knee.z")
+        >>> with tempfile.TemporaryDirectory() as tmp:
+        ...     text = ctl.to_brian2_script(Path(tmp, "knee.py"))
+        ...     Path(tmp, "knee.py").read_text() == text
+        True
+        >>> text.splitlines()[0], "controller of DOF Knee.z" in text
+        ('#!/usr/bin/env python', True)
         """
         from snnctl._io import atomic_write_text
         from snnctl.export import script_drive

@@ -59,6 +59,16 @@ class ControllerSpec:
     :class:`~snnctl.errors.ParameterError` naming it (``where`` names the controller in that message). The
     word is checked to be text here and parsed where it is used (a file's is parsed when the file is read), so
     a spec is cheap to make.
+
+    Examples
+    --------
+    >>> spec = ControllerSpec(word="net theta_d -> theta { }", gain=2.0, drive="ease", ease=(0.1, 0.2))
+    >>> spec.gain, spec.seed, spec.ease
+    (2.0, 0, (0.1, 0.2))
+    >>> ControllerSpec(word="w", seed=1.5, where="Knee.z")
+    Traceback (most recent call last):
+    ...
+    snnctl.errors.ParameterError: Knee.z: seed is 1.5; expected a whole number >= 0 (and below 2**63)
     """
 
     # the order is the one the spec's fields have in exports' metadata and, after word, genome and seed, in a
@@ -95,6 +105,8 @@ class ControllerSpec:
     def to_dict(self) -> dict[str, Any]:
         """The fields as JSON-ready values (tuples as lists), in field order.
 
+        Examples
+        --------
         >>> ControllerSpec(word="w").to_dict()["genome"] is None
         True
         """
@@ -107,6 +119,8 @@ class ControllerSpec:
         ``source`` names where the mapping comes from (``"walk.json: dofs['Knee.z']"``): a missing or unknown
         field and a bad value raise :class:`~snnctl.errors.ControllerFileError` naming it and the field.
 
+        Examples
+        --------
         >>> ControllerSpec.from_dict({"word": "w"}, source="walk.json")
         Traceback (most recent call last):
         ...
@@ -147,6 +161,13 @@ class ControllerSpec:
 
         The graph does not depend on the model parameters: they are the simulator's
         (:func:`snnctl.sim.simulate`).
+
+        Examples
+        --------
+        >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[5] } bus - { ff eN => syn MN[5] } }"
+        >>> g = ControllerSpec(word=word, seed=3).to_graph()
+        >>> g.number_of_nodes(), g.graph["genome"]
+        (14, [0, 0, 0, 0, 0, 5, 5])
         """
         from snnctl.lang import parse_word
         from snnctl.network import word_to_graph
@@ -157,6 +178,8 @@ class ControllerSpec:
     def replace(self, **changes: Any) -> ControllerSpec:
         """A copy with ``changes`` applied (checked again).
 
+        Examples
+        --------
         >>> ControllerSpec(word="w").replace(gain=2.0).gain
         2.0
         """
@@ -179,6 +202,19 @@ class SpecView:
 
     The values that compose a :class:`ControllerSpec` hold it once and copy none of its fields; this reads them
     through, so code that only reads a controller's genes works with any of them.
+
+    Examples
+    --------
+    >>> class Entry(SpecView):
+    ...     def __init__(self, spec):
+    ...         self.spec = spec
+    >>> entry = Entry(ControllerSpec(word="w", gain=2.0))
+    >>> entry.gain, entry.word
+    (2.0, 'w')
+    >>> entry.colour
+    Traceback (most recent call last):
+    ...
+    AttributeError: 'Entry' object has no attribute 'colour'
     """
 
     def __getattr__(self, name: str) -> Any:
