@@ -56,7 +56,7 @@ from snnctl.search.evaluate import evaluate, evaluate_pruned
 from snnctl.search.reconstruct import lag_seconds
 from snnctl.search.screen import FINALISTS, screen_plan, screen_task
 from snnctl.search.settings import NEIGHBOURHOODS, SEARCH_PRESETS, SEARCHES, Execution, SearchSettings
-from snnctl.search.task import _members, with_drive
+from snnctl.search.task import is_clip, with_drive
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 from snnctl.spec import ControllerSpec, SpecView
 
@@ -128,7 +128,7 @@ def mutate(genome: Sequence[int], neighbourhood: str = "paper") -> list[tuple]:
 
 def _first(task: Any) -> Any:
     """A task's first member (itself for a single task)."""
-    return _members(task)[0]
+    return task.members[0]
 
 
 def _clip_log(x: float, lo: float, hi: float) -> float:
@@ -211,7 +211,7 @@ def _lead_round(genome: tuple, gain: float, speed: float, lead: float, err: floa
         leads = untried(best, _LEAD_MORE) if best == max(tried) else []
     near = sorted(x for x, (e, _) in tried.items() if e <= tried[best][0] * (1.0 + _LAG_TIE))
     if len(near) > 1:
-        members = _members(task)
+        members = task.members
         if len(members) == 1:
             rows: list = [[tried[x][1] for x in near]]
         else:  # a family's θ is its first member's: each member's own, for its lag
@@ -292,17 +292,14 @@ def fit_dof(task: Any, settings: SearchSettings = SEARCH_PRESETS["refine"], *, s
     if scale != task.scale:
         from dataclasses import replace
 
-        if hasattr(task, "members"):
-            task = replace(task, scale=scale, members=tuple(replace(m, scale=scale) for m in task.members))
-        else:
-            task = replace(task, scale=scale)
+        task = replace(task.with_members(tuple(replace(m, scale=scale) for m in task.members)), scale=scale)
     task = with_drive(task, settings.drive, settings.lead)
     full = task
     lead = float(settings.lead)
     if screen is None or screen:
         n_win = None if screen is None else max(2, screen_plan(float(_first(full).t[-1])))
         task = screen_task(full, n=n_win)
-    n_windows = max([len(m.windows) for m in _members(task) if hasattr(m, "windows")], default=0)
+    n_windows = max([len(m.windows) for m in task.members], default=0)
     screened = n_windows > 0
     if not screened:
         task = full
@@ -314,7 +311,7 @@ def fit_dof(task: Any, settings: SearchSettings = SEARCH_PRESETS["refine"], *, s
     parents: set = set()
     # pruned candidates: their errors are lower bounds, all above the best len(parents) + _PRUNE_KEEP exact ones
     pruning = (prune and not screened and error is None and batched and backend == "reference"
-               and not hasattr(task, "members"))
+               and is_clip(task))
     pruned: dict[tuple, int] = {}  # genome -> its place in trace, while its error is a lower bound
 
     def run(generation: list) -> None:

@@ -26,6 +26,7 @@ from snnctl.errors import SearchError
 from snnctl.motion.drive import drive_signal
 from snnctl.motion.error import SEARCH_ERROR
 from snnctl.network import genome_graph, word_to_graph
+from snnctl.search.task import is_clip
 from snnctl.sim import DEFAULT_PARAMS, Params, simulate
 from snnctl.sim.reference import Batch, Template, assemble, graph_template
 
@@ -91,11 +92,11 @@ def evaluate(candidates: Iterable[Candidate], task: Any, *, seed: int = 0, param
     ``batched=False`` runs one simulation per candidate in sequence (the paper's way; a baseline for timings).
     """
     cands = [(tuple(map(int, c[0])), float(c[1]), float(c[2]), *map(float, c[3:4])) for c in candidates]
-    if hasattr(task, "members"):  # a family: the mean error over its members, the first member's θ
+    if not is_clip(task):  # a family: the mean error over its members, the first member's θ
         runs = [evaluate(cands, m, seed=seed, params=params, backend=backend, batched=batched, error=error)
                 for m in task.members]
         return np.mean([e for e, _ in runs], axis=0), runs[0][1]
-    if hasattr(task, "windows"):  # screening windows: pooled over their scored samples (snnctl.search.screen)
+    if task.windows:  # screening windows: pooled over their scored samples (snnctl.search.screen)
         return _evaluate_windows(cands, task, seed=seed, params=params, backend=backend, batched=batched,
                                  error=error)
     keys = _keys(cands, task, seed, params)
@@ -136,7 +137,7 @@ def evaluate_pruned(genomes: Sequence[Sequence[int]], task: Any, *, keep: int, b
     """
     from snnctl.sim.kernel import simulate_pruned
 
-    if hasattr(task, "members") or hasattr(task, "windows"):
+    if not is_clip(task) or task.windows:
         raise SearchError("evaluate_pruned takes one clip's task (not a family or screening windows)")
     keys = _keys([(tuple(map(int, g)), 1.0, 1.0) for g in genomes], task, seed, params)
     ref = np.asarray(task.reference, dtype=float)

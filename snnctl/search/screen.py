@@ -53,7 +53,11 @@ FINALISTS = 6
 
 @dataclass(frozen=True, eq=False)
 class WindowedTask:
-    """A :class:`~snnctl.search.DofTask` seen through windows; scoring attributes are the whole task's."""
+    """A :class:`~snnctl.search.DofTask` seen through windows; scoring attributes are the whole task's.
+
+    A view of one clip (:class:`~snnctl.search.task.Task`): its ``members`` are itself, its ``windows`` the
+    slices it is scored on.
+    """
 
     full: Any
     windows: tuple        # DofTasks: slices of the full task (burn-in included)
@@ -83,6 +87,16 @@ class WindowedTask:
     @property
     def dt(self) -> float:
         return float(self.full.dt)
+
+    @property
+    def members(self) -> tuple[WindowedTask]:
+        """One clip, seen through its windows: a family of one."""
+        return (self,)
+
+    def with_members(self, members: tuple[Any, ...]) -> Any:
+        """The one member given (a family of one is that member)."""
+        (member,) = members
+        return member
 
     @property
     def scored_samples(self) -> int:
@@ -121,9 +135,10 @@ def screen_task(task: Any, *, seconds: float = WINDOW_S, n: int | None = None,
     its end. The drive is sliced from the whole task's target, so every window sees exactly what the
     controller sees on the whole clip.
     """
-    if hasattr(task, "members"):
-        return replace(task, members=tuple(screen_task(m, seconds=seconds, n=n, burn_in=burn_in)
-                                           for m in task.members))
+    return task.with_members(tuple(_screen_clip(m, seconds=seconds, n=n, burn_in=burn_in) for m in task.members))
+
+
+def _screen_clip(task: Any, *, seconds: float, n: int | None, burn_in: float) -> Any:
     size = task.t.size
     duration = float(task.t[-1] - task.t[0])
     n = screen_plan(duration, seconds=seconds) if n is None else int(n)

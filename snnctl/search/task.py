@@ -9,6 +9,11 @@ the controller's drive on the grid (``drive``, ``lead``, ``ease``; see :mod:`snn
 the eased interpolant through the triggers read 30 ms ahead, its ease fitted on this reference (a family: on
 all its members) unless given, or Algorithm 1's staircase as printed (``"staircase"``).
 
+Every kind of task answers the same :class:`Task` interface, so the search never asks which kind it holds: a
+:class:`DofTask` is a family of one (its ``members`` are itself), a :class:`FamilyTask` fits one DOF over several
+motions, and screening windows (:class:`snnctl.search.screen.WindowedTask`) are a view of one clip, scored on its
+``windows`` instead of the whole clip.
+
 ``scale`` is the DOF's range (max - min of the reference, radians): a controller fitted on this task works
 in units of it (see ``docs/model.md``, "Range-normalised units"), and keeps it when it drives another motion.
 
@@ -25,12 +30,14 @@ True
 >>> paper = with_drive(task, "staircase", 0.0)
 >>> bool(paper.target[0] == task.triggers.values[1])
 True
+>>> task.members == (task,), task.windows, is_clip(task)
+(True, (), True)
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -42,11 +49,48 @@ from snnctl.motion.error import FLAT_RANGE
 from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_triggers
 from snnctl.sim import DEFAULT_PARAMS, Params
 
-__all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
+__all__ = ["Task", "is_clip", "DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
            "EASE_POLICIES", "check_ease_policy", "shared_ease", "directional_ease"]
 
 #: How :func:`snnctl.search.fit_character` chooses the eased drive's tangents, besides given numbers.
 EASE_POLICIES = ("own", "directional", "shared")
+
+
+class Task(Protocol):
+    """What the search asks of a task of any kind: :class:`DofTask`, :class:`FamilyTask` or a screening view.
+
+    ``members`` are the clips it fits at once (a family's members; one clip is a family of one, ``(self,)``),
+    ``windows`` the parts of a clip it is scored on (``()``: the whole clip; a family's are its members' own),
+    and ``with_members`` the same task made of other members (one clip: the one member given). The search
+    reads the clip's attributes (``t``, ``reference``, ``triggers``, ``target``, ``dt``, the drive) from a task
+    of any kind; a family's are its first member's.
+    """
+
+    @property
+    def dof(self) -> str: ...
+
+    @property
+    def scale(self) -> float: ...
+
+    @property
+    def members(self) -> tuple[Any, ...]: ...
+
+    @property
+    def windows(self) -> tuple[Any, ...]: ...
+
+    def with_members(self, members: tuple[Any, ...]) -> Any: ...
+
+
+def is_clip(task: Task) -> bool:
+    """Whether ``task`` is one clip (a family of one: its only member is itself) rather than a family.
+
+    >>> from snnctl.motion import load_bundled
+    >>> walk = load_bundled("walk")
+    >>> is_clip(make_task(walk, "RightKnee.z")), is_clip(make_family_task([walk], "RightKnee.z"))
+    (True, False)
+    """
+    members = task.members
+    return len(members) == 1 and members[0] is task
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,6 +113,21 @@ class DofTask:
     def range(self) -> float:
         """max - min of the reference (radians)."""
         return float(np.ptp(self.reference))
+
+    @property
+    def members(self) -> tuple[DofTask]:
+        """A single clip is a family of one."""
+        return (self,)
+
+    @property
+    def windows(self) -> tuple[()]:
+        """Scored on the whole clip: no windows."""
+        return ()
+
+    def with_members(self, members: tuple[Any, ...]) -> Any:
+        """The one member given (a family of one is that member)."""
+        (member,) = members
+        return member
 
 
 def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAULT_PARAMS,
@@ -113,11 +172,6 @@ def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAU
                    scale=scale, trigger_mode=trigger_mode, drive=drive, lead=lead, ease=ease)
 
 
-def _members(task: Any) -> tuple:
-    """A family's members, or the task itself."""
-    return tuple(task.members) if hasattr(task, "members") else (task,)
-
-
 def _fit_ease_of(tasks: Any, *, directional: bool = False) -> tuple[float, ...]:
     return fit_ease([(m.triggers, m.t, m.reference) for m in tasks], directional=directional)
 
@@ -146,7 +200,7 @@ def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
 def directional_ease(task: Any) -> tuple[float, ...]:
     """A task's ease with a pair of tangents per direction (rising segments, falling ones), fitted on its motion
     (a family's pooled over its members): :func:`snnctl.motion.drive.fit_ease` with ``directional=True``."""
-    return _fit_ease_of(_members(task), directional=True)
+    return _fit_ease_of(task.members, directional=True)
 
 
 def shared_ease(tasks: Any) -> tuple[float, ...]:
@@ -164,7 +218,7 @@ def shared_ease(tasks: Any) -> tuple[float, ...]:
     """
     tracks = []
     for task in tasks:
-        for m in _members(task):
+        for m in task.members:
             r = float(np.ptp(m.reference)) or 1.0
             tracks.append((Triggers(m.triggers.times, np.asarray(m.triggers.values) / r, m.triggers.indices),
                            m.t, np.asarray(m.reference) / r))
@@ -180,11 +234,12 @@ def with_drive(task: Any, drive: str, lead: float, ease: Any = None) -> Any:
     drive, lead = check_drive(drive, lead)
     ease = None if drive == "ease" and ease is None else check_ease(drive, ease)
     if drive == "ease" and ease is None:  # keep the one ease all members share (only "ease" tasks have one)
-        tasks = _members(task)
-        own = {m.ease for m in tasks}
-        ease = own.pop() if len(own) == 1 and None not in own else _fit_ease_of(tasks)
-    if hasattr(task, "members"):
-        return replace(task, members=tuple(with_drive(m, drive, lead, ease) for m in task.members))
+        own = {m.ease for m in task.members}
+        ease = own.pop() if len(own) == 1 and None not in own else _fit_ease_of(task.members)
+    return task.with_members(tuple(_clip_with_drive(m, drive, lead, ease) for m in task.members))
+
+
+def _clip_with_drive(task: DofTask, drive: str, lead: float, ease: Any) -> DofTask:
     if task.drive == drive and task.lead == lead and task.ease == ease:
         return task
     return replace(task, drive=drive, lead=lead, ease=ease,
@@ -282,6 +337,15 @@ class FamilyTask:
     def range(self) -> float:
         """The first member's range (radians)."""
         return self.members[0].range
+
+    @property
+    def windows(self) -> tuple[()]:
+        """A family is scored on its members, each on its own windows (``member.windows``)."""
+        return ()
+
+    def with_members(self, members: tuple[Any, ...]) -> FamilyTask:
+        """The family of the same DOF and scale made of ``members``."""
+        return replace(self, members=tuple(members))
 
 
 def make_family_task(motions: Any, dof: str, *, params: Params = DEFAULT_PARAMS,

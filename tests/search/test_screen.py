@@ -66,7 +66,7 @@ def test_windows_rank_only_the_genomes_tuning_and_the_lead_see_the_whole_clip(lo
     real = astar.evaluate
 
     def spy(cands, task, **kw):
-        seen.append((len(cands[0]) > 3 or cands[0][1:3] != (1.0, 1.0), hasattr(task, "windows")))
+        seen.append((len(cands[0]) > 3 or cands[0][1:3] != (1.0, 1.0), bool(task.windows)))
         return real(cands, task, **kw)
 
     monkeypatch.setattr(astar, "evaluate", spy)
