@@ -88,6 +88,7 @@ def _fitted(args):
 def _run(args):
     from snnctl.errors import ParameterError
     from snnctl.lang import parse_word
+    from snnctl.motion.metrics import err_mean
     from snnctl.network import word_to_graph
     from snnctl.sim import DEFAULT_PARAMS, simulate
     from snnctl.sim.inputs import input_from_spec, read_angle_csv
@@ -130,12 +131,11 @@ def _run(args):
         _check_angles(theta_d, theta0)
     res = simulate(graph, theta_d, params=params, backend=args.backend, theta0=theta0)
     theta = res.theta[0]
-    rng = float(np.ptp(theta_d)) or 1.0
     summary = {
         "word": graph.graph.get("word"), "genome": graph.graph.get("genome"), "backend": args.backend,
         "input": spec if own is None else "the controller's own keys", "seed": seed, "dt": dt,
         "n_steps": int(len(theta)),
-        "err": float(np.mean(np.abs(theta - theta_d)) / rng),
+        "err": err_mean(theta_d, theta, flat_tolerance=1.0),  # a constant θd: the error in radians
         "theta_final": float(theta[-1]), "theta_d_final": float(theta_d[-1]),
         "spike_counts": {k: int(len(v)) for k, v in (res.spikes or [{}])[0].items()},
     }

@@ -52,8 +52,8 @@ from snnctl.errors import SearchError
 from snnctl.lang import format_word, genome_to_word, validate_genome
 from snnctl.lang.genome import POOL_SIZES
 from snnctl.motion.drive import MAX_LEAD
+from snnctl.motion.metrics import lag_seconds
 from snnctl.search.evaluate import evaluate, evaluate_pruned
-from snnctl.search.reconstruct import lag_seconds
 from snnctl.search.screen import FINALISTS, screen_plan, screen_task
 from snnctl.search.settings import NEIGHBOURHOODS, SEARCH_PRESETS, SEARCHES, Execution, SearchSettings
 from snnctl.search.task import is_clip, with_drive

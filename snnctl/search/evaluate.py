@@ -24,7 +24,7 @@ import numpy as np
 
 from snnctl.errors import SearchError
 from snnctl.motion.drive import drive_signal
-from snnctl.motion.error import SEARCH_ERROR
+from snnctl.motion.metrics import SEARCH_ERROR
 from snnctl.network import genome_graph, word_to_graph
 from snnctl.search.task import is_clip
 from snnctl.sim import DEFAULT_PARAMS, Params, simulate
