@@ -54,8 +54,8 @@ _STUBS = ("BackendError", "DEFAULT_PARAMS", "Batch", "compile_batch")
 
 
 def backend_source() -> str:
-    """The source of :mod:`snnctl.sim.brian2_backend` without its docstring, its imports from snnctl and its
-    ``if TYPE_CHECKING:`` block.
+    """The source of :mod:`snnctl.sim.brian2_backend` without its docstrings (their examples use snnctl, which
+    the script stands without), its imports from snnctl and its ``if TYPE_CHECKING:`` block.
 
     Examples
     --------
@@ -85,6 +85,12 @@ def backend_source() -> str:
         elif isinstance(node, ast.Import) and any(a.name.split(".")[0] == "snnctl" for a in node.names):
             raise ExportError("snnctl.sim.brian2_backend imports snnctl at module level, which the standalone "
                               "script cannot: extend snnctl.export.brian2_script")
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and len(node.body) > 1:
+            first = node.body[0]
+            value = first.value if isinstance(first, ast.Expr) else None
+            if isinstance(value, ast.Constant) and isinstance(value.value, str):
+                drop.update(range(first.lineno, (first.end_lineno or first.lineno) + 1))
     lines = src.splitlines()
     return "\n".join(line for i, line in enumerate(lines, 1) if i not in drop).strip() + "\n"
 
