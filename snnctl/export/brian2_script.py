@@ -85,9 +85,9 @@ def backend_source() -> str:
         elif isinstance(node, ast.Import) and any(a.name.split(".")[0] == "snnctl" for a in node.names):
             raise ExportError("snnctl.sim.brian2_backend imports snnctl at module level, which the standalone "
                               "script cannot: extend snnctl.export.brian2_script")
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and len(node.body) > 1:
-            first = node.body[0]
+    for defn in ast.walk(tree):
+        if isinstance(defn, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and len(defn.body) > 1:
+            first = defn.body[0]
             value = first.value if isinstance(first, ast.Expr) else None
             if isinstance(value, ast.Constant) and isinstance(value.value, str):
                 drop.update(range(first.lineno, (first.end_lineno or first.lineno) + 1))
