@@ -159,6 +159,7 @@ def create_app(motion: Any = None, controllers: str | Path | None = None, engine
         if warm_up:
             state.warm.clear()
             state.warm_note = "warming up"
+            state.warm_state = "warming"
             warming = asyncio.get_running_loop().run_in_executor(state.pool(), state.warm_up)
         yield
         state.shutdown()  # running retrains stop at their next poll

@@ -16,11 +16,12 @@ Functions
 ---------
 fit(motion, dof, trigger_times, trigger_values, settings, *, params, seed, should_stop) -> Outcome
 simulate(motion, dof, word, trigger_times, trigger_values, settings, *, params, spec) -> Outcome
+simulate_keys(motion, edits, settings, *, params) -> dict[str, Outcome]
 save_session(path, motion, entries, *, params)
 session_text(motion, entries, *, params) -> str
 load_session(path, motion) -> LoadedSession
 read_session(doc, motion, *, source) -> LoadedSession
-warm_up(motion, params) -> int
+warm_up(motion, params, settings) -> int
 
 A session is written only after it was read back through the controller-file reader
 (:func:`snnctl.search.controllers.controllers_from_data`): the studio never writes a file that ``snnctl``
@@ -29,9 +30,10 @@ cannot load.
 
 from __future__ import annotations
 
+import functools
 import json
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
@@ -43,6 +45,7 @@ from snnctl.errors import ControllerFileError, SnnctlError
 from snnctl.search.controllers import controllers_from_data, controllers_to_data
 from snnctl.search.settings import SearchSettings
 from snnctl.sim import Params
+from snnctl.sim import simulate as run_batch
 from snnctl.spec import SPEC_FIELDS, ControllerSpec, SpecView
 from snnctl.studio import _motion
 
@@ -53,8 +56,8 @@ if TYPE_CHECKING:
     from snnctl.lang import Word
     from snnctl.motion import Motion
 
-__all__ = ["Outcome", "LoadedSession", "fit", "simulate", "save_session", "session_text", "load_session",
-           "read_session", "warm_up", "drive_of", "PLOT_POINTS"]
+__all__ = ["Outcome", "LoadedSession", "fit", "simulate", "simulate_keys", "save_session", "session_text",
+           "load_session", "read_session", "warm_up", "drive_of", "PLOT_POINTS"]
 
 PLOT_POINTS = 600
 """At most this many samples of the controller grid are sent for the plot."""
@@ -111,14 +114,14 @@ def _task(motion, dof, times, values, params, drive, ease=None):
                             ease=ease if drive[0] == "ease" else None)
 
 
-def _outcome(motion, task, theta_grid, spec, *, error, n_evaluated, started, stopped=""):
+def _outcome(motion, task, theta_grid, spec, *, error, n_evaluated, started, stopped="", measured=True):
     t = np.asarray(task.t, dtype=float)
     theta_grid = np.asarray(theta_grid, dtype=float)
     frame_t = _motion.clip_time(motion)
     theta = np.interp(frame_t, t, theta_grid)
     step = max(1, int(np.ceil(t.size / PLOT_POINTS)))
     idx = np.unique(np.r_[np.arange(0, t.size, step), t.size - 1])
-    measures = dof_panel_measures(motion, task, theta_grid)
+    measures = dof_panel_measures(motion, task, theta_grid) if measured else None
     return Outcome(spec=spec, error=None if error is None else float(error), theta=theta, plot_t=t[idx],
                    plot_theta=theta_grid[idx], n_evaluated=int(n_evaluated), seconds=time.perf_counter() - started,
                    stopped=stopped, measures=measures)
@@ -184,16 +187,78 @@ def simulate(motion: Motion, dof: str, word: Word, trigger_times: ArrayLike, tri
     task = _task(motion, dof, trigger_times, trigger_values, params, (settings.drive, lead), ease)
     seed, gain, speed = (0, 1.0, 1.0) if spec is None else (spec.seed, spec.gain, spec.speed)
     scale = spec.scale if spec is not None else (task.scale if settings.units == "range" else 1.0)
-    theta = search.simulate_controller(word, task.target, theta0=float(task.reference[0]), seed=seed, params=params,
-                                       gain=gain, speed=speed, scale=scale)
+    from snnctl.sim.reference import assemble
+
+    # through the compiled-controller cache a key move reads: the controller is compiled once, here
+    key = (format_word(word), int(seed), float(gain), float(speed), float(scale), params)
+    theta = run_batch(assemble([_template(*key)], params), task.target, theta0=float(task.reference[0]), params=params,
+                      spikes=False).theta[0]
     try:
         genome = word_to_genome(word)
     except NotRepresentableError:
         genome = None
     error = float(SEARCH_ERROR(task.reference, np.asarray(theta)))
-    made = ControllerSpec(word=format_word(word), genome=genome, gain=gain, speed=speed, scale=scale, seed=seed,
+    made = ControllerSpec(word=key[0], genome=genome, gain=gain, speed=speed, scale=scale, seed=seed,
                           drive=task.drive, lead=task.lead, ease=task.ease)
     return _outcome(motion, task, theta, made, error=error, n_evaluated=1, started=started)
+
+
+@functools.lru_cache(maxsize=1024)
+def _template(word: str, seed: int, gain: float, speed: float, scale: float, params: Params) -> Any:
+    """A controller's compiled template, cached on its values: a key move never re-parses or rebuilds a word."""
+    from snnctl.lang import parse_word
+    from snnctl.network import word_to_graph
+    from snnctl.sim.reference import graph_template
+
+    graph = word_to_graph(parse_word(word), seed=seed, gain=gain, speed=speed, scale=scale)
+    return graph_template(graph, params)
+
+
+@functools.lru_cache(maxsize=16)
+def _batch(keys: tuple) -> Any:
+    """The assembled batch of the controllers ``keys`` (each the arguments of :func:`_template`), cached: the
+    next move of a key of the same controllers reuses it."""
+    from snnctl.sim.reference import assemble
+
+    return assemble([_template(*k) for k in keys], keys[0][-1])
+
+
+def simulate_keys(motion: Motion, edits: Mapping[str, tuple[ControllerSpec, ArrayLike, ArrayLike]],
+                  settings: SearchSettings, *, params: Params) -> dict[str, Outcome]:
+    """Regenerate the in-betweens of DOFs whose keys moved: each DOF's controller driven through its keys.
+
+    ``edits`` maps a DOF to ``(spec, trigger_times, trigger_values)`` (its fitted controller, its keys on the
+    clip clock). Nothing is refitted: every DOF's controller is simulated on its new drive, all of them in one
+    batched run of the simulator, with compiled controllers cached on their values. The outcomes carry the
+    reconstruction and its ERR but no panel measures (``measures`` is None).
+
+    >>> from snnctl.motion import load_bundled
+    >>> from snnctl.sim import DEFAULT_PARAMS
+    >>> walk = load_bundled("walk")
+    >>> st = search.SEARCH_PRESETS["paper"]
+    >>> word = "net theta_d -> theta { bus + { ff eN => syn MN[20] } bus - { ff eN => syn MN[20] } }"
+    >>> spec = ControllerSpec(word=word)
+    >>> out = simulate_keys(walk, {"RightKnee.z": (spec, [0.0, 0.6, walk.duration], [0.2, 1.0, 0.2])}, st,
+    ...                     params=DEFAULT_PARAMS)
+    >>> out["RightKnee.z"].theta.shape == (walk.n_frames,), out["RightKnee.z"].measures
+    (True, None)
+    """
+    started = time.perf_counter()
+    if not edits:
+        return {}
+    from snnctl.motion.error import SEARCH_ERROR
+
+    tasks, keys = [], []
+    for dof, (spec, times, values) in edits.items():
+        ease = spec.ease if settings.drive == "ease" else None
+        tasks.append(_task(motion, dof, times, values, params, (settings.drive, spec.lead), ease))
+        keys.append((spec.word, int(spec.seed), float(spec.gain), float(spec.speed), float(spec.scale), params))
+    target = np.vstack([task.target for task in tasks])
+    theta0 = np.array([float(task.reference[0]) for task in tasks])
+    theta = run_batch(_batch(tuple(keys)), target, theta0=theta0, params=params, spikes=False).theta
+    return {task.dof: _outcome(motion, task, th, spec, error=float(SEARCH_ERROR(task.reference, th)), n_evaluated=1,
+                               started=started, measured=False)
+            for task, th, (spec, _, _) in zip(tasks, theta, edits.values())}
 
 
 def _controller_set(motion: Motion, entries: Sequence[dict[str, Any]], *, params: Params, search_name: str,
@@ -295,20 +360,31 @@ def _loaded(cs: search.ControllerSet, motion: Motion, source: str) -> LoadedSess
                          ease_choice=cs.search.get("ease"))
 
 
-def warm_up(motion: Motion, params: Params) -> int:
-    """Compile the simulator and run one whole search, so the first retrain meets its time budget.
+def warm_up(motion: Motion, params: Params, settings: SearchSettings | None = None) -> int:
+    """Warm the engine up for ``motion``: the first retrain and key move after it cost what later ones do.
 
-    The search (Algorithm 2, up to 270 controllers) runs on the first 2 s of the first moving DOF; it
-    compiles the kernel and builds the graphs the search visits. Returns the number of controllers
-    evaluated (0 for a motion where nothing moves).
+    Loads (or compiles, once per machine) the simulator, then runs the studio's own paths once, as a retrain
+    and a key move run them, on the first 2 s of the first moving DOF: one whole search with ``settings``
+    (the session's; default the refine preset) through :func:`fit`, its panel measures, and
+    :func:`simulate_keys` of the result. That imports and compiles what they need and fills the caches of the
+    compiled candidates the search visits first, which every DOF's search shares. Returns the number of
+    controllers evaluated (0 for a motion where nothing moves).
     """
-    for dof in motion.dof_names:
-        values = np.asarray(motion.dof(dof), dtype=float)
-        if np.ptp(values) > 1e-3:
-            break
-    else:
-        return 0
+    from snnctl.motion.clean import still_dofs
+    from snnctl.search.character import warm_simulator
+
+    warm_simulator()
     n = max(2, min(motion.n_frames, int(round(2.0 * motion.fps)) + 1))
-    task = search.task_from_track(dof, np.asarray(motion.times[:n], dtype=float), values[:n], params=params)
-    res = search.fit_dof(task, search.SEARCH_PRESETS["refine"].replace(limit=270, eps=1e-6), seed=0, params=params)
-    return int(res.n_evaluated)
+    clip = motion if n == motion.n_frames else motion.take_frames(slice(0, n))
+    still = still_dofs(clip)
+    dof = next((d for d in clip.dof_names if d not in still), None)
+    if dof is None:
+        return 0
+    settings = (settings if settings is not None else SearchSettings.preset("refine")).replace(limit=270)
+    times, values = _motion.find_triggers(clip, dof)
+    try:
+        out = fit(clip, dof, times, values, settings, params=params, seed=0, should_stop=lambda: False)
+    except SnnctlError:  # e.g. a slice where this DOF barely moves: the simulator is loaded all the same
+        return 0
+    simulate_keys(clip, {dof: (out.spec, times, values)}, settings, params=params)
+    return int(out.n_evaluated)

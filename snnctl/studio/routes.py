@@ -25,6 +25,8 @@ from snnctl.studio.models import (
     FitAllRequest,
     HealthModel,
     JointModel,
+    KeysRequest,
+    KeysResult,
     MotionModel,
     RetrainRequest,
     RevisionModel,
@@ -98,7 +100,8 @@ def api_router() -> APIRouter:
     @r.get("/health", response_model=HealthModel)
     def health(st: State) -> HealthModel:
         engine = getattr(st.engine, "__name__", type(st.engine).__name__)
-        return HealthModel(ok=True, motion=st.motion.name, engine=engine, warm=st.warm.is_set(), warm_note=st.warm_note)
+        return HealthModel(ok=True, motion=st.motion.name, engine=engine, warm=st.warm.is_set(),
+                           warm_state=st.warm_state, warm_note=st.warm_note)
 
     @r.get("/motion", response_model=MotionModel)
     def get_motion(st: State) -> MotionModel:
@@ -123,9 +126,16 @@ def api_router() -> APIRouter:
     def get_dof(dof: DofName, st: State) -> DofDetail:
         return st.detail(st.check_dof(dof))
 
-    @r.put("/dofs/{dof}/triggers", response_model=DofDetail, responses=_ERRS)
+    @r.put("/dofs/{dof}/triggers", response_model=DofDetail, responses={**_ERRS, **_BUSY})
     def put_triggers(dof: DofName, req: TriggersRequest, st: State) -> DofDetail:
         return st.set_triggers(dof, req.times, req.values)
+
+    @r.put("/keys", response_model=KeysResult, responses={**_ERRS, **_BUSY})
+    def put_keys(req: KeysRequest, st: State) -> KeysResult:
+        """New keys for several DOFs at once (one undo step); every fitted one's in-betweens are regenerated."""
+        show = None if req.show is None else st.check_dof(req.show)
+        summary = st.set_keys({dof: (k.times, k.values) for dof, k in req.dofs.items()})
+        return KeysResult(state=summary, dof=None if show is None else st.detail(show))
 
     @r.put("/dofs/{dof}/word", response_model=DofDetail,
            responses={**_ERRS, **_BUSY, 422: {"model": WordErrorModel}})

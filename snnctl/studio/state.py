@@ -95,7 +95,7 @@ class DofState:
     plot_t: np.ndarray | None = None
     plot_theta: np.ndarray | None = None
     n_evaluated: int = 0
-    stale: bool = False                   # triggers edited since the reconstruction was made
+    stale: bool = False                   # keys edited since the controller was fitted (theta follows them)
     seconds: float | None = None
     stopped: str = ""
     measures: dict | None = None          # ERR and realism of the SNN and the baselines (the DOF panel)
@@ -258,6 +258,7 @@ class StudioState:
         self.warm = threading.Event()  # cleared while a warm-up runs (see the app's lifespan)
         self.warm.set()
         self.warm_note = "no warm-up ran"
+        self.warm_state = "ready"  # "warming" while the start-up warm-up runs, "failed" if it raised
         self.fit_all_job = FitAllModel(running=False, done=0, total=0, current=None, fitted=[], skipped={},
                                        stopped="")
         self._fit_all_cancel = threading.Event()
@@ -317,15 +318,23 @@ class StudioState:
 
     def commit(self, dof: str, new: DofState, *, generation: int | None = None, undoable: bool = True) -> None:
         """Apply ``new`` to ``dof`` unless a newer edit started since ``generation``."""
+        self.commit_many({dof: new}, generations=None if generation is None else {dof: generation},
+                         undoable=undoable)
+
+    def commit_many(self, new: Mapping[str, DofState], *, generations: Mapping[str, int] | None = None,
+                    undoable: bool = True) -> None:
+        """Apply ``new`` (DOF → state) as one edit, one undo step, unless a newer edit of one of them started
+        since its entry of ``generations`` (:class:`Superseded`, nothing applied)."""
         with self.lock:
-            if generation is not None and self.generation[dof] != generation:
-                raise Superseded(dof)
-            if generation is None:
-                self.generation[dof] += 1
+            if generations is not None and any(self.generation[d] != g for d, g in generations.items()):
+                raise Superseded(", ".join(new))
+            if generations is None:
+                for dof in new:
+                    self.generation[dof] += 1
             if undoable:
-                self.undo_stack.append((dof, self.dofs[dof]))
+                self.undo_stack.append(tuple((dof, self.dofs[dof]) for dof in new))
                 del self.undo_stack[:-UNDO_DEPTH]
-            self.dofs[dof] = new
+            self.dofs.update(new)
             self.revision += 1
 
     def pool(self) -> ThreadPoolExecutor:
@@ -349,10 +358,12 @@ class StudioState:
         """Compile the simulator and run a first short search (the first retrain then meets its budget)."""
         try:
             started = time.perf_counter()
-            n = self.engine.warm_up(self.motion, self.params)
+            n = self.engine.warm_up(self.motion, self.params, self.settings())
             self.warm_note = f"warmed up in {time.perf_counter() - started:.1f} s ({n} controllers)"
+            self.warm_state = "ready"
         except Exception as exc:  # the retrain will raise the same error; say it loudly now too
             self.warm_note = f"warm-up failed: {type(exc).__name__}: {exc}"
+            self.warm_state = "failed"
             print(f"snnctl studio: {self.warm_note}", file=sys.stderr, flush=True)
             raise
         finally:
@@ -406,7 +417,8 @@ class StudioState:
         angles, fitted = self.reconstruction()
         with self.lock:
             dofs = [DofSummary(dof=d, has_controller=s.word is not None, error=s.error,
-                               n_triggers=len(s.trigger_times), generation=self.generation[d], stale=s.stale)
+                               n_triggers=len(s.trigger_times), trigger_times=list(s.trigger_times),
+                               trigger_values=list(s.trigger_values), generation=self.generation[d], stale=s.stale)
                     for d, s in self.dofs.items()]
             return StateModel(revision=self.revision, dofs=dofs, fitted=fitted, angles=angles.tolist(),
                               can_undo=bool(self.undo_stack),
@@ -450,12 +462,53 @@ class StudioState:
         return tuple(map(float, t)), tuple(map(float, v))
 
     def set_triggers(self, dof: str, times: list, values: list | None) -> DofDetail:
+        """New keys (trigger points) for ``dof``; a fitted DOF's in-betweens are regenerated at once."""
         self.check_dof(dof)
-        times_, values_ = self.check_triggers(times, values, dof)
-        with self.lock:
-            old = self.dofs[dof]
-            self.commit(dof, replace(old, trigger_times=times_, trigger_values=values_, stale=old.word is not None))
+        self.move_keys({dof: self.check_triggers(times, values, dof)})
         return self.detail(dof)
+
+    def set_keys(self, edits: Mapping[str, tuple[Any, Any]]) -> StateModel:
+        """New keys for several DOFs at once (e.g. a pose key moved for the whole character): one undo step,
+        every fitted DOF's in-betweens regenerated in one batched simulation. Checked whole before any applies."""
+        for dof in edits:
+            self.check_dof(dof)
+        self.move_keys({dof: self.check_triggers(t, v, dof) for dof, (t, v) in edits.items()})
+        return self.summary()
+
+    def move_keys(self, edits: Mapping[str, tuple[tuple, tuple]]) -> None:
+        """Apply checked keys: DOF → ``(times, values)``.
+
+        Moving a key does not refit: each fitted DOF's controller is driven through its new keys
+        (``engine.simulate_keys``, one batched run for all of them) and its reconstruction replaced; the DOF
+        is then *stale* (keys edited since the fit: Retrain refits it on them). A DOF without a controller
+        just takes the keys. Running retrains of these DOFs are superseded; an edit that lands while the
+        simulation runs supersedes this one (:class:`StudioConflict`, nothing applied).
+        """
+        with self.lock:
+            gens = {dof: self.bump(dof) for dof in edits}
+            olds = {dof: self.dofs[dof] for dof in edits}
+        fitted = {dof: (olds[dof].spec, times, values) for dof, (times, values) in edits.items()
+                  if olds[dof].spec is not None}
+        outs: dict = {}
+        if fitted:
+            self._sim_slot()
+            try:
+                outs = self.engine.simulate_keys(self.motion, fitted, self.settings(), params=self.params)
+            finally:
+                self.sim_slots.release()
+        new = {}
+        for dof, (times, values) in edits.items():
+            st = replace(olds[dof], trigger_times=times, trigger_values=values)
+            if dof in outs:
+                o = outs[dof]
+                st = replace(st, error=o.error, theta=np.asarray(o.theta), plot_t=np.asarray(o.plot_t),
+                             plot_theta=np.asarray(o.plot_theta), seconds=o.seconds, measures=None, stale=True)
+            new[dof] = st
+        try:
+            self.commit_many(new, generations=gens)
+        except Superseded:
+            raise StudioConflict(f"the key edit of {', '.join(edits)} was superseded by a newer edit; "
+                                 "result discarded") from None
 
     def _parse(self, text: str, source: str) -> Any:
         from snnctl.lang import parse_word
@@ -525,11 +578,13 @@ class StudioState:
         with self.lock:
             if not self.undo_stack:
                 raise StudioConflict("nothing to undo")
-            dof, old = self.undo_stack.pop()
-            self.generation[dof] += 1
-            self.dofs[dof] = old
+            step = self.undo_stack.pop()
+            for dof, old in step:
+                self.generation[dof] += 1
+                self.dofs[dof] = old
             self.revision += 1
-            return UndoResult(dof=dof, revision=self.revision, can_undo=bool(self.undo_stack))
+            return UndoResult(dof=step[0][0], dofs=[d for d, _ in step], revision=self.revision,
+                              can_undo=bool(self.undo_stack))
 
     # --- fit every DOF -----------------------------------------------------------------------------
     def start_fit_all(self, *, seed: int = 0) -> FitAllModel:

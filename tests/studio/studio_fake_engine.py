@@ -35,7 +35,7 @@ running = threading.Event()  # set while a fit runs
 warm_delay = 0.0        # seconds the warm-up takes (tests raise it)
 
 
-def warm_up(motion, params):
+def warm_up(motion, params, settings=None):
     global warm_ups
     time.sleep(warm_delay)
     warm_ups += 1
@@ -121,6 +121,18 @@ def simulate(motion, dof, word, trigger_times, trigger_values, settings, *, para
     t, theta, err = _run(motion, dof, pool, trigger_times, trigger_values, params.dt)
     return _outcome(motion, t, theta, _spec(settings, format_word(word), genome, 0 if spec is None else spec.seed,
                                             spec), err, 1, t0)
+
+
+def simulate_keys(motion, edits, settings, *, params):
+    """Each DOF's controller through its new keys (one call for all, as the real engine batches them)."""
+    t0 = time.perf_counter()
+    out = {}
+    for dof, (spec, times, values) in edits.items():
+        pool = max(1, int(spec.genome[5])) if spec.genome else 1
+        t, theta, err = _run(motion, dof, pool, times, values, params.dt)
+        out[dof] = Outcome(spec=spec, error=err, theta=np.interp(_motion.clip_time(motion), t, theta),
+                           plot_t=t[::5], plot_theta=theta[::5], n_evaluated=1, seconds=time.perf_counter() - t0)
+    return out
 
 
 def session_text(motion, entries, *, params, search_name="refine", drive=None, lead=None, ease_choice=None):

@@ -5,7 +5,8 @@ import inspect
 import studio_fake_engine
 from snnctl.studio import engine
 
-FUNCTIONS = ("fit", "simulate", "save_session", "session_text", "load_session", "read_session", "warm_up")
+FUNCTIONS = ("fit", "simulate", "simulate_keys", "save_session", "session_text", "load_session", "read_session",
+             "warm_up")
 
 
 def test_the_fake_engine_has_the_real_engines_signatures():

@@ -299,7 +299,7 @@ function showDetail(d, { keepWord = false } = {}) {
   plot.setData(d);
   const err = d.error === null ? '—' : d.error.toFixed(3);
   $('dof-info').textContent = `${d.trigger_times.length} triggers · ERR ${err}` +
-    (d.genome ? ` · genome [${d.genome.join(',')}]` : '') + (d.stale ? ' · triggers edited: retrain' : '') +
+    (d.genome ? ` · genome [${d.genome.join(',')}]` : '') + (d.stale ? ' · keys edited since the fit: Retrain refits' : '') +
     (d.seconds != null ? ` · ${(d.seconds * 1000).toFixed(0)} ms` : '');
   showMeasures(d.measures);
   if (!keepWord) { $('word').value = d.word || ''; setWordError(null); }
@@ -328,12 +328,53 @@ async function refreshState() {
   markTree();
 }
 
-async function putTriggers(times, values) {
-  const dof = S.dof;
+// The keys of every DOF that has one at time `move.from` (not its first or last), moved to `move.to` where that
+// keeps them in order: a pose key retimed for the whole character. The edited DOF takes its keys as dragged.
+function poseMove(dof, times, values, move) {
+  const edits = { [dof]: { times, values } };
+  for (const s of S.state.dofs) {
+    if (s.dof === dof) continue;
+    const ts = s.trigger_times, k = ts.findIndex(t => Math.abs(t - move.from) < 1e-6);
+    if (k <= 0 || k >= ts.length - 1 || !(ts[k - 1] < move.to && move.to < ts[k + 1])) continue;
+    edits[s.dof] = { times: ts.map((t, i) => (i === k ? move.to : t)), values: s.trigger_values };
+  }
+  return edits;
+}
+
+const nextPaint = () => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
+
+// A key edit: the server re-simulates each fitted DOF's controller through its new keys (no refit) and the
+// new curve and the character's new in-betweens are drawn as soon as the answer arrives. S.lastKeyMove keeps
+// how long that took, from the edit to the frame that shows it (performance.now()).
+async function putTriggers(times, values, move) {
+  const dof = S.dof, t0 = performance.now();
+  const edits = move && move.from !== move.to && $('keys-all').checked ? poseMove(dof, times, values, move) : null;
   try {
-    const d = await api('PUT', `/api/dofs/${encodeURIComponent(dof)}/triggers`, { times, values });
-    showDetail(d, { keepWord: true }); await refreshState(); status(`${dof}: ${times.length} triggers`);
-  } catch (e) { status(e.message, true); if (S.dof === dof) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(dof)}`)); }
+    let d, n = 1;
+    if (edits && Object.keys(edits).length > 1) {
+      const r = await api('PUT', '/api/keys', { dofs: edits, show: dof });
+      n = Object.keys(edits).length;
+      S.state = r.state; S.revision = r.state.revision; d = r.dof;
+    } else {
+      d = await api('PUT', `/api/dofs/${encodeURIComponent(dof)}/triggers`, { times, values });
+      if (d.theta) {  // character B follows the new reconstruction of this DOF at once
+        const col = S.motion.dof_names.indexOf(dof);
+        S.state.angles.forEach((row, f) => { row[col] = d.theta[f]; });
+      }
+      S.revision = d.revision;
+    }
+    const answered = performance.now();
+    showDetail(d, { keepWord: true }); pose();
+    await nextPaint();
+    S.lastKeyMove = { dof, n_dofs: n, revision: d.revision, ms: performance.now() - t0, answer_ms: answered - t0,
+                      server_ms: d.seconds === null ? null : d.seconds * 1000, regenerated: d.theta !== null };
+    status(`${dof}: ${times.length} keys` + (n > 1 ? `, moved in ${n} DOFs` : '') +
+      (d.theta ? ` · in-betweens regenerated in ${S.lastKeyMove.ms.toFixed(0)} ms` : ''));
+    await refreshState();
+  } catch (e) {
+    status(e.message, e.status !== 409);
+    if (S.dof === dof) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(dof)}`));
+  }
 }
 
 async function retrain() {
@@ -421,11 +462,19 @@ $('load').onchange = async ev => {
   ev.target.value = '';
 };
 
+// The engine warms up in the background at start (the simulator compiled or loaded, one search run): the
+// header says so until the health check reports it ready.
+function showWarm(h) {
+  const note = $('engine-note');
+  note.dataset.state = h.warm_state;
+  note.textContent = h.warm_state === 'warming' ? 'warming up the engine…' :
+    h.warm_state === 'failed' ? h.warm_note : `engine ready (${h.warm_note})`;
+  note.classList.toggle('bad', h.warm_state === 'failed');
+}
 async function waitWarm() {
-  $('engine-note').textContent = 'compiling the simulator (once)…';
   for (;;) {
-    await new Promise(r => setTimeout(r, 500));
-    try { const h = await api('GET', '/api/health'); if (h.warm) { $('engine-note').textContent = ''; return; } }
+    await new Promise(r => setTimeout(r, 300));
+    try { const h = await api('GET', '/api/health'); showWarm(h); if (h.warm) return; }
     catch (e) { return; }
   }
 }
@@ -477,6 +526,7 @@ setInterval(async () => {
     const [health, motion] = await Promise.all([api('GET', '/api/health'), api('GET', '/api/motion')]);
     S.motion = motion;
     $('motion-name').textContent = `${motion.name} · ${motion.times.length} frames · ${motion.duration.toFixed(2)} s`;
+    showWarm(health);
     if (!health.warm) waitWarm();
     await refreshState();
     if (S.state.started_from) status(`started from ${S.state.started_from.split(/[\/\\]/).pop()}: ${S.state.fitted.length} DOFs reconstructed`);

@@ -1,7 +1,8 @@
 // Panel D's plot (Fig. 11): reference angle, trigger points, the controller's drive (target) and reconstruction of
 // one DOF, drawn on a canvas, with trigger editing by mouse:
 //   click on empty space   add a trigger there (its value is the reference angle at that time)
-//   drag a trigger         move it in time (value follows the reference; hold shift to set it freely)
+//   drag a trigger         move it in time (value follows the reference; hold shift to set it freely); the page
+//                          may move the key at that time in every DOF (its onTriggers gets the move)
 //   right-click a trigger  remove it
 // The first and last triggers (start and end of the clip, Algorithm 1) keep their times.
 const COLORS = { ref: '#5aa9ff', tgt: '#e8c547', rec: '#4cd08a', stale: '#4cd08a88', trg: '#ff5a5a',
@@ -110,7 +111,9 @@ export function createPlot(canvas, { onTriggers }) {
       ctx.stroke();
     }
     line(d.times, d.reference, COLORS.ref, 2);
-    if (d.plot_t) line(d.plot_t, d.plot_theta, d.stale ? COLORS.stale : COLORS.rec, 2, d.stale ? [6, 4] : []);
+    // the reconstruction always follows the keys (a key move re-simulates the controller); a lighter line
+    // while the controller was fitted on other keys (stale: Retrain refits it)
+    if (d.plot_t) line(d.plot_t, d.plot_theta, d.stale ? COLORS.stale : COLORS.rec, 2);
     ctx.fillStyle = COLORS.trg;
     for (const p of trig) { ctx.beginPath(); ctx.arc(X(p.t), Y(p.v), 5, 0, 2 * Math.PI); ctx.fill(); }
     ctx.strokeStyle = COLORS.head; ctx.lineWidth = 1;
@@ -123,12 +126,14 @@ export function createPlot(canvas, { onTriggers }) {
     trig.forEach((p, i) => { const dd = Math.hypot(X(p.t) - x, Y(p.v) - y); if (dd < bd) { bd = dd; best = i; } });
     return { i: best, x, y };
   }
-  const commit = () => onTriggers(trig.map(p => p.t), trig.map(p => p.v));
+  const commit = (move = null) => onTriggers(trig.map(p => p.t), trig.map(p => p.v), move);
 
   canvas.addEventListener('pointerdown', ev => {
     if (!d || ev.button !== 0) return;
     const h = hit(ev);
-    if (h.i >= 0) { drag = { i: h.i, moved: false }; canvas.setPointerCapture(ev.pointerId); return; }
+    if (h.i >= 0) {
+      drag = { i: h.i, moved: false, from: trig[h.i].t }; canvas.setPointerCapture(ev.pointerId); return;
+    }
     const t = T(h.x);
     if (t <= 0 || t >= duration()) return;
     trig.push({ t, v: interp(d.times, d.reference, t) });
@@ -146,7 +151,10 @@ export function createPlot(canvas, { onTriggers }) {
     p.v = ev.shiftKey ? V(h.y) : interp(d.times, d.reference, p.t);
     drag.moved = true; draw();
   });
-  canvas.addEventListener('pointerup', () => { if (drag && drag.moved) commit(); drag = null; });
+  canvas.addEventListener('pointerup', () => {
+    if (drag && drag.moved) commit({ from: drag.from, to: trig[drag.i].t, value: trig[drag.i].v });
+    drag = null;
+  });
   canvas.addEventListener('contextmenu', ev => {
     ev.preventDefault();
     if (!d) return;
