@@ -419,3 +419,125 @@ def test_another_local_server_receives_nothing_of_the_token(walk, engine, tmp_pa
         assert filename.startswith("wälk") and "中" in filename and filename.endswith(suffix), filename
     assert json.loads(downloads[".controllers.json"][1])["motion"] == name
     assert downloads[".reconstruction.bvh"][1].startswith("HIERARCHY")
+
+
+KEY_TIMES = 7  #: keys shared by every DOF (as keyframes are): a pose key at each of these times
+
+
+@pytest.fixture(scope="module")
+def keyed_controllers(tmp_path_factory):
+    """A controller for every moving DOF of the walk, fitted through keys at the same times in every DOF."""
+    from snnctl.motion.clean import still_dofs
+    from snnctl.search.settings import SearchSettings
+    from snnctl.sim import DEFAULT_PARAMS
+    from snnctl.studio import _motion
+    from snnctl.studio import engine as real_engine
+
+    walk = _motion.load_default_motion()
+    times = np.linspace(0.0, float(walk.times[-1] - walk.times[0]), KEY_TIMES)
+    settings = SearchSettings.preset("refine", limit=40)
+    entries = []
+    for dof in walk.dof_names:
+        if dof in still_dofs(walk):
+            continue
+        values = _motion.reference_at(walk, dof, times)
+        out = real_engine.fit(walk, dof, times, values, settings, params=DEFAULT_PARAMS, seed=0,
+                              should_stop=lambda: False)
+        entries.append(dict(dof=dof, error=out.error, trigger_times=list(times), trigger_values=list(values),
+                            n_evaluated=out.n_evaluated, **out.spec.to_dict()))
+    path = tmp_path_factory.mktemp("keyed") / "walk.keyed.controllers.json"
+    real_engine.save_session(path, walk, entries, params=DEFAULT_PARAMS)
+    return path, [e["dof"] for e in entries]
+
+
+def _drag_key(page, t, v, t_new, v_new):
+    """Drag the plot's key at (t, v) to (t_new, v_new), shift held so its value follows the mouse."""
+    a = page.evaluate(f"() => window.studio.plot.clientPoint({t}, {v})")
+    b = page.evaluate(f"() => window.studio.plot.clientPoint({t_new}, {v_new})")
+    page.keyboard.down("Shift")
+    page.mouse.move(a["x"], a["y"])
+    page.mouse.down()
+    page.mouse.move(b["x"], b["y"], steps=6)
+    page.mouse.up()
+    page.keyboard.up("Shift")
+
+
+def _move_and_measure(page, k, dt, dv):
+    """Drag key ``k`` of the shown DOF by (dt, dv); wait for the new curve on screen; return what the page saw."""
+    d = _detail(page)
+    t, v = d["trigger_times"][k], d["trigger_values"][k]
+    rev = page.evaluate("() => window.studio.revision")
+    _drag_key(page, t, v, t + dt, v + dv)
+    page.wait_for_function(f"() => window.studio.lastKeyMove && window.studio.lastKeyMove.revision > {rev}",
+                           timeout=10_000)
+    return d, _detail(page), page.evaluate("() => window.studio.lastKeyMove")
+
+
+def _passes_through(d, k):
+    """How far the reconstruction is from key ``k`` of ``d``, and the DOF's range."""
+    t, v = d["trigger_times"][k], d["trigger_values"][k]
+    return abs(float(np.interp(t, d["times"], d["theta"])) - v), float(np.ptp(d["reference"]))
+
+
+def test_a_moved_key_redraws_the_in_betweens_of_the_whole_character(keyed_controllers, tmp_path):
+    """Moving a key re-simulates the fitted controllers through it (no refit): the plot's curve and character B
+    show the new in-betweens, for one DOF and, with "move keys in all DOFs", for the whole character at once.
+    The page measures the time from the edit to the frame that shows it (printed; validation/bench_studio.py
+    records the figures)."""
+    from snnctl.studio._motion import load_default_motion
+    from snnctl.studio.app import create_app
+
+    path, fitted = keyed_controllers
+    walk = load_default_motion()
+    app = create_app(walk, controllers=path, controllers_path=tmp_path / "edited.controllers.json")
+    errors = []
+    with _serve(app) as url, sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        page = browser.new_page(viewport={"width": 1400, "height": 850})
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(url + "/#token=" + app.state.token)
+        page.wait_for_selector('body[data-ready="1"]', timeout=20_000)
+        # the warm-up's state is on the page until the engine is ready
+        page.wait_for_selector('#engine-note[data-state="ready"]', timeout=120_000)
+        assert page.inner_text("#engine-note").startswith("engine ready")
+        page.click("#play")  # pause: the plot's playhead does not matter, but the figures stay put
+        page.click('#joint-tree .joint[data-joint="LeftKnee"]')
+        page.wait_for_function("() => window.studio.detail && window.studio.detail.dof === 'LeftKnee.z'")
+        angles_before = np.array(page.evaluate("() => window.studio.state.angles"))
+        names = list(walk.dof_names)
+
+        # one DOF: its key moved later and up; its curve now passes through the key, the other DOFs stay
+        # (in the knee's slow stretch, where the controller can follow the new drive: it is speed-limited)
+        before, after, one = _move_and_measure(page, 4, 0.04, 0.2)
+        assert one["regenerated"] and one["n_dofs"] == 1
+        assert after["trigger_times"][4] > before["trigger_times"][4] + 0.02
+        assert after["trigger_values"][4] > before["trigger_values"][4] + 0.1
+        miss, span = _passes_through(after, 4)
+        old_miss = abs(float(np.interp(after["trigger_times"][4], before["times"], before["theta"]))
+                       - after["trigger_values"][4])
+        assert miss < 0.1 * span and miss < 0.5 * old_miss, (miss, old_miss, span)
+        angles = np.array(page.evaluate("() => window.studio.state.angles"))
+        col = names.index("LeftKnee.z")
+        assert np.allclose(angles[:, col], after["theta"]) and not np.allclose(angles[:, col], angles_before[:, col])
+        others = [names.index(d) for d in names if d != "LeftKnee.z"]
+        assert np.allclose(angles[:, others], angles_before[:, others])
+
+        # the whole character: the pose key at that time moves in every fitted DOF (one edit)
+        page.check("#keys-all")
+        t_key = after["trigger_times"][3]
+        before, after, whole = _move_and_measure(page, 3, -0.05, 0.0)
+        assert whole["regenerated"] and whole["n_dofs"] == len(fitted)
+        state = page.evaluate("() => window.studio.state")
+        moved = {s["dof"]: s["trigger_times"][3] for s in state["dofs"] if s["dof"] in fitted}
+        assert all(abs(t - (t_key - 0.05)) < 0.02 for t in moved.values()), moved
+        angles2 = np.array(state["angles"])
+        changed = [d for d in fitted if not np.allclose(angles2[:, names.index(d)], angles[:, names.index(d)])]
+        assert changed == fitted  # every fitted DOF's in-betweens were regenerated
+        miss, span = _passes_through(after, 3)
+        assert miss < 0.1 * span, (miss, span)
+        assert page.evaluate("() => window.studio.state.can_undo")
+        browser.close()
+    assert not errors, errors
+    for what, m in (("one DOF", one), (f"whole character ({whole['n_dofs']} DOFs)", whole)):
+        print(f"key moved, {what}: answer {m['answer_ms']:.0f} ms (engine {m['server_ms']:.0f} ms), plot drawn "
+              f"{m['plot_ms']:.0f} ms, the frame showing it {m['ms']:.0f} ms")

@@ -79,6 +79,7 @@ const controls = new OrbitControls(camera, renderer.domElement);
 let chars = null, groundY = 0, lateral = 'z', prevCenter = null;
 
 function resize() {
+  S.invalidate?.();
   const w = viewport.clientWidth, h = viewport.clientHeight;
   renderer.setSize(w, h, false); camera.aspect = w / Math.max(h, 1); camera.updateProjectionMatrix();
   if (!userMoved) aim();
@@ -92,7 +93,7 @@ function buildScene(motion) {
   const rec = buildCharacter(motion, { color: 0x6fd49a });
   scene.add(ref.group, rec.group);
   chars = { ref, rec };
-  S.chars = chars; S.camera = camera;
+  S.chars = chars; S.camera = camera; S.renderer = renderer; S.scene = scene;
   // ground: the lowest point of the reference over the clip (sampled), in display units
   let minY = Infinity;
   const box = new THREE.Box3();
@@ -153,6 +154,7 @@ S.viewExtent = () => {
 };
 
 function layout() {
+  S.invalidate?.();
   const overlay = $('overlay').checked;
   const d = overlay ? 0 : 0.55;
   chars.ref.group.position.set(0, 0, 0); chars.rec.group.position.set(0, 0, 0);
@@ -182,29 +184,38 @@ function pose() {
   chars.rec.setPose(mix(rec[a], rec[b], u), root);
 }
 
-let last = performance.now();
+// A frame is drawn only while something moves (playback, the camera, an edit, a resize): a still page leaves
+// the main thread free, so an edit's answer is handled and shown at once (software WebGL takes 100+ ms a frame).
+let last = performance.now(), dirty = true, drawnT = null;
+S.invalidate = () => { dirty = true; };
 function tick(now) {
   const dt = Math.min(0.1, (now - last) / 1000); last = now;
-  if (S.motion && chars) {
-    const T = S.motion.duration;
-    if (S.playing) {
-      S.t += dt * Number($('speed').value);
-      if (S.t > T) { if ($('loop').checked) S.t = S.t % Math.max(T, 1e-6); else { S.t = T; setPlaying(false); } }
+  if (dirty || S.playing || S.t !== drawnT) {
+    dirty = false;
+    if (S.motion && chars) {
+      const T = S.motion.duration;
+      if (S.playing) {
+        S.t += dt * Number($('speed').value);
+        if (S.t > T) { if ($('loop').checked) S.t = S.t % Math.max(T, 1e-6); else { S.t = T; setPlaying(false); } }
+      }
+      $('scrubber').value = String(Math.round((S.t / (T || 1)) * 1000));
+      $('time-label').textContent = `${S.t.toFixed(2)} s`;
+      pose();
+      const c = center();
+      if (prevCenter) { const dd = c.clone().sub(prevCenter); camera.position.add(dd); controls.target.add(dd); }  // follow the walkers
+      prevCenter = c.clone();
+      controls.update();
+      dirty = false;  // controls.update() reports its own change
+      plot.setPlayhead(S.t);
     }
-    $('scrubber').value = String(Math.round((S.t / (T || 1)) * 1000));
-    $('time-label').textContent = `${S.t.toFixed(2)} s`;
-    pose();
-    const c = center();
-    if (prevCenter) { const dd = c.clone().sub(prevCenter); camera.position.add(dd); controls.target.add(dd); }  // follow the walkers
-    prevCenter = c.clone();
-    controls.update();
-    plot.setPlayhead(S.t);
+    renderer.render(scene, camera);
+    drawnT = S.t; S.frames = (S.frames || 0) + 1;
   }
-  renderer.render(scene, camera);
   requestAnimationFrame(tick);
 }
+controls.addEventListener('change', S.invalidate);
 
-function setPlaying(on) { S.playing = on; $('play').textContent = on ? 'Pause' : 'Play'; }
+function setPlaying(on) { S.playing = on; S.invalidate(); $('play').textContent = on ? 'Pause' : 'Play'; }
 $('play').onclick = () => setPlaying(!S.playing);
 $('scrubber').oninput = ev => { setPlaying(false); S.t = (Number(ev.target.value) / 1000) * S.motion.duration; };
 $('overlay').onchange = layout;
@@ -276,7 +287,7 @@ function selectJoint(name) {
 async function selectDof(dof) {
   S.dof = dof;
   const joint = dof.split('.')[0];
-  chars.ref.highlight(joint); chars.rec.highlight(joint);
+  chars.ref.highlight(joint); chars.rec.highlight(joint); S.invalidate();
   const j = S.motion.joints.find(x => x.name === joint);
   $('dof-name').textContent = dof;
   const box = $('dof-buttons'); box.innerHTML = '';
@@ -320,7 +331,7 @@ function showMeasures(m) {
 }
 
 async function refreshState() {
-  S.state = await api('GET', '/api/state');
+  S.state = await api('GET', '/api/state'); S.invalidate();
   S.revision = S.state.revision;
   $('undo').disabled = !S.state.can_undo;
   $('fitted-note').textContent = `${S.state.fitted.length}/${S.motion.dof_names.length} DOFs reconstructed by controllers; ` +
@@ -345,7 +356,8 @@ const nextPaint = () => new Promise(r => requestAnimationFrame(() => requestAnim
 
 // A key edit: the server re-simulates each fitted DOF's controller through its new keys (no refit) and the
 // new curve and the character's new in-betweens are drawn as soon as the answer arrives. S.lastKeyMove keeps
-// how long that took, from the edit to the frame that shows it (performance.now()).
+// how long that took from the edit (performance.now()): to the answer, to the plot drawn, to the frame that
+// shows both (ms), and the engine's own time (server_ms).
 async function putTriggers(times, values, move) {
   const dof = S.dof, t0 = performance.now();
   const edits = move && move.from !== move.to && $('keys-all').checked ? poseMove(dof, times, values, move) : null;
@@ -364,10 +376,12 @@ async function putTriggers(times, values, move) {
       S.revision = d.revision;
     }
     const answered = performance.now();
-    showDetail(d, { keepWord: true }); pose();
+    showDetail(d, { keepWord: true }); S.invalidate();  // the plot's canvas is drawn here; character B next frame
+    const plotted = performance.now();
     await nextPaint();
     S.lastKeyMove = { dof, n_dofs: n, revision: d.revision, ms: performance.now() - t0, answer_ms: answered - t0,
-                      server_ms: d.seconds === null ? null : d.seconds * 1000, regenerated: d.theta !== null };
+                      plot_ms: plotted - t0, server_ms: d.seconds === null ? null : d.seconds * 1000,
+                      regenerated: d.theta !== null };
     status(`${dof}: ${times.length} keys` + (n > 1 ? `, moved in ${n} DOFs` : '') +
       (d.theta ? ` · in-betweens regenerated in ${S.lastKeyMove.ms.toFixed(0)} ms` : ''));
     await refreshState();
