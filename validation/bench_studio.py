@@ -7,22 +7,40 @@ Measures, through the real FastAPI app (in-process TestClient, the real search l
   with the number of controllers it evaluated against the second's (the warm-up should make them equal);
 - how soon a superseded retrain answers 409 after the edit that supersedes it (it stops at its next poll);
 - how fast ``GET /api/state`` answers while a retrain runs (retrains run off the event loop);
-- how fast oversized words are refused (900 feed-forward paths per bus, a 5000-digit pool size).
+- how fast oversized words are refused (900 feed-forward paths per bus, a 5000-digit pool size);
+- a key moved for the whole character (``PUT /api/keys``: the pose key at one time moved in every fitted DOF, each
+  DOF's controller re-simulated through its new keys, no refit) and for one DOF (``PUT /api/dofs/{dof}/triggers``),
+  side by side with the engine alone (:func:`snnctl.studio.engine.simulate_keys`) and the simulator's batched run
+  alone, on the bundled walk (its 28 moving DOFs, controllers fitted through 7 shared key times) and on the 4 s
+  CMU capture at 120 fps (every moving DOF, one fixed mid-size word each);
+- the first retrain after start against the median of the next nine (the same DOF, seeds 1-9), in fresh
+  processes with the start-up warm-up and, as the baseline, without it.
 
-Prints medians and spreads and saves JSON (``--out``, default: a scratch folder).
+Prints medians and ratios and saves JSON (``--out``, default: a scratch folder).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import threading
 import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 import params as P
+
+KEY_TIMES = 7        # keys shared by every DOF (as keyframes are)
+KEY_MOVES = 15       # key moves timed per case
+RETRAINS = 10        # retrains per fresh process: the first and nine more
+MID_WORD = (1, 0, 1, 1, 0, 15, 15)  # a mid-size genome (two ff paths, adaptation, 15 MN per pool)
 
 
 def _client(motion):
@@ -102,6 +120,133 @@ def _refusals(motion):
     return out
 
 
+def _keyed_controllers(motion, folder, *, fit):
+    """A controller file with a controller for every moving DOF of ``motion``, all through keys at the same
+    ``KEY_TIMES`` times: fitted (limit 40) when ``fit``, else the fixed ``MID_WORD`` with the DOF's own unit."""
+    from snnctl.lang import format_word, genome_to_word
+    from snnctl.motion.clean import still_dofs
+    from snnctl.search.settings import SearchSettings
+    from snnctl.sim import DEFAULT_PARAMS
+    from snnctl.spec import ControllerSpec
+    from snnctl.studio import _motion, engine
+
+    times = np.linspace(0.0, float(motion.times[-1] - motion.times[0]), KEY_TIMES)
+    settings = SearchSettings.preset("refine", limit=40)
+    still = still_dofs(motion)
+    entries = []
+    for dof in motion.dof_names:
+        if dof in still:
+            continue
+        values = _motion.reference_at(motion, dof, times)
+        if fit:
+            out = engine.fit(motion, dof, times, values, settings, params=DEFAULT_PARAMS, seed=0,
+                             should_stop=lambda: False)
+            spec, error, n = out.spec, out.error, out.n_evaluated
+        else:
+            task = engine._task(motion, dof, times, values, DEFAULT_PARAMS, (settings.drive, settings.lead))
+            spec = ControllerSpec(word=format_word(genome_to_word(MID_WORD)), genome=MID_WORD, scale=task.scale,
+                                  drive=task.drive, lead=task.lead, ease=task.ease)
+            error, n = 0.0, 1
+        entries.append(dict(dof=dof, error=error, trigger_times=list(times), trigger_values=list(values),
+                            n_evaluated=n, **spec.to_dict()))
+    path = Path(folder) / f"{motion.name}.keyed.controllers.json"
+    engine.save_session(path, motion, entries, params=DEFAULT_PARAMS)
+    return path, [e["dof"] for e in entries]
+
+
+def _key_moves(motion, *, fit):
+    """Median latency of a key move: through the API for the whole character and for one DOF, and the engine
+    and the simulator alone for the whole character (the baselines), all in this process, one after the other."""
+    from fastapi.testclient import TestClient
+
+    from snnctl.sim import simulate as run_batch
+    from snnctl.studio import engine
+    from snnctl.studio.app import create_app
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path, dofs = _keyed_controllers(motion, tmp, fit=fit)
+        app = create_app(motion, controllers=path, controllers_path=Path(tmp) / "edited.json", warm_up=False)
+        st = app.state.studio
+        c = TestClient(app, base_url="http://127.0.0.1:8765", headers={"X-Snnctl-Token": app.state.token})
+        with c:
+            state = c.get("/api/state").json()
+            keys = {s["dof"]: (s["trigger_times"], s["trigger_values"]) for s in state["dofs"] if s["dof"] in dofs}
+            k, step = KEY_TIMES // 2, 0.2 / KEY_TIMES * float(motion.duration)
+            api_all, api_one, eng, kern = [], [], [], []
+            for i in range(KEY_MOVES + 1):  # the first of each is the cold one: left out of the medians
+                shift = step if i % 2 == 0 else 0.0
+                edits = {d: {"times": [t + shift if j == k else t for j, t in enumerate(tt)], "values": vv}
+                         for d, (tt, vv) in keys.items()}
+                t0 = time.perf_counter()
+                r = c.put("/api/keys", json={"dofs": edits, "show": dofs[0]})
+                api_all.append(time.perf_counter() - t0)
+                assert r.status_code == 200, r.text
+                one = edits[dofs[0]]
+                t0 = time.perf_counter()
+                r = c.put(f"/api/dofs/{dofs[0]}/triggers", json=one)
+                api_one.append(time.perf_counter() - t0)
+                assert r.status_code == 200 and r.json()["theta"] is not None, r.text
+                specs = {d: (st.dofs[d].spec, e["times"], e["values"]) for d, e in edits.items()}
+                t0 = time.perf_counter()
+                engine.simulate_keys(motion, specs, st.settings(), params=st.params)
+                eng.append(time.perf_counter() - t0)
+                tasks = [engine._task(motion, d, e["times"], e["values"], st.params,
+                                      (st.settings().drive, st.dofs[d].spec.lead), st.dofs[d].spec.ease)
+                         for d, e in edits.items()]
+                keys_ = tuple((sp.word, sp.seed, sp.gain, sp.speed, sp.scale, st.params)
+                              for sp in (st.dofs[d].spec for d in edits))
+                batch = engine._batch(keys_)
+                target = np.vstack([t.target for t in tasks])
+                theta0 = np.array([t.reference[0] for t in tasks])
+                t0 = time.perf_counter()
+                run_batch(batch, target, theta0=theta0, params=st.params, spikes=False)
+                kern.append(time.perf_counter() - t0)
+    med = {name: statistics.median(v[1:]) for name, v in
+           (("api_whole_character_s", api_all), ("api_one_dof_s", api_one), ("engine_whole_character_s", eng),
+            ("simulator_whole_character_s", kern))}
+    return {"n_dofs": len(dofs), "duration_s": float(motion.duration), "fps": float(motion.fps),
+            "controllers": "fitted (limit 40)" if fit else f"fixed genome {list(MID_WORD)}", "moves": KEY_MOVES,
+            **med, "first_api_whole_character_s": api_all[0],
+            "api_over_engine": med["api_whole_character_s"] / med["engine_whole_character_s"],
+            "engine_over_simulator": med["engine_whole_character_s"] / med["simulator_whole_character_s"]}
+
+
+_RETRAINS_SCRIPT = """
+import json, sys, time
+from fastapi.testclient import TestClient
+from snnctl.studio.app import create_app
+app = create_app(warm_up={warm})
+with TestClient(app, base_url="http://127.0.0.1:8765", headers={{"X-Snnctl-Token": app.state.token}}) as c:
+    if {warm}:
+        app.state.studio.warm.wait(600)  # the user waits for "engine ready"; the retrain budget starts after it
+    out = []
+    for seed in range({n}):
+        t0 = time.perf_counter()
+        r = c.post("/api/dofs/{dof}/retrain", json={{"seed": seed, "seconds": 30}}).json()
+        out.append((time.perf_counter() - t0, r["n_evaluated"], r["stopped"]))
+    print(json.dumps({{"retrains": out, "warm_note": app.state.studio.warm_note}}))
+"""
+
+
+def _first_vs_median(dof="RightKnee.z"):
+    """First retrain after start against the median of the next ones, in fresh processes, with and without the
+    warm-up (the numba cache on disk is the machine's own: a warm-up loads it, as a start on that machine does)."""
+    res = {}
+    for warm in (True, False):
+        script = _RETRAINS_SCRIPT.format(warm=warm, n=RETRAINS, dof=dof)
+        env = {**os.environ, "PYTHONPATH": str(P.HERE.parent) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+        out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=900, env=env)
+        if out.returncode != 0:
+            raise SystemExit(f"the retrain process failed: {out.stderr[-2000:]}")
+        got = json.loads(out.stdout.strip().splitlines()[-1])
+        runs = got["retrains"]
+        first, rest = runs[0][0], [t for t, _, _ in runs[1:]]
+        res["with_warm_up" if warm else "without_warm_up"] = {
+            "first_s": first, "median_rest_s": statistics.median(rest), "ratio": first / statistics.median(rest),
+            "n_evaluated": [n for _, n, _ in runs], "stopped": [s for _, _, s in runs], "warm_note": got["warm_note"]}
+    return {"dof": dof, "retrains": RETRAINS, **res}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=P.DEFAULT_OUT, help="output folder (default validation/scratch)")
@@ -117,7 +262,10 @@ def main(argv=None):
     res = {"walk_1.27s": _measure(walk, dofs),
            "cmu_2s_120fps": _measure(cmu, ["RightLeg.z", "LeftUpLeg.x", "RightArm.z", "RightForeArm.z"]),
            "walk_concurrency": _supersede_and_reads(walk, "RightKnee.z"),
-           "refusals": _refusals(walk)}
+           "refusals": _refusals(walk),
+           "key_move_walk": _key_moves(walk, fit=True),
+           "key_move_cmu_4s_120fps": _key_moves(load_bundled("cmu_01_01"), fit=False),
+           "first_vs_median_retrain": _first_vs_median()}
     print(f"{'clip':<16} {'n':>3} {'median s':>9} {'max s':>7} {'1st s':>6} {'1st/2nd evaluated':>18}  target: < 1 s")
     for k in ("walk_1.27s", "cmu_2s_120fps"):
         r = res[k]
@@ -132,6 +280,19 @@ def main(argv=None):
     for name, r in res["refusals"].items():
         print(f"refused {name} ({r['chars']} chars) with {r['status']} in {r['s']:.3f} s, "
               f"peak RSS +{r['peak_rss_growth_kb'] / 1024:.1f} MB")
+    print(f"{'key move':<24} {'DOFs':>4} {'API whole':>10} {'API one':>8} {'engine':>8} {'simulator':>9} "
+          f"{'API/engine':>10} {'engine/sim':>10}  (medians of {KEY_MOVES}, ms)")
+    for k in ("key_move_walk", "key_move_cmu_4s_120fps"):
+        r = res[k]
+        print(f"{k:<24} {r['n_dofs']:>4} {r['api_whole_character_s'] * 1e3:10.1f} {r['api_one_dof_s'] * 1e3:8.1f} "
+              f"{r['engine_whole_character_s'] * 1e3:8.1f} {r['simulator_whole_character_s'] * 1e3:9.1f} "
+              f"{r['api_over_engine']:10.2f} {r['engine_over_simulator']:10.2f}")
+    fm = res["first_vs_median_retrain"]
+    for k in ("with_warm_up", "without_warm_up"):
+        r = fm[k]
+        print(f"retrain of {fm['dof']} {k.replace('_', ' ')}: first {r['first_s']:.3f} s, median of the next "
+              f"{fm['retrains'] - 1} {r['median_rest_s']:.3f} s, ratio {r['ratio']:.2f}  target: <= 1.5 "
+              f"{'reached' if r['ratio'] <= 1.5 else 'NOT reached'}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     P.save_results(out, "bench_studio", None, res, args)
