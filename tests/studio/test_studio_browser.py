@@ -539,5 +539,5 @@ def test_a_moved_key_redraws_the_in_betweens_of_the_whole_character(keyed_contro
         browser.close()
     assert not errors, errors
     for what, m in (("one DOF", one), (f"whole character ({whole['n_dofs']} DOFs)", whole)):
-        print(f"key moved, {what}: answer {m['answer_ms']:.0f} ms (engine {m['server_ms']:.0f} ms), plot drawn "
-              f"{m['plot_ms']:.0f} ms, the frame showing it {m['ms']:.0f} ms")
+        print(f"key moved, {what}: answer {m['answer_ms']:.0f} ms (engine {m['server_ms']:.0f} ms), the new curve "
+              f"on screen {m['curve_ms']:.0f} ms, character B's new pose on screen {m['ms']:.0f} ms")

@@ -356,8 +356,8 @@ const nextPaint = () => new Promise(r => requestAnimationFrame(() => requestAnim
 
 // A key edit: the server re-simulates each fitted DOF's controller through its new keys (no refit) and the
 // new curve and the character's new in-betweens are drawn as soon as the answer arrives. S.lastKeyMove keeps
-// how long that took from the edit (performance.now()): to the answer, to the plot drawn, to the frame that
-// shows both (ms), and the engine's own time (server_ms).
+// how long that took from the edit (performance.now()): to the answer, to the frame that shows the new curve,
+// to the frame that shows character B's new pose too (ms), and the engine's own time (server_ms).
 async function putTriggers(times, values, move) {
   const dof = S.dof, t0 = performance.now();
   const edits = move && move.from !== move.to && $('keys-all').checked ? poseMove(dof, times, values, move) : null;
@@ -376,11 +376,13 @@ async function putTriggers(times, values, move) {
       S.revision = d.revision;
     }
     const answered = performance.now();
-    showDetail(d, { keepWord: true }); S.invalidate();  // the plot's canvas is drawn here; character B next frame
-    const plotted = performance.now();
+    showDetail(d, { keepWord: true });  // the plot's canvas is drawn here and shown with the next frame...
+    await nextPaint();
+    const curve = performance.now();
+    S.invalidate();  // ...and character B's new pose with the one after (a 3D frame can take long without a GPU)
     await nextPaint();
     S.lastKeyMove = { dof, n_dofs: n, revision: d.revision, ms: performance.now() - t0, answer_ms: answered - t0,
-                      plot_ms: plotted - t0, server_ms: d.seconds === null ? null : d.seconds * 1000,
+                      curve_ms: curve - t0, server_ms: d.seconds === null ? null : d.seconds * 1000,
                       regenerated: d.theta !== null };
     status(`${dof}: ${times.length} keys` + (n > 1 ? `, moved in ${n} DOFs` : '') +
       (d.theta ? ` · in-betweens regenerated in ${S.lastKeyMove.ms.toFixed(0)} ms` : ''));
