@@ -8,8 +8,9 @@ between generations of the search, and its result is applied only if the
 generation is still the same — otherwise :class:`StudioConflict` (HTTP 409)
 and the result is discarded. Retrains run in a thread pool off the event loop;
 at most ``max_retrains`` run at once and one more is refused with
-:class:`StudioBusy` (HTTP 429). Word edits and session uploads take a
-*simulation slot* each, so uploads are bounded like edits.
+:class:`StudioBusy` (HTTP 429). Word edits, session uploads and key moves of fitted DOFs take a
+*simulation slot* each, so uploads are bounded like edits. A key move never refits: the DOF's controller is
+simulated through its new keys (:meth:`StudioState.move_keys`; several DOFs as one edit and one batched run).
 
 Saving never writes over an input of the session (the motion file, a keyframes file, a controller file it
 started from but does not save to; :class:`StudioConflict`, use Save as), never over another motion's
