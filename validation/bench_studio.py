@@ -211,6 +211,78 @@ def _key_moves(motion, *, fit):
             "engine_over_simulator": med["engine_whole_character_s"] / med["simulator_whole_character_s"]}
 
 
+BROWSER_MOVES = 8    # key moves timed in the page per case
+CHROMIUM = Path("/usr/bin/chromium")
+
+
+def _browser_key_moves(motion):
+    """In headless Chromium (Debian's), the page's own measure of a key move (performance.now() from the edit):
+    to the answer, to the frame showing the new curve, to the frame showing character B's new pose; for one DOF
+    and for the whole character. ``None`` (and a note) when Chromium or playwright is missing."""
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        return {"skipped": "playwright (python) is not installed"}
+    if not CHROMIUM.exists():
+        return {"skipped": f"{CHROMIUM} is missing"}
+    import socket
+
+    import uvicorn
+
+    from snnctl.studio.app import create_app
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path, dofs = _keyed_controllers(motion, tmp, fit=True)
+        app = create_app(motion, controllers=path, controllers_path=Path(tmp) / "edited.json")
+        with socket.socket() as sk:
+            sk.bind(("127.0.0.1", 0))
+            port = sk.getsockname()[1]
+        srv = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
+        th = threading.Thread(target=srv.run, daemon=True)
+        th.start()
+        while not srv.started:
+            time.sleep(0.05)
+        runs: dict = {"one_dof": [], "whole_character": []}
+        try:
+            with sync_playwright() as p:
+                browser = p.chromium.launch(executable_path=str(CHROMIUM), args=["--no-sandbox", "--disable-gpu"])
+                page = browser.new_page(viewport={"width": 1400, "height": 850})
+                page.goto(f"http://127.0.0.1:{port}/#token={app.state.token}")
+                page.wait_for_selector('body[data-ready="1"]', timeout=60_000)
+                page.wait_for_selector('#engine-note[data-state="ready"]', timeout=300_000)
+                page.click("#play")  # paused, as while editing
+                page.click('#joint-tree .joint[data-joint="LeftKnee"]')
+                page.wait_for_function("() => window.studio.detail && window.studio.detail.dof === 'LeftKnee.z'")
+                for case, k, all_dofs in (("one_dof", 4, False), ("whole_character", 3, True)):
+                    page.set_checked("#keys-all", all_dofs)
+                    for i in range(BROWSER_MOVES + 1):
+                        d = page.evaluate("() => window.studio.detail")
+                        t, v = d["trigger_times"][k], d["trigger_values"][k]
+                        a = page.evaluate(f"() => window.studio.plot.clientPoint({t}, {v})")
+                        dt = 0.03 if i % 2 == 0 else -0.03
+                        b = page.evaluate(f"() => window.studio.plot.clientPoint({t + dt}, {v})")
+                        rev = page.evaluate("() => window.studio.revision")
+                        page.mouse.move(a["x"], a["y"])
+                        page.mouse.down()
+                        page.mouse.move(b["x"], b["y"], steps=4)
+                        page.mouse.up()
+                        page.wait_for_function("() => window.studio.lastKeyMove && "
+                                               f"window.studio.lastKeyMove.revision > {rev}", timeout=30_000)
+                        runs[case].append(page.evaluate("() => window.studio.lastKeyMove"))
+                browser.close()
+        finally:
+            srv.should_exit = True
+            th.join(10)
+    out = {"viewport": [1400, 850], "renderer": "headless Chromium, --disable-gpu (software WebGL)",
+           "moves": BROWSER_MOVES}
+    for case, rs in runs.items():
+        rs = rs[1:]  # the first move of each case is left out of the medians
+        out[case] = {"n_dofs": rs[0]["n_dofs"],
+                     **{f"{key}_median": statistics.median(r[key] for r in rs)
+                        for key in ("answer_ms", "curve_ms", "ms", "server_ms")}}
+    return out
+
+
 _RETRAINS_SCRIPT = """
 import json, sys, time
 from fastapi.testclient import TestClient
@@ -265,6 +337,7 @@ def main(argv=None):
            "refusals": _refusals(walk),
            "key_move_walk": _key_moves(walk, fit=True),
            "key_move_cmu_4s_120fps": _key_moves(load_bundled("cmu_01_01"), fit=False),
+           "key_move_in_browser_walk": _browser_key_moves(walk),
            "first_vs_median_retrain": _first_vs_median()}
     print(f"{'clip':<16} {'n':>3} {'median s':>9} {'max s':>7} {'1st s':>6} {'1st/2nd evaluated':>18}  target: < 1 s")
     for k in ("walk_1.27s", "cmu_2s_120fps"):
@@ -287,6 +360,17 @@ def main(argv=None):
         print(f"{k:<24} {r['n_dofs']:>4} {r['api_whole_character_s'] * 1e3:10.1f} {r['api_one_dof_s'] * 1e3:8.1f} "
               f"{r['engine_whole_character_s'] * 1e3:8.1f} {r['simulator_whole_character_s'] * 1e3:9.1f} "
               f"{r['api_over_engine']:10.2f} {r['engine_over_simulator']:10.2f}")
+    br = res["key_move_in_browser_walk"]
+    if "skipped" in br:
+        print(f"key move in the browser: NOT measured ({br['skipped']})")
+    for case in ("one_dof", "whole_character"):
+        if case in br:
+            r = br[case]
+            print(f"key move in the browser, {case.replace('_', ' ')} ({r['n_dofs']} DOFs): answer "
+                  f"{r['answer_ms_median']:.0f} ms (engine {r['server_ms_median']:.0f} ms), new curve on screen "
+                  f"{r['curve_ms_median']:.0f} ms, character B's pose {r['ms_median']:.0f} ms (medians of "
+                  f"{br['moves']}); target: curve <= 100 ms "
+                  f"{'reached' if r['curve_ms_median'] <= 100 else 'NOT reached'}")
     fm = res["first_vs_median_retrain"]
     for k in ("with_warm_up", "without_warm_up"):
         r = fm[k]
