@@ -79,6 +79,7 @@ const controls = new OrbitControls(camera, renderer.domElement);
 let chars = null, groundY = 0, lateral = 'z', prevCenter = null;
 
 function resize() {
+  S.invalidate?.();
   const w = viewport.clientWidth, h = viewport.clientHeight;
   renderer.setSize(w, h, false); camera.aspect = w / Math.max(h, 1); camera.updateProjectionMatrix();
   if (!userMoved) aim();
@@ -92,7 +93,7 @@ function buildScene(motion) {
   const rec = buildCharacter(motion, { color: 0x6fd49a });
   scene.add(ref.group, rec.group);
   chars = { ref, rec };
-  S.chars = chars; S.camera = camera;
+  S.chars = chars; S.camera = camera; S.renderer = renderer; S.scene = scene;
   // ground: the lowest point of the reference over the clip (sampled), in display units
   let minY = Infinity;
   const box = new THREE.Box3();
@@ -153,6 +154,7 @@ S.viewExtent = () => {
 };
 
 function layout() {
+  S.invalidate?.();
   const overlay = $('overlay').checked;
   const d = overlay ? 0 : 0.55;
   chars.ref.group.position.set(0, 0, 0); chars.rec.group.position.set(0, 0, 0);
@@ -182,29 +184,38 @@ function pose() {
   chars.rec.setPose(mix(rec[a], rec[b], u), root);
 }
 
-let last = performance.now();
+// A frame is drawn only while something moves (playback, the camera, an edit, a resize): a still page leaves
+// the main thread free, so an edit's answer is handled and shown at once (software WebGL takes 100+ ms a frame).
+let last = performance.now(), dirty = true, drawnT = null;
+S.invalidate = () => { dirty = true; };
 function tick(now) {
   const dt = Math.min(0.1, (now - last) / 1000); last = now;
-  if (S.motion && chars) {
-    const T = S.motion.duration;
-    if (S.playing) {
-      S.t += dt * Number($('speed').value);
-      if (S.t > T) { if ($('loop').checked) S.t = S.t % Math.max(T, 1e-6); else { S.t = T; setPlaying(false); } }
+  if (dirty || S.playing || S.t !== drawnT) {
+    dirty = false;
+    if (S.motion && chars) {
+      const T = S.motion.duration;
+      if (S.playing) {
+        S.t += dt * Number($('speed').value);
+        if (S.t > T) { if ($('loop').checked) S.t = S.t % Math.max(T, 1e-6); else { S.t = T; setPlaying(false); } }
+      }
+      $('scrubber').value = String(Math.round((S.t / (T || 1)) * 1000));
+      $('time-label').textContent = `${S.t.toFixed(2)} s`;
+      pose();
+      const c = center();
+      if (prevCenter) { const dd = c.clone().sub(prevCenter); camera.position.add(dd); controls.target.add(dd); }  // follow the walkers
+      prevCenter = c.clone();
+      controls.update();
+      dirty = false;  // controls.update() reports its own change
+      plot.setPlayhead(S.t);
     }
-    $('scrubber').value = String(Math.round((S.t / (T || 1)) * 1000));
-    $('time-label').textContent = `${S.t.toFixed(2)} s`;
-    pose();
-    const c = center();
-    if (prevCenter) { const dd = c.clone().sub(prevCenter); camera.position.add(dd); controls.target.add(dd); }  // follow the walkers
-    prevCenter = c.clone();
-    controls.update();
-    plot.setPlayhead(S.t);
+    renderer.render(scene, camera);
+    drawnT = S.t; S.frames = (S.frames || 0) + 1;
   }
-  renderer.render(scene, camera);
   requestAnimationFrame(tick);
 }
+controls.addEventListener('change', S.invalidate);
 
-function setPlaying(on) { S.playing = on; $('play').textContent = on ? 'Pause' : 'Play'; }
+function setPlaying(on) { S.playing = on; S.invalidate(); $('play').textContent = on ? 'Pause' : 'Play'; }
 $('play').onclick = () => setPlaying(!S.playing);
 $('scrubber').oninput = ev => { setPlaying(false); S.t = (Number(ev.target.value) / 1000) * S.motion.duration; };
 $('overlay').onchange = layout;
@@ -276,7 +287,7 @@ function selectJoint(name) {
 async function selectDof(dof) {
   S.dof = dof;
   const joint = dof.split('.')[0];
-  chars.ref.highlight(joint); chars.rec.highlight(joint);
+  chars.ref.highlight(joint); chars.rec.highlight(joint); S.invalidate();
   const j = S.motion.joints.find(x => x.name === joint);
   $('dof-name').textContent = dof;
   const box = $('dof-buttons'); box.innerHTML = '';
@@ -299,7 +310,7 @@ function showDetail(d, { keepWord = false } = {}) {
   plot.setData(d);
   const err = d.error === null ? '—' : d.error.toFixed(3);
   $('dof-info').textContent = `${d.trigger_times.length} triggers · ERR ${err}` +
-    (d.genome ? ` · genome [${d.genome.join(',')}]` : '') + (d.stale ? ' · triggers edited: retrain' : '') +
+    (d.genome ? ` · genome [${d.genome.join(',')}]` : '') + (d.stale ? ' · keys edited since the fit: Retrain refits' : '') +
     (d.seconds != null ? ` · ${(d.seconds * 1000).toFixed(0)} ms` : '');
   showMeasures(d.measures);
   if (!keepWord) { $('word').value = d.word || ''; setWordError(null); }
@@ -320,7 +331,7 @@ function showMeasures(m) {
 }
 
 async function refreshState() {
-  S.state = await api('GET', '/api/state');
+  S.state = await api('GET', '/api/state'); S.invalidate();
   S.revision = S.state.revision;
   $('undo').disabled = !S.state.can_undo;
   $('fitted-note').textContent = `${S.state.fitted.length}/${S.motion.dof_names.length} DOFs reconstructed by controllers; ` +
@@ -328,12 +339,58 @@ async function refreshState() {
   markTree();
 }
 
-async function putTriggers(times, values) {
-  const dof = S.dof;
+// The keys of every DOF that has one at time `move.from` (not its first or last), moved to `move.to` where that
+// keeps them in order: a pose key retimed for the whole character. The edited DOF takes its keys as dragged.
+function poseMove(dof, times, values, move) {
+  const edits = { [dof]: { times, values } };
+  for (const s of S.state.dofs) {
+    if (s.dof === dof) continue;
+    const ts = s.trigger_times, k = ts.findIndex(t => Math.abs(t - move.from) < 1e-6);
+    if (k <= 0 || k >= ts.length - 1 || !(ts[k - 1] < move.to && move.to < ts[k + 1])) continue;
+    edits[s.dof] = { times: ts.map((t, i) => (i === k ? move.to : t)), values: s.trigger_values };
+  }
+  return edits;
+}
+
+const nextPaint = () => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
+
+// A key edit: the server re-simulates each fitted DOF's controller through its new keys (no refit) and the
+// new curve and the character's new in-betweens are drawn as soon as the answer arrives. S.lastKeyMove keeps
+// how long that took from the edit (performance.now()): to the answer, to the frame that shows the new curve,
+// to the frame that shows character B's new pose too (ms), and the engine's own time (server_ms).
+async function putTriggers(times, values, move) {
+  const dof = S.dof, t0 = performance.now();
+  const edits = move && move.from !== move.to && $('keys-all').checked ? poseMove(dof, times, values, move) : null;
   try {
-    const d = await api('PUT', `/api/dofs/${encodeURIComponent(dof)}/triggers`, { times, values });
-    showDetail(d, { keepWord: true }); await refreshState(); status(`${dof}: ${times.length} triggers`);
-  } catch (e) { status(e.message, true); if (S.dof === dof) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(dof)}`)); }
+    let d, n = 1;
+    if (edits && Object.keys(edits).length > 1) {
+      const r = await api('PUT', '/api/keys', { dofs: edits, show: dof });
+      n = Object.keys(edits).length;
+      S.state = r.state; S.revision = r.state.revision; d = r.dof;
+    } else {
+      d = await api('PUT', `/api/dofs/${encodeURIComponent(dof)}/triggers`, { times, values });
+      if (d.theta) {  // character B follows the new reconstruction of this DOF at once
+        const col = S.motion.dof_names.indexOf(dof);
+        S.state.angles.forEach((row, f) => { row[col] = d.theta[f]; });
+      }
+      S.revision = d.revision;
+    }
+    const answered = performance.now();
+    showDetail(d, { keepWord: true });  // the plot's canvas is drawn here and shown with the next frame...
+    await nextPaint();
+    const curve = performance.now();
+    S.invalidate();  // ...and character B's new pose with the one after (a 3D frame can take long without a GPU)
+    await nextPaint();
+    S.lastKeyMove = { dof, n_dofs: n, revision: d.revision, ms: performance.now() - t0, answer_ms: answered - t0,
+                      curve_ms: curve - t0, server_ms: d.seconds === null ? null : d.seconds * 1000,
+                      regenerated: d.theta !== null };
+    status(`${dof}: ${times.length} keys` + (n > 1 ? `, moved in ${n} DOFs` : '') +
+      (d.theta ? ` · in-betweens regenerated in ${S.lastKeyMove.ms.toFixed(0)} ms` : ''));
+    await refreshState();
+  } catch (e) {
+    status(e.message, e.status !== 409);
+    if (S.dof === dof) showDetail(await api('GET', `/api/dofs/${encodeURIComponent(dof)}`));
+  }
 }
 
 async function retrain() {
@@ -421,11 +478,19 @@ $('load').onchange = async ev => {
   ev.target.value = '';
 };
 
+// The engine warms up in the background at start (the simulator compiled or loaded, one search run): the
+// header says so until the health check reports it ready.
+function showWarm(h) {
+  const note = $('engine-note');
+  note.dataset.state = h.warm_state;
+  note.textContent = h.warm_state === 'warming' ? 'warming up the engine…' :
+    h.warm_state === 'failed' ? h.warm_note : `engine ready (${h.warm_note})`;
+  note.classList.toggle('bad', h.warm_state === 'failed');
+}
 async function waitWarm() {
-  $('engine-note').textContent = 'compiling the simulator (once)…';
   for (;;) {
-    await new Promise(r => setTimeout(r, 500));
-    try { const h = await api('GET', '/api/health'); if (h.warm) { $('engine-note').textContent = ''; return; } }
+    await new Promise(r => setTimeout(r, 300));
+    try { const h = await api('GET', '/api/health'); showWarm(h); if (h.warm) return; }
     catch (e) { return; }
   }
 }
@@ -477,6 +542,7 @@ setInterval(async () => {
     const [health, motion] = await Promise.all([api('GET', '/api/health'), api('GET', '/api/motion')]);
     S.motion = motion;
     $('motion-name').textContent = `${motion.name} · ${motion.times.length} frames · ${motion.duration.toFixed(2)} s`;
+    showWarm(health);
     if (!health.warm) waitWarm();
     await refreshState();
     if (S.state.started_from) status(`started from ${S.state.started_from.split(/[\/\\]/).pop()}: ${S.state.fitted.length} DOFs reconstructed`);
