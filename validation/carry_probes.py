@@ -31,6 +31,7 @@ import carry
 import params as P
 from snnctl._io import atomic_write_text
 from snnctl.motion.drive import drive_signal, fit_ease
+from snnctl.motion.metrics import err_mean
 from snnctl.motion.triggers import detect_triggers
 from snnctl.search import Execution, SearchSettings, fit_character, reconstruct
 
@@ -54,10 +55,6 @@ def _tracks(motion):
     return out
 
 
-def _err(ref, x):
-    return float(np.mean(np.abs(ref - x)) / np.ptp(ref))
-
-
 def _shrink(ease, alpha):
     return tuple(1.0 + alpha * (m - 1.0) for m in ease)
 
@@ -74,12 +71,12 @@ def drive_table(pairs):
             if not all(d in s for s in sources):
                 continue
             n += 1
-            linear = _err(ref, drive_signal(tr, t, "ease", 0.0, (1.0, 1.0)))
+            linear = err_mean(ref, drive_signal(tr, t, "ease", 0.0, (1.0, 1.0)))
             for directional in (False, True):
                 ease = fit_ease([s[d] for s in sources], directional=directional)
                 for a in ALPHAS:
                     key = f"{'directional' if directional else 'one pair'}, alpha {a}"
-                    won = _err(ref, drive_signal(tr, t, "ease", 0.0, _shrink(ease, a))) < linear
+                    won = err_mean(ref, drive_signal(tr, t, "ease", 0.0, _shrink(ease, a))) < linear
                     wins.setdefault(key, []).append(won)
                     pooled.setdefault(key, []).append(won)
         rows.append({"pair": pair["name"], "n_dofs": n,
@@ -116,10 +113,10 @@ def tracking(source_name, target_name, alpha, workers, dofs=None):
         col["ripple_share"].append(float(np.mean(np.abs(dev - smooth)) / max(np.mean(np.abs(dev)), 1e-12)))
         col["snn"].append(rep["dofs"][d]["snn"])
         col["linear"].append(rep["dofs"][d]["linear"])
-        col["drive"].append(_err(ref, drive))
+        col["drive"].append(err_mean(ref, drive))
         near_key = np.min(np.abs(t[:, None] - np.asarray(tr["triggers"].times)[None, :]), axis=1)
         for w in SPLICE_S:
-            col[f"splice_{w}"].append(_err(ref, np.where(near_key < w, drive, snn)))
+            col[f"splice_{w}"].append(err_mean(ref, np.where(near_key < w, drive, snn)))
     c = {k: np.array(v) for k, v in col.items()}
     own = np.array([e.error for e in cs.entries.values()])
     out = {"pair": f"{source_name} -> {target_name}", "alpha": alpha, "n_dofs": int(c["snn"].size),
