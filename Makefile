@@ -9,7 +9,7 @@ PYVER       := $(shell $(PYTHON) -c 'import sys; print("%d.%d" % sys.version_inf
 CONSTRAINTS ?= constraints/py$(PYVER).txt
 PIP_PINNED   = $(PY) -m pip install --quiet -c $(CONSTRAINTS) --build-constraint $(CONSTRAINTS)
 
-.PHONY: setup demo test lint test-all validate bench studio wheel check-wheel docs clean lock blender-addon
+.PHONY: setup demo test lint test-all validate bench studio wheel check-wheel docs clean lock blender-addon library
 
 $(VENV)/.installed: pyproject.toml package.json package-lock.json $(CONSTRAINTS)
 	$(PYTHON) -m venv $(VENV)
@@ -50,6 +50,10 @@ bench: setup
 
 studio: setup
 	$(PY) -m snnctl studio
+
+# fit the controller library again on the bundled clips (snnctl/search/library.json, the shipped one; ~1.5 min)
+library: setup
+	$(PY) -c "from snnctl.search.library import rebuild; rebuild()"
 
 # sdist and wheel in dist/; the wheel carries three.js (copied from node_modules by setup.py's build step)
 wheel: setup

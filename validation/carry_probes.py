@@ -5,8 +5,9 @@ Two questions, each on pairs of takes of one skeleton (the calibration pairs of 
 
 1. **Does a drive carry?** The drive alone (no SNN) through the target take's own trigger points, with the
    ease fitted on the source take(s), per DOF, one pair of tangents or a pair per direction, shrunk toward
-   linear by ``alpha`` (each tangent ``1 + alpha (m - 1)``: 1 is the fitted ease, 0 linear). Per pair: the
-   share of the target's DOFs on which it beats linear (ERR, per sample, 1-ms grid).
+   linear by ``alpha`` (each tangent ``1 + alpha (m - 1)``: 1 is the fitted ease, 0 linear), and the
+   co-articulated ease (``fit_ease(..., coarticulated=True)``, the default search's). Per pair: the share of
+   the target's DOFs on which it beats linear (ERR, per sample, 1-ms grid).
 2. **Does the network follow it?** The default search fits the *tracker* of such a drive: its reference is the
    source take's own shrunk directional drive (so the search selects what follows that drive best, not what
    reproduces the take), and the controllers then drive the target take. Reported: the SNN's tracking error
@@ -79,6 +80,11 @@ def drive_table(pairs):
                     won = err_mean(ref, drive_signal(tr, t, "ease", 0.0, _shrink(ease, a))) < linear
                     wins.setdefault(key, []).append(won)
                     pooled.setdefault(key, []).append(won)
+            # the co-articulated ease (the default search's): its own pull toward linear instead of alpha
+            ease = fit_ease([s[d] for s in sources], coarticulated=True)
+            won = err_mean(ref, drive_signal(tr, t, "ease", 0.0, ease)) < linear
+            wins.setdefault("coarticulated", []).append(won)
+            pooled.setdefault("coarticulated", []).append(won)
         rows.append({"pair": pair["name"], "n_dofs": n,
                      "beats_linear": {k: float(np.mean(v)) for k, v in wins.items()}})
     return {"pairs": rows, "pooled": {k: float(np.mean(v)) for k, v in pooled.items()},

@@ -36,6 +36,7 @@ SCRIPTS = (
     ("transfer_bound", [], [], True),
     ("carry", [], [], True),
     ("carry_probes", [], [], True),
+    ("library", [], [], True),
 )
 TIMEOUT_S = 1200
 
@@ -263,7 +264,8 @@ def rows_carry_probes(d):
     best = max(pooled, key=pooled.get)
     rows = [("a drive carries (calibration pairs)", "(project diagnosis) the source take's ease, shrunk toward "
              "linear, driving the target's keys alone", f"beats linear on {pooled[best]:.0%} of "
-             f"{d['drive']['n_dofs']} DOFs ({best}); the default one pair as fitted: "
+             f"{d['drive']['n_dofs']} DOFs ({best}); the default search's co-articulated ease: "
+             f"{pooled.get('coarticulated', float('nan')):.0%}; one pair as fitted (the default before it): "
              f"{pooled.get('one pair, alpha 1.0', float('nan')):.0%}", "—")]
     for r in d["tracking"]:
         near = r["spliced_beats"].get("0.02", {})
@@ -324,6 +326,24 @@ def rows_carry(d):
     ]
 
 
+def rows_library(d):
+    rows = []
+    for g, v in d["groups"].items():
+        st = v["stats"]
+        new = g.startswith("new skeleton")
+        rows.append((f"Library: {g}", ("(ours) the shipped controller library's in-betweens from the keys alone, "
+                                       "nothing fitted, beat linear on ≥ 55 % of a new skeleton's DOFs") if new else
+                     "(ours) the shipped controller library on new motion of a skeleton it was fitted on",
+                     f"{st['n_dofs']} DOFs of {', '.join(v['clips'])}: SNN beats linear "
+                     f"{st['snn_beats']['linear']:.0%}, "
+                     f"PCHIP {st['snn_beats']['pchip']:.0%}, auto-clamped Bezier {st['snn_beats']['bezier']:.0%}, its "
+                     f"drive alone {st['snn_beats']['drive_alone']:.0%} (mean ERR SNN {st['mean']['snn']:.4f}, linear "
+                     f"{st['mean']['linear']:.4f}, drive {st['mean']['drive_alone']:.4f}); its drive alone beats "
+                     f"linear {st['drive_beats_linear']:.0%}",
+                     (_yes(d["holds"]) + f" (its drive alone: {_yes(d['drive_alone_holds'])})") if new else "—"))
+    return rows
+
+
 def rows_parity(d):
     parts, ok = [], True
     for target, v in d["targets"].items():
@@ -374,7 +394,7 @@ def rows_timings(d):
 ROWS = {"fig3_step_responses": rows_fig3, "fig6_interpolation": rows_fig6, "fig7_reconstruction": rows_fig7,
         "fig8_transfer_similar": rows_fig8, "fig9_transfer_different": rows_fig9, "fig12_mocap_hand": rows_fig12,
         "realism": rows_realism, "generalisation": rows_generalisation, "transfer_bound": rows_transfer_bound,
-        "carry": rows_carry, "carry_probes": rows_carry_probes,
+        "carry": rows_carry, "carry_probes": rows_carry_probes, "library": rows_library,
         "parity": rows_parity, "timings": rows_timings}
 
 

@@ -32,7 +32,7 @@ from snnctl.cli.motion import (
     motion_input_paths,
     printable_name,
 )
-from snnctl.errors import InputFileNotFoundError, OutputFileError, SearchError
+from snnctl.errors import InputFileNotFoundError, OutputFileError, ParameterError, SearchError
 from snnctl.limits import cpu_count
 
 __all__ = ["register"]
@@ -142,7 +142,8 @@ def register(sub: Any) -> None:
     f.add_argument("--ease", type=_ease_arg, default=None, metavar="EASE",
                    help="the ease drive's tangents: own (default: each DOF's pair, fitted on its motion), directional "
                         "(each DOF's pair for rising segments and one for falling: lower ERR, but the drive alone "
-                        "then does about as well as the SNN), shared (one pair for "
+                        "then does about as well as the SNN), coarticulated (a pair per direction and "
+                        "two gains: the neighbouring segment's speed carries across each key), shared (one pair for "
                         "the whole character), M_OUT,M_IN (two numbers from 0 to 3, e.g. 0,0 for smoothstep) or four "
                         "(the rising segments' pair, then the falling segments')")
     f.add_argument("--lead", type=finite_float_arg, default=None, metavar="S",
@@ -169,8 +170,9 @@ def register(sub: Any) -> None:
         "per-DOF ERR next to cubic, PCHIP and linear interpolation, as JSON, Markdown and plots.",
         "snnctl reconstruct walk.json walk -o walk_reconstructed.bvh",
         "snnctl reconstruct walk.json turn_left0 -o turn_left0.bvh --report report/",
-        "snnctl reconstruct walk.json run -o run.bvh --json --backend brian2"))
-    r.add_argument("controllers", help="controller file from 'snnctl fit'")
+        "snnctl reconstruct walk.json run -o run.bvh --json --backend brian2",
+        "snnctl reconstruct --library my_clip.bvh -o my_clip_library.bvh --report report/"))
+    r.add_argument("controllers", nargs="?", help="controller file from 'snnctl fit' (none with --library)")
     r.add_argument("motion", help="motion to reconstruct (the fitted one, or another with the same DOFs): "
                                   "a file or a bundled clip name")
     r.add_argument("-o", "--output", required=True, help="motion file to write: .bvh, .glb or .gltf")
@@ -181,6 +183,10 @@ def register(sub: Any) -> None:
     r.add_argument("--strict", action="store_true", help="refuse motion files with quirks (default: warn)")
     _trigger_args(r)
     r.add_argument("--json", action="store_true", help="print the report numbers as JSON")
+    r.add_argument("--library", action="store_true",
+                   help="drive every DOF with the shipped controller library (a controller per kind of joint, by "
+                        "its name; nothing fitted); the controllers used are written to NAME.controllers.json")
+    r.add_argument("--library-file", metavar="FILE", help="with --library: this library instead of the shipped one")
     add_length_unit_option(r)
     r.set_defaults(func=_reconstruct)
 
@@ -217,12 +223,13 @@ def _batch_files(pattern):
 
 def _ease_arg(text: str) -> str | tuple[float, ...]:
     """argparse type of --ease: own, shared, or two or four numbers (their range is checked by the fit)."""
-    if text in ("own", "directional", "shared"):
+    if text in ("own", "directional", "shared", "coarticulated"):
         return text
     parts = text.split(",")
-    if len(parts) not in (2, 4):
-        raise argparse.ArgumentTypeError(f"{text[:24]!r}: allowed own, directional, shared, or two or four numbers "
-                                         "(M_OUT,M_IN for every segment, or the rising pair then the falling)")
+    if len(parts) not in (2, 4, 6):
+        raise argparse.ArgumentTypeError(f"{text[:24]!r}: allowed own, directional, shared, coarticulated, or two, "
+                                         "four or six numbers (M_OUT,M_IN for every segment, or the rising pair "
+                                         "then the falling, then the two co-articulation gains)")
     return tuple(finite_float_arg(x.strip()) for x in parts)
 
 
@@ -343,15 +350,25 @@ def _reconstruct(args):
 
     from snnctl._io import path_text
     from snnctl.motion.load import check_motion_output, save_motion
-    from snnctl.search import format_table, load_controllers, reconstruct, summary_line, write_report
+    from snnctl.search import format_table, load_controllers, reconstruct, save_controllers, summary_line, write_report
     from snnctl.search.keys import keys_path, reconstruction_keys, write_keys
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
-    inputs = [check_input_file(args.controllers, "controller file"), *motion_input_paths([args.motion])]
+    if args.library == (args.controllers is not None):
+        raise ParameterError("give a controller file or --library, not both" if args.library else
+                         "a controller file is needed (from 'snnctl fit'), or --library for the shipped one")
+    if args.library_file and not args.library:
+        raise ParameterError("--library-file needs --library")
+    library_out = Path(args.output).with_suffix(".controllers.json") if args.library else None
+    inputs = [check_input_file(args.controllers or args.library_file or args.motion,
+                               "controller file" if args.controllers else "library" if args.library_file else "motion"),
+              *motion_input_paths([args.motion]), *([args.library_file] if args.library_file else [])]
     check_output(args.output, inputs=inputs)
     check_motion_output(args.output)
     check_output(keys_path(args.output), inputs=inputs)
+    if library_out is not None:
+        check_output(library_out, inputs=inputs)
     check_length_unit(args, args.output)
     if args.report:
         if Path(args.report).exists() and not Path(args.report).is_dir():
@@ -361,15 +378,23 @@ def _reconstruct(args):
         check_writable_folder(args.report)
         for name in _REPORT_FILES:
             check_output(Path(args.report) / name, inputs=inputs)
-    cs = load_controllers(args.controllers)
     motion = printable_name(_motion(args))
+    if args.library:
+        from snnctl.search.library import library_controllers, load_library
+
+        cs = library_controllers(motion, load_library(args.library_file), trigger_mode=args.triggers)
+    else:
+        cs = load_controllers(args.controllers)
     cs = replace(cs, motion=path_text(cs.motion))  # the report is text: a name from a non-UTF-8 file name as \xNN
     full = bool(args.report or args.json)  # the comparison with the baselines only when it is asked for
     rec, report = reconstruct(cs, motion, backend=args.backend, trigger_mode=args.triggers, report=full)
     save_motion(rec, args.output, length_unit=args.length_unit)
+    if library_out is not None:  # the library's controllers as this motion's: the studio and Blender read them
+        save_controllers(library_out, cs)
     # the trigger points and the controller file beside the motion: what an animation tool needs to show the
     # keys and regenerate the in-betweens (the Blender add-on)
-    keys = write_keys(args.output, reconstruction_keys(report), controllers_path=args.controllers, fps=rec.fps)
+    keys = write_keys(args.output, reconstruction_keys(report), controllers_path=library_out or args.controllers,
+                      fps=rec.fps)
     if args.report:
         write_report(report, args.report)
     if args.json:
@@ -385,7 +410,9 @@ def _reconstruct(args):
               + (f"; {s['n_skipped']} DOFs skipped" if s["n_skipped"] else "")
               + (f", {s['n_uncontrolled']} without a controller" if s["n_uncontrolled"] else "")
               + " (--report compares it with cubic, PCHIP and linear interpolation)")
-    print(f"wrote {args.output}, its keys in {keys}" + (f" and the report in {args.report}/" if args.report else ""))
+    print(f"wrote {args.output}, its keys in {keys}"
+          + (f", the library's controllers in {library_out}" if library_out is not None else "")
+          + (f" and the report in {args.report}/" if args.report else ""))
     return 0
 
 

@@ -15,7 +15,7 @@ from snnctl.cli._common import (
     print_json,
 )
 from snnctl.cli.motion import add_length_unit_option, check_length_unit
-from snnctl.errors import OutputFileError
+from snnctl.errors import OutputFileError, ParameterError
 from snnctl.limits import check_duration, check_fps
 
 __all__ = ["register"]
@@ -43,8 +43,9 @@ def register(sub: Any) -> None:
         "with --report, report.json, report.md and a plot of every keyed DOF.",
         "snnctl synthesize walk.json keys.csv -o keys.bvh",
         "snnctl synthesize walk.json keys.json -o keys.glb --units rad --fps 60 --report keys_report/",
-        "snnctl synthesize walk.json keys.csv -o keys.bvh --skeleton walk.bvh --duration 2"))
-    p.add_argument("controllers", help="controller file from 'snnctl fit'")
+        "snnctl synthesize walk.json keys.csv -o keys.bvh --skeleton walk.bvh --duration 2",
+        "snnctl synthesize --library keys.csv -o keys.bvh --skeleton my_character.bvh"))
+    p.add_argument("controllers", nargs="?", help="controller file from 'snnctl fit' (none with --library)")
     p.add_argument("keyframes", help="keyframe table: CSV (time,dof,value) or JSON")
     p.add_argument("-o", "--output", required=True, help="motion file to write: .bvh, .glb or .gltf")
     p.add_argument("--units", choices=("deg", "rad"), default="deg",
@@ -55,6 +56,10 @@ def register(sub: Any) -> None:
     p.add_argument("--backend", default="reference", help=BACKENDS_HELP)
     p.add_argument("--report", help="folder for report.json, report.md and synthesis.png")
     p.add_argument("--json", action="store_true", help="print the report numbers as JSON")
+    p.add_argument("--library", action="store_true",
+                   help="the shipped controller library makes the in-betweens (a controller per kind of joint, by "
+                        "its name; each in units of its own keys' range; needs --skeleton)")
+    p.add_argument("--library-file", metavar="FILE", help="with --library: this library instead of the shipped one")
     add_length_unit_option(p)
     p.set_defaults(func=_run)
 
@@ -66,11 +71,18 @@ def _run(args: Any) -> int:
     from snnctl.sim import get_backend
 
     get_backend(args.backend)
+    if args.library == (args.controllers is not None):
+        raise ParameterError("give a controller file or --library, not both" if args.library else
+                             "a controller file is needed (from 'snnctl fit'), or --library for the shipped one")
+    if args.library and not args.skeleton:
+        raise ParameterError("--library needs --skeleton: a motion of the character the keys are for")
+    if args.library_file and not args.library:
+        raise ParameterError("--library-file needs --library")
     if args.duration is not None:  # an hour-long or 1e9-fps motion is refused before any file is read
         check_duration(args.duration, what="--duration")
     if args.fps is not None:
         check_fps(args.fps, what="--fps")
-    inputs = [args.controllers, args.keyframes] + ([args.skeleton] if args.skeleton else [])
+    inputs = [p for p in (args.controllers, args.library_file, args.keyframes, args.skeleton) if p]
     check_output(args.output, inputs=inputs)
     check_motion_output(args.output)
     check_length_unit(args, args.output)
@@ -78,8 +90,13 @@ def _run(args: Any) -> int:
         if Path(args.report).is_file():
             raise OutputFileError(f"{args.report}: is a file; --report names a folder to write the report in")
         check_writable_folder(args.report)
-    cs = load_controllers(args.controllers)
     keys = read_keyframes(args.keyframes, units=args.units)
+    if args.library:
+        from snnctl.search.library import library_controllers, load_library
+
+        cs = library_controllers(keys, load_library(args.library_file))
+    else:
+        cs = load_controllers(args.controllers)
     skeleton = load_motion_arg(args.skeleton or cs.motion)
     motion, report = synthesize(cs, keys, skeleton, duration=args.duration, fps=args.fps, backend=args.backend,
                                 name=Path(args.output).stem)

@@ -11,7 +11,7 @@ from snnctl.search.evaluate import evaluate, evaluate_genomes, simulate_controll
 from snnctl.search.reconstruct import lag_seconds, reconstruct, velocity_lag_seconds
 
 __all__ = ["DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
-           "shared_ease", "directional_ease", "EASE_POLICIES",
+           "shared_ease", "directional_ease", "coarticulated_ease", "EASE_POLICIES",
            "fit_dof", "FitResult", "SearchSettings", "Execution",
            "mutate",
            "START", "NEIGHBOURHOODS", "SEARCHES", "SEARCH_PRESETS", "tune_genes", "evaluate", "evaluate_genomes",
@@ -27,7 +27,8 @@ __getattr__, __dir__ = lazy_exports(__name__, {
     "snnctl.search.controllers": ("ControllerEntry", "ControllerSet", "load_controllers", "save_controllers"),
     "snnctl.search.report": ("format_table", "summary_line", "write_report"),
     "snnctl.search.settings": ("Execution", "SearchSettings"),
-    "snnctl.search.task": ("EASE_POLICIES", "DofTask", "FamilyTask", "directional_ease", "make_family_task",
+    "snnctl.search.task": ("EASE_POLICIES", "DofTask", "FamilyTask", "coarticulated_ease", "directional_ease",
+                           "make_family_task",
                            "make_task", "shared_ease", "task_from_track", "with_drive"),
 })
 
@@ -50,6 +51,7 @@ if TYPE_CHECKING:
         EASE_POLICIES,
         DofTask,
         FamilyTask,
+        coarticulated_ease,
         directional_ease,
         make_family_task,
         make_task,

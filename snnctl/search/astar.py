@@ -56,7 +56,7 @@ from snnctl.motion.metrics import lag_seconds
 from snnctl.search.evaluate import evaluate, evaluate_pruned
 from snnctl.search.screen import FINALISTS, screen_plan, screen_task
 from snnctl.search.settings import NEIGHBOURHOODS, SEARCH_PRESETS, SEARCHES, Execution, SearchSettings
-from snnctl.search.task import is_clip, with_drive
+from snnctl.search.task import is_clip, with_drive, with_ease_policy
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 from snnctl.spec import ControllerSpec, SpecView
 
@@ -237,8 +237,10 @@ def fit_dof(task: Any, settings: SearchSettings = SEARCH_PRESETS["refine"], *, s
         The search and its settings (:data:`SEARCH_PRESETS`, see the module docstring and
         :class:`~snnctl.search.settings.SearchSettings`): ``eps``, ``limit``, ``neighbourhood``, ``units``,
         ``tune``, the drive (``drive``, ``lead``; the task's target is remade from its triggers when it differs,
-        an ``"ease"`` drive's ease then fitted on the task's reference) and ``screen``. The search fits with the
-        task's ease; ``settings.ease`` is how :func:`~snnctl.search.fit_character` chooses it for its tasks.
+        an ``"ease"`` drive's ease then fitted on the task's reference) and ``screen``. ``settings.ease``
+        chooses the ease drive's tangents (:func:`~snnctl.search.task.with_ease_policy`): ``"own"`` and
+        ``"shared"`` fit with the task's as it is, ``"directional"`` and ``"coarticulated"`` fit theirs on the
+        task's reference, numbers are used as they are.
         With ``screen`` (``None``: for clips of at least :data:`~snnctl.search.screen.SCREEN_MIN_S` in the
         ``refine`` search), candidates are ranked on short windows of the clip and only the finalists scored on
         the whole clip (:mod:`snnctl.search.screen`); the returned error and θ are always the whole clip's,
@@ -294,6 +296,8 @@ def fit_dof(task: Any, settings: SearchSettings = SEARCH_PRESETS["refine"], *, s
 
         task = replace(task.with_members(tuple(replace(m, scale=scale) for m in task.members)), scale=scale)
     task = with_drive(task, settings.drive, settings.lead)
+    if settings.drive == "ease":
+        task = with_ease_policy(task, settings.ease)
     full = task
     lead = float(settings.lead)
     if screen is None or screen:

@@ -38,11 +38,11 @@ from snnctl.search.astar import fit_dof
 from snnctl.search.controllers import ControllerEntry, ControllerSet, load_controllers, merge_controllers
 from snnctl.search.settings import SEARCH_PRESETS, Execution, SearchSettings
 from snnctl.search.task import (
-    directional_ease,
     make_family_task,
     make_task,
     shared_ease,
     with_drive,
+    with_ease_policy,
 )
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
@@ -390,7 +390,9 @@ def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = 
         as the SNN (docs/model.md, "The drive"). ``"shared"``: one pair for the whole character, fitted on every
         DOF being fitted (:func:`snnctl.search.task.shared_ease`; a resumed or extended fit keeps the one already
         in ``out``), a gene shared across DOFs: the own fits are worse, the transfers no better (docs/model.md,
-        "Transfer: what bounds it"). Two or four numbers from 0 to 3 set it
+        "Transfer: what bounds it"). ``"coarticulated"``: a pair per direction and two co-articulation gains
+        (:func:`snnctl.search.task.coarticulated_ease`): the speed of the neighbouring segment carries across
+        each key (docs/model.md, "Co-articulation"). Two or four numbers from 0 to 3 (or six, with the gains) set it
         (:func:`snnctl.motion.drive.check_ease`), e.g. ``(0, 0)`` for smoothstep.
     dofs : list of str, optional
         DOFs to fit (default: every rotation DOF).
@@ -480,15 +482,12 @@ def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = 
         except MotionError as exc:
             cs = cs.with_skipped(d, str(exc))
     ease = settings.ease
-    if ease == "directional":
-        tasks = [with_drive(t, "ease", t.lead, directional_ease(t)) for t in tasks]
-    elif ease != "own" and tasks:
-        if ease == "shared":  # a resumed or extended fit keeps the one the file's DOFs share
-            kept = sorted((e.dof, e.ease) for e in cs.entries.values() if e.ease is not None)
-            pair = kept[0][1] if kept else shared_ease(tasks)
-        else:
-            pair = ease
+    if ease == "shared" and tasks:  # a resumed or extended fit keeps the one the file's DOFs share
+        kept = sorted((e.dof, e.ease) for e in cs.entries.values() if e.ease is not None)
+        pair = kept[0][1] if kept else shared_ease(tasks)
         tasks = [with_drive(t, "ease", t.lead, pair) for t in tasks]
+    elif settings.drive == "ease":
+        tasks = [with_ease_policy(t, ease) for t in tasks]
     # what each DOF's search needs: no client, bar or scheduler travels to a worker
     options = dict(seed=seed, params=params, error=error,
                    execution=Execution(backend=backend, batched=execution.batched, prune=execution.prune,

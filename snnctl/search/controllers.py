@@ -106,7 +106,7 @@ __all__ = ["FORMAT", "SCHEMA", "FILE_FIELDS", "DOF_FIELDS", "IMPLIED", "SEARCH_F
            "merge_controllers"]
 
 FORMAT = "snnctl-controllers"
-SCHEMA = 5
+SCHEMA = 6
 
 #: The fields of a controller file (every schema).
 FILE_FIELDS = ("format", "schema", "snnctl_version", "motion", "duration", "dt", "backend", "search", "params",
@@ -115,8 +115,8 @@ FILE_FIELDS = ("format", "schema", "snnctl_version", "motion", "duration", "dt",
 _DOF_1 = ("genome", "word", "error", "triggers", "seed", "n_evaluated")
 _SPEC = {fl.name: fl for fl in dataclasses.fields(ControllerSpec)}
 #: The fields of one DOF's entry in each schema: a file of that schema holds exactly these (the fields of a
-#: :class:`~snnctl.spec.ControllerSpec` each from the schema its metadata names; schema 5 changed what ``ease``
-#: may hold, not which fields there are).
+#: :class:`~snnctl.spec.ControllerSpec` each from the schema its metadata names; schemas 5 and 6 changed what
+#: ``ease`` may hold, not which fields there are: four numbers from 5 on, six (the co-articulation gains) from 6).
 DOF_FIELDS: dict[int, tuple[str, ...]] = {
     schema: _DOF_1 + tuple(n for n, fl in _SPEC.items() if n not in _DOF_1 and fl.metadata["since"] <= schema)
     for schema in range(1, SCHEMA + 1)}
@@ -517,6 +517,9 @@ def _entry(r: _Reader, dof: str, d: Any, schema: int) -> ControllerEntry:
     if schema == 4 and isinstance(values["ease"], list) and len(values["ease"]) != 2:
         raise r.fail(f"{where}.ease", f" has {len(values['ease'])} numbers; a schema 4 file's ease is one pair "
                                       "(four need schema 5)")
+    if schema == 5 and isinstance(values["ease"], list) and len(values["ease"]) > 4:
+        raise r.fail(f"{where}.ease", f" has {len(values['ease'])} numbers; a schema 5 file's ease has two or four "
+                                      "(six, with the co-articulation gains, need schema 6)")
     spec = ControllerSpec.from_dict(values, source=f"{r.source}: {where}")
     try:
         return ControllerEntry(dof, spec=spec, error=error, trigger_times=times, trigger_values=trigger_values,

@@ -92,7 +92,10 @@ def yardstick_summary(report: dict[str, Any]) -> str:
     e, v = y["err"], y["velocity_rms_error"]
     n = e["n"]
     lines = [f"linear through the same keys would have been better on {e['others_beat']['linear']} of {n} DOFs",
-             f"the network beats the drive it follows (alone, lead 0) on {e['snn_beats']['drive_alone']} of {n} DOFs",
+             f"the network beats the drive it follows (alone, lead 0) on {e['snn_beats']['drive_alone']} of {n} DOFs"
+             + (f": on this motion it does not earn its place (the drive alone, the eased interpolant through the "
+                f"same keys, is closer to the reference on {e['others_beat']['drive_alone']} of {n})"
+                if 2 * e["snn_beats"]["drive_alone"] < n else ""),
              f"  {'SNN against':<14}{'SNN better':>14}{'it better':>14}{'mean ERR':>10}{'median':>9}"
              f"{'median SNN − it':>17}   velocity RMS: SNN better",
              f"  {'(the SNN)':<14}{'':>28}{_num4(e['mean']['snn']):>10}{_num4(e['median']['snn']):>9}"]

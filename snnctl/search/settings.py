@@ -115,9 +115,10 @@ class SearchSettings:
     search: str = _s("refine", "", "one of " + ", ".join(SEARCHES),
                      "the search these settings derive from: its pruning default and its model parameters (units) "
                      "when none are given")
-    ease: str | tuple[float, ...] = _s("own", "", "own, directional, shared or two or four numbers from 0 to 3",
+    ease: str | tuple[float, ...] = _s("own", "", "own, directional, shared, coarticulated or two, four or six numbers",
                                        "how fit_character chooses the eased drive's tangents for its DOFs "
-                                       "(fit_dof fits with its task's)", stored="unless default")
+                                       "(and fit_dof for its task: own and shared keep the task's)",
+                                       stored="unless default")
 
     def __post_init__(self) -> None:
         put = object.__setattr__
@@ -145,11 +146,20 @@ class SearchSettings:
         return SEARCH_PRESETS[search].replace(**{k: v for k, v in overrides.items() if v is not None})
 
     def replace(self, **changes: Any) -> SearchSettings:
-        """A copy with ``changes`` applied (checked again)."""
+        """A copy with ``changes`` applied (checked again).
+
+        ``ease`` chooses the ``"ease"`` drive's tangents, so a change to another drive without an ``ease`` of its
+        own also sets ``ease`` back to ``"own"`` (its only value for the other drives):
+
+        >>> SearchSettings.preset("refine", drive="linear").ease
+        'own'
+        """
         names = [fl.name for fl in dataclasses.fields(self)]
         for key in changes:
             if key not in names:
                 raise SearchError(f"the search settings have no field {key!r}; allowed: {', '.join(names)}")
+        if changes.get("drive", "ease") != "ease" and "ease" not in changes:
+            changes = {**changes, "ease": "own"}
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
@@ -229,7 +239,9 @@ def settings_table() -> list[tuple[str, str, Any, str, str]]:
 SEARCH_PRESETS: dict[str, SearchSettings] = {
     "paper": SearchSettings(eps=0.08, limit=270, neighbourhood="paper", units="absolute", tune=False,
                             drive="staircase", lead=0.0, screen=False, search="paper"),
-    "refine": SearchSettings(),
+    # the co-articulated ease: chosen on the calibration pairs of validation/carry.py (docs/model.md,
+    # "Co-articulation"); the field's own default stays "own", which is what a file without it was fitted with
+    "refine": SearchSettings(ease="coarticulated"),
 }
 
 

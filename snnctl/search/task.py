@@ -50,10 +50,11 @@ from snnctl.motion.triggers import TRIGGER_MODES, choose_trigger_mode, detect_tr
 from snnctl.sim import DEFAULT_PARAMS, Params
 
 __all__ = ["Task", "is_clip", "DofTask", "FamilyTask", "make_task", "make_family_task", "task_from_track", "with_drive",
-           "EASE_POLICIES", "check_ease_policy", "shared_ease", "directional_ease"]
+           "EASE_POLICIES", "check_ease_policy", "shared_ease", "directional_ease", "coarticulated_ease",
+           "with_ease_policy"]
 
 #: How :func:`snnctl.search.fit_character` chooses the eased drive's tangents, besides given numbers.
-EASE_POLICIES = ("own", "directional", "shared")
+EASE_POLICIES = ("own", "directional", "shared", "coarticulated")
 
 
 class Task(Protocol):
@@ -172,13 +173,14 @@ def task_from_track(dof: str, times: Any, values: Any, *, params: Params = DEFAU
                    scale=scale, trigger_mode=trigger_mode, drive=drive, lead=lead, ease=ease)
 
 
-def _fit_ease_of(tasks: Any, *, directional: bool = False) -> tuple[float, ...]:
-    return fit_ease([(m.triggers, m.t, m.reference) for m in tasks], directional=directional)
+def _fit_ease_of(tasks: Any, *, directional: bool = False, coarticulated: bool = False) -> tuple[float, ...]:
+    return fit_ease([(m.triggers, m.t, m.reference) for m in tasks], directional=directional,
+                    coarticulated=coarticulated)
 
 
 def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
-    """``ease`` checked for a fit with ``drive``: ``"own"`` (also for ``None``), ``"directional"``, ``"shared"``
-    or two or four numbers.
+    """``ease`` checked for a fit with ``drive``: ``"own"`` (also for ``None``), ``"directional"``, ``"shared"``,
+    ``"coarticulated"`` or two, four or six numbers.
 
     >>> check_ease_policy(None, "ease"), check_ease_policy("shared", "ease"), check_ease_policy([0, 1], "ease")
     ('own', 'shared', (0.0, 1.0))
@@ -189,8 +191,8 @@ def check_ease_policy(ease: Any, drive: str) -> str | tuple[float, ...]:
         raise ParameterError(f"ease {ease!r} belongs to the 'ease' drive only; this fit's drive is {drive!r}")
     if isinstance(ease, str):
         if ease not in EASE_POLICIES:
-            raise ParameterError(f"ease {ease!r} is unknown; allowed: {', '.join(EASE_POLICIES)} or two or four "
-                                 "numbers (snnctl.motion.drive.check_ease)")
+            raise ParameterError(f"ease {ease!r} is unknown; allowed: {', '.join(EASE_POLICIES)} or two, four or "
+                                 "six numbers (snnctl.motion.drive.check_ease)")
         return ease
     pair = check_ease("ease", ease)
     assert pair is not None  # the 'ease' drive's check returns the numbers or raises
@@ -201,6 +203,27 @@ def directional_ease(task: Any) -> tuple[float, ...]:
     """A task's ease with a pair of tangents per direction (rising segments, falling ones), fitted on its motion
     (a family's pooled over its members): :func:`snnctl.motion.drive.fit_ease` with ``directional=True``."""
     return _fit_ease_of(task.members, directional=True)
+
+
+def coarticulated_ease(task: Any) -> tuple[float, ...]:
+    """A task's ease with a pair per direction and the co-articulation gains, fitted on its motion (a family's
+    pooled over its members): :func:`snnctl.motion.drive.fit_ease` with ``coarticulated=True``."""
+    return _fit_ease_of(task.members, coarticulated=True)
+
+
+def with_ease_policy(task: Any, policy: Any) -> Any:
+    """``task`` with its eased drive's tangents chosen by ``policy`` (:func:`check_ease_policy`): ``"own"``
+    (and ``"shared"`` for a task alone) keeps the pair fitted on it, ``"directional"`` and ``"coarticulated"``
+    fit theirs on its motion (a family's pooled over its members), numbers are used as they are. A task whose
+    drive is not ``"ease"`` is returned as it is."""
+    policy = check_ease_policy(policy, "ease")
+    if task.members[0].drive != "ease" or policy in ("own", "shared"):
+        return task
+    if policy == "directional":
+        return with_drive(task, "ease", task.lead, directional_ease(task))
+    if policy == "coarticulated":
+        return with_drive(task, "ease", task.lead, coarticulated_ease(task))
+    return with_drive(task, "ease", task.lead, policy)
 
 
 def shared_ease(tasks: Any) -> tuple[float, ...]:

@@ -154,15 +154,16 @@ def fit(motion: Motion, dof: str, trigger_times: ArrayLike, trigger_values: Arra
         params: Params, seed: int, should_stop: Callable[[], bool]) -> Outcome:
     """The search for one DOF with the given triggers; ``should_stop()`` is polled between generations.
 
-    ``settings.ease`` (the ``"ease"`` drive only): ``"own"`` fits the DOF's pair through these triggers,
-    ``"directional"`` a pair per direction (:func:`snnctl.search.directional_ease`), numbers are used as they are.
+    ``settings.ease`` (the ``"ease"`` drive only) chooses the tangents through these triggers as a fit does
+    (:func:`snnctl.search.task.with_ease_policy`): ``"own"`` the DOF's pair, ``"directional"`` a pair per
+    direction, ``"coarticulated"`` those and the co-articulation gains, numbers as they are.
     """
+    from snnctl.search.task import with_ease_policy
+
     started = time.perf_counter()
-    ease = settings.ease
-    task = _task(motion, dof, trigger_times, trigger_values, params, (settings.drive, settings.lead),
-                 None if isinstance(ease, str) else ease)
-    if settings.drive == "ease" and ease == "directional":
-        task = search.with_drive(task, "ease", task.lead, search.directional_ease(task))
+    task = _task(motion, dof, trigger_times, trigger_values, params, (settings.drive, settings.lead))
+    if settings.drive == "ease":
+        task = with_ease_policy(task, settings.ease)
     res = search.fit_dof(task, settings, seed=seed, params=params, should_stop=should_stop)
     return _outcome(motion, task, res.theta, res.spec, error=res.error, n_evaluated=res.n_evaluated,
                     started=started, stopped=res.stopped)

@@ -18,7 +18,7 @@ def test_fit_is_fit_dof_and_call_is_simulate_controller():
     r = fit_dof(task, SearchSettings.preset("refine", limit=12))
     assert (ctl.genome, ctl.gain, ctl.speed, ctl.scale, ctl.error, ctl.lead) == \
         (r.genome, r.gain, r.speed, r.scale, r.error, r.lead)
-    task = with_drive(task, r.drive, r.lead)  # the drive the fit chose (its lead is tuned)
+    task = with_drive(task, r.drive, r.lead, r.ease)  # the drive the fit chose (its lead is tuned, its ease fitted)
     theta = ctl(task.target, theta0=task.reference[0])
     assert np.array_equal(theta, r.theta)  # the fit's own θ, from the object
     again = simulate_controller(snnctl.parse_word(r.word), task.target, theta0=task.reference[0], seed=r.seed,

@@ -125,7 +125,10 @@ def test_real_search_is_seeded_and_consistent(knee):
     assert a.trace == b.trace and a.genome == b.genome and (a.gain, a.speed) == (b.gain, b.speed)
     assert a.error <= min(e for _, e in a.trace) and a.scale == knee.scale
     # the stored reconstruction is the chosen controller's, and its error is what the result says
-    errs, theta = evaluate([(a.genome, a.gain, a.speed, a.lead)], knee, seed=3)
+    from snnctl.search.task import with_ease_policy
+
+    fitted = with_ease_policy(knee, SearchSettings.preset("refine").ease)  # the task as the fit drove it
+    errs, theta = evaluate([(a.genome, a.gain, a.speed, a.lead)], fitted, seed=3)
     assert np.array_equal(theta[0], a.theta) and errs[0] == a.error
     # batched and sequential evaluation agree exactly
     g = [a.genome, START, (1, 1, 1, 1, 1, 50, 50)]

@@ -260,7 +260,9 @@ def test_a_family_fit_serves_every_member():
                        execution=Execution(workers=1, progress=False))
     e = cs.entries["RightKnee.z"]
     assert cs.motion == "turn_left0+turn_right0"
-    ft = make_family_task(family, "RightKnee.z")
+    from snnctl.search.task import with_ease_policy
+
+    ft = with_ease_policy(make_family_task(family, "RightKnee.z"), SearchSettings.preset("refine").ease)
     assert e.scale == ft.scale and ft.t is ft.members[0].t
     errs = [err_mean(m.reference, evaluate([(e.genome, e.gain, e.speed)], m)[1][0]) for m in ft.members]
     assert e.error == pytest.approx(np.mean(errs))  # the mean of the members' per-sample ERRs

@@ -101,7 +101,7 @@ def _range_cases():
 
 def _dof_missing_cases():
     return [(f"dof-{key}-missing", drop((*K, key)),
-             [f"dofs['{KNEE}']: missing field {key!r}", "schema 5 entries hold",
+             [f"dofs['{KNEE}']: missing field {key!r}", f"schema {SCHEMA} entries hold",
               f"refit this DOF: snnctl fit walk --dofs {KNEE} -o NEW.json"]) for key in DOF_FIELDS[SCHEMA]]
 
 
@@ -152,7 +152,7 @@ CASES = _file_missing_cases() + _dof_missing_cases() + _range_cases() + [
     ("dof-not-object", put(K, 3), [f"dofs['{KNEE}'] is 3", "an object"]),
     ("dof-empty-name", lambda d: d["dofs"].update({"": d["dofs"][KNEE]}), ["a DOF name is empty"]),
     ("dof-extra-key", put((*K, "note"), "x"), [f"dofs['{KNEE}']: unknown field 'note'", "allowed: genome, word",
-                                               "(schema 5)"]),
+                                               f"(schema {SCHEMA})"]),
     ("word-number", put((*K, "word"), 12), ["word is 12", "a string"]),
     ("word-syntax", put((*K, "word"), "net theta_d"), [f"dofs['{KNEE}'].word"]),
     ("genome-text", put((*K, "genome"), "1,0,1"), ["genome is '1,0,1'", "list of 7 whole numbers"]),

@@ -25,7 +25,7 @@ from snnctl.search import (
     simulate_controller,
     with_drive,
 )
-from snnctl.search.controllers import controllers_from_data, controllers_to_data
+from snnctl.search.controllers import SCHEMA, controllers_from_data, controllers_to_data
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS
 
 DOF = "RightKnee.z"
@@ -168,7 +168,7 @@ def test_the_file_keeps_the_drive_and_reconstruction_uses_it(linear_set, walk, t
     assert (e.drive, e.lead) == ("linear", 0.02)
     save_controllers(tmp_path / "c.json", linear_set)
     data = json.loads((tmp_path / "c.json").read_text())
-    assert data["schema"] == 5 and data["dofs"][DOF]["drive"] == "linear" and data["dofs"][DOF]["lead"] == 0.02
+    assert data["schema"] == SCHEMA and data["dofs"][DOF]["drive"] == "linear" and data["dofs"][DOF]["lead"] == 0.02
     assert data["dofs"][DOF]["ease"] is None
     cs = load_controllers(tmp_path / "c.json")
     _, rep = reconstruct(cs, walk)

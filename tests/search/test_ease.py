@@ -22,7 +22,7 @@ from snnctl.search import (
     save_controllers,
     simulate_controller,
 )
-from snnctl.search.controllers import controllers_from_data, controllers_to_data
+from snnctl.search.controllers import SCHEMA, controllers_from_data, controllers_to_data
 
 TR = Triggers(np.array([0.0, 0.2, 0.5, 1.0]), np.array([0.0, 1.0, -0.5, 0.25]), np.array([0, 2, 5, 10]))
 T = np.linspace(0.0, 1.0, 1001)
@@ -119,7 +119,7 @@ def test_a_track_whose_keys_do_not_move_gets_the_linear_ease():
 @pytest.mark.parametrize("drive, ease, words", [
     ("ease", None, ["ease None", "0 to 3"]),
     ("ease", (0.5,), ["two numbers"]),
-    ("ease", (0.5, 1.0, 1.0), ["two numbers", "or four"]),
+    ("ease", (0.5, 1.0, 1.0), ["two numbers", "four (rising", "co-articulation gains"]),
     ("ease", (0.5, float("nan")), ["two numbers"]),
     ("ease", (0.5, 3.5), ["0 to 3"]),
     ("ease", (True, 1.0), ["two numbers"]),
@@ -172,9 +172,9 @@ def test_transfer_keeps_the_controllers_own_ease(family_set, walkers):
 def test_the_file_keeps_the_ease_and_older_schemas_keep_their_own_drive(family_set, tmp_path):
     save_controllers(tmp_path / "c.json", family_set)
     data = json.loads((tmp_path / "c.json").read_text())
-    assert data["schema"] == 5
+    assert data["schema"] == SCHEMA
     for dof, e in family_set.entries.items():
-        assert len(e.ease) == 2
+        assert len(e.ease) == 6  # the default search's co-articulated ease
         assert data["dofs"][dof]["ease"] == list(e.ease)
     assert load_controllers(tmp_path / "c.json").entries == family_set.entries
     # a schema-3 file (before the eased drive) is the PCHIP-driven model it was fitted as
@@ -204,6 +204,22 @@ def test_the_file_keeps_the_ease_and_older_schemas_keep_their_own_drive(family_s
     four["dofs"]["RightKnee.z"]["ease"] = [0.5, 0.5, 0.5, 0.5]
     with pytest.raises(ControllerFileError, match=r"RightKnee.z'\].ease has 4 numbers.*schema 5"):
         controllers_from_data(four)
+    # a schema-5 file holds two or four numbers; six (the co-articulation gains) need schema 6
+    five = controllers_to_data(family_set)
+    five["schema"] = 5
+    for d in five["dofs"].values():
+        d["ease"] = d["ease"][:4]
+    assert {e.ease for e in controllers_from_data(five).entries.values()} == {
+        tuple(e.ease[:4]) for e in family_set.entries.values()}
+    five["dofs"]["RightKnee.z"]["ease"] = [1.0, 1.0, 1.0, 1.0, 0.2, 0.2]
+    with pytest.raises(ControllerFileError, match=r"RightKnee.z'\].ease has 6 numbers.*schema 6"):
+        controllers_from_data(five)
+    six = controllers_to_data(family_set)
+    six["dofs"]["RightKnee.z"]["ease"] = [1.0, 1.0, 1.0, 1.0, 0.2, 0.2]
+    assert controllers_from_data(six).entries["RightKnee.z"].ease == (1.0, 1.0, 1.0, 1.0, 0.2, 0.2)
+    six["dofs"]["RightKnee.z"]["ease"] = [1.0, 1.0, 1.0, 1.0, 0.2, 1.5]
+    with pytest.raises(ControllerFileError, match=r"RightKnee.z.*ease.*gains from -1 to 1"):
+        controllers_from_data(six)
     bad = controllers_to_data(family_set)
     bad["dofs"]["RightKnee.z"]["ease"] = [1.0, 9.0]
     with pytest.raises(ControllerFileError, match=r"RightKnee.z.*ease.*0 to 3"):
@@ -292,22 +308,8 @@ def test_a_given_ease_drives_every_dof_with_it():
     assert float(np.mean(np.abs(theta - task.reference)) / task.range) == pytest.approx(e.error, rel=1e-12)
 
 
-def test_a_directional_fit_gives_each_dof_a_pair_per_direction(walkers, tmp_path):
-    from snnctl.search import directional_ease
-
-    cs = fit_character(walkers[:2], SearchSettings.preset("refine", limit=20, ease="directional"),
-                       dofs=["RightKnee.z", "LeftHip.z"], execution=Execution(workers=1, progress=False))
-    assert cs.search["ease"] == "directional"
-    for dof, e in cs.entries.items():
-        assert len(e.ease) == 4 and e.ease == directional_ease(make_family_task(walkers[:2], dof))
-    save_controllers(tmp_path / "d.json", cs)
-    assert load_controllers(tmp_path / "d.json").entries == cs.entries
-    _, rep = reconstruct(cs, walkers[2])  # and it drives another motion with them
-    assert set(rep["dofs"]) == set(cs.entries)
-
-
 @pytest.mark.parametrize("kwargs, words", [
-    (dict(ease="sharde"), ["'sharde' is unknown", "own, directional, shared"]),
+    (dict(ease="sharde"), ["'sharde' is unknown", "own, directional, shared, coarticulated"]),
     (dict(ease=(0.5, 4.0)), ["0 to 3"]),
     (dict(ease="shared", drive="pchip"), ["'ease' drive only", "pchip"]),
 ])
@@ -337,10 +339,46 @@ def test_cli_fit_takes_an_ease_choice(tmp_path, capsys):
     assert main(["fit", "walk", "-o", str(tmp_path / "w4.json"), "--dofs", "RightKnee.z", "--workers", "1", "--limit",
                  "5", "--ease", "0.2,1.5,0,1", "--no-progress"]) == 0
     assert json.loads((tmp_path / "w4.json").read_text())["dofs"]["RightKnee.z"]["ease"] == [0.2, 1.5, 0.0, 1.0]
-    for bad, words in (("1", ["--ease", "own, directional, shared, or two or four numbers"]), ("0,4", ["0 to 3"]),
-                       ("0,x", ["--ease", "not a number"])):
+    for bad, words in (("1", ["--ease", "own, directional, shared, coarticulated, or two, four or six numbers"]),
+                       ("0,4", ["0 to 3"]), ("0,x", ["--ease", "not a number"])):
         capsys.readouterr()
         assert main(["fit", "walk", "-o", str(tmp_path / "x.json"), "--dofs", "RightKnee.z", "--ease", bad]) == 2
         err = capsys.readouterr().err
         assert all(w in err for w in words) and "Traceback" not in err, err
         assert not (tmp_path / "x.json").exists()
+
+
+@pytest.mark.parametrize("policy, n", [("directional", 4), ("coarticulated", 6)])
+def test_a_fitted_ease_policy_gives_each_dof_its_numbers_and_drives_another_motion_with_them(walkers, tmp_path,
+                                                                                              policy, n):
+    from snnctl.search import coarticulated_ease, directional_ease
+
+    ease_of = {"directional": directional_ease, "coarticulated": coarticulated_ease}[policy]
+    cs = fit_character(walkers[:2], SearchSettings.preset("refine", limit=20, ease=policy),
+                       dofs=["RightKnee.z", "LeftHip.z"], execution=Execution(workers=1, progress=False))
+    assert cs.search["ease"] == policy
+    for dof, e in cs.entries.items():
+        assert len(e.ease) == n and e.ease == ease_of(make_family_task(walkers[:2], dof))
+    save_controllers(tmp_path / "c.json", cs)
+    assert json.loads((tmp_path / "c.json").read_text())["schema"] == SCHEMA
+    assert load_controllers(tmp_path / "c.json").entries == cs.entries
+    _, rep = reconstruct(cs, walkers[2])
+    assert set(rep["dofs"]) == set(cs.entries)
+    for dof, e in cs.entries.items():  # the other motion is driven through its own keys with the file's numbers
+        task = make_task(walkers[2], dof, scale=e.scale, lead=e.lead, ease=e.ease)
+        theta = simulate_controller(parse_word(e.word), task.target, theta0=float(task.reference[0]), seed=e.seed,
+                                    gain=e.gain, speed=e.speed, scale=e.scale)
+        assert rep["dofs"][dof]["snn"] == pytest.approx(float(np.mean(np.abs(theta - task.reference)) / task.range),
+                                                        rel=1e-12)
+
+
+def test_cli_fit_takes_coarticulated_and_six_numbers(tmp_path):
+    from snnctl.cli import main
+
+    out = tmp_path / "c.json"
+    assert main(["fit", "walk", "-o", str(out), "--dofs", "RightKnee.z", "--workers", "1", "--limit", "5",
+                 "--ease", "1,1,0.5,0.5,0.25,-0.25", "--no-progress"]) == 0
+    assert json.loads(out.read_text())["dofs"]["RightKnee.z"]["ease"] == [1.0, 1.0, 0.5, 0.5, 0.25, -0.25]
+    assert main(["fit", "walk", "-o", str(tmp_path / "d.json"), "--dofs", "RightKnee.z", "--workers", "1",
+                 "--limit", "5", "--ease", "coarticulated", "--no-progress"]) == 0
+    assert len(json.loads((tmp_path / "d.json").read_text())["dofs"]["RightKnee.z"]["ease"]) == 6

@@ -87,6 +87,23 @@ def test_the_summary_says_how_often_linear_and_the_drive_would_have_done_better(
     assert f"the network beats the drive it follows (alone, lead 0) on {beats_drive} of {n} DOFs" in text
     for label in ("drive alone", "Bezier", "min jerk", "PCHIP", "cubic", "median SNN − it"):
         assert label in text
+    # and says so when the network loses to its drive on most of them
+    drive_better = sum(r["drive_alone"] < r["snn"] for r in rows)
+    verdict = f"does not earn its place (the drive alone, the eased interpolant through the same keys, is closer to " \
+              f"the reference on {drive_better} of {n})"
+    assert (verdict in text) == (2 * beats_drive < n)
+
+
+def test_the_summary_says_when_the_network_does_not_earn_its_place(transfer):
+    import copy
+
+    for snn_wins in (False, True):
+        made = copy.deepcopy(transfer)
+        y = made["summary"]["yardsticks"]["err"]
+        n = y["n"]
+        y["snn_beats"]["drive_alone"] = n if snn_wins else 0
+        y["others_beat"]["drive_alone"] = 0 if snn_wins else n
+        assert ("does not earn its place" in summary_line(made)) is not snn_wins
 
 
 def test_report_files_carry_the_yardsticks(transfer, tmp_path):

@@ -53,9 +53,12 @@ def test_the_windowed_error_pools_the_scored_samples_over_the_whole_range(long_t
 
 
 def test_a_screened_fit_reports_the_exact_whole_clip_error(long_task):
+    from snnctl.search.task import with_ease_policy
+
     r = fit_dof(long_task, SearchSettings.preset("refine", limit=40))
     assert r.windows == len(screen_task(long_task).windows)
-    e, th = evaluate([(r.genome, r.gain, r.speed, r.lead)], long_task)
+    fitted = with_ease_policy(long_task, SearchSettings.preset("refine").ease)  # the task as the fit drove it
+    e, th = evaluate([(r.genome, r.gain, r.speed, r.lead)], fitted)
     assert e[0] == r.error and np.array_equal(th[0], r.theta) and r.theta.size == long_task.t.size
 
 
