@@ -8,8 +8,9 @@ for the CMU clips); ``length_unit=`` overrides it. So Blender and three.js show 
 reader gives metres (``length_unit_m`` 1.0).
 
 **Writing.** Every joint (end sites included) is a node with its offset as translation; the skin lists them
-all, with inverse bind matrices of the rest pose; a marker mesh (one small triangle per joint, bound to it)
-carries the skin so that viewers (three.js's ``GLTFLoader``, Blender) build a ``SkinnedMesh``. The
+all, with inverse bind matrices of the rest pose; the studio's figure (:mod:`snnctl.motion.figure`: head, trunk
+and limbs as one mesh, each vertex bound to its bone's joint) carries the skin, so that viewers (three.js's
+``GLTFLoader``, Blender) build a ``SkinnedMesh`` and show the body, at its size in metres. The
 animation has one ``rotation`` channel (unit quaternions) per joint with rotation DOFs, and a ``translation``
 channel for the root and for every joint with position channels, all sampled at the motion's frame times
 (``LINEAR``). glTF stores float32, so a round trip keeps rotations to about 1e-5°. Each joint node's
@@ -72,13 +73,14 @@ from snnctl.limits import (
     read_bytes,
 )
 from snnctl.motion.deepmimic import choose_euler_order
+from snnctl.motion.figure import figure_mesh
 from snnctl.motion.kinematics import local_rotations
 from snnctl.motion.model import POSITION_CHANNELS, ROTATION_CHANNELS, Joint, Motion, Skeleton, unwrap_columns
 from snnctl.motion.units import to_metres
 
 __all__ = ["read_gltf", "write_gltf", "gltf_bytes"]
 
-_FLOAT, _USHORT = 5126, 5123
+_FLOAT, _USHORT, _UINT = 5126, 5123, 5125
 
 
 def gltf_bytes(motion: Motion, *, binary: bool = True, length_unit: str | float | None = None) -> bytes:
@@ -146,19 +148,22 @@ def gltf_bytes(motion: Motion, *, binary: bool = True, length_unit: str | float 
     ibm = np.tile(np.eye(4, dtype=np.float32), (len(sk.joints), 1, 1))
     ibm[:, 3, :3] = -rest  # column-major storage: the translation is the last column
     ibm_acc = add(ibm.reshape(len(sk.joints), 16).astype(np.float32), _FLOAT, g.MAT4)
-    # a marker mesh, one small triangle at each joint bound to it, to carry the skin
-    size = 0.02 * max(float(np.ptp(rest, axis=0).max()), 1e-6)
-    tri = np.array([[0.0, 0.0, 0.0], [size, 0.0, 0.0], [0.0, size, 0.0]])
-    verts = (rest[:, None, :] + tri[None]).reshape(-1, 3)
-    owner = np.repeat(np.arange(len(sk.joints)), 3)
-    pos_acc = add(verts.astype(np.float32), _FLOAT, g.VEC3, minmax=True, target=g.ARRAY_BUFFER)
-    joints_acc = add(np.column_stack([owner, np.zeros((owner.size, 3))]).astype(np.uint16), _USHORT, g.VEC4,
-                     target=g.ARRAY_BUFFER)
-    weights = np.zeros((owner.size, 4), np.float32)
+    # the studio's figure, each vertex bound to its bone's joint: it carries the skin, so that viewers build a
+    # SkinnedMesh, and shows the body (snnctl.motion.figure)
+    fig = figure_mesh(sk)
+    pos_acc = add(fig.positions.astype(np.float32), _FLOAT, g.VEC3, minmax=True, target=g.ARRAY_BUFFER)
+    normal_acc = add(fig.normals.astype(np.float32), _FLOAT, g.VEC3, target=g.ARRAY_BUFFER)
+    joints_acc = add(np.column_stack([fig.joints, np.zeros((fig.joints.size, 3))]).astype(np.uint16), _USHORT,
+                     g.VEC4, target=g.ARRAY_BUFFER)
+    weights = np.zeros((fig.joints.size, 4), np.float32)
     weights[:, 0] = 1.0
     weights_acc = add(weights, _FLOAT, g.VEC4, target=g.ARRAY_BUFFER)
-    mesh = g.Mesh(name=f"{motion.name}_joints", primitives=[g.Primitive(
-        attributes=g.Attributes(POSITION=pos_acc, JOINTS_0=joints_acc, WEIGHTS_0=weights_acc), mode=g.TRIANGLES)])
+    index_acc = add(fig.triangles.reshape(-1).astype(np.uint32), _UINT, g.SCALAR, target=g.ELEMENT_ARRAY_BUFFER)
+    material = g.Material(name="figure", doubleSided=True, pbrMetallicRoughness=g.PbrMetallicRoughness(
+        baseColorFactor=[0.56, 0.72, 1.0, 1.0], metallicFactor=0.05, roughnessFactor=0.55))
+    mesh = g.Mesh(name=f"{motion.name}_figure", primitives=[g.Primitive(
+        attributes=g.Attributes(POSITION=pos_acc, NORMAL=normal_acc, JOINTS_0=joints_acc, WEIGHTS_0=weights_acc),
+        indices=index_acc, material=0, mode=g.TRIANGLES)])
     nodes.append(g.Node(name=f"{motion.name}_skin", mesh=0, skin=0))
     skin = g.Skin(name=motion.name, joints=list(range(len(sk.joints))), skeleton=0, inverseBindMatrices=ibm_acc)
 
@@ -187,6 +192,7 @@ def gltf_bytes(motion: Motion, *, binary: bool = True, length_unit: str | float 
                                            target=g.AnimationChannelTarget(node=0, path="translation")))
     doc = g.GLTF2(asset=g.Asset(generator="snnctl", version="2.0"), scene=0,
                   scenes=[g.Scene(nodes=[0, len(nodes) - 1])], nodes=nodes, meshes=[mesh], skins=[skin],
+                  materials=[material],
                   animations=[g.Animation(name=motion.name, samplers=samplers, channels=channels)] if channels
                   else [], accessors=accessors, bufferViews=views, buffers=[g.Buffer(byteLength=len(blob))])
     doc.set_binary_blob(bytes(blob))

@@ -15,6 +15,7 @@ import pytest
 from snnctl.cli import main
 from snnctl.errors import MotionFormatError
 from snnctl.motion import load_bundled, load_motion
+from snnctl.motion.figure import figure_mesh
 from snnctl.motion.gltf import read_gltf, write_gltf
 from snnctl.motion.kinematics import forward_kinematics, position_error, rotation_error_deg
 from snnctl.motion.units import to_metres
@@ -98,13 +99,28 @@ new GLTFLoader().load("/clip.glb", (gltf) => {
     for (const b of bones) { const v = new THREE.Vector3(); b.getWorldPosition(v); out[b.name] = v.toArray(); }
     return out;
   };
+  const figure = () => {  // the skinned figure's vertices as three.js draws them: its extent (min, max)
+    gltf.scene.updateMatrixWorld(true);
+    const box = new THREE.Box3(), v = new THREE.Vector3();
+    for (const m of skinned) {
+      m.skeleton.update();
+      for (let i = 0; i < m.geometry.attributes.position.count; i++) {
+        m.getVertexPosition(i, v);
+        box.expandByPoint(v.applyMatrix4(m.matrixWorld));
+      }
+    }
+    return [box.min.toArray(), box.max.toArray()];
+  };
   const rest = positions();  // the bind pose, before the animation moves anything
+  const restFigure = figure();
   const clip = gltf.animations[0];
   const mixer = new THREE.AnimationMixer(gltf.scene);
   mixer.clipAction(clip).play();
   mixer.setTime(0.5);
   window.result = {skinned: skinned.length, bones: bones.map((b) => b.name), tracks: clip.tracks.length,
-                   duration: clip.duration, rest, world: positions()};
+                   duration: clip.duration, rest, world: positions(), rest_figure: restFigure,
+                   figure: figure(), vertices: skinned.length ? skinned[0].geometry.attributes.position.count : 0,
+                   normals: skinned.length ? "normal" in skinned[0].geometry.attributes : false};
 }, undefined, (e) => { window.result = {error: String(e)}; });
 </script></body></html>
 """
@@ -183,6 +199,15 @@ def test_threejs_shows_cmu_at_human_height(tmp_path):
     for i, j in enumerate(m.skeleton.joints):
         np.testing.assert_allclose(result["world"][j.name], fk[i], atol=1e-4)
     assert 1.2 < _height(result["world"].values()) < 2.0
+    # the figure three.js draws (the studio's: head, trunk, limbs, skinned to the bones) stands a person's height:
+    # the joints' span, the head above the topmost joint and the feet below the lowest
+    fig = figure_mesh(metres.skeleton)
+    assert result["vertices"] == len(fig.positions) and result["normals"]
+    (lo, hi) = result["rest_figure"]
+    assert hi[1] - lo[1] == pytest.approx(float(np.ptp(fig.positions[:, 1])), abs=1e-4)
+    assert 1.5 < hi[1] - lo[1] < 2.0, (lo, hi)
+    (lo, hi) = result["figure"]  # and moving: 0.5 s into the walk
+    assert 1.4 < hi[1] - lo[1] < 2.0, (lo, hi)
 
 
 BLENDER_GLTF = r"""
@@ -201,7 +226,11 @@ for path in sys.argv[1:]:
         ev = arm.evaluated_get(depsgraph)
         heads = [list(ev.matrix_world @ b.head) for b in ev.pose.bones]
         tails = [list(ev.matrix_world @ b.tail) for b in ev.pose.bones]
-        return {"heads": heads, "tails": tails}
+        body = next(o for o in bpy.data.objects if o.type == "MESH").evaluated_get(depsgraph)
+        me = body.to_mesh()
+        zs = [(body.matrix_world @ v.co).z for v in me.vertices]
+        body.to_mesh_clear()
+        return {"heads": heads, "tails": tails, "figure_z": [min(zs), max(zs)]}
 
     frames = {}
     for f in range(start, end + 1, max(1, (end - start) // 8)):
@@ -238,6 +267,12 @@ def test_blender_imports_cmu_at_human_height(tmp_path, bpy_python):
     drawn = [z_extent(f["heads"] + f["tails"]) for f in r["frames"].values()]
     assert len(drawn) >= 8 and 1.5 < float(np.median(drawn)) < 2.0, drawn
     assert all(1.2 < z_extent(f["heads"]) < 2.0 for f in r["frames"].values())
+    # the figure (the studio's, skinned to the bones) as Blender deforms it: a person's height, standing and moving
+    lo, hi = r["rest"]["figure_z"]
+    assert hi - lo == pytest.approx(float(np.ptp(figure_mesh(to_metres(m).skeleton).positions[:, 1])), abs=1e-3)
+    assert 1.5 < hi - lo < 2.0
+    moving = [f["figure_z"][1] - f["figure_z"][0] for f in r["frames"].values()]
+    assert 1.4 < float(np.median(moving)) < 2.0, moving
 
 
 def test_blender_gltf_script_is_python():
