@@ -19,9 +19,8 @@ from pathlib import Path
 
 __all__ = ["SnnctlMissing", "EngineError", "LIBRARY", "add_search_path", "snnctl_or_error", "regenerate"]
 
-#: The controller library snnctl is to ship (controllers fitted once on many motions, chosen by DOF name).
-#: It does not exist yet; when it does, :func:`regenerate` takes ``controllers=LIBRARY`` and resolves it with
-#: snnctl's own lookup instead of a file path. Until then a controller file is required.
+#: ``controllers=LIBRARY``: snnctl's shipped controller library (a controller per kind of joint, chosen by each
+#: DOF's joint name, in units of its own keys' range: :mod:`snnctl.search.library`) instead of a controller file.
 LIBRARY = "library"
 
 
@@ -64,7 +63,7 @@ def regenerate(motion_path: str, controllers: str, keys: dict, out_path: str) ->
     motion_path : str
         The motion file the armature was imported from (a reconstruction: BVH or glTF).
     controllers : str
-        The controller file (or :data:`LIBRARY`, once snnctl ships one).
+        The controller file, or :data:`LIBRARY` for snnctl's shipped controller library.
     keys : dict
         DOF → ``(times, values)``: seconds from the motion's first frame, radians (file units for a position).
     out_path : str
@@ -99,9 +98,7 @@ def _regenerate(motion_path: str, controllers: str, keys: dict, out_path: str) -
     from snnctl.search import load_controllers
     from snnctl.search.synthesize import synthesize
 
-    if controllers == LIBRARY:
-        raise SearchError("snnctl has no shipped controller library yet: give a controller file")
-    cs = load_controllers(controllers)
+    cs = None if controllers == LIBRARY else load_controllers(controllers)
     motion = load_motion(motion_path)
     # a key on the first or last frame comes back from the F-curve a rounding error outside the motion (glTF
     # stores float32 times); within half a frame it is on that frame
@@ -112,6 +109,10 @@ def _regenerate(motion_path: str, controllers: str, keys: dict, out_path: str) -
         t = np.where((t < 0) & (t > -half), 0.0, np.where((t > motion.duration) & (t < motion.duration + half),
                                                           motion.duration, t))
         keyed[d] = (t, np.asarray(v, float))
+    if cs is None:  # the library: each keyed DOF's kind of joint, in units of its keys' range
+        from snnctl.search.library import library_controllers
+
+        cs = library_controllers(keyed)
     new, report = synthesize(cs, keyed, motion, duration=motion.duration, fps=motion.fps,
                              name=Path(motion_path).stem)
     if new.n_frames != motion.n_frames:  # synthesize samples [0, duration] at fps: the motion's own frames

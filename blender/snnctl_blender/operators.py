@@ -181,7 +181,8 @@ class SNNCTL_OT_regenerate(bpy.types.Operator):
         description="snnctl controller file (default: the one the reconstruction was made with)")
     use_library: BoolProperty(  # type: ignore[valid-type]
         name="Shipped library", default=False,
-        description="Use snnctl's shipped controller library instead of a file (not shipped yet)")
+        description="Use snnctl's shipped controller library (a controller per kind of joint, by the "
+                    "bone's name) instead of a controller file")
 
     @classmethod
     def poll(cls, context: bpy.types.Context) -> bool:

@@ -2,7 +2,7 @@
 regenerate, undo. Prints one line ``RESULT {json}`` with what it read back from Blender.
 
 Arguments: ZIP MOTION DOF KEY_INDEX FRAME_SHIFT VALUE_SHIFT SNNCTL_PATH (empty: regenerating must say what to
-install)
+install) [library: regenerate with the shipped controller library]
 """
 
 import json
@@ -12,6 +12,7 @@ import bpy
 from bpy_extras.io_utils import axis_conversion
 
 zip_path, motion, dof, key_index, frame_shift, value_shift, snnctl_path = sys.argv[1:8]
+use_library = sys.argv[8:9] == ["library"]
 key_index, frame_shift, value_shift = int(key_index), float(frame_shift), float(value_shift)
 out = {}
 
@@ -76,7 +77,7 @@ if not snnctl_path:
         out["regenerate_error"] = str(exc)
     print("RESULT" + json.dumps(out))
     sys.exit(0)
-out["regenerate"] = sorted(bpy.ops.snnctl.regenerate())
+out["regenerate"] = sorted(bpy.ops.snnctl.regenerate(use_library=use_library))
 arm = bpy.data.objects[arm.name]
 bag = next(iter(arm.animation_data.action.layers[0].strips[0].channelbags))
 out["after"] = dof_values(dof)

@@ -33,12 +33,13 @@ def _snnctl(*args, cwd):
                    text=True, timeout=600)
 
 
-def _blender(bpy_python, tmp_path, *args, snnctl_path):
+def _blender(bpy_python, tmp_path, *args, snnctl_path, library=False):
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "blender-user"))
     env.pop("PYTHONPATH", None)
     if snnctl_path:
         env["PYTHONPATH"] = str(ROOT)
-    proc = subprocess.run([bpy_python, str(SCRIPT), *map(str, args), snnctl_path], env=env, capture_output=True,
+    proc = subprocess.run([bpy_python, str(SCRIPT), *map(str, args), snnctl_path, *(["library"] if library else [])],
+                          env=env, capture_output=True,
                           text=True, timeout=600, cwd=tmp_path)
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")]
     assert proc.returncode == 0 and lines, proc.stdout[-3000:] + proc.stderr[-3000:]
@@ -115,6 +116,29 @@ def test_addon_imports_keys_and_regenerates_through_a_moved_key(bpy_python, tmp_
     assert r["undo_poll"] is False
 
     _figure(r, fps, tmp_path / "blender_regenerate.png")
+
+
+def test_addon_regenerates_with_the_shipped_library(bpy_python, tmp_path, addon_zip, reconstruction):
+    """No controller file: the library's controller of each keyed DOF's kind makes its curve through the keys."""
+    from snnctl.motion import load_motion
+    from snnctl.search.library import library_controllers
+    from snnctl.search.synthesize import synthesize
+
+    motion_path = reconstruction / "walk_rec.bvh"
+    motion = load_motion(motion_path)
+    r = _blender(bpy_python, tmp_path, addon_zip, motion_path, DOF, KEY_INDEX, FRAME_SHIFT, VALUE_SHIFT,
+                 snnctl_path=site.getsitepackages()[0], library=True)
+    assert r["regenerate"] == ["FINISHED"]
+    fps = motion.fps
+    moved_keys = {d: ((np.array(k)[:, 0] - 1) / fps, np.array(k)[:, 1]) for d, k in r["keys"].items()}
+    moved_keys[DOF] = ((np.array(r["keys_moved"])[:, 0] - 1) / fps, np.array(r["keys_moved"])[:, 1])
+    expected, report = synthesize(library_controllers(moved_keys), moved_keys, motion, duration=motion.duration,
+                                  fps=fps)
+    after, before = np.array(r["after"]), np.array(r["before"])
+    np.testing.assert_allclose(after, expected.dof(DOF), atol=1e-5)
+    i = r["frames"].index(int(r["moved_key"][0]))
+    assert abs(after[i] - r["moved_key"][1]) <= math.radians(report["dofs"][DOF]["max_keyframe_error_deg"]) + 1e-4
+    assert np.abs(after - before).max() > math.radians(15.0)
 
 
 def test_addon_says_what_to_install_without_snnctl(bpy_python, tmp_path, addon_zip, reconstruction):
