@@ -53,7 +53,7 @@ studio: setup
 
 # fit the controller library again on the bundled clips (snnctl/search/library.json, the shipped one; ~1.5 min)
 library: setup
-	$(PY) -c "from snnctl.search.library import rebuild; rebuild()"
+	$(PY) -m snnctl.search.library --workers $(or $(WORKERS),2)
 
 # sdist and wheel in dist/; the wheel carries three.js (copied from node_modules by setup.py's build step)
 wheel: setup

@@ -49,8 +49,8 @@ from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 if TYPE_CHECKING:
     from snnctl.motion import Motion
 
-__all__ = ["fit_character", "connect", "check_scheduler", "character_dofs", "warm_simulator", "start_pool",
-           "shutdown_pool"]
+__all__ = ["fit_character", "run_tasks", "connect", "check_scheduler", "character_dofs", "warm_simulator",
+           "start_pool", "shutdown_pool"]
 
 _PARENT_POLL_S = 0.2
 
@@ -438,8 +438,7 @@ def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = 
         params = ABSOLUTE_PARAMS if settings.units == "absolute" else DEFAULT_PARAMS
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
         raise SearchError(f"seed = {seed!r}; allowed: a whole number 0 .. 2**63-1")
-    backend, workers, scheduler, client = execution.backend, execution.workers, execution.scheduler, execution.client
-    progress, announce = execution.progress, execution.announce
+    backend, scheduler, client, progress = execution.backend, execution.scheduler, execution.client, execution.progress
     if scheduler is not None and client is None:
         check_scheduler(scheduler, execution.scheduler_timeout)  # before anything is written
     family: list[Motion] | None = None
@@ -510,6 +509,51 @@ def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = 
     if not tasks:
         return cs
 
+    def start() -> None:  # once the simulator is ready and the workers are there
+        nonlocal bar, own_bar
+        if progress and bar is None:
+            from tqdm import tqdm
+
+            bar, own_bar = tqdm(total=len(to_fit), initial=done_before, unit="DOF",
+                                desc=f"fit {one.name}", dynamic_ncols=True), True
+
+    best = min((e.error for e in cs.entries.values() if e.error is not None), default=None)
+
+    def done(entry):
+        nonlocal cs, best
+        cs = cs.with_entry(entry)
+        best = entry.error if best is None else min(best, entry.error)
+        if out is not None:
+            cs = merge_controllers(out, cs)
+        if bar is not None:
+            bar.set_postfix_str(f"best ERR {best:.3f}, last {entry.dof} {entry.error:.3f}")
+            bar.update(1)
+
+    def saved() -> str:
+        return (f"{len(cs.entries)} DOFs are saved" + (f" in {out}: run the same command again to resume" if out
+                                                       else ""))
+
+    try:
+        run_tasks(tasks, settings, options, execution, done, start=start, saved=saved)
+    finally:
+        if own_bar:
+            bar.close()
+    return cs
+
+
+def run_tasks(tasks: Sequence[Any], settings: SearchSettings, options: dict[str, Any], execution: Execution,
+              done: Callable[[ControllerEntry], None], *, start: Callable[[], None] | None = None,
+              saved: Callable[[], str] | None = None) -> None:
+    """Fit every task (:func:`~snnctl.search.fit_dof` with ``settings`` and ``options``) where ``execution``
+    says: in this process, on the persistent local pool, or on Dask (its scheduler or client); ``done(entry)``
+    gets each :class:`ControllerEntry` as it finishes, in completion order.
+
+    ``start()`` is called once the simulator is compiled and the executor is there; ``saved()`` says what is
+    kept when a worker process dies (:class:`~snnctl.errors.SearchError`). Interrupted or failed, the work
+    in progress is stopped at once (the local pool is killed, Dask futures cancelled).
+    """
+    backend, workers, scheduler, client = execution.backend, execution.workers, execution.scheduler, execution.client
+    progress, announce = execution.progress, execution.announce
     own_client = None
     if scheduler is not None and client is None:
         client = own_client = connect(scheduler, timeout=execution.scheduler_timeout)
@@ -523,24 +567,8 @@ def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = 
         executor = _local_pool(workers or cpu_count())
     else:
         executor = None
-
-    if progress and bar is None:
-        from tqdm import tqdm
-
-        bar, own_bar = tqdm(total=len(to_fit), initial=done_before, unit="DOF",
-                            desc=f"fit {one.name}", dynamic_ncols=True), True
-    best = min((e.error for e in cs.entries.values() if e.error is not None), default=None)
-
-    def done(entry):
-        nonlocal cs, best
-        cs = cs.with_entry(entry)
-        best = entry.error if best is None else min(best, entry.error)
-        if out is not None:
-            cs = merge_controllers(out, cs)
-        if bar is not None:
-            bar.set_postfix_str(f"best ERR {best:.3f}, last {entry.dof} {entry.error:.3f}")
-            bar.update(1)
-
+    if start is not None:
+        start()
     finished = False
     try:
         if executor is None:
@@ -552,9 +580,7 @@ def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = 
                 for fut in cf.as_completed(futures):
                     done(fut.result())
             except cf.process.BrokenProcessPool:
-                raise SearchError(
-                    f"a worker process died; {len(cs.entries)} DOFs are saved"
-                    + (f" in {out}: run the same command again to resume" if out else "")) from None
+                raise SearchError("a worker process died" + (f"; {saved()}" if saved is not None else "")) from None
             finally:
                 for f in futures:
                     f.cancel()
@@ -564,6 +590,3 @@ def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = 
             shutdown_pool(kill=True)  # interrupted or failed: stop the work in progress now
         if own_client is not None:
             own_client.close()
-        if own_bar:
-            bar.close()
-    return cs

@@ -31,7 +31,9 @@ Examples
 from __future__ import annotations
 
 import json
+import os
 import re
+import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -48,7 +50,7 @@ from snnctl.spec import ControllerSpec
 
 __all__ = ["FORMAT", "SCHEMA", "KINDS", "FALLBACK", "TRAINING", "FALLBACK_MEMBERS", "LIBRARY_PATH", "Library",
            "joint_kind", "joint_kinds", "build_library", "rebuild", "load_library", "save_library",
-           "library_controllers", "library_to_data", "library_from_data"]
+           "library_controllers", "library_to_data", "library_from_data", "main"]
 
 FORMAT = "snnctl-library"
 SCHEMA = 1
@@ -115,7 +117,11 @@ def joint_kind(dof: str, *, names: Iterable[str] = ()) -> str:
 
 
 def joint_kinds(dof_names: Sequence[str]) -> dict[str, str]:
-    """Every DOF's kind (:func:`joint_kind`), each told apart with the skeleton's other names."""
+    """Every DOF's kind (:func:`joint_kind`), each told apart with the skeleton's other names.
+
+    >>> joint_kinds(["LeftShoulder.z", "LeftArm.z", "LeftForeArm.z"])
+    {'LeftShoulder.z': 'clavicle', 'LeftArm.z': 'shoulder', 'LeftForeArm.z': 'elbow'}
+    """
     return {d: joint_kind(d, names=dof_names) for d in dof_names}
 
 
@@ -125,7 +131,8 @@ class Library:
 
     ``kinds``: kind → :class:`~snnctl.spec.ControllerSpec` (its ``scale`` 1: one unit is a DOF's key range);
     ``errors``: kind → the family's mean per-sample ERR; ``members``: kind → the DOFs it was fitted on
-    (``"clip:DOF"``); ``params``: the model parameters; ``search``: the search settings' record.
+    (``"clip:DOF"``); ``params``: the model parameters; ``search``: the search settings' record; ``pending``:
+    the kinds an interrupted fit has not fitted yet (none in a complete library).
     """
 
     kinds: Mapping[str, ControllerSpec]
@@ -137,6 +144,7 @@ class Library:
     seed: int = 0
     snnctl_version: str = __version__
     skipped: Mapping[str, str] = field(default_factory=dict)
+    pending: tuple[str, ...] = ()
 
     def spec_for(self, dof: str, *, names: Iterable[str] = ()) -> tuple[str, ControllerSpec]:
         """``(kind, spec)`` for a DOF: its kind's controller, else the fallback's."""
@@ -165,20 +173,30 @@ def _unit_task(motion: Any, dof: str, trigger_mode: str) -> Any:
 
 
 def build_library(motions: Sequence[Any] | None = None, settings: Any = None, *, seed: int = 0,
-                  trigger_mode: str = "auto", progress: Any = None) -> Library:
+                  trigger_mode: str = "auto", execution: Any = None, out: StrPath | None = None,
+                  progress: Any = None) -> Library:
     """Fit the library on ``motions`` (default: the bundled :data:`TRAINING` clips) with ``settings`` (default:
     the default search): one family fit per kind of joint and one for the fallback (see the module docstring).
 
-    ``progress(kind, n_members)`` is called before each kind's fit. The result depends only on the motions,
-    the settings, the seed and the code: the same bytes on every run (:func:`save_library`).
+    ``execution`` (:class:`~snnctl.search.Execution`) says where the families are fitted: in this process (the
+    default), on the local pool of worker processes or on Dask (:func:`snnctl.search.character.run_tasks`, as
+    ``fit_character`` fits DOFs). With ``out``, the library is written there after each family (atomically;
+    the ones still to fit listed as ``pending``), and a fit that finds ``out`` from an interrupted run of the
+    same motions, settings and seed keeps the families it holds and fits the rest. ``progress(kind,
+    n_members)`` is called as each family is done. The result depends only on the motions, the settings, the
+    seed and the code: the same bytes whatever the workers, the scheduler or the interruptions
+    (:func:`save_library`).
     """
     from snnctl.motion import load_bundled
-    from snnctl.search.astar import fit_dof
-    from snnctl.search.settings import SEARCH_PRESETS
+    from snnctl.search.character import check_scheduler, run_tasks
+    from snnctl.search.settings import SEARCH_PRESETS, Execution
     from snnctl.search.task import FamilyTask
     from snnctl.sim import DEFAULT_PARAMS
 
     settings = SEARCH_PRESETS["refine"] if settings is None else settings
+    execution = Execution(workers=1, progress=False) if execution is None else execution
+    if execution.scheduler is not None and execution.client is None:
+        check_scheduler(execution.scheduler, execution.scheduler_timeout)  # before any clip is read
     motions = [load_bundled(n) for n in TRAINING] if motions is None else list(motions)
     by_kind: dict[str, list[tuple[str, Any]]] = {}
     skipped: dict[str, str] = {}
@@ -194,40 +212,100 @@ def build_library(motions: Sequence[Any] | None = None, settings: Any = None, *,
     step = max(1, len(everything) // FALLBACK_MEMBERS)
     families = {k: sorted(v, key=lambda nt: nt[0]) for k, v in sorted(by_kind.items()) if k != FALLBACK and v}
     families[FALLBACK] = everything[::step][:FALLBACK_MEMBERS]
-    kinds, errors, members = {}, {}, {}
-    for kind, tasks in families.items():
+    members = {k: tuple(name for name, _ in v) for k, v in families.items()}
+    kinds: dict[str, ControllerSpec] = {}
+    errors: dict[str, float] = {}
+    record = settings.to_dict()
+    trained_on = tuple(m.name for m in motions)
+
+    def library() -> Library:
+        order = [k for k in families if k in kinds]  # the families' own order, whatever finished first
+        return Library(kinds={k: kinds[k] for k in order}, errors={k: errors[k] for k in order},
+                       members={k: members[k] for k in order}, params=asdict(DEFAULT_PARAMS), search=record,
+                       trained_on=trained_on, seed=seed, skipped=skipped,
+                       pending=tuple(k for k in families if k not in kinds))
+
+    if out is not None and Path(out).exists():  # an interrupted fit of the same library: keep what it holds
+        before = load_library(out)
+        if (before.search, before.seed, before.trained_on) != (record, seed, trained_on):
+            raise ControllerFileError(f"{out} holds a library fitted with other settings, seed or clips; choose "
+                                      "another output file or remove it")
+        for k in before.kinds:
+            if k in families and before.members[k] == members[k]:
+                kinds[k], errors[k] = before.kinds[k], before.errors[k]
+    tasks = [FamilyTask(dof=k, members=tuple(t for _, t in v), scale=1.0) for k, v in families.items()
+             if k not in kinds]
+    tasks.sort(key=lambda t: -sum(m.t.size for m in t.members))  # the largest first: the workers finish together
+
+    def done(entry: Any) -> None:
+        kinds[entry.dof], errors[entry.dof] = entry.spec, float(entry.error)
+        if out is not None:
+            save_library(out, library())
         if progress is not None:
-            progress(kind, len(tasks))
-        family = FamilyTask(dof=kind, members=tuple(t for _, t in tasks), scale=1.0)
-        r = fit_dof(family, settings, seed=seed, params=DEFAULT_PARAMS)
-        kinds[kind] = r.spec
-        errors[kind] = float(r.error)
-        members[kind] = tuple(name for name, _ in tasks)
-    return Library(kinds=kinds, errors=errors, members=members, params=asdict(DEFAULT_PARAMS),
-                   search=settings.to_dict(), trained_on=tuple(m.name for m in motions), seed=seed, skipped=skipped)
+            progress(entry.dof, len(members[entry.dof]))
+
+    if tasks:
+        options = dict(seed=seed, params=DEFAULT_PARAMS, error=None,
+                       execution=Execution(backend=execution.backend, batched=execution.batched,
+                                           prune=execution.prune, progress=False))
+        run_tasks(tasks, settings, options, execution, done,
+                  saved=lambda: f"{len(kinds)} of {len(families)} families are saved"
+                  + (f" in {out}: run the same command again to resume" if out is not None else ""))
+    return library()
 
 
-def rebuild(path: StrPath = LIBRARY_PATH) -> Library:
+def rebuild(path: StrPath = LIBRARY_PATH, *, workers: int = 1, scheduler: str | None = None) -> Library:
     """Fit the library on the bundled clips with the default search and write it to ``path`` (``make library``:
-    the shipped file), printing each kind as it goes."""
+    the shipped file), printing each kind as it is done. The fit in progress is ``PATH.partial``: a killed fit
+    run again resumes from it (:func:`build_library`); ``path`` is replaced only when the library is complete."""
     import time
 
+    from snnctl.search.settings import Execution
+
     t0 = time.perf_counter()
-    lib = build_library(progress=lambda kind, n: print(f"{time.perf_counter() - t0:6.1f} s  {kind}: {n} DOFs",
-                                                        flush=True))
-    save_library(path, lib)
+    path = Path(path)
+    partial = path.with_name(path.name + ".partial")  # the fit in progress: a killed one resumes from it
+    lib = build_library(execution=Execution(workers=workers, scheduler=scheduler, progress=False), out=partial,
+                        progress=lambda kind, n: print(f"{time.perf_counter() - t0:6.1f} s  {kind}: {n} DOFs",
+                                                       flush=True))
+    os.replace(partial, path)
     print(f"wrote {path}: {len(lib.kinds)} kinds in {time.perf_counter() - t0:.0f} s")
     return lib
 
 
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m snnctl.search.library [-o FILE] [--workers N] [--scheduler ADDRESS]``: :func:`rebuild`."""
+    import argparse
+
+    from snnctl.errors import SnnctlError
+
+    ap = argparse.ArgumentParser(prog="python -m snnctl.search.library", description=rebuild.__doc__)
+    ap.add_argument("-o", "--output", default=str(LIBRARY_PATH), help="the library file (default: the shipped one)")
+    ap.add_argument("--workers", type=int, default=1, help="worker processes on this machine (default 1)")
+    ap.add_argument("--scheduler", help="a Dask scheduler's address: fit the families there")
+    args = ap.parse_args(argv)
+    try:
+        rebuild(args.output, workers=args.workers, scheduler=args.scheduler)
+    except SnnctlError as exc:
+        print(f"snnctl library: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def library_to_data(lib: Library) -> dict[str, Any]:
-    """The JSON-ready record of a library."""
+    """The JSON-ready record of a library (:func:`library_from_data` reads it back).
+
+    >>> lib = load_library()
+    >>> data = library_to_data(lib)
+    >>> data["format"], library_from_data(data).kinds == lib.kinds
+    ('snnctl-library', True)
+    """
     return {"format": FORMAT, "schema": SCHEMA, "snnctl_version": lib.snnctl_version,
             "trained_on": list(lib.trained_on), "seed": lib.seed, "params": dict(lib.params),
             "search": dict(lib.search), "rules": [list(k) for k in KINDS], "fallback": FALLBACK,
             "kinds": {k: {"spec": s.to_dict(), "error": lib.errors[k], "members": list(lib.members[k])}
                       for k, s in lib.kinds.items()},
-            "skipped": dict(sorted(lib.skipped.items()))}
+            "skipped": dict(sorted(lib.skipped.items())), "pending": list(lib.pending)}
 
 
 def library_from_data(data: Any, *, source: str = "library") -> Library:
@@ -259,7 +337,8 @@ def library_from_data(data: Any, *, source: str = "library") -> Library:
         members[kind] = tuple(entry["members"])
     return Library(kinds=kinds, errors=errors, members=members, params=data["params"], search=data["search"],
                    trained_on=tuple(data["trained_on"]), seed=int(data["seed"]),
-                   snnctl_version=str(data.get("snnctl_version", "")), skipped=data.get("skipped", {}))
+                   snnctl_version=str(data.get("snnctl_version", "")), skipped=data.get("skipped", {}),
+                   pending=tuple(data.get("pending", ())))
 
 
 def save_library(path: StrPath, lib: Library) -> None:
@@ -268,7 +347,12 @@ def save_library(path: StrPath, lib: Library) -> None:
 
 
 def load_library(path: StrPath | None = None) -> Library:
-    """A library file, or the one shipped with the package (:data:`LIBRARY_PATH`)."""
+    """A library file, or the one shipped with the package (:data:`LIBRARY_PATH`).
+
+    >>> lib = load_library()
+    >>> lib.spec_for("RightKnee.z")[0], len(lib.kinds[lib.spec_for("RightKnee.z")[0]].ease)
+    ('knee', 6)
+    """
     p = LIBRARY_PATH if path is None else Path(path)
     text = read_text(p, "controller library")
     try:
@@ -287,11 +371,20 @@ def library_controllers(tracks: Any, library: Library | None = None, *, trigger_
     kind's controller with ``scale`` = the range of its own keys; DOFs whose keys do not move get none (a
     reconstruction skips them, a synthesis holds them at their key). Which kind drove which DOF:
     :func:`joint_kinds` of the names (and :meth:`Library.spec_for`).
+
+    >>> import numpy as np
+    >>> keys = {"RightKnee.z": (np.array([0.0, 0.4, 0.9]), np.array([-0.1, -1.2, -0.2]))}
+    >>> e = library_controllers(keys).entries["RightKnee.z"]
+    >>> round(e.scale, 6), e.ease == load_library().kinds["knee"].ease
+    (1.1, True)
     """
     from snnctl.search.controllers import ControllerEntry, ControllerSet
     from snnctl.search.task import make_task
 
     lib = load_library() if library is None else library
+    if lib.pending:
+        raise ControllerFileError(f"the library is not complete: {', '.join(lib.pending)} still to fit (an "
+                                  "interrupted fit; run it again to finish)")
     entries, skipped = {}, {}
     if isinstance(tracks, Mapping):
         names = list(tracks)
@@ -325,3 +418,7 @@ def library_controllers(tracks: Any, library: Library | None = None, *, trigger_
                           + (f" ({'; '.join(f'{d}: {w}' for d, w in skipped.items())})" if skipped else ""))
     return ControllerSet(entries, motion=f"library for {motion_name}", duration=duration, params=dict(lib.params),
                          search=dict(lib.search), skipped=skipped)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

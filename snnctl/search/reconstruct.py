@@ -61,6 +61,13 @@ YARDSTICK_MEASURES = ("err", "velocity_rms_error")
 """The measures of the yardstick comparison (lower is better): ERR and :func:`velocity_rms_error`."""
 
 
+def _fitted_with(cs: Any) -> dict[str, Any]:
+    """How the controllers were made, as their file records it: the search and how the drive's ease was chosen
+    (``"own"`` for files from before the choice was recorded)."""
+    ease = cs.search.get("ease", "own")
+    return {"search": cs.search.get("search"), "ease": list(ease) if isinstance(ease, (list, tuple)) else ease}
+
+
 def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference", dofs: Iterable[str] | None = None,
                 trigger_mode: str = "auto", report: bool = True) -> tuple[Motion, dict[str, Any]]:
     """Reconstruct ``motion`` with the controllers of ``cs``.
@@ -91,7 +98,9 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
         "min_jerk": ERR, "velocity_rms_error_snn": ..., ...}},
         "joints": {joint: {"rotation_error_deg": mean geodesic error}},
         "summary": {...}, "smoothing_s": σ}`` plus the tracks for plotting under ``"tracks"``; see
-        :func:`summarize` for the summary.
+        :func:`summarize` for the summary. ``"fitted_on"`` names the controllers' motion and ``"fitted_with"``
+        how they were made, as their file records it (``{"search": ..., "ease": ...}``: the ease policy
+        ``"coarticulated"`` of the default search, ``"own"`` for the one pair of files that do not say).
     """
     names = list(cs.entries) if dofs is None else list(dofs)
     check_dof_seconds(motion.name, dofs=len(names), duration=motion.duration, what="reconstruction")
@@ -154,8 +163,8 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
         err = [r["snn"] for r in rows.values()]
         brief = {"n_dofs": len(rows), "mean_snn": float(np.mean(err)), "median_snn": float(np.median(err)),
                  "own_motion": own, "n_skipped": len(skipped), "n_uncontrolled": len(uncontrolled)}
-        return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": rows, "skipped": skipped,
-                     "uncontrolled": uncontrolled, "summary": brief, "triggers": tracks}
+        return rec, {"motion": motion.name, "fitted_on": cs.motion, "fitted_with": _fitted_with(cs), "dofs": rows,
+                     "skipped": skipped, "uncontrolled": uncontrolled, "summary": brief, "triggers": tracks}
     summary = dict(summarize(rows), own_motion=own)
     from snnctl.motion.kinematics import position_error, rotation_error_deg  # scipy.spatial: for the report
 
@@ -168,9 +177,9 @@ def reconstruct(cs: ControllerSet, motion: Motion, *, backend: str = "reference"
         summary["mean_position_error_cm"] = summary["mean_position_error"] * motion.length_unit_m * 100.0
     summary["n_skipped"] = len(skipped)
     summary["n_uncontrolled"] = len(uncontrolled)
-    return rec, {"motion": motion.name, "fitted_on": cs.motion, "dofs": rows, "joints": joints,
-                 "skipped": skipped, "uncontrolled": uncontrolled, "summary": summary, "smoothing_s": smoothing,
-                 "tracks": tracks}
+    return rec, {"motion": motion.name, "fitted_on": cs.motion, "fitted_with": _fitted_with(cs), "dofs": rows,
+                 "joints": joints, "skipped": skipped, "uncontrolled": uncontrolled, "summary": summary,
+                 "smoothing_s": smoothing, "tracks": tracks}
 
 
 def dof_row(task: Any, theta: np.ndarray, *, smoothing: float) -> tuple[dict, dict]:

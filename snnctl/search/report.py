@@ -134,7 +134,9 @@ def summary_line(report: dict[str, Any]) -> str:
     s = report["summary"]
     n = s["n_dofs"]
     wins = ", ".join(f"{_NAMES[b]} on {s[f'snn_beats_{b}']}/{n}" for b in BASELINES if b != "cubic")
-    head = (f"{report['motion']} with controllers fitted on {report['fitted_on']}: {n} DOFs, mean ERR SNN "
+    how = report.get("fitted_with") or {}
+    made = (f" (search {how.get('search')}, ease {how.get('ease')})" if how.get("search") else "")
+    head = (f"{report['motion']} with controllers fitted on {report['fitted_on']}{made}: {n} DOFs, mean ERR SNN "
             f"{s['mean_snn']:.4f} (median {s['median_snn']:.4f}) vs "
             + ", ".join(f"{_NAMES[b]} {s[f'mean_{b}']:.4f} ({s[f'median_{b}']:.4f})" for b in BASELINES)
             + f"; SNN beats cubic on {s['snn_beats_cubic']}/{n} DOFs, {wins}"

@@ -164,3 +164,38 @@ def test_cli_reconstruct_and_synthesize_with_the_library(tmp_path, capsys):
         err = capsys.readouterr().err
         assert all(w in err for w in words) and "Traceback" not in err, err
         assert not (tmp_path / "x.bvh").exists()
+
+
+def test_a_family_fit_on_two_workers_or_resumed_gives_the_same_bytes(tmp_path):
+    """The corpus fit of the library: 1 worker, the local pool of 2, and an interrupted fit resumed."""
+    from snnctl.search import Execution
+
+    motions = [load_bundled("walk"), load_bundled("turn_left0")]
+    settings = SearchSettings.preset("refine", limit=6, tune=False)
+    one = build_library(motions, settings, seed=2, out=tmp_path / "one.json")
+    build_library(motions, settings, seed=2, execution=Execution(workers=2, progress=False), out=tmp_path / "two.json")
+    assert not one.pending and (tmp_path / "one.json").read_bytes() == (tmp_path / "two.json").read_bytes()
+    # a fit killed after some families: its file lists the rest as pending, and the same call finishes it
+    data = library_to_data(one)
+    kept = list(data["kinds"])[:3]
+    data["pending"] = [k for k in data["kinds"] if k not in kept]
+    data["kinds"] = {k: data["kinds"][k] for k in kept}
+    (tmp_path / "resumed.json").write_text(json.dumps(data))
+    with pytest.raises(ControllerFileError, match="not complete"):
+        library_controllers(load_bundled("walk"), load_library(tmp_path / "resumed.json"))
+    seen = []
+    build_library(motions, settings, seed=2, out=tmp_path / "resumed.json", progress=lambda k, n: seen.append(k))
+    assert sorted(seen) == sorted(data["pending"])  # only the missing families were fitted
+    assert (tmp_path / "resumed.json").read_bytes() == (tmp_path / "one.json").read_bytes()
+    # another seed does not resume a file of this one
+    with pytest.raises(ControllerFileError, match="other settings, seed or clips"):
+        build_library(motions, settings, seed=3, out=tmp_path / "one.json")
+
+
+def test_the_library_command_exits_2_on_a_bad_scheduler(tmp_path, capsys):
+    from snnctl.search.library import main
+
+    assert main(["-o", str(tmp_path / "l.json"), "--scheduler", "tcp://127.0.0.1:1"]) == 2
+    err = capsys.readouterr().err
+    assert "snnctl library: error:" in err and "Traceback" not in err
+    assert not (tmp_path / "l.json").exists()

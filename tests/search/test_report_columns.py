@@ -150,3 +150,13 @@ def test_velocity_rms_error_is_relative_to_the_reference_velocity_range():
     batch = velocity_rms_error(ref, np.vstack([ref, 0.5 * ref]), 1e-3, smoothing=0.01)
     assert batch.tolist() == pytest.approx([0.0, half])
     assert np.isnan(velocity_rms_error(np.full_like(t, 0.2), ref, 1e-3, smoothing=0.01))
+
+
+def test_the_report_says_how_the_controllers_were_made(fitted, transfer):
+    # the default search's record, and "own" for a file from before the ease was recorded
+    assert transfer["fitted_with"] == {"search": "refine", "ease": "coarticulated"}
+    assert "(search refine, ease coarticulated)" in summary_line(transfer)
+    from dataclasses import replace
+
+    older = replace(fitted, search={k: v for k, v in fitted.search.items() if k != "ease"})
+    assert reconstruct(older, load_bundled("turn_left0"), report=False)[1]["fitted_with"]["ease"] == "own"
