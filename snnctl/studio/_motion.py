@@ -87,12 +87,17 @@ def drive_target(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLi
 
 
 def fitted_ease(trigger_times: ArrayLike, trigger_values: ArrayLike, t: ArrayLike,
-                reference: ArrayLike) -> tuple[float, ...]:
-    """The ease a fit would give a DOF (its angles ``reference`` at clip times ``t``) through these triggers."""
+                reference: ArrayLike, policy: Any = "own") -> tuple[float, ...]:
+    """The ease a fit with the ease ``policy`` would give a DOF (its angles ``reference`` at clip times ``t``)
+    through these triggers: ``"own"`` (and ``"shared"``) one pair, ``"directional"`` four numbers,
+    ``"coarticulated"`` six (:func:`snnctl.motion.drive.fit_ease`), numbers as they are."""
     from snnctl.motion.drive import fit_ease
 
+    if not isinstance(policy, str):
+        return tuple(float(m) for m in policy)
     return fit_ease([(as_triggers(trigger_times, trigger_values), np.asarray(t, dtype=float),
-                      np.asarray(reference, dtype=float))])
+                      np.asarray(reference, dtype=float))], directional=policy == "directional",
+                    coarticulated=policy == "coarticulated")
 
 
 def format_bvh(motion: Motion) -> str:

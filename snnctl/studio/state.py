@@ -264,8 +264,10 @@ class StudioState:
                                        stopped="")
         self._fit_all_cancel = threading.Event()
         self.started_from: Path | None = None
-        # how the session's controllers chose their ease ("directional", "shared", numbers; None: each DOF's pair)
-        self.ease_choice: Any = None
+        # how the session's controllers chose their ease ("coarticulated", "directional", "shared", numbers; None:
+        # each DOF's pair). A session that starts without controllers fits as the search does by default.
+        preset = SEARCH_PRESETS[self.search].ease
+        self.ease_choice: Any = None if preset == "own" else preset
         if controllers is not None:
             loaded = self.engine.load_session(Path(controllers), motion)
             self.params = loaded.params
@@ -383,7 +385,7 @@ class StudioState:
         spec = s.spec
         if self.drive_signal() == "ease":  # the controller's own, or (no controller yet) the one a fit would give
             ease = spec.ease if spec is not None and spec.ease is not None else \
-                _motion.fitted_ease(s.trigger_times, s.trigger_values, t, m.dof(dof))
+                _motion.fitted_ease(s.trigger_times, s.trigger_values, t, m.dof(dof), self.settings().ease)
         return DofDetail(
             dof=dof, revision=rev, generation=gen, times=_floats(t), reference=_floats(m.dof(dof)),
             trigger_times=list(s.trigger_times), trigger_values=list(s.trigger_values),

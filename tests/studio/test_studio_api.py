@@ -259,16 +259,18 @@ def test_the_eased_drive_keeps_the_controllers_own_ease_through_edits(client, wa
     # before any fit: the ease a fit would give, and the target it makes
     u = client.get(f"/api/dofs/{DOF}").json()
     tr = Triggers(np.array(u["trigger_times"]), np.array(u["trigger_values"]), np.full(len(u["trigger_times"]), -1))
+    # (the default search's: co-articulated, six numbers)
     assert not u["has_controller"] and u["ease"] == list(fit_ease([(tr, np.array(u["times"]),
-                                                                    np.array(u["reference"]))]))
+                                                                    np.array(u["reference"]))], coarticulated=True))
     np.testing.assert_allclose(u["target"], _drive_of(u, u["ease"]), atol=1e-12)
     d = client.post(f"/api/dofs/{DOF}/retrain", json={}).json()
-    assert d["drive"] == "ease" and len(d["ease"]) == 2
+    assert d["drive"] == "ease" and len(d["ease"]) == 6
     # the retrain fitted the ease on this DOF through its triggers, and the plot's target is that drive
     tr = Triggers(np.array(d["trigger_times"]), np.array(d["trigger_values"]), np.full(len(d["trigger_times"]), -1))
     t = np.array(d["times"])
-    fitted = fit_ease([(tr, t, np.array(d["reference"]))])
-    assert d["ease"] == pytest.approx(fitted, abs=0.02)
+    fitted = fit_ease([(tr, t, np.array(d["reference"]))], coarticulated=True)
+    # (the fit's on its 1-ms grid, this one on the clip's frames: the six numbers agree to a few hundredths)
+    assert d["ease"] == pytest.approx(fitted, abs=0.05)
     np.testing.assert_allclose(d["target"], _drive_of(d, d["ease"]), atol=1e-12)
     # edited triggers: the controller keeps its ease, its target moves with the triggers
     e = client.put(f"/api/dofs/{DOF}/triggers", json={"times": sorted(d["trigger_times"] + [0.3])}).json()
@@ -277,6 +279,7 @@ def test_the_eased_drive_keeps_the_controllers_own_ease_through_edits(client, wa
     # the saved file keeps it; an upload with an ease out of bounds is refused with the DOF and the bounds
     doc = client.get("/api/session/controllers.json").json()
     assert doc["dofs"][DOF]["drive"] == "ease" and doc["dofs"][DOF]["ease"] == d["ease"]
+    assert doc["search"]["ease"] == "coarticulated"  # a session started without controllers fits as the default
     doc["dofs"][DOF]["ease"] = [0.5, 7.0]
     r = client.post("/api/session/load", json=doc)
     assert 400 <= r.status_code < 500 and DOF in r.json()["detail"] and "0 to 3" in r.json()["detail"]
