@@ -142,11 +142,15 @@ def shape_alone(tasks_from, target_task):
 
 
 def ease_alone(tasks_from, target_task):
-    """ERR on ``target_task`` of the eased interpolant alone (lead 0), its ease fitted on ``tasks_from``."""
+    """ERR on ``target_task`` of the eased interpolant alone (lead 0), its ease fitted on ``tasks_from`` as the
+    default search fits it (its ``ease`` policy: co-articulated)."""
     from snnctl.motion.drive import drive_signal, fit_ease
     from snnctl.motion.error import SEARCH_ERROR
+    from snnctl.search import SearchSettings
 
-    ease = fit_ease([(t.triggers, t.t, t.reference) for t in tasks_from])
+    policy = SearchSettings.preset("refine").ease
+    ease = fit_ease([(t.triggers, t.t, t.reference) for t in tasks_from], directional=policy == "directional",
+                    coarticulated=policy == "coarticulated")
     x = drive_signal(target_task.triggers, target_task.t, "ease", 0.0, ease)
     return float(SEARCH_ERROR(target_task.reference, x[None, :])[0])
 

@@ -62,8 +62,9 @@ def test_the_drive_alone_yardstick_is_the_eased_interpolant_fitted_on_other_trac
         return 3 * tau**2 - 2 * tau**3
 
     eased, straight = _task(smooth), _task(lambda tau: tau)
-    # fitted on the track itself: its ease (0, 0) reproduces it exactly
-    assert G.ease_alone([eased], eased) == pytest.approx(0.0, abs=1e-12)
-    # fitted on a straight track, it is linear interpolation on the eased one, and worse
     err = np.mean(np.abs(linear(eased.triggers, eased.t) - eased.reference)) / np.ptp(eased.reference)
+    # fitted on the track itself: the default search's co-articulated ease, pulled toward linear by its ridge,
+    # comes close to the smoothstep it is made of (the one pair, unpulled, would reproduce it exactly)
+    assert G.ease_alone([eased], eased) < 0.5 * err
+    # fitted on a straight track, it is linear interpolation on the eased one, and worse
     assert G.ease_alone([straight], eased) == pytest.approx(err, rel=1e-9) and err > 0.01
