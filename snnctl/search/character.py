@@ -42,7 +42,6 @@ from snnctl.search.task import (
     make_task,
     shared_ease,
     with_drive,
-    with_ease_policy,
 )
 from snnctl.sim import ABSOLUTE_PARAMS, DEFAULT_PARAMS, Params
 
@@ -485,8 +484,7 @@ def fit_character(motion: Motion | Sequence[Motion], settings: SearchSettings = 
         kept = sorted((e.dof, e.ease) for e in cs.entries.values() if e.ease is not None)
         pair = kept[0][1] if kept else shared_ease(tasks)
         tasks = [with_drive(t, "ease", t.lead, pair) for t in tasks]
-    elif settings.drive == "ease":
-        tasks = [with_ease_policy(t, ease) for t in tasks]
+    # every other policy fit_dof applies to its task itself (with_ease_policy): not here as well
     # what each DOF's search needs: no client, bar or scheduler travels to a worker
     options = dict(seed=seed, params=params, error=error,
                    execution=Execution(backend=backend, batched=execution.batched, prune=execution.prune,
